@@ -1,0 +1,171 @@
+"""Collision-aware straight-line initial guesses for the UGV trajectory optimiser.
+
+The seed used a straight line at 1 m/s. A straight line through the middle of an obstacle is a
+bad start for a local NLP solver: the constraint gradient has no sideways component there, so
+the solver may stall on the symmetric saddle. This module bends the line around the obstacles
+(each point inside an inflated circle is pushed radially out, to the side the line already
+favours), smooths it, and gives it a trapezoidal speed profile, so the guess is dynamically
+plausible and on one side of every obstacle.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Optional, Sequence, Tuple
+
+import numpy as np
+from numpy.typing import NDArray
+
+from .model import VehicleParams, unwrap_near
+from .obstacles import CircleObstacle
+
+FloatArray = NDArray[np.float64]
+
+
+def bend_path(
+    start: Tuple[float, float],
+    goal: Tuple[float, float],
+    obstacles: Sequence[CircleObstacle],
+    clearance: float,
+    samples: int = 80,
+    times: Optional[FloatArray] = None,
+    passes: int = 30,
+) -> FloatArray:
+    """Return ``samples`` points from ``start`` to ``goal`` pushed outside the obstacles.
+
+    Parameters
+    ----------
+    start, goal : tuple of float
+        End points (kept fixed).
+    obstacles : sequence of CircleObstacle
+        Obstacles; moving ones are taken at ``times`` (one per sample) when given.
+    clearance : float
+        Extra distance kept from each circle (vehicle radius plus a margin).
+    samples : int
+        Number of points.
+    times : numpy.ndarray, optional
+        Time of each sample, for moving obstacles; ``t = 0`` otherwise.
+    passes : int
+        Push-and-smooth iterations.
+    """
+    s = np.linspace(0.0, 1.0, samples)
+    p0 = np.asarray(start, dtype=float)
+    p1 = np.asarray(goal, dtype=float)
+    pts = p0[None, :] + s[:, None] * (p1 - p0)[None, :]
+    direction = p1 - p0
+    length = float(np.hypot(*direction))
+    normal = np.array([-direction[1], direction[0]]) / length if length > 1e-9 else np.array([0.0, 1.0])
+    t = np.zeros(samples) if times is None else np.asarray(times, dtype=float)
+    for _ in range(passes):
+        moved = False
+        for ob in obstacles:
+            centre = ob.position(t)
+            radius = ob.radius + clearance
+            rel = pts - centre
+            dist = np.hypot(rel[:, 0], rel[:, 1])
+            inside = dist < radius
+            inside[0] = inside[-1] = False
+            if not inside.any():
+                continue
+            moved = True
+            side = float(np.sign(np.dot(centre[inside].mean(axis=0) - p0, normal)))
+            side = -side if side != 0.0 else 1.0
+            away = rel[inside] / np.maximum(dist[inside], 1e-9)[:, None]
+            # A point almost at the centre has no radial direction: push it sideways.
+            centred = dist[inside] < 0.2 * radius
+            away[centred] = side * normal
+            # Bias the push to the chosen side so the path does not split around the circle.
+            away = away + 0.5 * side * normal
+            away /= np.maximum(np.hypot(away[:, 0], away[:, 1]), 1e-9)[:, None]
+            pts[inside] = centre[inside] + away * radius * 1.05
+        smoothed = pts.copy()
+        smoothed[1:-1] = 0.25 * pts[:-2] + 0.5 * pts[1:-1] + 0.25 * pts[2:]
+        pts = smoothed
+        if not moved:
+            break
+    return pts
+
+
+def speed_profile(
+    length: float, v0: float, v_cruise: float, accel: float, steps: int = 400
+) -> Tuple[FloatArray, FloatArray, FloatArray]:
+    """Time, arc length and speed of a profile that covers ``length`` and stops at its end.
+
+    Starts at speed ``max(v0, 0)``, accelerates at ``accel`` up to ``v_cruise`` and brakes at
+    ``accel`` to arrive at rest, forward-integrated on ``steps`` steps.
+    """
+    v0 = min(max(float(v0), 0.0), v_cruise)
+    length = max(float(length), 1e-9)
+    estimate = length / v_cruise + v_cruise / accel + 1e-3
+    dt = estimate / steps
+    t_list, s_list, v_list = [0.0], [0.0], [v0]
+    s, v = 0.0, v0
+    while s < length - 1e-9 and len(t_list) < 20 * steps:
+        v = min(v_cruise, v + accel * dt, math.sqrt(max(2.0 * accel * (length - s), 0.0)) + accel * dt * 0.5)
+        v = max(v, 1e-3)
+        s = min(s + v * dt, length)
+        t_list.append(t_list[-1] + dt)
+        s_list.append(s)
+        v_list.append(v)
+    v_list[-1] = 0.0
+    return np.array(t_list), np.array(s_list), np.array(v_list)
+
+
+def straight_guess(
+    start: FloatArray,
+    goal: FloatArray,
+    tau: FloatArray,
+    vehicle: VehicleParams,
+    obstacles: Sequence[CircleObstacle] = (),
+    clearance: float = 0.0,
+    tf: Optional[float] = None,
+    speed_fraction: float = 0.8,
+    accel_fraction: float = 0.6,
+) -> Tuple[float, FloatArray, FloatArray]:
+    """Return ``(tf, X, U)`` at the nodes ``tau`` for a bent-line guess with a speed profile.
+
+    ``start`` and ``goal`` are full states ``(x, y, yaw, v, omega)``. Without ``tf`` the guess
+    drives the whole path and stops at the goal, and ``tf`` is its duration. With ``tf`` shorter
+    than that (a bounded horizon) it drives the same profile for ``tf`` seconds and ends short of
+    the goal; with ``tf`` longer, the profile is slowed down uniformly to last ``tf``.
+    """
+    start = np.asarray(start, dtype=float)
+    goal = np.asarray(goal, dtype=float)
+    v_cruise = speed_fraction * vehicle.v_max
+    accel = accel_fraction * vehicle.accel_max
+    path = bend_path(start[:2], goal[:2], (), clearance)
+    if obstacles:
+        arc = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(path, axis=0).T))])
+        pt, ps, _ = speed_profile(arc[-1], start[3], v_cruise, accel)
+        path = bend_path(start[:2], goal[:2], obstacles, clearance, times=np.interp(arc, ps, pt))
+    arc = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(path, axis=0).T))])
+    pt, ps, pv = speed_profile(arc[-1], start[3], v_cruise, accel)
+    natural = float(pt[-1])
+    duration = natural if tf is None else float(tf)
+    scale = max(natural / duration, 1e-6) if duration > natural else 1.0
+    times = (tau + 1.0) * duration / 2.0
+    s = np.interp(times * scale, pt, ps)
+    v = np.interp(times * scale, pt, pv) * scale
+    xs = np.interp(s, arc, path[:, 0])
+    ys = np.interp(s, arc, path[:, 1])
+    seg_heading = np.unwrap(np.arctan2(np.diff(path[:, 1]), np.diff(path[:, 0])))
+    seg_heading += 2.0 * np.pi * np.round((start[2] - seg_heading[0]) / (2.0 * np.pi))
+    mid = 0.5 * (arc[:-1] + arc[1:])
+    yaw = np.interp(s, mid, seg_heading)
+    yaw[0] = start[2]
+    reaches = s[-1] >= arc[-1] - 1e-6
+    if reaches:
+        yaw[-1] = unwrap_near(goal[2], yaw[-2] if yaw.size > 2 else yaw[0])
+    omega = np.clip(np.gradient(yaw, times), -vehicle.omega_max, vehicle.omega_max)
+    x_guess = np.column_stack([xs, ys, yaw, np.clip(v, vehicle.speed_min, vehicle.v_max), omega])
+    x_guess[0] = start
+    if reaches:
+        x_guess[-1, :2] = goal[:2]
+        x_guess[-1, 3:] = goal[3:]
+    u_guess = np.column_stack(
+        [
+            np.clip(np.gradient(x_guess[:, 3], times), -vehicle.accel_max, vehicle.accel_max),
+            np.clip(np.gradient(x_guess[:, 4], times), -vehicle.alpha_max, vehicle.alpha_max),
+        ]
+    )
+    return duration, x_guess, u_guess

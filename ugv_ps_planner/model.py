@@ -1,0 +1,147 @@
+"""Differential-drive vehicle model: limits and the kinematics of the offset reference point.
+
+State ``X = (x, y, yaw, v, omega)``, control ``U = (u1, u2) = (dv/dt, domega/dt)``. ``(x, y)`` is
+the reference point C at distance ``d`` ahead of the wheel-axle midpoint A:
+
+    dx/dt = v cos(yaw) - d omega sin(yaw)
+    dy/dt = v sin(yaw) + d omega cos(yaw)     (the seed prints "- d omega cos": a sign error;
+    dyaw/dt = omega, dv/dt = u1, domega/dt = u2   differentiate y_C = y_A + d sin(yaw) to check)
+
+The node converts between the odometry frame (base_link at A) and C with :func:`axle_to_reference`
+and :func:`reference_to_axle`.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, fields
+from typing import Optional, Tuple
+
+import casadi as ca
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+FloatArray = NDArray[np.float64]
+
+STATE_NAMES = ("x", "y", "yaw", "v", "omega")
+CONTROL_NAMES = ("u1", "u2")
+N_STATE = 5
+N_CONTROL = 2
+
+
+@dataclass
+class VehicleParams:
+    """Vehicle geometry and limits (seed thesis defaults).
+
+    Attributes
+    ----------
+    radius : float
+        Radius of the circle that covers the vehicle, in m (seed: 0.42).
+    offset_d : float
+        Distance of the reference point ahead of the axle midpoint, in m (default 0).
+    v_max : float
+        Speed limit, m/s. Reverse is limited to ``v_min``.
+    omega_max : float
+        Yaw-rate limit, rad/s.
+    accel_max : float
+        Limit on ``|dv/dt|``, m/s^2.
+    alpha_max : float
+        Limit on ``|domega/dt|``, rad/s^2.
+    v_min : float, optional
+        Lowest (most negative) speed; defaults to ``-v_max`` as in the seed.
+    a_lat : float, optional
+        Lateral-acceleration limit ``|v omega| <= a_lat`` (Choi); ``None`` disables it.
+    """
+
+    radius: float = 0.42
+    offset_d: float = 0.0
+    v_max: float = 3.0
+    omega_max: float = 10.0
+    accel_max: float = 5.0
+    alpha_max: float = 5.0
+    v_min: Optional[float] = None
+    a_lat: Optional[float] = None
+
+    def __post_init__(self) -> None:
+        self.validate()
+
+    def validate(self) -> None:
+        """Raise ``ValueError`` naming the first invalid field."""
+        for f in fields(self):
+            value = getattr(self, f.name)
+            if value is None:
+                continue
+            if not isinstance(value, (int, float)) or isinstance(value, bool) or not math.isfinite(value):
+                raise ValueError(f"vehicle.{f.name}: must be a finite number, got {value!r}")
+        for name in ("radius", "v_max", "omega_max", "accel_max", "alpha_max"):
+            if getattr(self, name) <= 0:
+                raise ValueError(f"vehicle.{name}: must be > 0, got {getattr(self, name)}")
+        if self.offset_d < 0:
+            raise ValueError(f"vehicle.offset_d: must be >= 0, got {self.offset_d}")
+        if self.v_min is not None and self.v_min > 0:
+            raise ValueError(f"vehicle.v_min: must be <= 0, got {self.v_min}")
+        if self.a_lat is not None and self.a_lat <= 0:
+            raise ValueError(f"vehicle.a_lat: must be > 0 or null, got {self.a_lat}")
+
+    @property
+    def speed_min(self) -> float:
+        """The lowest allowed speed (``v_min`` or ``-v_max``)."""
+        return -self.v_max if self.v_min is None else float(self.v_min)
+
+    def control_bounds(self) -> Tuple[FloatArray, FloatArray]:
+        """Return ``(u_lb, u_ub)``."""
+        ub = np.array([self.accel_max, self.alpha_max])
+        return -ub, ub
+
+    def velocity_bounds(self) -> Tuple[FloatArray, FloatArray]:
+        """Return the bounds of ``(v, omega)``."""
+        return np.array([self.speed_min, -self.omega_max]), np.array([self.v_max, self.omega_max])
+
+
+def kinematics_casadi(x: ca.SX, u: ca.SX, d: ca.SX) -> ca.SX:
+    """Return ``dX/dt`` for the offset-point kinematics (CasADi symbols)."""
+    yaw, v, omega = x[2], x[3], x[4]
+    return ca.vertcat(
+        v * ca.cos(yaw) - d * omega * ca.sin(yaw),
+        v * ca.sin(yaw) + d * omega * ca.cos(yaw),
+        omega,
+        u[0],
+        u[1],
+    )
+
+
+def kinematics(x: ArrayLike, u: ArrayLike, d: float) -> FloatArray:
+    """Return ``dX/dt`` for the offset-point kinematics (numpy, broadcasting over rows)."""
+    xa = np.asarray(x, dtype=float)
+    ua = np.asarray(u, dtype=float)
+    yaw, v, omega = xa[..., 2], xa[..., 3], xa[..., 4]
+    return np.stack(
+        [
+            v * np.cos(yaw) - d * omega * np.sin(yaw),
+            v * np.sin(yaw) + d * omega * np.cos(yaw),
+            omega,
+            ua[..., 0],
+            ua[..., 1],
+        ],
+        axis=-1,
+    )
+
+
+def axle_to_reference(x: float, y: float, yaw: float, d: float) -> Tuple[float, float]:
+    """Map the axle-midpoint position A to the reference point C = A + d (cos yaw, sin yaw)."""
+    return x + d * math.cos(yaw), y + d * math.sin(yaw)
+
+
+def reference_to_axle(x: float, y: float, yaw: float, d: float) -> Tuple[float, float]:
+    """Inverse of :func:`axle_to_reference`."""
+    return x - d * math.cos(yaw), y - d * math.sin(yaw)
+
+
+def wrap_angle(angle: ArrayLike) -> FloatArray:
+    """Wrap angles to ``[-pi, pi)``."""
+    return (np.asarray(angle, dtype=float) + np.pi) % (2.0 * np.pi) - np.pi
+
+
+def unwrap_near(angle: float, reference: float) -> float:
+    """Return the representative of ``angle`` (mod 2 pi) closest to ``reference``."""
+    return float(reference + wrap_angle(angle - reference))

@@ -1,0 +1,814 @@
+"""Generic Chebyshev pseudospectral (PS) transcription of optimal control problems.
+
+The problem is
+
+    minimise    M(x(0), x(tf), tf, p) + integral_0^tf L(x, u, t, p) dt
+    subject to  dx/dt = f(x, u, p)
+                g_lb <= g(x, u, t, tf, p) <= g_ub     (path constraints)
+                b_lb <= b(x(0), u(0), x(tf), u(tf), tf, p) <= b_ub     (boundary constraints)
+                box bounds on x, u, on the first and last node, and on tf.
+
+It is transcribed on ``n + 1`` Chebyshev-Gauss-Lobatto nodes (``n`` is the polynomial degree)
+with the defect ``D X = (tf / 2) f(X, U)`` at every node and Clenshaw-Curtis quadrature for the
+Lagrange term. Path constraints are enforced at the nodes *and*, optionally, at ``check_points``
+extra points inside each node interval, where the states and controls are obtained with the
+barycentric interpolation matrix (linear in the node values). That is what stops a solution from
+cutting a corner of an obstacle between two nodes.
+
+The NLP is built once with CasADi (SX graph, exact Hessian) for a given problem, degree and
+check-point density. Everything that changes from solve to solve is a runtime input: the
+parameter vector ``p``, all box bounds (hence boundary conditions and free/fixed final time:
+``tf_lb == tf_ub`` fixes it), path-constraint bounds, the initial guess and the warm start.
+
+A failed solve is a :class:`OCPResult` with ``success=False`` and IPOPT's status string; it never
+raises. Misuse (wrong shapes, non-finite inputs) raises :class:`ValueError`.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field, replace
+from typing import Callable, Dict, List, Optional, Sequence, Tuple
+
+import casadi as ca
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from . import chebyshev as cheb
+
+FloatArray = NDArray[np.float64]
+SX = ca.SX
+
+DynamicsFn = Callable[[SX, SX, SX], SX]
+LagrangeFn = Callable[[SX, SX, SX, SX], SX]
+MayerFn = Callable[[SX, SX, SX, SX], SX]
+PathFn = Callable[[SX, SX, SX, SX, SX], SX]
+BoundaryFn = Callable[[SX, SX, SX, SX, SX, SX], SX]
+
+#: IPOPT return statuses counted as a converged solve.
+SUCCESS_STATUSES = ("Solve_Succeeded", "Solved_To_Acceptable_Level")
+
+
+def _vec(values: ArrayLike, size: int, name: str, allow_inf: bool = False) -> FloatArray:
+    """Return ``values`` as a float vector of ``size``, broadcasting scalars; check finiteness."""
+    arr = np.asarray(values, dtype=float)
+    if arr.ndim == 0:
+        arr = np.full(size, float(arr))
+    arr = arr.ravel()
+    if arr.size != size:
+        raise ValueError(f"{name} must have {size} entries, got {arr.size}")
+    bad = np.isnan(arr) if allow_inf else ~np.isfinite(arr)
+    if bad.any():
+        raise ValueError(f"{name} has non-finite entries: {arr}")
+    return arr
+
+
+@dataclass
+class OCPBounds:
+    """Box bounds of one solve. ``None`` entries fall back to the general state/control bounds.
+
+    Attributes
+    ----------
+    x_lb, x_ub : array_like
+        State bounds at every node and check point.
+    u_lb, u_ub : array_like
+        Control bounds.
+    tf_lb, tf_ub : float
+        Final-time bounds; equal values fix the final time.
+    x0_lb, x0_ub, xf_lb, xf_ub : array_like, optional
+        Bounds on the first and last node states (boundary conditions: equal bounds fix them).
+    u0_lb, u0_ub, uf_lb, uf_ub : array_like, optional
+        Bounds on the first and last node controls (e.g. fixed terminal controls).
+    path_lb, path_ub : array_like, optional
+        Path-constraint bounds; default to the problem's.
+    """
+
+    x_lb: ArrayLike
+    x_ub: ArrayLike
+    u_lb: ArrayLike
+    u_ub: ArrayLike
+    tf_lb: float
+    tf_ub: float
+    x0_lb: Optional[ArrayLike] = None
+    x0_ub: Optional[ArrayLike] = None
+    xf_lb: Optional[ArrayLike] = None
+    xf_ub: Optional[ArrayLike] = None
+    u0_lb: Optional[ArrayLike] = None
+    u0_ub: Optional[ArrayLike] = None
+    uf_lb: Optional[ArrayLike] = None
+    uf_ub: Optional[ArrayLike] = None
+    path_lb: Optional[ArrayLike] = None
+    path_ub: Optional[ArrayLike] = None
+
+
+@dataclass
+class OCPDefinition:
+    """A continuous-time optimal control problem (see the module docstring).
+
+    The callables receive and return CasADi ``SX`` column vectors. ``t`` is the time since the
+    start of the trajectory (``t0 = 0``).
+
+    Attributes
+    ----------
+    n_x, n_u, n_p : int
+        Numbers of states, controls and runtime parameters.
+    dynamics : callable
+        ``f(x, u, p) -> dx/dt``.
+    lagrange : callable, optional
+        ``L(x, u, t, p)``, integrated over ``[0, tf]``.
+    mayer : callable, optional
+        ``M(x0, xf, tf, p)``.
+    path : callable, optional
+        ``g(x, u, t, tf, p)``, enforced at nodes (and check points).
+    path_lb, path_ub : array_like
+        Default bounds of ``path``.
+    boundary : callable, optional
+        ``b(x0, u0, xf, uf, tf, p)``.
+    boundary_lb, boundary_ub : array_like
+        Bounds of ``boundary``.
+    state_names, control_names : sequence of str
+        Used in messages and plots.
+    """
+
+    n_x: int
+    n_u: int
+    dynamics: DynamicsFn
+    n_p: int = 0
+    lagrange: Optional[LagrangeFn] = None
+    mayer: Optional[MayerFn] = None
+    path: Optional[PathFn] = None
+    path_lb: ArrayLike = ()
+    path_ub: ArrayLike = ()
+    boundary: Optional[BoundaryFn] = None
+    boundary_lb: ArrayLike = ()
+    boundary_ub: ArrayLike = ()
+    state_names: Sequence[str] = ()
+    control_names: Sequence[str] = ()
+
+
+@dataclass
+class SolverOptions:
+    """IPOPT settings for cold and warm solves.
+
+    Attributes
+    ----------
+    tol : float
+        IPOPT convergence tolerance.
+    constr_viol_tol : float
+        Absolute constraint-violation tolerance at convergence.
+    acceptable_tol : float
+        Tolerance for "solved to acceptable level".
+    max_iter : int
+        Iteration cap for a cold solve.
+    warm_max_iter : int
+        Iteration cap for a warm-started solve.
+    max_wall_time : float
+        Wall-clock budget per solve in seconds (IPOPT ``max_wall_time``); ``inf`` for none.
+    mu_strategy : str
+        IPOPT barrier update, ``"adaptive"`` or ``"monotone"``.
+    warm_mu_init : float
+        Initial barrier parameter of a warm-started solve.
+    linear_solver : str
+        IPOPT linear solver (``"mumps"`` ships with CasADi).
+    mumps_pivot_order : int
+        MUMPS fill-reducing ordering (0 = AMD). On these small KKT systems the ordering is
+        redone every solve, and AMD is the cheapest.
+    mumps_scaling : bool
+        MUMPS matrix scaling and permuting scaling. Off by default: measured 15-25 % faster
+        at N = 20 with 8 slots, with the same iterates on the seed cases.
+    print_level : int
+        IPOPT verbosity, 0 to 12.
+    """
+
+    tol: float = 1e-6
+    constr_viol_tol: float = 1e-6
+    acceptable_tol: float = 1e-4
+    max_iter: int = 500
+    warm_max_iter: int = 200
+    max_wall_time: float = float("inf")
+    mu_strategy: str = "adaptive"
+    warm_mu_init: float = 1e-4
+    linear_solver: str = "mumps"
+    mumps_pivot_order: int = 0
+    mumps_scaling: bool = False
+    print_level: int = 0
+
+    def ipopt(self, warm: bool) -> Dict[str, object]:
+        """Return the ``nlpsol`` option dictionary for a cold or a warm solver."""
+        opts: Dict[str, object] = {
+            "ipopt.tol": self.tol,
+            "ipopt.constr_viol_tol": self.constr_viol_tol,
+            "ipopt.acceptable_tol": self.acceptable_tol,
+            "ipopt.acceptable_iter": 5,
+            "ipopt.max_iter": self.warm_max_iter if warm else self.max_iter,
+            "ipopt.mu_strategy": self.mu_strategy,
+            "ipopt.linear_solver": self.linear_solver,
+            "ipopt.print_level": self.print_level,
+            "ipopt.sb": "yes",
+            "print_time": False,
+            "error_on_fail": False,
+        }
+        if self.linear_solver == "mumps":
+            opts["ipopt.mumps_pivot_order"] = int(self.mumps_pivot_order)
+            if not self.mumps_scaling:
+                opts["ipopt.mumps_scaling"] = 0
+                opts["ipopt.mumps_permuting_scaling"] = 0
+        if np.isfinite(self.max_wall_time):
+            opts["ipopt.max_wall_time"] = float(self.max_wall_time)
+        if warm:
+            opts.update(
+                {
+                    "ipopt.warm_start_init_point": "yes",
+                    "ipopt.mu_init": self.warm_mu_init,
+                    "ipopt.warm_start_bound_push": 1e-6,
+                    "ipopt.warm_start_slack_bound_push": 1e-6,
+                    "ipopt.warm_start_mult_bound_push": 1e-6,
+                    "ipopt.warm_start_bound_frac": 1e-6,
+                    "ipopt.warm_start_slack_bound_frac": 1e-6,
+                }
+            )
+        return opts
+
+
+@dataclass
+class OCPGuess:
+    """An initial guess at the nodes: final time, states ``(n+1, n_x)``, controls ``(n+1, n_u)``."""
+
+    tf: float
+    x: FloatArray
+    u: FloatArray
+
+
+@dataclass
+class WarmStart:
+    """Primal and dual starting point of the NLP (decision vector and multipliers)."""
+
+    z: FloatArray
+    lam_x: FloatArray
+    lam_g: FloatArray
+
+
+@dataclass
+class OCPResult:
+    """The outcome of one solve, evaluable at any time.
+
+    Attributes
+    ----------
+    success : bool
+        IPOPT converged (to tolerance or acceptable level).
+    status : str
+        IPOPT's return status, e.g. ``"Solve_Succeeded"`` or ``"Infeasible_Problem_Detected"``.
+    tf : float
+        Final time.
+    cost : float
+        Objective value.
+    iterations : int
+        IPOPT iterations.
+    solve_time : float
+        Wall-clock seconds of the solver call.
+    tau : numpy.ndarray
+        CGL nodes, shape ``(n+1,)``.
+    x, u : numpy.ndarray
+        Node states ``(n+1, n_x)`` and controls ``(n+1, n_u)``.
+    warm : WarmStart
+        Primal-dual point for warm-starting a later solve.
+    p : numpy.ndarray
+        The parameter vector used.
+    max_violation : float
+        Largest constraint violation of the returned point (at nodes and check points).
+    """
+
+    success: bool
+    status: str
+    tf: float
+    cost: float
+    iterations: int
+    solve_time: float
+    tau: FloatArray
+    x: FloatArray
+    u: FloatArray
+    warm: WarmStart
+    p: FloatArray
+    max_violation: float = 0.0
+
+    @property
+    def n(self) -> int:
+        """Polynomial degree."""
+        return self.tau.size - 1
+
+    @property
+    def t(self) -> FloatArray:
+        """Node times in ``[0, tf]``."""
+        return cheb.map_to_time(self.tau, 0.0, self.tf)
+
+    def evaluate(self, t: ArrayLike) -> Tuple[FloatArray, FloatArray]:
+        """Evaluate states and controls at times ``t`` (clamped to ``[0, tf]``).
+
+        Returns arrays of shape ``(len(t), n_x)`` and ``(len(t), n_u)``.
+        """
+        times = np.clip(np.atleast_1d(np.asarray(t, dtype=float)), 0.0, self.tf)
+        mat = cheb.interpolation_matrix(self.n, cheb.map_to_tau(times, 0.0, self.tf))
+        return mat @ self.x, mat @ self.u
+
+    def state(self, t: ArrayLike) -> FloatArray:
+        """States at times ``t``, shape ``(len(t), n_x)``."""
+        return self.evaluate(t)[0]
+
+    def control(self, t: ArrayLike) -> FloatArray:
+        """Controls at times ``t``, shape ``(len(t), n_u)``."""
+        return self.evaluate(t)[1]
+
+    def sample(self, count: int = 200) -> Tuple[FloatArray, FloatArray, FloatArray]:
+        """Return ``count`` equally spaced times with the states and controls there."""
+        times = np.linspace(0.0, self.tf, max(int(count), 2))
+        xs, us = self.evaluate(times)
+        return times, xs, us
+
+
+@dataclass
+class _Layout:
+    """Where each decision variable and constraint row sits in time, for shifting warm starts.
+
+    ``tau`` is the computational time of a row (NaN for rows not tied to a time) and ``key`` the
+    component it belongs to; rows with the same key form one function of time.
+    """
+
+    tau: FloatArray
+    key: NDArray[np.int64]
+
+
+def _layout(blocks: List[Tuple[FloatArray, NDArray[np.int64]]]) -> _Layout:
+    """Concatenate per-block ``(tau, key)`` arrays into one layout."""
+    if not blocks:
+        return _Layout(np.zeros(0), np.zeros(0, dtype=np.int64))
+    return _Layout(
+        np.concatenate([b[0] for b in blocks]), np.concatenate([b[1] for b in blocks])
+    )
+
+
+class PseudospectralOCP:
+    """A CGL pseudospectral NLP for an :class:`OCPDefinition`, built once and solved many times.
+
+    Parameters
+    ----------
+    problem : OCPDefinition
+        The continuous problem.
+    n : int
+        Polynomial degree (``n + 1`` nodes), ``n >= 2``.
+    default_bounds : OCPBounds
+        Bounds used when :meth:`solve` is not given any.
+    check_points : int
+        Extra path-constraint points strictly inside each node interval (0 disables them).
+    options : SolverOptions
+        IPOPT settings.
+    """
+
+    def __init__(
+        self,
+        problem: OCPDefinition,
+        n: int,
+        default_bounds: OCPBounds,
+        check_points: int = 0,
+        options: Optional[SolverOptions] = None,
+    ) -> None:
+        if int(n) != n or n < 2:
+            raise ValueError(f"polynomial degree n must be an integer >= 2, got {n!r}")
+        if check_points < 0:
+            raise ValueError(f"check_points must be >= 0, got {check_points}")
+        self.problem = problem
+        self.n = int(n)
+        self.check_points = int(check_points)
+        self.options = options or SolverOptions()
+        self.default_bounds = default_bounds
+        self.tau = cheb.cgl_nodes(self.n)
+        self.tau_check = cheb.check_points(self.n, self.check_points)
+        self._build()
+        self._solvers: Dict[bool, ca.Function] = {}
+        self._integrators: Dict[bytes, ca.Function] = {}
+
+    # ------------------------------------------------------------------ construction
+    def _path_dependencies(self) -> Tuple[NDArray[np.int64], NDArray[np.int64]]:
+        """Indices of the state and control components the path constraints depend on."""
+        pr = self.problem
+        x = SX.sym("x", pr.n_x)
+        u = SX.sym("u", pr.n_u)
+        g = pr.path(x, u, SX.sym("t"), SX.sym("tf"), SX.sym("p", pr.n_p))
+        used_x = [i for i in range(pr.n_x) if ca.depends_on(g, x[i])]
+        used_u = [i for i in range(pr.n_u) if ca.depends_on(g, u[i])]
+        return np.array(used_x, dtype=np.int64), np.array(used_u, dtype=np.int64)
+
+    def _build(self) -> None:
+        """Create the symbolic NLP and the layout used to shift warm starts.
+
+        Decision vector ``z = [vec(X), vec(U), vec(C), tf]`` (row-major per node). ``C`` holds
+        the *lifted* check-point values of the state/control components that the path
+        constraints use, tied to the nodes by ``C = E [X U]`` (``E`` the interpolation matrix).
+        Lifting keeps each check-point constraint local to its own two or three variables, so
+        the KKT matrix stays sparse: without it every check-point constraint couples all nodes.
+        """
+        pr = self.problem
+        n1 = self.n + 1
+        nx, nu, npar = pr.n_x, pr.n_u, pr.n_p
+        xs = SX.sym("X", n1, nx)
+        us = SX.sym("U", n1, nu)
+        tf = SX.sym("tf")
+        p = SX.sym("p", npar)
+        d = ca.DM(cheb.differentiation_matrix(self.n))
+        w = cheb.clenshaw_curtis_weights(self.n)
+        t_nodes = (ca.DM(self.tau) + 1.0) * tf / 2.0
+        n_check = self.tau_check.size if pr.path is not None else 0
+        if pr.path is not None:
+            self._used_x, self._used_u = self._path_dependencies()
+        else:
+            self._used_x = self._used_u = np.zeros(0, dtype=np.int64)
+        n_lift = self._used_x.size + self._used_u.size
+        cs = SX.sym("C", n_check, n_lift)
+        self._emat = cheb.interpolation_matrix(self.n, self.tau_check) if n_check else np.zeros((0, n1))
+        self._n_check = n_check
+        self._n_lift = n_lift
+
+        g_parts: List[SX] = []
+        # (lb, ub) per block; None marks the path block whose bounds are runtime inputs.
+        self._g_blocks: List[Optional[Tuple[FloatArray, FloatArray]]] = []
+        blocks: List[Tuple[FloatArray, NDArray[np.int64]]] = []
+        key = 0
+
+        # Dynamics defects D X - tf/2 f(X, U), ordered node-major.
+        f_rows = [pr.dynamics(xs[k, :].T, us[k, :].T, p).T for k in range(n1)]
+        defect = d @ xs - (tf / 2.0) * ca.vertcat(*f_rows)
+        g_parts.append(ca.reshape(defect.T, -1, 1))
+        self._g_blocks.append((np.zeros(n1 * nx), np.zeros(n1 * nx)))
+        blocks.append((np.repeat(self.tau, nx), np.tile(np.arange(nx), n1) + key))
+        key += nx
+
+        self._n_path = 0
+        self._path_rows = 0
+        if pr.path is not None:
+            if n_check:
+                # Lifting equalities C - E [X U]_used = 0.
+                nodes_used = ca.horzcat(xs[:, list(self._used_x)], us[:, list(self._used_u)])
+                lift = cs - ca.DM(self._emat) @ nodes_used
+                g_parts.append(ca.reshape(lift.T, -1, 1))
+                self._g_blocks.append((np.zeros(n_check * n_lift), np.zeros(n_check * n_lift)))
+                blocks.append(
+                    (np.repeat(self.tau_check, n_lift), np.tile(np.arange(n_lift), n_check) + key)
+                )
+                key += n_lift
+            rows = []
+            taus = []
+            for k in range(n1):
+                rows.append(pr.path(xs[k, :].T, us[k, :].T, t_nodes[k], tf, p))
+                taus.append(self.tau[k])
+            for j in range(n_check):
+                xc = [SX(0.0)] * nx
+                uc = [SX(0.0)] * nu
+                for col, i in enumerate(self._used_x):
+                    xc[i] = cs[j, col]
+                for col, i in enumerate(self._used_u):
+                    uc[i] = cs[j, self._used_x.size + col]
+                t_j = (self.tau_check[j] + 1.0) * tf / 2.0
+                rows.append(pr.path(ca.vertcat(*xc), ca.vertcat(*uc), t_j, tf, p))
+                taus.append(self.tau_check[j])
+            npath = rows[0].numel()
+            self._n_path = npath
+            self._path_rows = len(rows)
+            g_parts.append(ca.vertcat(*rows))
+            self._g_blocks.append(None)
+            blocks.append(
+                (np.repeat(np.array(taus), npath), np.tile(np.arange(npath), len(taus)) + key)
+            )
+            key += npath
+
+        self._n_boundary = 0
+        if pr.boundary is not None:
+            b = pr.boundary(xs[0, :].T, us[0, :].T, xs[-1, :].T, us[-1, :].T, tf, p)
+            self._n_boundary = b.numel()
+            g_parts.append(b)
+            self._g_blocks.append(
+                (
+                    _vec(pr.boundary_lb, self._n_boundary, "boundary_lb", True),
+                    _vec(pr.boundary_ub, self._n_boundary, "boundary_ub", True),
+                )
+            )
+            blocks.append((np.full(self._n_boundary, np.nan), np.arange(self._n_boundary) + key))
+            key += self._n_boundary
+
+        cost = SX(0.0)
+        if pr.lagrange is not None:
+            lag = [pr.lagrange(xs[k, :].T, us[k, :].T, t_nodes[k], p) for k in range(n1)]
+            cost += (tf / 2.0) * ca.dot(ca.DM(w), ca.vertcat(*lag))
+        if pr.mayer is not None:
+            cost += pr.mayer(xs[0, :].T, xs[-1, :].T, tf, p)
+
+        z = ca.vertcat(
+            ca.reshape(xs.T, -1, 1), ca.reshape(us.T, -1, 1), ca.reshape(cs.T, -1, 1), tf
+        )
+        g = ca.vertcat(*g_parts)
+        self._nlp = {"x": z, "p": p, "f": cost, "g": g}
+        self.n_z = z.numel()
+        self.n_g = g.numel()
+        self._g_layout = _layout(blocks)
+        self._z_layout = _layout(
+            [
+                (np.repeat(self.tau, nx), np.tile(np.arange(nx), n1)),
+                (np.repeat(self.tau, nu), np.tile(np.arange(nu), n1) + nx),
+                (np.repeat(self.tau_check, n_lift), np.tile(np.arange(n_lift), n_check) + nx + nu),
+                (np.array([np.nan]), np.array([nx + nu + n_lift])),
+            ]
+        )
+        self._g_fn = ca.Function("g", [z, p], [g])
+        self._f_fn = ca.Function("f", [z, p], [cost])
+        self.dynamics_fn = self._dynamics_function()
+
+    def _dynamics_function(self) -> ca.Function:
+        """Return ``f(x, u, p)`` as a CasADi function for re-integration."""
+        pr = self.problem
+        x = SX.sym("x", pr.n_x)
+        u = SX.sym("u", pr.n_u)
+        p = SX.sym("p", pr.n_p)
+        return ca.Function("dynamics", [x, u, p], [pr.dynamics(x, u, p)])
+
+    def _solver(self, warm: bool) -> ca.Function:
+        """Return (creating on first use) the cold or the warm-start IPOPT solver."""
+        if warm not in self._solvers:
+            self._solvers[warm] = ca.nlpsol(
+                "ps_warm" if warm else "ps_cold", "ipopt", self._nlp, self.options.ipopt(warm)
+            )
+        return self._solvers[warm]
+
+    # ------------------------------------------------------------------ packing
+    def _lifted(self, x: FloatArray, u: FloatArray) -> FloatArray:
+        """Check-point values ``E [X U]_used`` of the lifted components."""
+        if not self._n_check:
+            return np.zeros((0, self._n_lift))
+        return self._emat @ np.hstack([x[:, self._used_x], u[:, self._used_u]])
+
+    def pack(self, tf: float, x: ArrayLike, u: ArrayLike) -> FloatArray:
+        """Pack node states ``(n+1, n_x)``, controls ``(n+1, n_u)`` and ``tf`` into ``z``.
+
+        The lifted check-point variables are filled consistently by interpolation.
+        """
+        n1 = self.n + 1
+        xa = np.asarray(x, dtype=float).reshape(n1, self.problem.n_x)
+        ua = np.asarray(u, dtype=float).reshape(n1, self.problem.n_u)
+        return np.concatenate([xa.ravel(), ua.ravel(), self._lifted(xa, ua).ravel(), [float(tf)]])
+
+    def unpack(self, z: ArrayLike) -> Tuple[float, FloatArray, FloatArray]:
+        """Inverse of :meth:`pack` (dropping the lifted values): return ``(tf, x, u)``."""
+        za = np.asarray(z, dtype=float).ravel()
+        n1, nx, nu = self.n + 1, self.problem.n_x, self.problem.n_u
+        x = za[: n1 * nx].reshape(n1, nx)
+        u = za[n1 * nx : n1 * (nx + nu)].reshape(n1, nu)
+        return float(za[-1]), x, u
+
+    def bounds_vectors(
+        self, bounds: Optional[OCPBounds] = None
+    ) -> Tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+        """Return ``(lbx, ubx, lbg, ubg)`` for the NLP from an :class:`OCPBounds`."""
+        b = bounds or self.default_bounds
+        nx, nu, n1 = self.problem.n_x, self.problem.n_u, self.n + 1
+
+        def pick(value: Optional[ArrayLike], fallback: ArrayLike, size: int, name: str) -> FloatArray:
+            return _vec(fallback if value is None else value, size, name, True)
+
+        xl, xu = pick(None, b.x_lb, nx, "x_lb"), pick(None, b.x_ub, nx, "x_ub")
+        ul, uu = pick(None, b.u_lb, nu, "u_lb"), pick(None, b.u_ub, nu, "u_ub")
+        x_lb, x_ub = np.tile(xl, (n1, 1)), np.tile(xu, (n1, 1))
+        x_lb[0], x_ub[0] = pick(b.x0_lb, xl, nx, "x0_lb"), pick(b.x0_ub, xu, nx, "x0_ub")
+        x_lb[-1], x_ub[-1] = pick(b.xf_lb, xl, nx, "xf_lb"), pick(b.xf_ub, xu, nx, "xf_ub")
+        u_lb, u_ub = np.tile(ul, (n1, 1)), np.tile(uu, (n1, 1))
+        u_lb[0], u_ub[0] = pick(b.u0_lb, ul, nu, "u0_lb"), pick(b.u0_ub, uu, nu, "u0_ub")
+        u_lb[-1], u_ub[-1] = pick(b.uf_lb, ul, nu, "uf_lb"), pick(b.uf_ub, uu, nu, "uf_ub")
+        c_lb = np.tile(np.concatenate([xl[self._used_x], ul[self._used_u]]), self._n_check)
+        c_ub = np.tile(np.concatenate([xu[self._used_x], uu[self._used_u]]), self._n_check)
+        tf_lb, tf_ub = float(b.tf_lb), float(b.tf_ub)
+        if not (np.isfinite(tf_lb) and tf_lb > 0 and tf_ub >= tf_lb):
+            raise ValueError(f"final-time bounds must satisfy 0 < tf_lb <= tf_ub, got {tf_lb}, {tf_ub}")
+        lbx = np.concatenate([x_lb.ravel(), u_lb.ravel(), c_lb, [tf_lb]])
+        ubx = np.concatenate([x_ub.ravel(), u_ub.ravel(), c_ub, [tf_ub]])
+        if np.any(lbx > ubx):
+            idx = int(np.argmax(lbx > ubx))
+            raise ValueError(f"lower bound exceeds upper bound at decision variable {idx}")
+
+        lbg: List[FloatArray] = []
+        ubg: List[FloatArray] = []
+        for block in self._g_blocks:
+            if block is None:
+                plb = pick(b.path_lb, self.problem.path_lb, self._n_path, "path_lb")
+                pub = pick(b.path_ub, self.problem.path_ub, self._n_path, "path_ub")
+                lbg.append(np.tile(plb, self._path_rows))
+                ubg.append(np.tile(pub, self._path_rows))
+            else:
+                lbg.append(block[0])
+                ubg.append(block[1])
+        return lbx, ubx, np.concatenate(lbg), np.concatenate(ubg)
+
+    # ------------------------------------------------------------------ solving
+    def solve(
+        self,
+        p: Optional[ArrayLike] = None,
+        bounds: Optional[OCPBounds] = None,
+        guess: Optional[OCPGuess] = None,
+        warm_start: Optional[WarmStart] = None,
+    ) -> OCPResult:
+        """Solve the NLP.
+
+        Parameters
+        ----------
+        p : array_like, optional
+            Runtime parameters (length ``n_p``).
+        bounds : OCPBounds, optional
+            Box bounds of this solve; the defaults otherwise.
+        guess : OCPGuess, optional
+            Primal initial guess (cold start). Ignored when ``warm_start`` is given.
+        warm_start : WarmStart, optional
+            Primal-dual starting point, e.g. :meth:`shift` of a previous result.
+
+        Returns
+        -------
+        OCPResult
+            Never raises on solver failure: ``success`` and ``status`` say what happened.
+        """
+        pv = _vec(np.zeros(0) if p is None else p, self.problem.n_p, "p")
+        lbx, ubx, lbg, ubg = self.bounds_vectors(bounds)
+        args: Dict[str, object] = {"p": pv, "lbx": lbx, "ubx": ubx, "lbg": lbg, "ubg": ubg}
+        warm = warm_start is not None
+        if warm:
+            args["x0"] = np.clip(_vec(warm_start.z, self.n_z, "warm_start.z"), lbx, ubx)
+            args["lam_x0"] = _vec(warm_start.lam_x, self.n_z, "warm_start.lam_x")
+            args["lam_g0"] = _vec(warm_start.lam_g, self.n_g, "warm_start.lam_g")
+        elif guess is not None:
+            args["x0"] = np.clip(_vec(self.pack(guess.tf, guess.x, guess.u), self.n_z, "guess"), lbx, ubx)
+        else:
+            args["x0"] = np.clip(np.zeros(self.n_z), lbx, ubx)
+            args["x0"][-1] = max(lbx[-1], min(ubx[-1], 1.0))
+        solver = self._solver(warm)
+        start = time.perf_counter()
+        out = solver(**args)
+        elapsed = time.perf_counter() - start
+        stats = solver.stats()
+        return self._result(out, stats, elapsed, pv, lbx, ubx, lbg, ubg)
+
+    def _result(
+        self,
+        out: Dict[str, ca.DM],
+        stats: Dict[str, object],
+        elapsed: float,
+        p: FloatArray,
+        lbx: FloatArray,
+        ubx: FloatArray,
+        lbg: FloatArray,
+        ubg: FloatArray,
+    ) -> OCPResult:
+        """Assemble an :class:`OCPResult` from the solver output."""
+        z = np.asarray(out["x"]).ravel()
+        g = np.asarray(out["g"]).ravel()
+        status = str(stats.get("return_status", "unknown"))
+        finite = bool(np.all(np.isfinite(z)))
+        violation = float(
+            max(
+                np.max(np.maximum(lbg - g, 0.0), initial=0.0),
+                np.max(np.maximum(g - ubg, 0.0), initial=0.0),
+                np.max(np.maximum(lbx - z, 0.0), initial=0.0),
+                np.max(np.maximum(z - ubx, 0.0), initial=0.0),
+            )
+        ) if finite else float("inf")
+        success = status in SUCCESS_STATUSES and finite
+        tf, x, u = self.unpack(z)
+        return OCPResult(
+            success=success,
+            status=status if finite else "non_finite_solution",
+            tf=tf,
+            cost=float(out["f"]),
+            iterations=int(stats.get("iter_count", 0)),
+            solve_time=elapsed,
+            tau=self.tau.copy(),
+            x=x,
+            u=u,
+            warm=WarmStart(z, np.asarray(out["lam_x"]).ravel(), np.asarray(out["lam_g"]).ravel()),
+            p=p,
+            max_violation=violation,
+        )
+
+    def constraint_values(self, z: ArrayLike, p: Optional[ArrayLike] = None) -> FloatArray:
+        """Evaluate the NLP constraint vector ``g(z, p)`` (for reference solvers and tests)."""
+        pv = np.zeros(0) if p is None else np.asarray(p, dtype=float)
+        return np.asarray(self._g_fn(np.asarray(z, dtype=float), pv)).ravel()
+
+    def objective_value(self, z: ArrayLike, p: Optional[ArrayLike] = None) -> float:
+        """Evaluate the NLP objective at ``z`` (for reference solvers and tests)."""
+        pv = np.zeros(0) if p is None else np.asarray(p, dtype=float)
+        return float(self._f_fn(np.asarray(z, dtype=float), pv))
+
+    # ------------------------------------------------------------------ warm starts
+    def guess_from_result(self, result: OCPResult, dt: float = 0.0, tf: Optional[float] = None) -> OCPGuess:
+        """Re-interpolate ``result`` onto this grid, starting ``dt`` later, lasting ``tf``.
+
+        ``tf`` defaults to ``result.tf - dt`` (the remaining time of a free-final-time plan).
+        Times past the end of ``result`` hold its final values.
+        """
+        new_tf = float(tf) if tf is not None else max(result.tf - dt, 1e-3)
+        times = dt + cheb.map_to_time(self.tau, 0.0, new_tf)
+        xs, us = result.evaluate(times)
+        return OCPGuess(new_tf, xs, us)
+
+    def shift(
+        self,
+        result: OCPResult,
+        dt: float = 0.0,
+        tf: Optional[float] = None,
+        multipliers: str = "index",
+    ) -> WarmStart:
+        """Return a primal-dual warm start from ``result`` shifted ``dt`` forward in time.
+
+        Primal values are the re-interpolated polynomial (:meth:`guess_from_result`), so the
+        start is continuous in time. Multipliers are mapped in one of two ways:
+
+        * ``"index"`` (default): copied node for node. The new grid spans the remaining
+          trajectory on the same computational nodes, and PS multipliers are tied to node
+          indices (covector mapping), so for shifts that are small against the horizon this is
+          the closer estimate. It also keeps the spiky multipliers of briefly active obstacle
+          constraints intact, which time interpolation smears out. Measured at N = 20 with 8
+          slots, a 0.1 s shift converges in 2 IPOPT iterations this way against 4 with time
+          interpolation and 5 without multipliers.
+        * ``"time"``: re-interpolated in time per component (piecewise linear).
+        """
+        if multipliers not in ("index", "time"):
+            raise ValueError(f"multipliers must be 'index' or 'time', got {multipliers!r}")
+        guess = self.guess_from_result(result, dt, tf)
+        z = self.pack(guess.tf, guess.x, guess.u)
+        lam_x = np.zeros(self.n_z)
+        lam_g = np.zeros(self.n_g)
+        if result.warm.lam_x.size == self.n_z and result.warm.lam_g.size == self.n_g:
+            if multipliers == "index":
+                lam_x = result.warm.lam_x.copy()
+                lam_g = result.warm.lam_g.copy()
+            else:
+                lam_x = _shift_multipliers(result.warm.lam_x, self._z_layout, result.tf, guess.tf, dt)
+                lam_g = _shift_multipliers(result.warm.lam_g, self._g_layout, result.tf, guess.tf, dt)
+        return WarmStart(z, lam_x, lam_g)
+
+    def _integrator(self, tau_eval: FloatArray) -> ca.Function:
+        """A CVODES integrator of ``dx/dtau = tf/2 f(x, u(tau), p)`` with outputs at ``tau_eval``.
+
+        ``u(tau)`` is the Chebyshev series of the node controls (coefficients are parameters),
+        evaluated by the three-term recurrence, so the integrator is built once per grid.
+        """
+        cache_key = tau_eval.tobytes()
+        if cache_key in self._integrators:
+            return self._integrators[cache_key]
+        pr = self.problem
+        n1 = self.n + 1
+        x = SX.sym("x", pr.n_x)
+        tau = SX.sym("tau")
+        coeffs = SX.sym("c", n1, pr.n_u)
+        tf = SX.sym("tf")
+        p = SX.sym("p", pr.n_p)
+        t_prev, t_cur = SX.ones(1, 1), tau
+        u = coeffs[0, :].T + coeffs[1, :].T * tau
+        for j in range(2, n1):
+            t_prev, t_cur = t_cur, 2.0 * tau * t_cur - t_prev
+            u = u + coeffs[j, :].T * t_cur
+        rhs = (tf / 2.0) * pr.dynamics(x, u, p)
+        dae = {"x": x, "t": tau, "p": ca.vertcat(ca.reshape(coeffs, -1, 1), tf, p), "ode": rhs}
+        grid = [float(v) for v in tau_eval]
+        fn = ca.integrator(
+            "reintegrate", "cvodes", dae, -1.0, grid, {"abstol": 1e-9, "reltol": 1e-9, "max_num_steps": 100000}
+        )
+        self._integrators[cache_key] = fn
+        return fn
+
+    def reintegrate(self, result: OCPResult, tau_eval: ArrayLike) -> FloatArray:
+        """Integrate ``dx/dt = f(x, u(t), p)`` from ``x(0)`` with the interpolated controls.
+
+        Uses CVODES (adaptive order and step, tolerances 1e-9) on the computational grid
+        ``tau_eval`` in ``[-1, 1]``. Returns the states there, shape ``(len, n_x)``; NaN if the
+        integration fails.
+        """
+        grid = np.asarray(tau_eval, dtype=float).ravel()
+        vander = np.cos(np.arange(self.n + 1)[None, :] * np.arccos(np.clip(self.tau, -1, 1))[:, None])
+        coeffs = np.linalg.solve(vander, result.u)
+        fn = self._integrator(grid)
+        pvec = np.concatenate([coeffs.ravel(order="F"), [result.tf], result.p])
+        try:
+            out = fn(x0=result.x[0], p=pvec)
+        except RuntimeError:
+            return np.full((grid.size, self.problem.n_x), np.nan)
+        return np.asarray(out["xf"]).T
+
+
+def _shift_multipliers(
+    lam: FloatArray, layout: _Layout, tf_old: float, tf_new: float, dt: float
+) -> FloatArray:
+    """Re-interpolate multipliers in time per component key; untimed rows are copied."""
+    out = lam.copy()
+    timed = np.isfinite(layout.tau)
+    if not timed.any():
+        return out
+    t_old = cheb.map_to_time(layout.tau, 0.0, tf_old)
+    t_new = dt + cheb.map_to_time(layout.tau, 0.0, tf_new)
+    for k in np.unique(layout.key[timed]):
+        rows = np.flatnonzero(timed & (layout.key == k))
+        order = rows[np.argsort(t_old[rows], kind="stable")]
+        out[rows] = np.interp(t_new[rows], t_old[order], lam[order])
+    return out
