@@ -79,8 +79,11 @@ class UGVProblemConfig:
         Weight ``w_c`` of the ``1 / (d - r)`` clearance penalty.
     slots : int
         Number of obstacle slots in the NLP.
-    check_points : int
-        Clearance check points strictly inside each node interval (0 = nodes only, as the seed).
+    check_points : int, optional
+        Clearance check points strictly inside each node interval (0 = nodes only, as the
+        seed). ``None`` (default) picks ``max(3, ceil(64 / nodes) - 1)``, so that a coarse grid
+        still has about 64 constraint points and cannot jump over an obstacle between two of
+        them; that is 3 at N = 20.
     margin : float
         Clearance the optimiser keeps at every node and check point beyond the touching
         distance, m. It also absorbs the sag of the trajectory between check points.
@@ -100,6 +103,10 @@ class UGVProblemConfig:
         Re-integrate the controls with RK45 and report the position error.
     tighten_attempts : int
         Re-solves allowed when the dense check finds a cut corner.
+    tighten_limit : float
+        Largest dense-check deficit (m) that is treated as sag between check points and fixed
+        by raising the margin. A deeper violation means the path jumps over an obstacle between
+        constraint points; raising the margin is no remedy, so the solve fails at once.
     solver : SolverOptions
         IPOPT settings.
     """
@@ -109,7 +116,7 @@ class UGVProblemConfig:
     w_effort: float = 1.0
     w_clearance: float = 1.0
     slots: int = 8
-    check_points: int = 3
+    check_points: Optional[int] = None
     margin: float = 0.05
     verified_clearance: float = 0.0
     lateral_accel_limit: bool = False
@@ -119,6 +126,7 @@ class UGVProblemConfig:
     verify_samples: int = 25
     verify_integration: bool = True
     tighten_attempts: int = 3
+    tighten_limit: float = 0.5
     solver: SolverOptions = field(default_factory=SolverOptions)
 
     #: Fields whose change requires rebuilding the NLP.
@@ -133,12 +141,14 @@ class UGVProblemConfig:
             raise ValueError(f"nodes: must be an integer in [2, 200], got {self.nodes!r}")
         if self.objective not in OBJECTIVES:
             raise ValueError(f"objective: must be one of {', '.join(OBJECTIVES)}, got {self.objective!r}")
-        for name in ("w_effort", "w_clearance", "margin", "verified_clearance", "tf_min", "tf_max"):
+        for name in ("w_effort", "w_clearance", "margin", "verified_clearance", "tf_min", "tf_max", "tighten_limit"):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) or value < 0:
                 raise ValueError(f"{name}: must be a finite number >= 0, got {value!r}")
         for name, low in (("slots", 0), ("check_points", 0), ("verify_samples", 2), ("tighten_attempts", 0)):
             value = getattr(self, name)
+            if name == "check_points" and value is None:
+                continue
             if not isinstance(value, int) or isinstance(value, bool) or value < low:
                 raise ValueError(f"{name}: must be an integer >= {low}, got {value!r}")
         if not 0 < self.tf_min < self.tf_max:
@@ -148,6 +158,13 @@ class UGVProblemConfig:
             if len(tc) != 2 or not all(isinstance(v, (int, float)) and math.isfinite(v) for v in tc):
                 raise ValueError(f"terminal_controls: must be two finite numbers or null, got {self.terminal_controls!r}")
             self.terminal_controls = (float(tc[0]), float(tc[1]))
+
+    @property
+    def effective_check_points(self) -> int:
+        """The check-point density actually used (resolves the ``None`` default)."""
+        if self.check_points is not None:
+            return int(self.check_points)
+        return max(3, math.ceil(64 / self.nodes) - 1)
 
     @classmethod
     def field_names(cls) -> List[str]:
@@ -288,7 +305,7 @@ class UGVTrajectoryOptimizer:
             self._definition(),
             self.config.nodes,
             self._default_bounds(),
-            check_points=self.config.check_points,
+            check_points=self.config.effective_check_points,
             options=self.config.solver,
         )
         samples = self.config.verify_samples * self.config.nodes + 1
@@ -326,9 +343,14 @@ class UGVTrajectoryOptimizer:
                     value += p[2] * active * _clearance_penalty(gap)
             return value
 
+        v_max = self.vehicle.v_max
+        accel = self.vehicle.accel_max
+
         def mayer(x0: ca.SX, xf: ca.SX, tf: ca.SX, p: ca.SX) -> ca.SX:
+            # Time-to-go estimate from the horizon end: distance at top speed plus the time lost
+            # re-accelerating from the terminal speed, (v_max - v)^2 / (2 a v_max).
             dist = ca.sqrt((xf[0] - p[3]) ** 2 + (xf[1] - p[4]) ** 2 + 1e-6)
-            return p[5] * dist / self.vehicle.v_max
+            return p[5] * (dist / v_max + (v_max - xf[3]) ** 2 / (2.0 * accel * v_max))
 
         def path(x: ca.SX, u: ca.SX, t: ca.SX, tf: ca.SX, p: ca.SX) -> ca.SX:
             rows = [active * gap + (1.0 - active) for gap, active in gaps(x, t, p)]
@@ -467,8 +489,8 @@ class UGVTrajectoryOptimizer:
         shift : float
             Time elapsed since ``warm`` was computed, s.
         horizon : float, optional
-            Bounded-horizon mode: fixed ``tf = horizon``, free terminal state, cost-to-go
-            ``w_terminal |p(tf) - target| / v_max``.
+            Bounded-horizon mode: fixed ``tf = horizon``, free terminal state, time-to-go cost
+            toward ``target`` weighted by ``w_terminal`` (see the module docstring).
         target : tuple of float, optional
             Cost-to-go target in horizon mode (defaults to the goal position).
         w_terminal : float
@@ -539,7 +561,8 @@ class UGVTrajectoryOptimizer:
             verify_total += time.perf_counter() - t0
             deficit = self.config.verified_clearance - inflated
             cut = result.success and deficit > self.config.solver.constr_viol_tol
-            if not cut or attempts > self.config.tighten_attempts:
+            sag = deficit <= self.config.tighten_limit
+            if not cut or not sag or attempts > self.config.tighten_attempts:
                 break
             # The sag between check points does not depend on the margin, so raising the posed
             # radius by the deficit moves the whole arc out by that much.

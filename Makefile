@@ -1,0 +1,30 @@
+# One-command set-up: every target creates .venv (Python 3.11) and installs the package when needed.
+PYTHON ?= $(shell command -v python3.11 || command -v python3)
+VENV   := .venv
+PY     := $(VENV)/bin/python
+STAMP  := $(VENV)/.installed
+
+.PHONY: demo test bench clean
+
+$(STAMP): setup.py package.xml
+	test -x $(PY) || $(PYTHON) -m venv $(VENV)
+	$(PY) -m pip install --quiet --upgrade pip
+	$(PY) -m pip install --quiet -e '.[test]'
+	touch $(STAMP)
+
+## demo: the main job on the embedded default scenario (writes out/demo.json and out/demo.png)
+demo: $(STAMP)
+	$(PY) -m ugv_ps_planner.solve --json out/demo.json --plot out/demo.png
+
+## test: the whole test suite
+test: $(STAMP)
+	$(PY) -m pytest -q test
+
+## bench: the benchmarks (tables go to bench/results/)
+bench: $(STAMP)
+	$(PY) bench/table1.py
+	$(PY) bench/speed.py
+	$(PY) bench/convergence.py
+
+clean:
+	rm -rf $(VENV) out build install log

@@ -1,0 +1,8 @@
+name: thesis_free_60_30
+description: "Thesis: obstacle-free, yaw 60 deg at the start and 30 deg at the goal."
+vehicle: {radius: 0.42, offset_d: 0.0, v_max: 3.0, omega_max: 10.0, accel_max: 5.0, alpha_max: 5.0}
+bounds: {x: [-50, 50], y: [-50, 50]}
+start: {x: 0.0, y: 0.0, yaw: 1.0471975512, v: 0.0, omega: 0.0}
+goal: {x: 30.0, y: 30.0, yaw: 0.5235987756}
+objective: time_effort
+obstacles: []

@@ -1,0 +1,45 @@
+"""Install ugv_ps_planner (ament_python package; also pip-installable into a virtualenv)."""
+
+from glob import glob
+
+from setuptools import find_packages, setup
+
+PACKAGE = "ugv_ps_planner"
+
+setup(
+    name=PACKAGE,
+    version="0.1.0",
+    packages=find_packages(exclude=["test", "bench"]),
+    data_files=[
+        ("share/ament_index/resource_index/packages", [f"resource/{PACKAGE}"]),
+        (f"share/{PACKAGE}", ["package.xml"]),
+        (f"share/{PACKAGE}/config", glob("config/*.yaml")),
+        (f"share/{PACKAGE}/scenarios", glob("scenarios/*.yaml")),
+    ],
+    python_requires=">=3.10",
+    install_requires=[
+        "setuptools",
+        "numpy>=1.24",
+        "scipy>=1.10",
+        "casadi>=3.6",
+        "pyyaml>=6",
+        "matplotlib>=3.6",
+        "ros-jazzy-rclpy",
+        "ros-jazzy-common-interfaces",
+        "ros-jazzy-rmw-fastrtps-cpp",
+    ],
+    extras_require={
+        "test": ["pytest>=7", "hypothesis>=6", "flake8", "pydocstyle"],
+    },
+    zip_safe=True,
+    maintainer="ugv_ps_planner developers",
+    maintainer_email="dev@ugv-ps-planner.invalid",
+    description="Chebyshev pseudospectral minimum-time planner for differential-drive UGVs (ROS 2 Jazzy).",
+    license="Apache-2.0",
+    tests_require=["pytest"],
+    entry_points={
+        "console_scripts": [
+            "solve = ugv_ps_planner.solve:main",
+        ],
+    },
+)

@@ -1,0 +1,193 @@
+"""The UGV problem: analytic optimum, kinematics, dense clearance, warm starts, options."""
+
+import math
+
+import numpy as np
+import pytest
+
+from ugv_ps_planner.model import VehicleParams, kinematics, unwrap_near
+from ugv_ps_planner.obstacles import CircleObstacle
+from ugv_ps_planner.ugv_problem import Goal, UGVProblemConfig, UGVTrajectoryOptimizer, Workspace
+
+PI4 = math.pi / 4
+START = np.array([0.0, 0.0, PI4, 0.0, 0.0])
+GOAL = Goal(30.0, 30.0, PI4)
+T_STAR = math.hypot(30, 30) / 3.0 + 3.0 / 5.0  # 14.742 s
+
+
+def optimizer(**kwargs) -> UGVTrajectoryOptimizer:
+    vehicle = kwargs.pop("vehicle", VehicleParams())
+    return UGVTrajectoryOptimizer(vehicle, UGVProblemConfig(**kwargs))
+
+
+@pytest.mark.parametrize("nodes", [20, 30])
+def test_minimum_time_matches_analytic_optimum(nodes):
+    solution = optimizer(nodes=nodes, objective="time", slots=0).solve(START, GOAL)
+    assert solution.success, solution.status
+    assert T_STAR == pytest.approx(14.742, abs=1e-3)
+    assert solution.tf == pytest.approx(T_STAR, rel=5e-3)
+    # Rest to rest on the straight line at the speed limit.
+    assert np.max(solution.x[:, 3]) == pytest.approx(3.0, abs=1e-6)
+    np.testing.assert_allclose(solution.x[-1], [30, 30, PI4, 0, 0], atol=1e-6)
+    assert solution.integration_error < 1e-3
+
+
+def test_offset_kinematics_sign_by_finite_differences():
+    """y_C = y_A + d sin(yaw): differentiating the axle trajectory must give the model's rate."""
+    d = 0.3
+    t = np.linspace(0.0, 2.0, 2001)
+    yaw = 0.4 + 0.8 * t - 0.2 * t**2
+    omega = 0.8 - 0.4 * t
+    v = 1.0 + 0.5 * np.sin(t)
+    dt = t[1] - t[0]
+    xa = np.concatenate([[0.0], np.cumsum(0.5 * (v[1:] * np.cos(yaw[1:]) + v[:-1] * np.cos(yaw[:-1])) * dt)])
+    ya = np.concatenate([[0.0], np.cumsum(0.5 * (v[1:] * np.sin(yaw[1:]) + v[:-1] * np.sin(yaw[:-1])) * dt)])
+    xc = xa + d * np.cos(yaw)
+    yc = ya + d * np.sin(yaw)
+    fd = np.stack([np.gradient(xc, dt), np.gradient(yc, dt)], axis=1)[5:-5]
+    state = np.stack([xc, yc, yaw, v, omega], axis=1)[5:-5]
+    model = kinematics(state, np.zeros((state.shape[0], 2)), d)[:, :2]
+    np.testing.assert_allclose(model, fd, atol=2e-5)
+    # The seed's printed sign (- d omega cos yaw) is measurably wrong.
+    seed_ydot = v[5:-5] * np.sin(yaw[5:-5]) - d * omega[5:-5] * np.cos(yaw[5:-5])
+    assert np.max(np.abs(seed_ydot - fd[:, 1])) > 0.1
+
+
+def test_offset_point_solution_is_dynamically_consistent():
+    vehicle = VehicleParams(offset_d=0.25)
+    solution = optimizer(vehicle=vehicle, nodes=20, slots=0).solve(START, Goal(20.0, 5.0, 0.0))
+    assert solution.success
+    assert solution.integration_error < 1e-2
+
+
+@pytest.mark.parametrize("nodes", [6, 9])
+def test_large_obstacle_dense_clearance_non_negative_at_low_node_counts(nodes):
+    """The seed's failed cases: at 6-9 nodes the trajectory cut the obstacle between nodes."""
+    obstacle = CircleObstacle(15.0, 15.0, 3.0)
+    solution = optimizer(nodes=nodes, slots=1).solve(START, GOAL, [obstacle])
+    assert solution.success, solution.status
+    assert solution.min_clearance >= 0.0
+    # Check independently on a much finer grid than the verifier's.
+    t = np.linspace(0, solution.tf, 20001)
+    pos = solution.state(t)[:, :2]
+    gap = np.hypot(pos[:, 0] - 15, pos[:, 1] - 15) - 3.0 - 0.42
+    assert gap.min() >= -1e-9
+
+
+@pytest.mark.parametrize("nodes", [7, 9])
+def test_nodes_only_constraints_cut_the_obstacle_and_check_points_fix_it(nodes):
+    """With constraints at the nodes only (the seed's transcription) the path jumps across the
+    obstacle between two nodes; the dense check rejects it. Check points prevent it."""
+    obstacle = CircleObstacle(15.0, 15.0, 3.0)
+    raw = optimizer(nodes=nodes, slots=1, check_points=0, margin=0.0).solve(START, GOAL, [obstacle])
+    assert raw.min_clearance < -1.0
+    assert not raw.success and raw.status == "collision_between_nodes"
+    assert raw.attempts == 1  # too deep to be sag: no pointless tightening
+    fixed = optimizer(nodes=nodes, slots=1, check_points=3, margin=0.0).solve(START, GOAL, [obstacle])
+    assert fixed.success and fixed.min_clearance >= -1e-6
+
+
+def test_sag_between_check_points_is_removed_by_tightening():
+    """A minimum-time path wrapping round a circle sags inside it between check points; with no
+    margin to absorb it, the verifier's tightening re-solve pushes the arc out until the dense
+    check passes, at a negligible cost in time."""
+    obstacle = CircleObstacle(10.0, 0.3, 4.0)
+    start, goal = [0.0, 0.0, 0.0, 0.0, 0.0], Goal(20.0, 0.0, 0.0)
+    settings = dict(nodes=30, slots=1, check_points=1, margin=0.0, objective="time")
+    loose = optimizer(tighten_attempts=0, **settings).solve(start, goal, [obstacle])
+    tight = optimizer(tighten_attempts=4, **settings).solve(start, goal, [obstacle])
+    assert loose.min_clearance < -1e-4
+    assert not loose.success and loose.status == "collision_between_nodes"
+    assert tight.success and tight.attempts > 1 and tight.min_clearance >= 0.0
+    assert tight.tf == pytest.approx(loose.tf, rel=1e-3)
+
+
+def test_warm_start_after_shift_needs_fewer_iterations_than_cold():
+    obstacles = [CircleObstacle(15.0, 15.0, 3.0), CircleObstacle(20, 20, 0.5, -1.06, -1.06)]
+    opt = optimizer(nodes=20, slots=8)
+    cold = opt.solve(START, GOAL, obstacles)
+    shifted_start = cold.state(0.1)[0]
+    moved = [o.shifted(0.1) for o in obstacles]
+    warm = opt.solve(shifted_start, GOAL, moved, warm=cold, shift=0.1)
+    cold_again = opt.solve(shifted_start, GOAL, moved)
+    assert cold.success and warm.success and cold_again.success
+    assert warm.iterations < cold_again.iterations
+    assert warm.tf == pytest.approx(cold_again.tf, rel=1e-3)
+    assert warm.tf == pytest.approx(cold.tf - 0.1, rel=2e-3)
+
+
+def test_fixed_terminal_controls():
+    solution = optimizer(nodes=16, slots=0, terminal_controls=(-1.0, 0.0)).solve(START, GOAL)
+    assert solution.success
+    np.testing.assert_allclose(solution.u[-1], [-1.0, 0.0], atol=1e-7)
+
+
+def test_lateral_acceleration_limit_holds():
+    vehicle = VehicleParams(a_lat=0.5)
+    goal = Goal(10.0, 10.0, -math.pi / 2)
+    free = optimizer(nodes=20, slots=0).solve(START, goal)
+    limited = optimizer(vehicle=vehicle, nodes=20, slots=0, lateral_accel_limit=True).solve(START, goal)
+    assert free.success and limited.success
+    t = np.linspace(0, limited.tf, 2001)
+    x = limited.state(t)
+    assert np.max(np.abs(x[:, 3] * x[:, 4])) <= 0.5 + 1e-2
+    assert np.max(np.abs(free.state(np.linspace(0, free.tf, 2001))[:, 3:5].prod(axis=1))) > 0.6
+    assert limited.tf > free.tf
+
+
+def test_time_effort_clearance_objective_keeps_farther_away():
+    obstacle = CircleObstacle(15.0, 15.0, 3.0)
+    plain = optimizer(nodes=16, slots=1).solve(START, GOAL, [obstacle])
+    shy = optimizer(nodes=16, slots=1, objective="time_effort_clearance", w_clearance=2.0).solve(START, GOAL, [obstacle])
+    assert plain.success and shy.success
+    assert shy.min_clearance > plain.min_clearance + 0.2
+
+
+def test_horizon_mode_makes_minimum_time_progress_toward_the_goal():
+    """Fixed 5 s horizon toward a far goal: with the time objective the vehicle covers what the
+    bang-bang optimum covers from rest, 0.5 a (v/a)^2 + v (5 - v/a) = 14.1 m, and ends at top
+    speed (the cost-to-go values terminal speed)."""
+    opt = optimizer(nodes=12, slots=1, objective="time")
+    far_goal = Goal(45.0, 45.0, PI4)
+    solution = opt.solve(START, far_goal, [CircleObstacle(8.0, 8.0, 1.5)], horizon=5.0)
+    assert solution.success, solution.status
+    assert solution.tf == pytest.approx(5.0)
+    assert np.hypot(*solution.x[-1, :2]) == pytest.approx(14.1, abs=0.3)
+    assert solution.x[-1, 3] == pytest.approx(3.0, abs=1e-3)
+    assert solution.min_clearance >= 0.0
+
+
+def test_parked_slots_do_not_change_the_answer():
+    obstacle = CircleObstacle(15.0, 15.0, 3.0)
+    one = optimizer(nodes=14, slots=1).solve(START, GOAL, [obstacle])
+    eight = optimizer(nodes=14, slots=8).solve(START, GOAL, [obstacle])
+    assert one.tf == pytest.approx(eight.tf, rel=1e-6)
+
+
+def test_goal_yaw_unwrapping_takes_the_short_turn():
+    opt = optimizer(nodes=12, slots=0)
+    xf = opt.unwrapped_goal(np.array([0.0, 0.0, 3.0, 0, 0]), Goal(-10.0, 0.5, -3.0))
+    assert xf[2] == pytest.approx(-3.0 + 2 * math.pi)
+    assert unwrap_near(-3.0, 3.0) == pytest.approx(-3.0 + 2 * math.pi)
+
+
+def test_misuse_is_reported():
+    opt = optimizer(nodes=8, slots=1)
+    with pytest.raises(ValueError, match="slots"):
+        opt.solve(START, GOAL, [CircleObstacle(5, 5, 1), CircleObstacle(9, 9, 1)])
+    with pytest.raises(ValueError, match="start must be 5 finite"):
+        opt.solve([0, 0, np.nan, 0, 0], GOAL)
+    with pytest.raises(ValueError, match="objective"):
+        UGVProblemConfig(objective="fastest")
+    with pytest.raises(ValueError, match="nodes"):
+        UGVProblemConfig(nodes=1)
+    with pytest.raises(ValueError, match="a_lat"):
+        optimizer(nodes=8, lateral_accel_limit=True)
+
+
+def test_workspace_bounds_are_respected():
+    ws = Workspace(-1.0, 31.0, -1.0, 31.0)
+    obstacle = CircleObstacle(15.0, 15.0, 3.0)
+    solution = optimizer(nodes=16, slots=1).solve(START, GOAL, [obstacle], workspace=ws)
+    assert solution.success
+    assert solution.x[:, :2].min() >= -1.0 - 1e-6 and solution.x[:, :2].max() <= 31.0 + 1e-6
