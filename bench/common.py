@@ -1,0 +1,66 @@
+"""Shared helpers for the benchmarks: machine description, statistics, result files."""
+
+from __future__ import annotations
+
+import datetime as _dt
+import json
+import os
+import platform
+import statistics
+import sys
+from pathlib import Path
+from typing import Any, Dict, Iterable, List, Sequence
+
+ROOT = Path(__file__).resolve().parents[1]
+RESULTS = ROOT / "bench" / "results"
+sys.path.insert(0, str(ROOT))
+os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+os.environ.setdefault("ROS_DOMAIN_ID", "77")
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+
+
+def machine() -> str:
+    """One line describing the CPU, core count, Python and CasADi versions, and the date."""
+    cpu = platform.processor() or "unknown CPU"
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                cpu = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    import casadi
+
+    return (
+        f"{cpu}, {os.cpu_count()} cores, Python {platform.python_version()}, "
+        f"CasADi {casadi.__version__}, {_dt.date.today().isoformat()}"
+    )
+
+
+def median(values: Iterable[float]) -> float:
+    """Median of a non-empty iterable."""
+    return float(statistics.median(list(values)))
+
+
+def percentile(values: Sequence[float], q: float) -> float:
+    """The q-th percentile (0..100), linear interpolation."""
+    import numpy as np
+
+    return float(np.percentile(np.asarray(values, dtype=float), q))
+
+
+def markdown_table(headers: List[str], rows: List[List[Any]]) -> str:
+    """A GitHub markdown table."""
+    lines = ["| " + " | ".join(headers) + " |", "|" + "|".join("---" for _ in headers) + "|"]
+    for row in rows:
+        lines.append("| " + " | ".join(str(c) for c in row) + " |")
+    return "\n".join(lines)
+
+
+def write_results(name: str, markdown: str, data: Dict[str, Any]) -> Path:
+    """Write ``bench/results/<name>.md`` and ``.json``; return the markdown path."""
+    RESULTS.mkdir(parents=True, exist_ok=True)
+    md_path = RESULTS / f"{name}.md"
+    md_path.write_text(markdown + "\n", encoding="utf-8")
+    (RESULTS / f"{name}.json").write_text(json.dumps(data, indent=1, default=float), encoding="utf-8")
+    return md_path
