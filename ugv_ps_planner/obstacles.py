@@ -1,15 +1,19 @@
-"""Circular obstacles and their constant-velocity prediction.
+"""Circular obstacles: constant-velocity prediction, tracking, sensing range, relevance.
 
 An obstacle is a circle of ``radius`` whose centre moves as ``(x + vx t, y + vy t)`` from the time
 it was described (``t = 0``). ``growth`` inflates the predicted radius linearly with prediction
 time, ``radius + growth t``, to cover velocity uncertainty.
+
+:class:`ObstacleTracker` turns position-only observations into such predictions with one
+constant-velocity Kalman filter per identity; :func:`in_sensing_range` and
+:func:`select_relevant` pick what the optimiser's fixed number of slots should hold.
 """
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Iterable, List, Sequence, Tuple
+from typing import Iterable, List, Optional, Protocol, Sequence, Tuple
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -125,3 +129,182 @@ def point_in_obstacle(
         if math.hypot(x - cx, y - cy) < ob.radius + clearance:
             return True, i
     return False, -1
+
+
+# ---------------------------------------------------------------------------- tracking
+@dataclass
+class TrackerConfig:
+    """Settings of the per-identity constant-velocity Kalman filter.
+
+    Attributes
+    ----------
+    position_noise : float
+        Standard deviation of an observed centre, m.
+    accel_noise : float
+        Standard deviation of the white acceleration that drives the velocity, m/s^2.
+    initial_speed_std : float
+        Velocity standard deviation of a new track, m/s.
+    timeout : float
+        A track not observed for this long is dropped, s.
+    inflation_sigma : float
+        Predicted radii grow at ``inflation_sigma`` times the velocity standard deviation.
+    max_growth : float
+        Cap on that growth rate, m/s.
+    """
+
+    position_noise: float = 0.05
+    accel_noise: float = 0.1
+    initial_speed_std: float = 3.0
+    timeout: float = 1.0
+    inflation_sigma: float = 2.0
+    max_growth: float = 0.5
+
+    def __post_init__(self) -> None:
+        for name in ("position_noise", "accel_noise", "initial_speed_std", "timeout", "inflation_sigma", "max_growth"):
+            value = getattr(self, name)
+            if not math.isfinite(value) or value < 0:
+                raise ValueError(f"tracker.{name}: must be a finite number >= 0, got {value!r}")
+        if self.timeout <= 0:
+            raise ValueError(f"tracker.timeout: must be > 0, got {self.timeout!r}")
+
+
+@dataclass
+class Track:
+    """Filter state of one obstacle: ``s = [x, y, vx, vy]`` with covariance ``P`` at ``stamp``."""
+
+    ident: str
+    s: FloatArray
+    P: FloatArray
+    radius: float
+    stamp: float
+    first_seen: float
+    updates: int = 1
+
+    def speed_std(self) -> float:
+        """Largest standard deviation of the velocity estimate, m/s."""
+        return float(math.sqrt(max(np.linalg.eigvalsh(self.P[2:, 2:]).max(), 0.0)))
+
+
+def _transition(dt: float, accel_noise: float) -> Tuple[FloatArray, FloatArray]:
+    """Constant-velocity transition matrix and process noise over ``dt``."""
+    f = np.eye(4)
+    f[0, 2] = f[1, 3] = dt
+    q1 = np.array([[dt**3 / 3.0, dt**2 / 2.0], [dt**2 / 2.0, dt]]) * accel_noise**2
+    q = np.zeros((4, 4))
+    q[np.ix_([0, 2], [0, 2])] = q1
+    q[np.ix_([1, 3], [1, 3])] = q1
+    return f, q
+
+
+class ObstacleTracker:
+    """Tracks circular obstacles by identity and estimates their velocities.
+
+    Observations carry positions only; each identity gets a constant-velocity Kalman filter.
+    Observations older than their track are ignored, and tracks expire after ``timeout``.
+    """
+
+    def __init__(self, config: Optional[TrackerConfig] = None) -> None:
+        self.config = config or TrackerConfig()
+        self.tracks: dict = {}
+
+    def reset(self) -> None:
+        """Forget every track."""
+        self.tracks.clear()
+
+    def update(self, observations: Iterable["ObstacleObservationLike"], now: float) -> List[str]:
+        """Fuse observations; drop expired tracks; return the identities of new tracks."""
+        created: List[str] = []
+        cfg = self.config
+        r = np.eye(2) * cfg.position_noise**2
+        h = np.zeros((2, 4))
+        h[0, 0] = h[1, 1] = 1.0
+        for ob in sorted(observations, key=lambda o: o.stamp):
+            track = self.tracks.get(ob.ident)
+            if track is None:
+                p0 = np.diag([cfg.position_noise**2] * 2 + [cfg.initial_speed_std**2] * 2)
+                self.tracks[ob.ident] = Track(ob.ident, np.array([ob.x, ob.y, 0.0, 0.0]), p0, ob.radius, ob.stamp, ob.stamp)
+                created.append(ob.ident)
+                continue
+            dt = ob.stamp - track.stamp
+            if dt < 0:
+                continue
+            f, q = _transition(dt, cfg.accel_noise)
+            s = f @ track.s
+            p = f @ track.P @ f.T + q
+            innovation = np.array([ob.x, ob.y]) - h @ s
+            gain = p @ h.T @ np.linalg.inv(h @ p @ h.T + r)
+            track.s = s + gain @ innovation
+            track.P = (np.eye(4) - gain @ h) @ p
+            track.P = 0.5 * (track.P + track.P.T)
+            track.radius = ob.radius
+            track.stamp = ob.stamp
+            track.updates += 1
+        self.prune(now)
+        return created
+
+    def prune(self, now: float) -> List[str]:
+        """Drop tracks not observed within the timeout; return their identities."""
+        stale = [k for k, t in self.tracks.items() if now - t.stamp > self.config.timeout]
+        for key in stale:
+            del self.tracks[key]
+        return stale
+
+    def remove(self, ident: str) -> None:
+        """Forget one track (e.g. a DELETE marker)."""
+        self.tracks.pop(ident, None)
+
+    def predict(self, t: float, inflate: bool = True) -> List[CircleObstacle]:
+        """Every track as a :class:`CircleObstacle` described at time ``t``.
+
+        The centre is the filter prediction; with ``inflate`` the radius grows over the
+        prediction gap and keeps growing at ``inflation_sigma`` times the velocity uncertainty.
+        """
+        out = []
+        for track in self.tracks.values():
+            dt = max(t - track.stamp, 0.0)
+            x, y, vx, vy = track.s
+            growth = min(self.config.inflation_sigma * track.speed_std(), self.config.max_growth) if inflate else 0.0
+            out.append(
+                CircleObstacle(x + vx * dt, y + vy * dt, track.radius + growth * dt, vx, vy, growth, track.ident)
+            )
+        return out
+
+
+class ObstacleObservationLike(Protocol):
+    """Anything with ``ident, x, y, radius, stamp`` (see :class:`interfaces.ObstacleObservation`)."""
+
+    ident: str
+    x: float
+    y: float
+    radius: float
+    stamp: float
+
+
+def in_sensing_range(observations: Iterable[ObstacleObservationLike], x: float, y: float, sensing_range: float) -> List:
+    """Observations whose circle reaches within ``sensing_range`` of ``(x, y)``."""
+    return [o for o in observations if math.hypot(o.x - x, o.y - y) - o.radius <= sensing_range]
+
+
+def select_relevant(
+    obstacles: Sequence[CircleObstacle],
+    path_times: FloatArray,
+    path_xy: FloatArray,
+    count: int,
+    vehicle_radius: float,
+    time_weight: float = 0.5,
+) -> List[CircleObstacle]:
+    """The ``count`` obstacles that matter most along a predicted vehicle path.
+
+    For each obstacle, the closest approach between its prediction and the path (sampled at
+    ``path_times``) gives a surface gap ``g`` and a time ``t*``; the score ``g + time_weight t*``
+    ranks near and imminent obstacles first (``time_weight`` in m/s trades distance for time).
+    """
+    if len(obstacles) <= count:
+        return list(obstacles)
+    scores = []
+    for ob in obstacles:
+        gaps = np.hypot(*(path_xy - ob.position(path_times)).T) - ob.radius_at(path_times) - vehicle_radius
+        k = int(np.argmin(gaps))
+        scores.append(gaps[k] + time_weight * path_times[k])
+    order = np.argsort(scores, kind="stable")[:count]
+    return [obstacles[i] for i in order]

@@ -1,0 +1,121 @@
+"""Types shared by the planners, the simulator, the benchmarks and the ROS node (no ROS here).
+
+Every local planner (the PS receding-horizon planner and the baselines) implements
+:class:`LocalPlanner`: it receives time-stamped state estimates, a goal and raw obstacle
+observations (identity, position, radius, time stamp: never velocities), and returns a
+``(v, omega)`` command for any time. States refer to the planning reference point (see
+:mod:`ugv_ps_planner.model`).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Dict, List, Optional, Protocol, Sequence, Tuple
+
+import numpy as np
+from numpy.typing import NDArray
+
+from .ugv_problem import Goal
+
+FloatArray = NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class StateEstimate:
+    """A time-stamped estimate of the vehicle state ``(x, y, yaw, v, omega)``."""
+
+    t: float
+    x: float
+    y: float
+    yaw: float
+    v: float = 0.0
+    omega: float = 0.0
+
+    def vector(self) -> FloatArray:
+        """The state as ``[x, y, yaw, v, omega]``."""
+        return np.array([self.x, self.y, self.yaw, self.v, self.omega], dtype=float)
+
+    def is_finite(self) -> bool:
+        """True when every field is a finite number."""
+        return all(math.isfinite(v) for v in (self.t, self.x, self.y, self.yaw, self.v, self.omega))
+
+
+@dataclass(frozen=True)
+class ObstacleObservation:
+    """One sighting of a circular obstacle: identity, centre, radius and time stamp."""
+
+    ident: str
+    x: float
+    y: float
+    radius: float
+    stamp: float
+
+    def is_valid(self) -> bool:
+        """True when finite, with a positive radius."""
+        return all(math.isfinite(v) for v in (self.x, self.y, self.radius, self.stamp)) and self.radius > 0
+
+
+@dataclass
+class PlannerStats:
+    """Counters every planner keeps (the simulator and the node report them).
+
+    Attributes
+    ----------
+    replans : int
+        Trajectory computations attempted.
+    solve_times : list of float
+        Wall-clock seconds of each computation.
+    solver_failures : int
+        Computations that did not produce a usable (verified) plan.
+    fallbacks : int
+        Times the planner fell back (kept a still-safe old plan, or braked).
+    brakes : int
+        Fallbacks that commanded an emergency stop.
+    reasons : dict
+        Replans by trigger (``periodic``, ``goal``, ``new_obstacle``, ``predicted_collision``, ...).
+    """
+
+    replans: int = 0
+    solve_times: List[float] = field(default_factory=list)
+    solver_failures: int = 0
+    fallbacks: int = 0
+    brakes: int = 0
+    reasons: Dict[str, int] = field(default_factory=dict)
+
+    def count_reason(self, reason: str) -> None:
+        """Increment the counter of a replan trigger."""
+        self.reasons[reason] = self.reasons.get(reason, 0) + 1
+
+    def solve_ms(self) -> Dict[str, Optional[float]]:
+        """Median, 95th percentile and maximum solve time in milliseconds (None if no solves)."""
+        if not self.solve_times:
+            return {"median": None, "p95": None, "max": None}
+        ms = np.asarray(self.solve_times) * 1e3
+        return {"median": float(np.median(ms)), "p95": float(np.percentile(ms, 95)), "max": float(ms.max())}
+
+
+class LocalPlanner(Protocol):
+    """What the simulator, the benchmarks and the node need from a planner."""
+
+    name: str
+    stats: PlannerStats
+
+    def set_goal(self, goal: Goal, now: float) -> None:
+        """Set (or change) the goal."""
+
+    def clear_goal(self) -> None:
+        """Forget the goal: the vehicle stops."""
+
+    def update(self, state: StateEstimate, observations: Sequence[ObstacleObservation], now: float) -> None:
+        """Ingest a state estimate and the observations since the last call; replan if due."""
+
+    def command(self, state: StateEstimate, now: float) -> Tuple[float, float]:
+        """The ``(v, omega)`` command at time ``now`` (always finite)."""
+
+    @property
+    def goal_reached(self) -> bool:
+        """True once the goal tolerances are met (the planner then commands a stop)."""
+
+    def plan_samples(self, now: float, count: int = 40) -> Optional[FloatArray]:
+        """The current plan from ``now`` on, as rows ``(t, x, y)``, or None."""
