@@ -22,6 +22,16 @@ from .obstacles import CircleObstacle
 FloatArray = NDArray[np.float64]
 
 
+def resample(polyline: FloatArray, samples: int) -> FloatArray:
+    """``samples`` points equally spaced in arc length along ``polyline`` (rows ``x, y``)."""
+    pts = np.asarray(polyline, dtype=float)
+    arc = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(pts, axis=0).T))])
+    if arc[-1] <= 1e-12:
+        return np.repeat(pts[:1], samples, axis=0)
+    s = np.linspace(0.0, arc[-1], samples)
+    return np.column_stack([np.interp(s, arc, pts[:, 0]), np.interp(s, arc, pts[:, 1])])
+
+
 def bend_path(
     start: Tuple[float, float],
     goal: Tuple[float, float],
@@ -30,6 +40,7 @@ def bend_path(
     samples: int = 80,
     times: Optional[FloatArray] = None,
     passes: int = 30,
+    through: Optional[FloatArray] = None,
 ) -> FloatArray:
     """Return ``samples`` points from ``start`` to ``goal`` pushed outside the obstacles.
 
@@ -47,11 +58,18 @@ def bend_path(
         Time of each sample, for moving obstacles; ``t = 0`` otherwise.
     passes : int
         Push-and-smooth iterations.
+    through : numpy.ndarray, optional
+        A polyline to start from (e.g. a grid route) instead of the straight segment. Its
+        corners are rounded by at least ``passes // 2`` smoothing passes (each followed by the
+        push out of the obstacles), since a heading jump makes a poor dynamic guess.
     """
-    s = np.linspace(0.0, 1.0, samples)
     p0 = np.asarray(start, dtype=float)
     p1 = np.asarray(goal, dtype=float)
-    pts = p0[None, :] + s[:, None] * (p1 - p0)[None, :]
+    if through is not None and len(through) >= 2:
+        pts = resample(np.vstack([p0, np.asarray(through, dtype=float)[1:-1], p1]), samples)
+    else:
+        s = np.linspace(0.0, 1.0, samples)
+        pts = p0[None, :] + s[:, None] * (p1 - p0)[None, :]
     direction = p1 - p0
     length = float(np.hypot(*direction))
     normal = np.array([-direction[1], direction[0]]) / length if length > 1e-9 else np.array([0.0, 1.0])
@@ -78,11 +96,11 @@ def bend_path(
             away = away + 0.5 * side * normal
             away /= np.maximum(np.hypot(away[:, 0], away[:, 1]), 1e-9)[:, None]
             pts[inside] = centre[inside] + away * radius * 1.05
+        if not moved and (through is None or _ >= passes // 2):
+            break
         smoothed = pts.copy()
         smoothed[1:-1] = 0.25 * pts[:-2] + 0.5 * pts[1:-1] + 0.25 * pts[2:]
         pts = smoothed
-        if not moved:
-            break
     return pts
 
 
@@ -121,6 +139,7 @@ def straight_guess(
     tf: Optional[float] = None,
     speed_fraction: float = 0.8,
     accel_fraction: float = 0.6,
+    route: Optional[FloatArray] = None,
 ) -> Tuple[float, FloatArray, FloatArray]:
     """Return ``(tf, X, U)`` at the nodes ``tau`` for a bent-line guess with a speed profile.
 
@@ -128,16 +147,18 @@ def straight_guess(
     drives the whole path and stops at the goal, and ``tf`` is its duration. With ``tf`` shorter
     than that (a bounded horizon) it drives the same profile for ``tf`` seconds and ends short of
     the goal; with ``tf`` longer, the profile is slowed down uniformly to last ``tf``.
+    ``route`` (a polyline from start to goal, e.g. :class:`~ugv_ps_planner.route.Route`) replaces
+    the straight segment as the path to bend.
     """
     start = np.asarray(start, dtype=float)
     goal = np.asarray(goal, dtype=float)
     v_cruise = speed_fraction * vehicle.v_max
     accel = accel_fraction * vehicle.accel_max
-    path = bend_path(start[:2], goal[:2], (), clearance)
+    path = bend_path(start[:2], goal[:2], (), clearance, through=route)
     if obstacles:
         arc = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(path, axis=0).T))])
         pt, ps, _ = speed_profile(arc[-1], start[3], v_cruise, accel)
-        path = bend_path(start[:2], goal[:2], obstacles, clearance, times=np.interp(arc, ps, pt))
+        path = bend_path(start[:2], goal[:2], obstacles, clearance, times=np.interp(arc, ps, pt), through=route)
     arc = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(path, axis=0).T))])
     pt, ps, pv = speed_profile(arc[-1], start[3], v_cruise, accel)
     natural = float(pt[-1])

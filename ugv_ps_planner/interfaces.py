@@ -74,6 +74,8 @@ class PlannerStats:
         Fallbacks that commanded an emergency stop.
     reasons : dict
         Replans by trigger (``periodic``, ``goal``, ``new_obstacle``, ``predicted_collision``, ...).
+    failure_statuses : dict
+        Failed computations by solver status.
     """
 
     replans: int = 0
@@ -82,6 +84,12 @@ class PlannerStats:
     fallbacks: int = 0
     brakes: int = 0
     reasons: Dict[str, int] = field(default_factory=dict)
+    failure_statuses: Dict[str, int] = field(default_factory=dict)
+
+    def count_failure(self, status: str) -> None:
+        """Count a failed computation and its status."""
+        self.solver_failures += 1
+        self.failure_statuses[status] = self.failure_statuses.get(status, 0) + 1
 
     def count_reason(self, reason: str) -> None:
         """Increment the counter of a replan trigger."""

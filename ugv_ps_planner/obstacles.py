@@ -1,8 +1,10 @@
 """Circular obstacles: constant-velocity prediction, tracking, sensing range, relevance.
 
 An obstacle is a circle of ``radius`` whose centre moves as ``(x + vx t, y + vy t)`` from the time
-it was described (``t = 0``). ``growth`` inflates the predicted radius linearly with prediction
-time, ``radius + growth t``, to cover velocity uncertainty.
+it was described (``t = 0``). ``growth`` inflates the predicted radius with prediction time to
+cover velocity uncertainty, saturating at ``growth_cap``: ``radius + cap tanh(growth t / cap)``
+(linear, ``radius + growth t``, with an infinite cap). Without the cap a long horizon would see a
+barely-tracked obstacle swell to many metres.
 
 :class:`ObstacleTracker` turns position-only observations into such predictions with one
 constant-velocity Kalman filter per identity; :func:`in_sensing_range` and
@@ -34,7 +36,9 @@ class CircleObstacle:
     vx, vy : float
         Velocity, m/s (zero for a static obstacle).
     growth : float
-        Radius growth with prediction time, m/s (>= 0).
+        Initial rate of radius growth with prediction time, m/s (>= 0).
+    growth_cap : float
+        Largest inflation, m (> 0; ``inf`` for linear growth).
     ident : str
         Track identity (free text).
     """
@@ -46,6 +50,7 @@ class CircleObstacle:
     vy: float = 0.0
     growth: float = 0.0
     ident: str = ""
+    growth_cap: float = math.inf
 
     def __post_init__(self) -> None:
         for name in ("x", "y", "radius", "vx", "vy", "growth"):
@@ -56,6 +61,8 @@ class CircleObstacle:
             raise ValueError(f"obstacle radius must be > 0, got {self.radius}")
         if self.growth < 0:
             raise ValueError(f"obstacle growth must be >= 0, got {self.growth}")
+        if not self.growth_cap > 0:
+            raise ValueError(f"obstacle growth_cap must be > 0, got {self.growth_cap}")
 
     @property
     def moving(self) -> bool:
@@ -69,19 +76,35 @@ class CircleObstacle:
 
     def radius_at(self, t: ArrayLike) -> FloatArray:
         """Predicted (inflated) radius at times ``t``."""
-        return self.radius + self.growth * np.atleast_1d(np.asarray(t, dtype=float))
+        times = np.atleast_1d(np.asarray(t, dtype=float))
+        return self.radius + inflation(times, self.growth, self.growth_cap)
 
     def shifted(self, dt: float) -> "CircleObstacle":
         """The same obstacle described ``dt`` seconds later (its prediction re-based)."""
+        dt = max(dt, 0.0)
+        grown = float(inflation(np.array([dt]), self.growth, self.growth_cap)[0])
+        cap = self.growth_cap - grown if math.isfinite(self.growth_cap) else math.inf
+        # The saturating growth continues from where it is: its slope there, and what is left.
+        rate = self.growth if not math.isfinite(self.growth_cap) else self.growth * (1.0 - (grown / self.growth_cap) ** 2)
         return CircleObstacle(
             self.x + self.vx * dt,
             self.y + self.vy * dt,
-            self.radius + self.growth * max(dt, 0.0),
+            self.radius + grown,
             self.vx,
             self.vy,
-            self.growth,
+            max(rate, 0.0),
             self.ident,
+            max(cap, 1e-6),
         )
+
+
+def inflation(times: FloatArray, growth: float, cap: float) -> FloatArray:
+    """Radius inflation ``cap tanh(growth t / cap)`` (``growth t`` when ``cap`` is infinite)."""
+    if growth == 0.0:
+        return np.zeros_like(times)
+    if not math.isfinite(cap):
+        return growth * times
+    return cap * np.tanh(growth * times / cap)
 
 
 def surface_clearance(
@@ -150,6 +173,8 @@ class TrackerConfig:
         Predicted radii grow at ``inflation_sigma`` times the velocity standard deviation.
     max_growth : float
         Cap on that growth rate, m/s.
+    max_inflation : float
+        Cap on the inflation itself, m (the growth saturates there).
     """
 
     position_noise: float = 0.05
@@ -158,14 +183,18 @@ class TrackerConfig:
     timeout: float = 1.0
     inflation_sigma: float = 2.0
     max_growth: float = 0.5
+    max_inflation: float = 1.0
 
     def __post_init__(self) -> None:
-        for name in ("position_noise", "accel_noise", "initial_speed_std", "timeout", "inflation_sigma", "max_growth"):
+        for name in ("position_noise", "accel_noise", "initial_speed_std", "timeout", "inflation_sigma", "max_growth",
+                     "max_inflation"):
             value = getattr(self, name)
             if not math.isfinite(value) or value < 0:
                 raise ValueError(f"tracker.{name}: must be a finite number >= 0, got {value!r}")
         if self.timeout <= 0:
             raise ValueError(f"tracker.timeout: must be > 0, got {self.timeout!r}")
+        if self.max_inflation <= 0:
+            raise ValueError(f"tracker.max_inflation: must be > 0, got {self.max_inflation!r}")
 
 
 @dataclass
@@ -257,16 +286,17 @@ class ObstacleTracker:
         """Every track as a :class:`CircleObstacle` described at time ``t``.
 
         The centre is the filter prediction; with ``inflate`` the radius grows over the
-        prediction gap and keeps growing at ``inflation_sigma`` times the velocity uncertainty.
+        prediction gap and keeps growing, from ``inflation_sigma`` times the velocity uncertainty,
+        saturating at ``max_inflation``.
         """
         out = []
         for track in self.tracks.values():
             dt = max(t - track.stamp, 0.0)
             x, y, vx, vy = track.s
             growth = min(self.config.inflation_sigma * track.speed_std(), self.config.max_growth) if inflate else 0.0
-            out.append(
-                CircleObstacle(x + vx * dt, y + vy * dt, track.radius + growth * dt, vx, vy, growth, track.ident)
-            )
+            base = CircleObstacle(track.s[0], track.s[1], track.radius, vx, vy, growth, track.ident,
+                                  self.config.max_inflation)
+            out.append(base.shifted(dt))
         return out
 
 

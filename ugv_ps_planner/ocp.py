@@ -528,6 +528,11 @@ class PseudospectralOCP:
         p = SX.sym("p", pr.n_p)
         return ca.Function("dynamics", [x, u, p], [pr.dynamics(x, u, p)])
 
+    def prepare(self) -> None:
+        """Create both IPOPT solvers now, so that the first solve is not slowed by it."""
+        self._solver(False)
+        self._solver(True)
+
     def _solver(self, warm: bool) -> ca.Function:
         """Return (creating on first use) the cold or the warm-start IPOPT solver."""
         if warm not in self._solvers:

@@ -1,9 +1,10 @@
-"""Matplotlib figures for open-loop solutions (headless, Agg backend)."""
+"""Matplotlib figures: open-loop solutions, closed-loop runs and their animation (Agg backend)."""
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
-from typing import Optional, Sequence
+from typing import TYPE_CHECKING, Optional, Sequence
 
 import matplotlib
 
@@ -14,6 +15,10 @@ from matplotlib.patches import Circle  # noqa: E402
 
 from .obstacles import CircleObstacle  # noqa: E402
 from .ugv_problem import UGVSolution, Workspace  # noqa: E402
+
+if TYPE_CHECKING:  # pragma: no cover
+    from .scenario import Scenario
+    from .sim import SimResult
 
 
 def draw_obstacles(ax: plt.Axes, obstacles: Sequence[CircleObstacle], times: np.ndarray, label_moving: bool = True) -> None:
@@ -115,5 +120,132 @@ def plot_solution(
     fig.tight_layout()
     Path(path).parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def plot_run(result: "SimResult", scenario: "Scenario", path: str) -> str:
+    """Closed-loop figure: executed path with obstacle tracks, clearance, speeds and commands."""
+    times, states = result.times, result.states
+    fig = plt.figure(figsize=(13, 7.5))
+    grid = fig.add_gridspec(3, 2, width_ratios=[1.35, 1.0])
+    ax = fig.add_subplot(grid[:, 0])
+    veh = scenario.vehicle
+    snaps = np.linspace(0, len(times) - 1, 7).astype(int)
+    cmap = plt.get_cmap("viridis")
+    for j, ob in enumerate(scenario.obstacles):
+        track = result.obstacle_centres[:, j, :]
+        alive = result.obstacle_present[:, j]
+        if not alive.any():
+            continue
+        if ob.moving:
+            ax.plot(track[alive, 0], track[alive, 1], color="tab:red", lw=0.8, ls=":")
+        else:
+            ax.add_patch(Circle(track[alive][0], ob.radius, color="0.35", alpha=0.8, zorder=2))
+    for n, k in enumerate(snaps):
+        colour = cmap(n / max(len(snaps) - 1, 1))
+        for j, ob in enumerate(scenario.obstacles):
+            if ob.moving and result.obstacle_present[k, j]:
+                ax.add_patch(Circle(result.obstacle_centres[k, j], ob.radius, fc=colour, ec="k", lw=0.5, alpha=0.45, zorder=3))
+        ax.add_patch(Circle(states[k, :2], veh.radius, fc="none", ec=colour, lw=1.5, zorder=5))
+        ax.annotate(f"{times[k]:.1f}s", states[k, :2], fontsize=7, xytext=(4, 4), textcoords="offset points", zorder=6)
+    ax.plot(states[:, 0], states[:, 1], color="tab:blue", lw=2, label=f"executed ({result.metrics['planner']})", zorder=4)
+    for t_goal, (gx, gy, _) in result.goals:
+        ax.plot(gx, gy, "*", color="tab:green", ms=14, zorder=6, label="goal" if t_goal == 0 else f"goal from {t_goal:.1f}s")
+    ax.plot(*states[0, :2], "s", color="tab:green", ms=8, label="start", zorder=6)
+    if math.isfinite(scenario.sensing_range):
+        ax.add_patch(Circle(states[0, :2], scenario.sensing_range, fill=False, ls="--", ec="0.6", lw=0.8))
+    ax.set_aspect("equal")
+    everything = [states[:, :2]]
+    for j in range(result.obstacle_centres.shape[1]):
+        alive = result.obstacle_present[:, j]
+        if alive.any():
+            everything.append(result.obstacle_centres[alive, j, :])
+    pts = np.vstack(everything)
+    lo, hi = pts.min(axis=0) - 3, pts.max(axis=0) + 3
+    lo = np.maximum(lo, [scenario.workspace.x_min, scenario.workspace.y_min])
+    hi = np.minimum(hi, [scenario.workspace.x_max, scenario.workspace.y_max])
+    ax.set_xlim(lo[0], hi[0])
+    ax.set_ylim(lo[1], hi[1])
+    ax.grid(alpha=0.3)
+    ax.legend(loc="upper left", fontsize=8)
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    m = result.metrics
+    ttg = f"{m['time_to_goal']:.2f} s" if m["time_to_goal"] is not None else "not reached"
+    clear = "n/a" if m["min_clearance"] is None else f"{m['min_clearance']:.3f} m"
+    ax.set_title(f"{scenario.name}: {'reached' if m['reached'] else 'NOT reached'} in {ttg}, "
+                 f"collisions {m['collisions']}, min clearance {clear}\n"
+                 f"replans {m['replans']}, failures {m['solver_failures']}, fallbacks {m['fallbacks']} "
+                 "(circles: vehicle and movers at the same instants)", fontsize=9)
+    ax_c = fig.add_subplot(grid[0, 1])
+    clearance = np.where(np.isfinite(result.clearance), result.clearance, np.nan)
+    ax_c.plot(times, clearance, color="tab:purple")
+    ax_c.axhline(0.0, color="k", lw=0.8)
+    if np.isfinite(clearance).any():
+        ax_c.set_ylim(min(-0.2, np.nanmin(clearance) - 0.1), min(np.nanmax(clearance), 10.0) + 0.2)
+    ax_c.set_ylabel("clearance [m]")
+    ax_c.grid(alpha=0.3)
+    ax_v = fig.add_subplot(grid[1, 1], sharex=ax_c)
+    ax_v.plot(times, states[:, 3], label="v")
+    ax_v.plot(times, result.commands[:, 0], "--", lw=0.8, label="v command")
+    ax_v.set_ylabel("m/s")
+    ax_v.legend(fontsize=8)
+    ax_v.grid(alpha=0.3)
+    ax_w = fig.add_subplot(grid[2, 1], sharex=ax_c)
+    ax_w.plot(times, states[:, 4], label="omega")
+    ax_w.plot(times, result.commands[:, 1], "--", lw=0.8, label="omega command")
+    ax_w.set_ylabel("rad/s")
+    ax_w.set_xlabel("t [s]")
+    ax_w.legend(fontsize=8)
+    ax_w.grid(alpha=0.3)
+    fig.tight_layout()
+    Path(path).parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def animate_run(result: "SimResult", scenario: "Scenario", path: str, fps: int = 10, max_frames: int = 160) -> str:
+    """Animated GIF: the vehicle, the obstacles and the current plan as it evolves."""
+    from matplotlib.animation import FuncAnimation, PillowWriter
+
+    times, states = result.times, result.states
+    frames = np.linspace(0, len(times) - 1, min(max_frames, len(times))).astype(int)
+    plan_times = np.array([p[0] for p in result.plans]) if result.plans else np.zeros(0)
+    fig, ax = plt.subplots(figsize=(7, 7))
+    pts = np.vstack([states[:, :2]] + [result.obstacle_centres[:, j, :] for j in range(result.obstacle_centres.shape[1])])
+    lo, hi = pts.min(axis=0) - 3, pts.max(axis=0) + 3
+    veh = scenario.vehicle
+
+    def draw(frame: int) -> None:
+        ax.clear()
+        k = frames[frame]
+        t = times[k]
+        for j, ob in enumerate(scenario.obstacles):
+            if result.obstacle_present[k, j]:
+                ax.add_patch(Circle(result.obstacle_centres[k, j], ob.radius,
+                                    color="tab:red" if ob.moving else "0.35", alpha=0.6))
+        if math.isfinite(scenario.sensing_range):
+            ax.add_patch(Circle(states[k, :2], scenario.sensing_range, fill=False, ls="--", ec="0.7"))
+        ax.plot(states[: k + 1, 0], states[: k + 1, 1], color="tab:blue", lw=1.5)
+        if plan_times.size:
+            i = int(np.searchsorted(plan_times, t, side="right")) - 1
+            if i >= 0:
+                ax.plot(result.plans[i][1][:, 1], result.plans[i][1][:, 2], color="tab:orange", lw=1.5, label="current plan")
+        ax.add_patch(Circle(states[k, :2], veh.radius, fc="tab:blue", alpha=0.8))
+        yaw = states[k, 2]
+        ax.arrow(states[k, 0], states[k, 1], 1.2 * math.cos(yaw), 1.2 * math.sin(yaw), width=0.05, color="k")
+        active_goal = [g for g in result.goals if g[0] <= t][-1][1]
+        ax.plot(active_goal[0], active_goal[1], "*", color="tab:green", ms=14)
+        ax.set_xlim(lo[0], hi[0])
+        ax.set_ylim(lo[1], hi[1])
+        ax.set_aspect("equal")
+        ax.grid(alpha=0.3)
+        ax.set_title(f"{scenario.name}  t = {t:.1f} s  v = {states[k, 3]:.2f} m/s")
+
+    anim = FuncAnimation(fig, draw, frames=len(frames))
+    Path(path).parent.mkdir(parents=True, exist_ok=True)
+    anim.save(path, writer=PillowWriter(fps=fps))
     plt.close(fig)
     return path

@@ -18,10 +18,29 @@ other sections are optional with the seed defaults. ``vehicle`` also accepts ``v
 :class:`~ugv_ps_planner.ugv_problem.UGVProblemConfig` fields (``nodes``, ``check_points``,
 ``margin``, ...), and an optional ``description`` is free text.
 
+Version 2 (closed-loop simulation) adds, all optional::
+
+    sensing_range: 20.0          # m; obstacles farther than this are not observed (default: inf)
+    time_limit: 60.0             # s of simulated time (default 60)
+    seed: 0                      # noise seed
+    latency: 0.05                # command latency, s
+    noise: {odom_pos: 0.02, odom_yaw: 0.01, obstacle_pos: 0.05}   # standard deviations
+    planner: {nodes: 20, replan_period: 0.2, horizon: 8.0, slots: 8, check_points: 3,
+              tracker: {position_noise: 0.05}}                    # PlannerConfig overrides
+    sim: {dt: 0.01, control_rate: 20.0, sensing_rate: 10.0}
+    goal_changes: [{t: 6.0, x: 10.0, y: 25.0, yaw: 1.57}]
+    obstacles:
+      - {radius: 1.0, waypoints: [[0, 10, 0], [5, 10, 10], [9, 0, 10]]}  # piecewise linear, holds the last
+      - {x: 8, y: 8, radius: 1.0, appear_at: 4.0}                        # pops up at t = 4 s
+
+A waypoint obstacle has no ``x``/``y``/``vx``/``vy``: its track gives its position (held before
+the first and after the last time). Version-1 files are valid version-2 files.
+
 Rejected, with :class:`ScenarioError` naming the field (the CLIs exit with code 2): unknown or
 missing keys, values of the wrong type, non-finite numbers, a radius <= 0, inverted bounds, and a
-start or goal outside the bounds or inside an obstacle (the start against every obstacle at
-``t = 0``, the goal against the static ones).
+start or goal outside the bounds or inside an obstacle (the start against every obstacle present
+at ``t = 0``, goals against the static ones); also waypoint times that do not increase, and
+planner settings the planner rejects.
 """
 
 from __future__ import annotations
@@ -29,7 +48,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field, fields
 from pathlib import Path
-from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple
+from typing import TYPE_CHECKING, Any, Dict, List, Mapping, Optional, Sequence, Tuple
 
 import numpy as np
 import yaml
@@ -37,6 +56,9 @@ import yaml
 from .model import VehicleParams
 from .obstacles import CircleObstacle
 from .ugv_problem import OBJECTIVES, Goal, UGVProblemConfig, Workspace
+
+if TYPE_CHECKING:  # pragma: no cover
+    from .planner import PlannerConfig
 
 #: The scenario the CLIs use when none is given: the seed's large obstacle with a mover.
 DEFAULT_SCENARIO = """\
@@ -61,16 +83,69 @@ class ScenarioError(ValueError):
 class ObstacleSpec:
     """One obstacle of a scenario: constant velocity, or piecewise-linear waypoints."""
 
-    x: float
-    y: float
-    radius: float
+    x: float = 0.0
+    y: float = 0.0
+    radius: float = 1.0
     vx: float = 0.0
     vy: float = 0.0
     name: str = ""
+    waypoints: Optional[List[Tuple[float, float, float]]] = None
+    appear_at: float = 0.0
+
+    @property
+    def moving(self) -> bool:
+        """True when it ever moves."""
+        if self.waypoints is not None:
+            pts = np.array(self.waypoints)[:, 1:]
+            return bool(np.ptp(pts, axis=0).max() > 0)
+        return self.vx != 0.0 or self.vy != 0.0
+
+    def position(self, t: np.ndarray) -> np.ndarray:
+        """Centre at times ``t``: shape ``(len(t), 2)``."""
+        times = np.atleast_1d(np.asarray(t, dtype=float))
+        if self.waypoints is None:
+            return np.stack([self.x + self.vx * times, self.y + self.vy * times], axis=-1)
+        w = np.asarray(self.waypoints, dtype=float)
+        return np.stack([np.interp(times, w[:, 0], w[:, 1]), np.interp(times, w[:, 0], w[:, 2])], axis=-1)
+
+    def velocity(self, t: float) -> Tuple[float, float]:
+        """Velocity at time ``t`` (the current segment's for a waypoint track)."""
+        if self.waypoints is None:
+            return self.vx, self.vy
+        w = np.asarray(self.waypoints, dtype=float)
+        k = int(np.searchsorted(w[:, 0], t, side="right"))
+        if k == 0 or k >= len(w):
+            return 0.0, 0.0
+        dt = w[k, 0] - w[k - 1, 0]
+        return float((w[k, 1] - w[k - 1, 1]) / dt), float((w[k, 2] - w[k - 1, 2]) / dt)
+
+    def exists(self, t: float) -> bool:
+        """True once the obstacle has appeared."""
+        return t >= self.appear_at
 
     def at_start(self) -> CircleObstacle:
-        """The obstacle as a constant-velocity circle described at ``t = 0``."""
-        return CircleObstacle(self.x, self.y, self.radius, self.vx, self.vy, ident=self.name)
+        """The obstacle as a constant-velocity circle described at ``t = 0`` (a waypoint track
+        is approximated by its first segment)."""
+        (x, y), (vx, vy) = self.position(0.0)[0], self.velocity(0.0)
+        return CircleObstacle(float(x), float(y), self.radius, vx, vy, ident=self.name)
+
+
+@dataclass
+class NoiseSpec:
+    """Standard deviations of the simulated sensors."""
+
+    odom_pos: float = 0.0
+    odom_yaw: float = 0.0
+    obstacle_pos: float = 0.0
+
+
+@dataclass
+class SimSpec:
+    """Simulator rates: physics step, control rate and obstacle sensing rate."""
+
+    dt: float = 0.01
+    control_rate: float = 20.0
+    sensing_rate: float = 10.0
 
 
 @dataclass
@@ -87,6 +162,25 @@ class Scenario:
     ocp: Dict[str, Any] = field(default_factory=dict)
     description: str = ""
     source: str = "<embedded>"
+    sensing_range: float = math.inf
+    time_limit: float = 60.0
+    seed: int = 0
+    latency: float = 0.0
+    noise: NoiseSpec = field(default_factory=NoiseSpec)
+    planner: Dict[str, Any] = field(default_factory=dict)
+    sim: SimSpec = field(default_factory=SimSpec)
+    goal_changes: List[Tuple[float, Goal]] = field(default_factory=list)
+
+    def planner_config(self, **overrides: Any) -> "PlannerConfig":
+        """Planner settings: defaults, the ``planner:`` block, then ``overrides``."""
+        from .planner import PlannerConfig
+
+        return _planner_config({**self.planner, **{k: v for k, v in overrides.items() if v is not None}})
+
+    @property
+    def all_static(self) -> List["ObstacleSpec"]:
+        """Obstacles that never move."""
+        return [o for o in self.obstacles if not o.moving]
 
     def problem_config(self, **overrides: Any) -> UGVProblemConfig:
         """The NLP configuration: defaults, then the ``ocp:`` block, then ``overrides``.
@@ -99,8 +193,8 @@ class Scenario:
         return UGVProblemConfig(**values)
 
     def circle_obstacles(self) -> List[CircleObstacle]:
-        """The obstacles as constant-velocity circles at ``t = 0``."""
-        return [ob.at_start() for ob in self.obstacles]
+        """The obstacles present at ``t = 0`` as constant-velocity circles described then."""
+        return [ob.at_start() for ob in self.obstacles if ob.appear_at <= 0.0]
 
 
 # ---------------------------------------------------------------------------- field checks
@@ -155,10 +249,15 @@ class _Checker:
         return value
 
 
-TOP_LEVEL_KEYS = ("name", "description", "vehicle", "bounds", "start", "goal", "objective", "obstacles", "ocp")
+TOP_LEVEL_KEYS = (
+    "name", "description", "vehicle", "bounds", "start", "goal", "objective", "obstacles", "ocp",
+    "sensing_range", "time_limit", "seed", "latency", "noise", "planner", "sim", "goal_changes",
+)
 VEHICLE_KEYS = tuple(f.name for f in fields(VehicleParams))
 STATE_KEYS = ("x", "y", "yaw", "v", "omega")
-OBSTACLE_KEYS = ("x", "y", "radius", "vx", "vy", "name")
+OBSTACLE_KEYS = ("x", "y", "radius", "vx", "vy", "name", "waypoints", "appear_at")
+NOISE_KEYS = tuple(f.name for f in fields(NoiseSpec))
+SIM_KEYS = tuple(f.name for f in fields(SimSpec))
 OCP_KEYS = tuple(n for n in UGVProblemConfig.field_names())
 
 
@@ -185,8 +284,17 @@ def _state(chk: _Checker, raw: Any, where: str, allowed: Sequence[str]) -> Dict[
 
 
 def _obstacle(chk: _Checker, raw: Any, where: str, allowed: Sequence[str]) -> Dict[str, Any]:
-    """Parse the common fields of one obstacle; returns the raw mapping checked for keys."""
-    data = chk.mapping(raw, where, allowed, required=("x", "y", "radius"))
+    """Parse one obstacle (constant velocity, or a waypoint track)."""
+    data = chk.mapping(raw, where, allowed, required=("radius",))
+    has_track = "waypoints" in data
+    if has_track:
+        for key in ("x", "y", "vx", "vy"):
+            if key in data:
+                raise chk.fail(f"{where}.{key}", "not allowed with waypoints (the track gives the position)")
+    else:
+        for key in ("x", "y"):
+            if key not in data:
+                raise chk.fail(f"{where}.{key}", "missing required key")
     out: Dict[str, Any] = {}
     for key, value in data.items():
         if key == "name":
@@ -195,8 +303,75 @@ def _obstacle(chk: _Checker, raw: Any, where: str, allowed: Sequence[str]) -> Di
             out[key] = chk.number(value, f"{where}.{key}")
         elif key == "radius":
             out[key] = chk.number(value, f"{where}.radius", positive=True)
-        else:
-            out[key] = value
+        elif key == "appear_at":
+            out[key] = chk.number(value, f"{where}.appear_at", non_negative=True)
+        elif key == "waypoints":
+            out[key] = _waypoints(chk, value, f"{where}.waypoints")
+    return out
+
+
+def _waypoints(chk: _Checker, value: Any, where: str) -> List[Tuple[float, float, float]]:
+    """Parse ``[[t, x, y], ...]`` with strictly increasing times."""
+    if not isinstance(value, list) or not value:
+        raise chk.fail(where, "must be a non-empty list of [t, x, y]")
+    out = []
+    for k, row in enumerate(value):
+        if not isinstance(row, (list, tuple)) or len(row) != 3:
+            raise chk.fail(f"{where}[{k}]", f"must be [t, x, y], got {row!r}")
+        t, x, y = (chk.number(v, f"{where}[{k}][{i}]") for i, v in enumerate(row))
+        if out and t <= out[-1][0]:
+            raise chk.fail(f"{where}[{k}][0]", f"times must increase (got {t} after {out[-1][0]})")
+        out.append((t, x, y))
+    return out
+
+
+def _planner_config(data: Dict[str, Any]) -> "PlannerConfig":
+    """Build a PlannerConfig from a (validated-shape) mapping; ``tracker`` may be a mapping."""
+    from .obstacles import TrackerConfig
+    from .planner import PlannerConfig
+
+    values = dict(data)
+    if isinstance(values.get("tracker"), Mapping):
+        values["tracker"] = TrackerConfig(**values["tracker"])
+    return PlannerConfig(**values)
+
+
+def _planner_block(chk: _Checker, raw: Any) -> Dict[str, Any]:
+    """Parse a ``planner:`` block, checking it against PlannerConfig and TrackerConfig."""
+    from .obstacles import TrackerConfig
+    from .planner import PlannerConfig
+
+    allowed = tuple(PlannerConfig.field_names()) + ("tracker",)
+    data = dict(chk.mapping(raw, "planner", allowed))
+    if "tracker" in data:
+        chk.mapping(data["tracker"], "planner.tracker", tuple(f.name for f in fields(TrackerConfig)))
+    if "sensing_range" in data and data["sensing_range"] is not None:
+        chk.number(data["sensing_range"], "planner.sensing_range", positive=True)
+    try:
+        _planner_config(data)
+    except (TypeError, ValueError) as exc:
+        raise chk.fail("planner", str(exc)) from None
+    return data
+
+
+def _goal_changes(chk: _Checker, raw: Any, workspace: Workspace, statics: Sequence[Tuple[str, CircleObstacle]],
+                  vehicle: VehicleParams) -> List[Tuple[float, Goal]]:
+    """Parse ``goal_changes: [{t, x, y, yaw[, v, omega]}, ...]``."""
+    if not isinstance(raw, list):
+        raise chk.fail("goal_changes", f"must be a list, got {type(raw).__name__}")
+    out: List[Tuple[float, Goal]] = []
+    for k, item in enumerate(raw):
+        where = f"goal_changes[{k}]"
+        data = chk.mapping(item, where, ("t",) + STATE_KEYS, required=("t", "x", "y", "yaw"))
+        values = {key: chk.number(v, f"{where}.{key}") for key, v in data.items()}
+        if values["t"] <= (out[-1][0] if out else 0.0):
+            raise chk.fail(f"{where}.t", "must be > 0 and increase")
+        if not workspace.contains(values["x"], values["y"]):
+            raise chk.fail(where, f"({values['x']}, {values['y']}) is outside the bounds")
+        for name, ob in statics:
+            if math.hypot(values["x"] - ob.x, values["y"] - ob.y) < ob.radius + vehicle.radius:
+                raise chk.fail(where, f"inside static obstacle {name}")
+        out.append((values["t"], Goal(values["x"], values["y"], values["yaw"], values.get("v", 0.0), values.get("omega", 0.0))))
     return out
 
 
@@ -216,9 +391,13 @@ def check_placement(
     vehicle: VehicleParams,
     start: Dict[str, float],
     goal: Dict[str, float],
-    obstacles: Sequence[Tuple[str, CircleObstacle]],
+    obstacles: Sequence[Tuple[str, CircleObstacle, bool]],
 ) -> None:
-    """Reject a start or goal outside the bounds, or inside an obstacle."""
+    """Reject a start or goal outside the bounds, or inside an obstacle.
+
+    ``obstacles`` holds ``(name, circle at t = 0, present at t = 0)``; the start is checked against
+    the obstacles present at ``t = 0``, the goal against the static ones.
+    """
     for where, pose in (("start", start), ("goal", goal)):
         if not workspace.contains(pose["x"], pose["y"]):
             raise chk.fail(
@@ -226,9 +405,9 @@ def check_placement(
                 f"({pose['x']}, {pose['y']}) is outside the bounds x [{workspace.x_min}, {workspace.x_max}], "
                 f"y [{workspace.y_min}, {workspace.y_max}]",
             )
-    for name, ob in obstacles:
+    for name, ob, present in obstacles:
         gap = math.hypot(start["x"] - ob.x, start["y"] - ob.y) - ob.radius - vehicle.radius
-        if gap < 0:
+        if gap < 0 and present:
             raise chk.fail("start", f"inside obstacle {name} (surface clearance {gap:.3f} m at t = 0)")
         if not ob.moving:
             gap = math.hypot(goal["x"] - ob.x, goal["y"] - ob.y) - ob.radius - vehicle.radius
@@ -262,7 +441,32 @@ def parse_scenario(data: Any, source: str = "<scenario>") -> Scenario:
         values.setdefault("name", f"#{i}")
         obstacles.append(ObstacleSpec(**values))
     ocp = _ocp_block(chk, top.get("ocp", {}) or {})
-    check_placement(chk, workspace, vehicle, start, goal, [(f"obstacles[{i}]", o.at_start()) for i, o in enumerate(obstacles)])
+    placed = []
+    for i, o in enumerate(obstacles):
+        circle = o.at_start()
+        if o.moving and not circle.moving:  # a track that is momentarily at rest still moves
+            circle = CircleObstacle(circle.x, circle.y, circle.radius, 1e-9, 0.0, ident=circle.ident)
+        placed.append((f"obstacles[{i}]", circle, o.appear_at <= 0.0))
+    check_placement(chk, workspace, vehicle, start, goal, placed)
+    sensing_range = top.get("sensing_range", math.inf)
+    if sensing_range is None:
+        sensing_range = math.inf
+    elif not (isinstance(sensing_range, float) and math.isinf(sensing_range) and sensing_range > 0):
+        sensing_range = chk.number(sensing_range, "sensing_range", positive=True)
+    time_limit = chk.number(top.get("time_limit", 60.0), "time_limit", positive=True)
+    seed = top.get("seed", 0)
+    if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
+        raise chk.fail("seed", f"must be an integer >= 0, got {seed!r}")
+    latency = chk.number(top.get("latency", 0.0), "latency", non_negative=True)
+    noise_raw = chk.mapping(top.get("noise", {}) or {}, "noise", NOISE_KEYS)
+    noise = NoiseSpec(**{k: chk.number(v, f"noise.{k}", non_negative=True) for k, v in noise_raw.items()})
+    sim_raw = chk.mapping(top.get("sim", {}) or {}, "sim", SIM_KEYS)
+    sim = SimSpec(**{k: chk.number(v, f"sim.{k}", positive=True) for k, v in sim_raw.items()})
+    if sim.dt > 1.0 / sim.control_rate:
+        raise chk.fail("sim.dt", f"must not exceed the control period 1/control_rate = {1.0 / sim.control_rate}")
+    planner = _planner_block(chk, top.get("planner", {}) or {})
+    statics = [(name, c) for name, c, _ in placed if not c.moving]
+    goal_changes = _goal_changes(chk, top.get("goal_changes", []) or [], workspace, statics, vehicle)
     start_state = np.array([start[k] if k in start else 0.0 for k in STATE_KEYS])
     goal_pose = Goal(goal["x"], goal["y"], goal["yaw"], goal.get("v", 0.0), goal.get("omega", 0.0))
     return Scenario(
@@ -276,6 +480,14 @@ def parse_scenario(data: Any, source: str = "<scenario>") -> Scenario:
         ocp=ocp,
         description=description,
         source=source,
+        sensing_range=float(sensing_range),
+        time_limit=time_limit,
+        seed=int(seed),
+        latency=latency,
+        noise=noise,
+        planner=planner,
+        sim=sim,
+        goal_changes=goal_changes,
     )
 
 

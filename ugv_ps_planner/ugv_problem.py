@@ -10,7 +10,7 @@ bounds without rebuilding. It adds to :mod:`ugv_ps_planner.ocp`:
 * optional fixed terminal controls and an optional lateral-acceleration limit ``|v omega| <=
   a_lat``;
 * ``slots`` circular obstacles moving at constant velocity, each a block of runtime parameters
-  ``(x, y, vx, vy, R, growth, active)``. Unused slots are parked far away with ``active = 0``,
+  ``(x, y, vx, vy, R, growth, active, cap)``. Unused slots are parked far away with ``active = 0``,
   which turns their constraint into the constant ``1 >= 0``;
 * clearance ``|p(t) - o(t)| - R(t) >= 0`` at the nodes *and* at ``check_points`` interpolated
   points per node interval;
@@ -51,10 +51,15 @@ from .ocp import OCPBounds, OCPDefinition, OCPGuess, OCPResult, PseudospectralOC
 FloatArray = NDArray[np.float64]
 
 OBJECTIVES = ("time", "time_effort", "time_effort_clearance")
-#: Parameters per obstacle slot: x, y, vx, vy, R (vehicle + obstacle + margin), growth, active.
-SLOT_SIZE = 7
+#: Parameters per obstacle slot: x, y, vx, vy, R (vehicle + obstacle + margin), growth, active,
+#: growth cap.
+SLOT_SIZE = 8
+#: Stand-in for an infinite growth cap in the NLP (tanh(g t / cap) cap = g t to 1e-9 relative).
+UNCAPPED = 1.0e4
 #: Global parameters: d, w_effort, w_clearance, target x, target y, w_terminal.
 N_GLOBAL = 6
+#: Largest constraint violation of a returned point that still counts as feasible.
+FEASIBLE_TOL = 1e-4
 #: Where unused slots are parked (m from the origin).
 PARK_DISTANCE = 1.0e4
 #: Smallest clearance at which the 1/(d - r) penalty is evaluated exactly; below it the penalty
@@ -205,9 +210,12 @@ class Workspace:
 class UGVSolution:
     """A verified UGV trajectory.
 
-    ``success`` requires IPOPT convergence *and* a dense clearance that is not negative.
-    ``solve_time`` is the total solver time (all tightening attempts); ``verify_time`` the time
-    of the dense checks.
+    ``success`` requires IPOPT convergence *and* a passed dense check. ``verified`` is the dense
+    check alone (clearance against the inflated circles at least ``verified_clearance``), and
+    ``feasible`` says the returned point satisfies every NLP constraint to ``FEASIBLE_TOL``: a
+    solve stopped by its time budget can still be a feasible, verified, merely suboptimal plan,
+    which the receding-horizon planner may use (:meth:`usable`). ``solve_time`` is the total
+    solver time (all tightening attempts); ``verify_time`` the time of the dense checks.
     """
 
     result: OCPResult
@@ -223,6 +231,13 @@ class UGVSolution:
     obstacles: Tuple[CircleObstacle, ...]
     vehicle_radius: float
     horizon: bool = False
+    verified: bool = False
+    feasible: bool = False
+
+    @property
+    def usable(self) -> bool:
+        """Converged, or at least feasible and verified (e.g. stopped by the time budget)."""
+        return self.success or (self.feasible and self.verified)
 
     @property
     def tf(self) -> float:
@@ -328,7 +343,8 @@ class UGVTrajectoryOptimizer:
                 base = N_GLOBAL + SLOT_SIZE * i
                 ox = p[base] + p[base + 2] * t
                 oy = p[base + 1] + p[base + 3] * t
-                radius = p[base + 4] + p[base + 5] * t
+                cap = p[base + 7]
+                radius = p[base + 4] + cap * ca.tanh(p[base + 5] * t / cap)
                 active = p[base + 6]
                 dist = ca.sqrt((x[0] - ox) ** 2 + (x[1] - oy) ** 2 + 1e-12)
                 out.append((dist - radius, active))
@@ -416,11 +432,12 @@ class UGVTrajectoryOptimizer:
             if i < len(obstacles):
                 ob = obstacles[i]
                 radius = ob.radius + self.vehicle.radius + cfg.margin + extra_margin
-                p[base : base + SLOT_SIZE] = [ob.x, ob.y, ob.vx, ob.vy, radius, ob.growth, 1.0]
+                cap = ob.growth_cap if math.isfinite(ob.growth_cap) else UNCAPPED
+                p[base : base + SLOT_SIZE] = [ob.x, ob.y, ob.vx, ob.vy, radius, ob.growth, 1.0, cap]
             else:
                 angle = 2.0 * math.pi * i / max(cfg.slots, 1)
                 p[base : base + SLOT_SIZE] = [
-                    PARK_DISTANCE * math.cos(angle), PARK_DISTANCE * math.sin(angle), 0, 0, 1.0, 0, 0.0
+                    PARK_DISTANCE * math.cos(angle), PARK_DISTANCE * math.sin(angle), 0, 0, 1.0, 0, 0.0, UNCAPPED
                 ]
         return p
 
@@ -471,6 +488,7 @@ class UGVTrajectoryOptimizer:
         horizon: Optional[float] = None,
         target: Optional[Tuple[float, float]] = None,
         w_terminal: float = 1.0,
+        route: Optional[FloatArray] = None,
     ) -> UGVSolution:
         """Solve for a trajectory from ``start`` to ``goal`` and verify it densely.
 
@@ -495,6 +513,8 @@ class UGVTrajectoryOptimizer:
             Cost-to-go target in horizon mode (defaults to the goal position).
         w_terminal : float
             Cost-to-go weight in horizon mode.
+        route : numpy.ndarray, optional
+            Polyline ``(k, 2)`` from the start toward the goal that a cold-start guess follows.
 
         Returns
         -------
@@ -525,7 +545,9 @@ class UGVTrajectoryOptimizer:
             guess = None
         else:
             start_point = None
-            guess = self.initial_guess(x0, xf if xf is not None else np.r_[target, x0[2], 0.0, 0.0], obstacles, horizon)
+            guess = self.initial_guess(
+                x0, xf if xf is not None else np.r_[target, x0[2], 0.0, 0.0], obstacles, horizon, route
+            )
         return self._solve_verified(
             x0, obstacles, bounds, guess, start_point, target, p_weight, horizon is not None, extra
         )
@@ -574,7 +596,8 @@ class UGVTrajectoryOptimizer:
         verify_total += time.perf_counter() - t0
         status = result.status
         success = result.success
-        if success and inflated < self.config.verified_clearance - self.config.solver.constr_viol_tol:
+        verified = bool(inflated >= self.config.verified_clearance - self.config.solver.constr_viol_tol)
+        if success and not verified:
             success = False
             status = "collision_between_nodes"
         return UGVSolution(
@@ -591,6 +614,8 @@ class UGVTrajectoryOptimizer:
             obstacles=obstacles,
             vehicle_radius=self.vehicle.radius,
             horizon=horizon,
+            verified=verified,
+            feasible=bool(np.isfinite(result.max_violation) and result.max_violation <= FEASIBLE_TOL),
         )
 
     # ------------------------------------------------------------------ helpers
@@ -615,11 +640,19 @@ class UGVTrajectoryOptimizer:
         return xf
 
     def initial_guess(
-        self, start: FloatArray, goal: FloatArray, obstacles: Sequence[CircleObstacle], horizon: Optional[float] = None
+        self,
+        start: FloatArray,
+        goal: FloatArray,
+        obstacles: Sequence[CircleObstacle],
+        horizon: Optional[float] = None,
+        route: Optional[FloatArray] = None,
     ) -> OCPGuess:
-        """A cold-start guess: the straight line bent around the obstacles, with a speed profile."""
+        """A cold-start guess: the straight line (or ``route``) bent around the obstacles, with a
+        speed profile."""
         clearance = self.vehicle.radius + self.config.margin + 0.3
-        tf, xs, us = straight_guess(start, goal, self.ocp.tau, self.vehicle, obstacles, clearance, tf=horizon)
+        tf, xs, us = straight_guess(
+            start, goal, self.ocp.tau, self.vehicle, obstacles, clearance, tf=horizon, route=route
+        )
         tf = float(np.clip(tf, self.config.tf_min, self.config.tf_max))
         return OCPGuess(tf, xs, us)
 

@@ -1,0 +1,655 @@
+"""Receding-horizon planner: repeated, warm-started PS solves with tracking, fallbacks and safety.
+
+:class:`RecedingHorizonPlanner` is the one planner object that the ROS 2 node, the ROS-free
+simulator and the benchmarks all drive through the :class:`~ugv_ps_planner.interfaces.LocalPlanner`
+protocol. It imports no ROS.
+
+Inputs: time-stamped state estimates of the planning reference point, a goal, and raw obstacle
+observations (identity, centre, radius, stamp). An :class:`~ugv_ps_planner.obstacles.ObstacleTracker`
+estimates obstacle velocities; predictions are constant-velocity circles whose radius grows with
+prediction time by a multiple of the velocity uncertainty.
+
+Outputs: the current plan (a timed trajectory, evaluable at any time) and the command ``(v,
+omega)`` for any time: the plan's feed-forward plus a trajectory-tracking feedback term.
+
+**Replanning.** Every ``replan_period``, and at once on events: a new goal, a new obstacle track,
+a prediction under which the current plan would collide, a tracking deviation beyond
+``deviation_threshold``, or the end of the plan. Each solve plans from the state *predicted at
+the moment the plan will be applied* (``now + solve_budget + command_latency``: latency
+compensation), obtained by propagating the latest estimate through the commands the current
+plan will issue until then; obstacles are predicted to the same instant. Each solve is
+warm-started from the previous one shifted in time (primal and dual).
+
+**Horizon policy.** A route to the goal around the static obstacles is kept on a grid
+(:mod:`ugv_ps_planner.route`). When the estimated time to go along it, ``L / v_max + v_max /
+a_max``, is at most ``max_free_time``, the NLP has a free final time and the goal as its terminal
+state: a true minimum-time plan to the goal. Beyond that, the NLP has a fixed horizon of
+``horizon`` seconds, a free terminal state, and a time-to-go cost toward a target point on the
+route ``v_max * horizon`` ahead, so the solve size never grows with the distance. The switch
+between the two modes (either way) is a cold solve.
+
+**Time budget and fallback.** IPOPT runs with a wall-time cap of ``solve_budget``. When a solve
+fails or is rejected by the dense check, the previous plan is kept if it is still collision-free
+under the new prediction; otherwise the vehicle brakes at its deceleration limit, turning (among
+a few candidate yaw rates) the way that keeps the most clearance. Every failure and fallback is
+counted in :class:`~ugv_ps_planner.interfaces.PlannerStats`.
+
+**Goal reached.** Within ``goal_tolerance`` (m) and ``yaw_tolerance`` (rad): the plan is cleared
+and the command is zero until a new goal arrives.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field, fields
+from typing import Callable, List, Optional, Sequence, Tuple
+
+import numpy as np
+from numpy.typing import NDArray
+
+from .interfaces import ObstacleObservation, PlannerStats, StateEstimate
+from .model import VehicleParams, kinematics, wrap_angle
+from .obstacles import CircleObstacle, ObstacleTracker, TrackerConfig, in_sensing_range, select_relevant, surface_clearance
+from .ocp import SolverOptions
+from .route import GridRouter, Route
+from .ugv_problem import OBJECTIVES, Goal, UGVProblemConfig, UGVSolution, UGVTrajectoryOptimizer, Workspace
+
+FloatArray = NDArray[np.float64]
+
+
+@dataclass
+class PlannerConfig:
+    """Settings of the receding-horizon planner (units: m, s, rad).
+
+    Attributes
+    ----------
+    nodes : int
+        Polynomial degree N of each solve.
+    slots : int
+        Obstacle slots of the NLP (the most relevant tracks fill them).
+    check_points : int, optional
+        Clearance check points per node interval (None: the optimiser's default).
+    objective : str
+        ``time``, ``time_effort`` or ``time_effort_clearance``.
+    w_effort, w_clearance : float
+        Objective weights.
+    margin : float
+        Clearance the plans keep from the predicted circles.
+    replan_period : float
+        Period of the periodic replans.
+    solve_budget : float
+        Wall-time cap of one solve, and the look-ahead of the latency compensation.
+    horizon : float
+        Length of the bounded horizon used when the goal is far.
+    max_free_time : float
+        Largest estimated time-to-go for which the goal is planned with a free final time.
+    w_terminal : float
+        Weight of the time-to-go cost in bounded-horizon mode.
+    goal_tolerance, yaw_tolerance : float
+        Goal-reached tolerances.
+    deviation_threshold : float
+        Position error from the plan that triggers a replan.
+    final_approach : float
+        Remaining plan time below which periodic replans stop (the plan is then tracked to its
+        end unless an event forces a replan).
+    k_along, k_cross, k_yaw : float
+        Tracking feedback gains (1/s, 1/m^2, 1/m).
+    command_latency : float
+        Known delay between a command and its effect, added to the look-ahead.
+    sensing_range : float
+        Observations whose circle is farther than this are ignored.
+    static_speed : float
+        Tracks slower than this count as static for the route.
+    route_resolution : float
+        Cell size of the route grid.
+    verify_integration : bool
+        Also re-integrate each plan (adds a few ms per solve).
+    tracker : TrackerConfig
+        Obstacle tracker settings.
+    """
+
+    nodes: int = 20
+    slots: int = 8
+    check_points: Optional[int] = None
+    objective: str = "time_effort"
+    w_effort: float = 1.0
+    w_clearance: float = 1.0
+    margin: float = 0.15
+    replan_period: float = 0.2
+    solve_budget: float = 0.1
+    horizon: float = 8.0
+    max_free_time: float = 20.0
+    w_terminal: float = 2.0
+    goal_tolerance: float = 0.3
+    yaw_tolerance: float = 0.35
+    deviation_threshold: float = 0.6
+    final_approach: float = 0.8
+    k_along: float = 1.0
+    k_cross: float = 0.6
+    k_yaw: float = 1.6
+    command_latency: float = 0.0
+    sensing_range: float = math.inf
+    static_speed: float = 0.15
+    route_resolution: float = 0.5
+    verify_integration: bool = False
+    tracker: TrackerConfig = field(default_factory=TrackerConfig)
+
+    #: Fields whose change needs the NLP rebuilt.
+    STRUCTURAL = ("nodes", "slots", "check_points", "objective", "solve_budget")
+
+    def __post_init__(self) -> None:
+        self.validate()
+
+    def validate(self) -> None:
+        """Raise ``ValueError`` naming the first invalid field."""
+        if self.objective not in OBJECTIVES:
+            raise ValueError(f"objective: must be one of {', '.join(OBJECTIVES)}, got {self.objective!r}")
+        for name in ("nodes", "slots"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, int):
+                raise ValueError(f"{name}: must be an integer, got {value!r}")
+        if not 2 <= self.nodes <= 200:
+            raise ValueError(f"nodes: must be in [2, 200], got {self.nodes}")
+        if not 0 <= self.slots <= 64:
+            raise ValueError(f"slots: must be in [0, 64], got {self.slots}")
+        if self.check_points is not None and (isinstance(self.check_points, bool) or not isinstance(self.check_points, int) or self.check_points < 0):
+            raise ValueError(f"check_points: must be an integer >= 0 or null, got {self.check_points!r}")
+        positive = ("replan_period", "solve_budget", "horizon", "max_free_time", "goal_tolerance", "yaw_tolerance",
+                    "deviation_threshold", "route_resolution", "sensing_range")
+        non_negative = ("w_effort", "w_clearance", "margin", "w_terminal", "final_approach", "k_along", "k_cross",
+                        "k_yaw", "command_latency", "static_speed")
+        for name in positive + non_negative:
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, (int, float)) or math.isnan(value):
+                raise ValueError(f"{name}: must be a number, got {value!r}")
+            if name != "sensing_range" and not math.isfinite(value):
+                raise ValueError(f"{name}: must be finite, got {value!r}")
+            if name in positive and value <= 0:
+                raise ValueError(f"{name}: must be > 0, got {value!r}")
+            if name in non_negative and value < 0:
+                raise ValueError(f"{name}: must be >= 0, got {value!r}")
+        if not isinstance(self.tracker, TrackerConfig):
+            raise ValueError("tracker: must be a TrackerConfig")
+
+    @classmethod
+    def field_names(cls) -> List[str]:
+        """Configurable scalar fields (``tracker`` excluded)."""
+        return [f.name for f in fields(cls) if f.name != "tracker"]
+
+    def problem_config(self) -> UGVProblemConfig:
+        """The optimiser settings these planner settings imply."""
+        return UGVProblemConfig(
+            nodes=self.nodes,
+            objective=self.objective,
+            w_effort=self.w_effort,
+            w_clearance=self.w_clearance,
+            slots=self.slots,
+            check_points=self.check_points,
+            margin=self.margin,
+            verify_integration=self.verify_integration,
+            solver=SolverOptions(max_wall_time=self.solve_budget),
+        )
+
+
+# ---------------------------------------------------------------------------- plans
+@dataclass
+class TimedPlan:
+    """A trajectory that starts at absolute time ``t0``: an optimal solution or a brake profile."""
+
+    t0: float
+    kind: str
+    duration: float
+    evaluate_fn: Callable[[FloatArray], FloatArray]
+    solution: Optional[UGVSolution] = None
+    mode: str = ""
+
+    @property
+    def t_end(self) -> float:
+        """Absolute end time."""
+        return self.t0 + self.duration
+
+    def states(self, times: FloatArray) -> FloatArray:
+        """States ``(len, 5)`` at absolute ``times`` (held at the ends)."""
+        rel = np.clip(np.asarray(times, dtype=float) - self.t0, 0.0, self.duration)
+        return self.evaluate_fn(rel)
+
+    def state(self, t: float) -> FloatArray:
+        """State at absolute time ``t``."""
+        return self.states(np.array([t]))[0]
+
+    def samples(self, t_from: float, count: int = 40) -> Tuple[FloatArray, FloatArray]:
+        """``count`` absolute times from ``max(t_from, t0)`` to the end, and the states there."""
+        start = min(max(t_from, self.t0), self.t_end)
+        times = np.linspace(start, self.t_end, max(count, 2))
+        return times, self.states(times)
+
+
+def optimal_plan(solution: UGVSolution, t0: float, mode: str) -> TimedPlan:
+    """Wrap a verified solution as a plan starting at ``t0``."""
+    return TimedPlan(t0, "optimal", solution.tf, lambda rel: solution.state(rel), solution, mode)
+
+
+def brake_plan(
+    x0: FloatArray,
+    t0: float,
+    vehicle: VehicleParams,
+    obstacles: Sequence[CircleObstacle],
+    step: float = 0.02,
+) -> TimedPlan:
+    """Maximum-deceleration stop from ``x0``, turning the way that keeps the most clearance.
+
+    Candidate yaw rates are 0 and +-50 % / 100 % of the limit; each is held while braking
+    (reached at the yaw-acceleration limit) and released once stopped. The candidate with the
+    largest minimum clearance against ``obstacles`` (described at ``t0``) wins; ties keep straight.
+    """
+    best: Optional[Tuple[float, FloatArray, FloatArray]] = None
+    for fraction in (0.0, 0.5, -0.5, 1.0, -1.0):
+        times, states = _brake_profile(x0, vehicle, fraction * vehicle.omega_max, step)
+        clear = surface_clearance(states, times, list(obstacles), vehicle.radius).min() if obstacles else math.inf
+        if best is None or clear > best[0] + 1e-3:
+            best = (clear, times, states)
+    _, times, states = best
+
+    def evaluate(rel: FloatArray) -> FloatArray:
+        return np.stack([np.interp(rel, times, states[:, i]) for i in range(5)], axis=-1)
+
+    return TimedPlan(t0, "brake", float(times[-1]), evaluate, None, "brake")
+
+
+def _brake_profile(x0: FloatArray, vehicle: VehicleParams, omega_target: float, step: float) -> Tuple[FloatArray, FloatArray]:
+    """Integrate a stop at the deceleration limit with a yaw-rate target while moving."""
+    x = np.asarray(x0, dtype=float).copy()
+    rows = [x.copy()]
+    times = [0.0]
+    limit = max(abs(x[3]) / vehicle.accel_max, abs(x[4]) / vehicle.alpha_max) + 2.0
+    t = 0.0
+    while t < limit:
+        moving = abs(x[3]) > 1e-3
+        v_cmd = 0.0
+        w_cmd = omega_target if moving else 0.0
+        u1 = float(np.clip((v_cmd - x[3]) / step, -vehicle.accel_max, vehicle.accel_max))
+        u2 = float(np.clip((w_cmd - x[4]) / step, -vehicle.alpha_max, vehicle.alpha_max))
+        x = x + step * kinematics(x, np.array([u1, u2]), vehicle.offset_d)
+        t += step
+        rows.append(x.copy())
+        times.append(t)
+        if not moving and abs(x[4]) < 1e-3:
+            break
+    return np.array(times), np.array(rows)
+
+
+# ---------------------------------------------------------------------------- the planner
+class RecedingHorizonPlanner:
+    """The receding-horizon PS planner (see the module docstring for the policy).
+
+    Parameters
+    ----------
+    vehicle : VehicleParams
+        Geometry and limits.
+    config : PlannerConfig
+        Settings.
+    workspace : Workspace
+        Bounds of the reference point.
+    """
+
+    name = "ps"
+
+    def __init__(
+        self,
+        vehicle: Optional[VehicleParams] = None,
+        config: Optional[PlannerConfig] = None,
+        workspace: Optional[Workspace] = None,
+    ) -> None:
+        self.vehicle = vehicle or VehicleParams()
+        self.config = config or PlannerConfig()
+        self.config.validate()
+        self.workspace = workspace or Workspace()
+        self.optimizer = UGVTrajectoryOptimizer(self.vehicle, self.config.problem_config())
+        self.optimizer.ocp.prepare()
+        self.tracker = ObstacleTracker(self.config.tracker)
+        self.router = GridRouter(self.workspace, self.config.route_resolution, self.vehicle.radius + self.config.margin + 0.1)
+        self.stats = PlannerStats()
+        self.goal: Optional[Goal] = None
+        self.plan: Optional[TimedPlan] = None
+        self.pending: Optional[TimedPlan] = None
+        self.state: Optional[StateEstimate] = None
+        self.last_solution: Optional[TimedPlan] = None
+        self.last_replan = -math.inf
+        self.last_result: Optional[UGVSolution] = None
+        self._goal_changed = False
+        self._reached = False
+        self._route: Optional[Route] = None
+        self._route_key: Optional[Tuple] = None
+        self.late_solves = 0
+
+    # ------------------------------------------------------------------ inputs
+    def reconfigure(self, config: PlannerConfig) -> None:
+        """Apply new settings; rebuilds the NLP when a structural field changed."""
+        config.validate()
+        rebuild = any(getattr(config, f) != getattr(self.config, f) for f in PlannerConfig.STRUCTURAL)
+        self.config = config
+        self.tracker.config = config.tracker
+        self.router = GridRouter(self.workspace, config.route_resolution, self.vehicle.radius + config.margin + 0.1)
+        self._route_key = None
+        if rebuild:
+            optimizer = UGVTrajectoryOptimizer(self.vehicle, config.problem_config())
+            optimizer.ocp.prepare()
+            self.optimizer = optimizer
+            self.last_solution = None
+        else:
+            self.optimizer.config.margin = config.margin
+            self.optimizer.config.w_effort = config.w_effort
+            self.optimizer.config.w_clearance = config.w_clearance
+
+    def set_goal(self, goal: Goal, now: float) -> None:
+        """Set or change the goal; the next :meth:`update` replans at once."""
+        values = (goal.x, goal.y, goal.yaw, goal.v, goal.omega)
+        if not all(math.isfinite(v) for v in values):
+            raise ValueError(f"goal must be finite, got {goal}")
+        self.goal = goal
+        self._goal_changed = True
+        self._reached = False
+        self.last_solution = None
+
+    def clear_goal(self) -> None:
+        """Forget the goal and the plan: the command becomes zero."""
+        self.goal = None
+        self.plan = None
+        self.pending = None
+        self.last_solution = None
+        self._reached = False
+
+    @property
+    def goal_reached(self) -> bool:
+        """True once the goal tolerances were met (until a new goal)."""
+        return self._reached
+
+    def update(self, state: StateEstimate, observations: Sequence[ObstacleObservation], now: float) -> None:
+        """Ingest the latest estimate and observations; replan when due or on an event."""
+        if not state.is_finite():
+            return
+        self.state = state
+        seen = [o for o in observations if o.is_valid()]
+        if math.isfinite(self.config.sensing_range):
+            seen = in_sensing_range(seen, state.x, state.y, self.config.sensing_range)
+        created = self.tracker.update(seen, now)
+        self.tracker.prune(now)
+        self._activate_pending(now)
+        if self.goal is None or self._reached:
+            return
+        if self._at_goal(state):
+            self._reached = True
+            self.plan = self.pending = None
+            self.last_solution = None
+            return
+        reason = self._replan_reason(now, created)
+        if reason:
+            self._replan(now, reason)
+
+    # ------------------------------------------------------------------ outputs
+    def command(self, state: StateEstimate, now: float) -> Tuple[float, float]:
+        """The ``(v, omega)`` command at ``now``: plan feed-forward plus tracking feedback."""
+        self._activate_pending(now)
+        if self.goal is None or self._reached or self.plan is None:
+            return 0.0, 0.0
+        ref = self.plan.state(now)
+        if self.plan.kind == "brake" or not state.is_finite():
+            v, w = float(ref[3]), float(ref[4])
+        else:
+            v, w = self._track(ref, state)
+        veh = self.vehicle
+        v = float(np.clip(v, veh.speed_min, veh.v_max))
+        w = float(np.clip(w, -veh.omega_max, veh.omega_max))
+        if not (math.isfinite(v) and math.isfinite(w)):
+            return 0.0, 0.0
+        return v, w
+
+    def plan_samples(self, now: float, count: int = 40) -> Optional[FloatArray]:
+        """The active plan from ``now`` as rows ``(t, x, y, yaw, v, omega)``, or None."""
+        self._activate_pending(now)
+        if self.plan is None:
+            return None
+        times, states = self.plan.samples(now, count)
+        return np.column_stack([times, states])
+
+    # ------------------------------------------------------------------ internals
+    def _activate_pending(self, now: float) -> None:
+        """Switch to the pending plan once its start time has come."""
+        if self.pending is not None and now >= self.pending.t0 - 1e-9:
+            self.plan = self.pending
+            self.pending = None
+
+    def _at_goal(self, state: StateEstimate) -> bool:
+        """Goal tolerances on position and heading."""
+        assert self.goal is not None
+        close = math.hypot(state.x - self.goal.x, state.y - self.goal.y) <= self.config.goal_tolerance
+        aligned = abs(float(wrap_angle(state.yaw - self.goal.yaw))) <= self.config.yaw_tolerance
+        return close and aligned
+
+    def _replan_reason(self, now: float, created: List[str]) -> str:
+        """Why a replan is due now, or an empty string."""
+        if self._goal_changed:
+            return "goal"
+        current = self.pending or self.plan
+        if current is None:
+            return "no_plan"
+        if created:
+            return "new_obstacle"
+        if current.kind == "optimal" and self._plan_collides(current, now):
+            return "predicted_collision"
+        if self.plan is not None and self.state is not None and self.plan.kind == "optimal":
+            ref = self.plan.state(now)
+            if math.hypot(ref[0] - self.state.x, ref[1] - self.state.y) > self.config.deviation_threshold:
+                return "deviation"
+        if now >= current.t_end:
+            return "plan_end"
+        if now - self.last_replan >= self.config.replan_period:
+            remaining = current.t_end - now
+            if current.kind == "brake" or current.mode == "horizon" or remaining > self.config.final_approach:
+                return "periodic"
+        return ""
+
+    def _plan_collides(self, plan: TimedPlan, now: float) -> bool:
+        """Whether ``plan`` from ``now`` on hits a currently predicted (inflated) obstacle."""
+        if not self.tracker.tracks:
+            return False
+        times, states = plan.samples(now, 60)
+        obstacles = self.tracker.predict(now)
+        gaps = surface_clearance(states, times - now, obstacles, self.vehicle.radius, inflated=True)
+        return bool(gaps.min() < 0.0)
+
+    def _predict_start(self, t_apply: float) -> FloatArray:
+        """Propagate the latest estimate to ``t_apply`` through the commands the plan will issue."""
+        assert self.state is not None
+        x = self.state.vector()
+        t = self.state.t
+        plan = self.pending or self.plan
+        veh = self.vehicle
+        steps = max(int(math.ceil((t_apply - t) / 0.02)), 0)
+        if steps == 0:
+            return x
+        dt = (t_apply - t) / steps
+        for _ in range(steps):
+            if plan is not None:
+                ref = plan.state(t)
+                v_cmd, w_cmd = float(ref[3]), float(ref[4])
+            else:
+                v_cmd, w_cmd = 0.0, 0.0
+            u1 = float(np.clip((v_cmd - x[3]) / dt, -veh.accel_max, veh.accel_max))
+            u2 = float(np.clip((w_cmd - x[4]) / dt, -veh.alpha_max, veh.alpha_max))
+            x = x + dt * kinematics(x, np.array([u1, u2]), veh.offset_d)
+            t += dt
+        return x
+
+    def _current_route(self, start: FloatArray, statics: Sequence[CircleObstacle]) -> Optional[Route]:
+        """The grid route to the goal, recomputed when the goal or the static obstacles change."""
+        assert self.goal is not None
+        key = (round(self.goal.x, 2), round(self.goal.y, 2),
+               tuple(sorted((round(o.x, 0), round(o.y, 0), round(o.radius, 1)) for o in statics)))
+        if key != self._route_key or self._route is None:
+            self._route = self.router.route(start[:2], (self.goal.x, self.goal.y), statics)
+            self._route_key = key
+            return self._route
+        # Same map: re-anchor the cached route at the current start.
+        route = self._route
+        if route is None:
+            return None
+        pts = route.points
+        dist = np.hypot(pts[:, 0] - start[0], pts[:, 1] - start[1])
+        k = int(np.argmin(dist))
+        tail = np.vstack([start[:2], pts[k + 1 :]]) if k + 1 < len(pts) else np.vstack([start[:2], pts[-1:]])
+        return Route(tail, float(np.hypot(*np.diff(tail, axis=0).T).sum()), route.blocked)
+
+    def _soften(self, obstacles: List[CircleObstacle], x0: FloatArray) -> List[CircleObstacle]:
+        """Shrink circles that already reach the start (within the margin) and let them regrow.
+
+        A hard constraint violated at the first node makes the NLP infeasible; instead the
+        radius starts just clear of the start and grows back to its value within one second.
+        """
+        out = []
+        need = self.vehicle.radius + self.config.margin
+        for ob in obstacles:
+            gap = math.hypot(x0[0] - ob.x, x0[1] - ob.y) - ob.radius - need
+            if gap < 0.02:
+                shrink = 0.02 - gap
+                cap = ob.growth_cap + shrink if math.isfinite(ob.growth_cap) else math.inf
+                ob = CircleObstacle(ob.x, ob.y, max(ob.radius - shrink, 0.05), ob.vx, ob.vy,
+                                    ob.growth + shrink, ob.ident, cap)
+            out.append(ob)
+        return out
+
+    def _replan(self, now: float, reason: str) -> None:
+        """One replan: predict, select, solve warm (or cold), verify, fall back if needed."""
+        assert self.goal is not None and self.state is not None
+        wall = time.perf_counter()
+        cfg = self.config
+        veh = self.vehicle
+        self.stats.replans += 1
+        self.stats.count_reason(reason)
+        t_apply = now + cfg.solve_budget + cfg.command_latency
+        x0 = self._predict_start(t_apply)
+        predicted = self.tracker.predict(t_apply)
+        statics = [o for o in predicted if math.hypot(o.vx, o.vy) < cfg.static_speed]
+        statics = [CircleObstacle(o.x, o.y, o.radius, ident=o.ident) for o in statics]
+        route = self._current_route(x0, statics)
+        length = route.length if route is not None else math.hypot(self.goal.x - x0[0], self.goal.y - x0[1])
+        time_to_go = length / veh.v_max + veh.v_max / veh.accel_max
+        mode = "goal" if time_to_go <= cfg.max_free_time else "horizon"
+        target = None
+        horizon = None
+        if mode == "horizon":
+            horizon = cfg.horizon
+            ahead = veh.v_max * cfg.horizon
+            target = tuple(route.point_at(ahead)) if route is not None else (self.goal.x, self.goal.y)
+        obstacles = self._select(predicted, x0, t_apply, horizon or time_to_go)
+        obstacles = self._soften(obstacles, x0)
+        warm = self.last_solution
+        use_warm = warm is not None and warm.mode == mode and not self._goal_changed and warm.solution is not None
+        solution = self._solve(x0, obstacles, mode, horizon, target, route, warm if use_warm else None, t_apply)
+        if not solution.usable and use_warm and time.perf_counter() - wall < 0.3 * cfg.solve_budget:
+            solution = self._solve(x0, obstacles, mode, horizon, target, route, None, t_apply)
+        self.last_result = solution
+        self._goal_changed = False
+        self.last_replan = now
+        attempt = optimal_plan(solution, t_apply, mode)
+        if solution.usable:
+            self.pending = attempt
+            self.last_solution = attempt
+        else:
+            self.stats.count_failure(solution.status)
+            # An iterate stopped by the time budget is still the best start for the next
+            # solve: continuing from it spreads a hard solve over several cycles.
+            stopped = solution.status in ("Maximum_WallTime_Exceeded", "Maximum_Iterations_Exceeded")
+            self.last_solution = attempt if stopped and np.all(np.isfinite(solution.x)) else None
+            self._fallback(now, t_apply)
+        elapsed = time.perf_counter() - wall
+        self.stats.solve_times.append(elapsed)
+        if elapsed > cfg.solve_budget:
+            self.late_solves += 1
+
+    def _solve(
+        self,
+        x0: FloatArray,
+        obstacles: List[CircleObstacle],
+        mode: str,
+        horizon: Optional[float],
+        target: Optional[Tuple[float, float]],
+        route: Optional[Route],
+        warm: Optional[TimedPlan],
+        t_apply: float,
+    ) -> UGVSolution:
+        """Call the optimiser (warm when ``warm`` is given)."""
+        assert self.goal is not None
+        return self.optimizer.solve(
+            x0,
+            self.goal,
+            obstacles,
+            self.workspace,
+            warm=warm.solution if warm is not None else None,
+            shift=(t_apply - warm.t0) if warm is not None else 0.0,
+            horizon=horizon,
+            target=target,
+            w_terminal=self.config.w_terminal,
+            route=self._guess_route(x0, route),
+        )
+
+    def _guess_route(self, x0: FloatArray, route: Optional[Route]) -> Optional[FloatArray]:
+        """The route polyline for a cold-start guess, when the straight line will not do.
+
+        Bending the straight line around each obstacle is the better guess (fewer IPOPT
+        iterations: its corners are round) unless the route is substantially longer, which means
+        the straight line is walled off.
+        """
+        assert self.goal is not None
+        if route is None or not route.blocked:
+            return None
+        straight = math.hypot(self.goal.x - x0[0], self.goal.y - x0[1])
+        return route.points if route.length > 1.2 * straight else None
+
+    def _select(self, predicted: List[CircleObstacle], x0: FloatArray, t_apply: float, span: float) -> List[CircleObstacle]:
+        """The ``slots`` most relevant predictions along the expected path."""
+        if len(predicted) <= self.config.slots:
+            return predicted
+        times = np.linspace(0.0, max(span, 1.0), 40)
+        current = self.pending or self.plan
+        if current is not None and current.kind == "optimal":
+            path = current.states(t_apply + times)[:, :2]
+        else:
+            assert self.goal is not None
+            direction = np.array([self.goal.x - x0[0], self.goal.y - x0[1]])
+            dist = float(np.hypot(*direction))
+            step = np.minimum(0.8 * self.vehicle.v_max * times, dist)
+            path = x0[None, :2] + (direction / max(dist, 1e-9))[None, :] * step[:, None]
+        return select_relevant(predicted, times, path, self.config.slots, self.vehicle.radius)
+
+    def _fallback(self, now: float, t_apply: float) -> None:
+        """Keep the old plan if still safe under the new prediction, else brake now."""
+        self.stats.fallbacks += 1
+        current = self.pending or self.plan
+        if current is not None and current.kind == "optimal" and now < current.t_end and not self._plan_collides(current, now):
+            return
+        assert self.state is not None
+        x_now = self._predict_start(now) if self.state.t < now else self.state.vector()
+        obstacles = self.tracker.predict(now)
+        self.plan = brake_plan(x_now, now, self.vehicle, obstacles)
+        self.pending = None
+        self.stats.brakes += 1
+
+    def _track(self, ref: FloatArray, state: StateEstimate) -> Tuple[float, float]:
+        """Feedback on the tracking error (Kanayama for d = 0, output linearisation for d > 0)."""
+        cfg = self.config
+        d = self.vehicle.offset_d
+        ex, ey = ref[0] - state.x, ref[1] - state.y
+        if d > 1e-3:
+            vx = ref[3] * math.cos(ref[2]) - d * ref[4] * math.sin(ref[2]) + cfg.k_along * ex
+            vy = ref[3] * math.sin(ref[2]) + d * ref[4] * math.cos(ref[2]) + cfg.k_along * ey
+            c, s = math.cos(state.yaw), math.sin(state.yaw)
+            return c * vx + s * vy, (-s * vx + c * vy) / d
+        c, s = math.cos(state.yaw), math.sin(state.yaw)
+        e_along = c * ex + s * ey
+        e_cross = -s * ex + c * ey
+        e_yaw = float(wrap_angle(ref[2] - state.yaw))
+        v = ref[3] * math.cos(e_yaw) + cfg.k_along * e_along
+        w = ref[4] + ref[3] * (cfg.k_cross * e_cross + cfg.k_yaw * math.sin(e_yaw))
+        return v, w

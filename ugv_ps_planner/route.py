@@ -1,0 +1,176 @@
+"""Grid routes around static obstacles: a cost-to-go field and a shortest polyline to the goal.
+
+The receding-horizon planner needs two things the local NLP cannot give it: a homotopy class to
+start a cold solve in (a straight line through a cluttered field or along a corridor is a poor
+guess), and a cost-to-go for a bounded horizon that does not lure the vehicle into a dead end
+behind an obstacle. Both come from a Dijkstra distance field on an 8-connected occupancy grid
+of the static obstacles inflated by the vehicle radius and a margin (the idea of Choi's route
+corridors). The route is the steepest descent of that field, shortened by line-of-sight
+string pulling.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Optional, Sequence, Tuple
+
+import numpy as np
+from numpy.typing import NDArray
+from scipy.sparse import coo_matrix
+from scipy.sparse.csgraph import dijkstra
+
+from .obstacles import CircleObstacle
+from .ugv_problem import Workspace
+
+FloatArray = NDArray[np.float64]
+
+
+@dataclass
+class Route:
+    """A polyline from the start to the goal and the field it came from."""
+
+    points: FloatArray
+    length: float
+    blocked: bool
+
+    def point_at(self, distance: float) -> FloatArray:
+        """The point ``distance`` metres along the route (clamped to its ends)."""
+        seg = np.hypot(*np.diff(self.points, axis=0).T)
+        arc = np.concatenate([[0.0], np.cumsum(seg)])
+        d = float(np.clip(distance, 0.0, arc[-1]))
+        return np.array([np.interp(d, arc, self.points[:, 0]), np.interp(d, arc, self.points[:, 1])])
+
+    def remaining_after(self, distance: float) -> float:
+        """Route length left after ``distance`` metres."""
+        return max(self.length - distance, 0.0)
+
+
+def segment_clear(p: FloatArray, q: FloatArray, obstacles: Sequence[CircleObstacle], clearance: float) -> bool:
+    """True when the segment ``p -> q`` keeps ``clearance`` from every circle."""
+    if not obstacles:
+        return True
+    centres = np.array([[o.x, o.y] for o in obstacles])
+    radii = np.array([o.radius for o in obstacles]) + clearance
+    d = q - p
+    length2 = float(d @ d)
+    s = np.clip(((centres - p) @ d) / length2, 0.0, 1.0) if length2 > 0 else np.zeros(len(obstacles))
+    closest = p[None, :] + s[:, None] * d[None, :]
+    return bool(np.all(np.hypot(*(centres - closest).T) >= radii))
+
+
+class GridRouter:
+    """Shortest routes on an occupancy grid of static circles.
+
+    Parameters
+    ----------
+    workspace : Workspace
+        Bounds of the grid.
+    resolution : float
+        Cell size, m.
+    clearance : float
+        Inflation of every circle (vehicle radius plus a margin), m.
+    """
+
+    def __init__(self, workspace: Workspace, resolution: float = 0.5, clearance: float = 0.6) -> None:
+        if resolution <= 0 or not math.isfinite(resolution):
+            raise ValueError(f"resolution must be > 0, got {resolution}")
+        self.workspace = workspace
+        self.resolution = float(resolution)
+        self.clearance = float(clearance)
+        self.nx = max(int(math.ceil((workspace.x_max - workspace.x_min) / resolution)) + 1, 2)
+        self.ny = max(int(math.ceil((workspace.y_max - workspace.y_min) / resolution)) + 1, 2)
+        xs = workspace.x_min + np.arange(self.nx) * resolution
+        ys = workspace.y_min + np.arange(self.ny) * resolution
+        self._gx, self._gy = np.meshgrid(xs, ys, indexing="ij")
+
+    def _cell(self, point: Sequence[float]) -> Tuple[int, int]:
+        i = int(round((point[0] - self.workspace.x_min) / self.resolution))
+        j = int(round((point[1] - self.workspace.y_min) / self.resolution))
+        return min(max(i, 0), self.nx - 1), min(max(j, 0), self.ny - 1)
+
+    def occupancy(self, obstacles: Sequence[CircleObstacle]) -> NDArray[np.bool_]:
+        """Boolean grid: True where a cell centre is within an inflated circle."""
+        occ = np.zeros((self.nx, self.ny), dtype=bool)
+        for ob in obstacles:
+            occ |= np.hypot(self._gx - ob.x, self._gy - ob.y) < ob.radius + self.clearance
+        return occ
+
+    def distance_field(self, goal: Sequence[float], occupied: NDArray[np.bool_]) -> FloatArray:
+        """Geodesic distance to ``goal`` over free cells (inf where unreachable)."""
+        free = ~occupied
+        gi, gj = self._cell(goal)
+        free[gi, gj] = True
+        index = np.arange(self.nx * self.ny).reshape(self.nx, self.ny)
+        rows, cols, weights = [], [], []
+        for di, dj in ((1, 0), (0, 1), (1, 1), (1, -1)):
+            i0, i1 = max(0, -di), self.nx - max(0, di)
+            j0, j1 = max(0, -dj), self.ny - max(0, dj)
+            a = index[i0:i1, j0:j1]
+            b = index[i0 + di : i1 + di, j0 + dj : j1 + dj]
+            fa = free.ravel()[a.ravel()]
+            fb = free.ravel()[b.ravel()]
+            ok = fa & fb
+            rows.append(a.ravel()[ok])
+            cols.append(b.ravel()[ok])
+            weights.append(np.full(int(ok.sum()), self.resolution * math.hypot(di, dj)))
+        r = np.concatenate(rows)
+        c = np.concatenate(cols)
+        w = np.concatenate(weights)
+        graph = coo_matrix((w, (r, c)), shape=(self.nx * self.ny,) * 2).tocsr()
+        dist = dijkstra(graph, directed=False, indices=index[gi, gj])
+        return dist.reshape(self.nx, self.ny)
+
+    def route(
+        self, start: Sequence[float], goal: Sequence[float], obstacles: Sequence[CircleObstacle]
+    ) -> Optional[Route]:
+        """Shortest polyline from ``start`` to ``goal`` around ``obstacles`` (None if blocked).
+
+        When the straight segment is clear it is returned as is, without building the grid.
+        """
+        p0 = np.asarray(start[:2], dtype=float)
+        p1 = np.asarray(goal[:2], dtype=float)
+        statics = [o for o in obstacles if not o.moving]
+        if segment_clear(p0, p1, statics, self.clearance):
+            return Route(np.array([p0, p1]), float(np.hypot(*(p1 - p0))), blocked=False)
+        occupied = self.occupancy(statics)
+        field = self.distance_field(p1, occupied)
+        cell = self._cell(p0)
+        if not np.isfinite(field[cell]):
+            # The start cell may sit inside an inflated circle: start from the nearest free cell.
+            free = np.argwhere(np.isfinite(field))
+            if free.size == 0:
+                return None
+            d2 = (free[:, 0] - cell[0]) ** 2 + (free[:, 1] - cell[1]) ** 2
+            cell = tuple(free[int(np.argmin(d2))])
+        cells = [cell]
+        goal_cell = self._cell(p1)
+        for _ in range(self.nx * self.ny):
+            if cells[-1] == goal_cell:
+                break
+            i, j = cells[-1]
+            best, best_val = None, field[i, j]
+            for di in (-1, 0, 1):
+                for dj in (-1, 0, 1):
+                    ni, nj = i + di, j + dj
+                    if (di or dj) and 0 <= ni < self.nx and 0 <= nj < self.ny and field[ni, nj] < best_val:
+                        best, best_val = (ni, nj), field[ni, nj]
+            if best is None:
+                return None
+            cells.append(best)
+        pts = np.array([[self._gx[c], self._gy[c]] for c in cells])
+        pts = np.vstack([p0, pts[1:-1], p1]) if len(pts) > 2 else np.array([p0, p1])
+        pulled = self._string_pull(pts, statics)
+        return Route(pulled, float(np.hypot(*np.diff(pulled, axis=0).T).sum()), blocked=True)
+
+    def _string_pull(self, pts: FloatArray, obstacles: Sequence[CircleObstacle]) -> FloatArray:
+        """Drop intermediate points while the shortcut stays clear."""
+        out = [pts[0]]
+        i = 0
+        while i < len(pts) - 1:
+            j = len(pts) - 1
+            while j > i + 1 and not segment_clear(pts[i], pts[j], obstacles, self.clearance * 0.999):
+                j -= 1
+            out.append(pts[j])
+            i = j
+        return np.array(out)

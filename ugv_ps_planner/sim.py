@@ -1,0 +1,353 @@
+"""ROS-free closed-loop simulator: a differential-drive base, moving obstacles, noisy sensing.
+
+The world (:class:`World`) holds the true obstacles of a scenario: constant-velocity or
+piecewise-linear waypoint tracks, optionally appearing late. The base integrates ``(v, omega)``
+commands through the seed model with the commanded speeds reached at the acceleration limits,
+after an optional command latency. Each control period the planner gets a noisy odometry
+estimate and the noisy positions of the obstacles whose circle lies within the sensing range
+(never their velocities or future waypoints), and returns a command.
+
+Collisions are checked on the surface distance at every physics step (default 10 ms). A run
+ends when the planner reports the final goal reached, or at the time limit.
+
+    python -m ugv_ps_planner.sim [SCENARIO.yaml] [--planner ps|yuan_shim|dwa]
+                                 [--json OUT] [--plot OUT.png] [--animate OUT.gif]
+
+Metrics (JSON keys): ``reached``, ``collided``, ``collisions`` (contact events),
+``min_clearance`` (m, surface to surface, whole run), ``time_to_goal`` (s, null if not reached),
+``path_length`` (m), ``replans``, ``solve_ms`` {``median``, ``p95``, ``max``},
+``solver_failures``, ``fallbacks``, ``trajectory`` (``t, x, y, yaw, v, omega, v_cmd, omega_cmd,
+clearance``), plus ``scenario``, ``planner``, ``brakes``, ``replan_reasons``, ``sim_time`` and
+``obstacles`` (their true tracks).
+"""
+
+from __future__ import annotations
+
+import argparse
+import collections
+import json
+import math
+import sys
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+from typing import Any, Deque, Dict, List, Optional, Sequence, Tuple
+
+import numpy as np
+from numpy.typing import NDArray
+
+from .interfaces import LocalPlanner, ObstacleObservation, StateEstimate
+from .model import VehicleParams, kinematics, wrap_angle
+from .scenario import ObstacleSpec, Scenario, ScenarioError, load_scenario
+
+FloatArray = NDArray[np.float64]
+PLANNERS = ("ps", "yuan_shim", "dwa")
+
+
+class DiffDriveBase:
+    """The simulated base: rate-limited speeds, seed kinematics, optional command latency."""
+
+    def __init__(self, start: FloatArray, vehicle: VehicleParams, latency: float = 0.0) -> None:
+        self.x = np.asarray(start, dtype=float).copy()
+        self.vehicle = vehicle
+        self.latency = latency
+        self._queue: Deque[Tuple[float, float, float]] = collections.deque()
+        self._cmd = (float(self.x[3]), float(self.x[4]))
+
+    def send(self, v: float, omega: float, now: float) -> None:
+        """Queue a command; it takes effect ``latency`` seconds later."""
+        if not (math.isfinite(v) and math.isfinite(omega)):
+            raise ValueError(f"non-finite command ({v}, {omega})")
+        self._queue.append((now + self.latency, float(v), float(omega)))
+
+    def step(self, now: float, dt: float) -> None:
+        """Advance ``dt`` seconds (midpoint rule)."""
+        while self._queue and self._queue[0][0] <= now + 1e-12:
+            _, v, w = self._queue.popleft()
+            veh = self.vehicle
+            self._cmd = (float(np.clip(v, veh.speed_min, veh.v_max)), float(np.clip(w, -veh.omega_max, veh.omega_max)))
+        veh = self.vehicle
+        u = np.array([
+            np.clip((self._cmd[0] - self.x[3]) / dt, -veh.accel_max, veh.accel_max),
+            np.clip((self._cmd[1] - self.x[4]) / dt, -veh.alpha_max, veh.alpha_max),
+        ])
+        mid = self.x + 0.5 * dt * kinematics(self.x, u, veh.offset_d)
+        self.x = self.x + dt * kinematics(mid, u, veh.offset_d)
+
+
+class World:
+    """The true obstacles of a scenario."""
+
+    def __init__(self, obstacles: Sequence[ObstacleSpec]) -> None:
+        self.obstacles = list(obstacles)
+        self.names = [o.name or f"#{i}" for i, o in enumerate(self.obstacles)]
+
+    def present(self, t: float) -> List[int]:
+        """Indices of the obstacles that exist at ``t``."""
+        return [i for i, o in enumerate(self.obstacles) if o.exists(t)]
+
+    def centres(self, t: float) -> FloatArray:
+        """Centres of all obstacles at ``t`` (rows in obstacle order)."""
+        if not self.obstacles:
+            return np.zeros((0, 2))
+        return np.array([o.position(t)[0] for o in self.obstacles])
+
+    def clearance(self, position: FloatArray, t: float, vehicle_radius: float) -> float:
+        """Minimum surface clearance of the vehicle at ``position`` to the present obstacles."""
+        idx = self.present(t)
+        if not idx:
+            return math.inf
+        centres = self.centres(t)[idx]
+        radii = np.array([self.obstacles[i].radius for i in idx])
+        return float((np.hypot(*(centres - position[:2]).T) - radii - vehicle_radius).min())
+
+
+@dataclass
+class SimResult:
+    """Everything a run produced: metrics for JSON and arrays for plots."""
+
+    metrics: Dict[str, Any]
+    times: FloatArray
+    states: FloatArray
+    commands: FloatArray
+    clearance: FloatArray
+    obstacle_centres: FloatArray
+    obstacle_present: NDArray[np.bool_]
+    plans: List[Tuple[float, FloatArray]] = field(default_factory=list)
+    goals: List[Tuple[float, Tuple[float, float, float]]] = field(default_factory=list)
+
+
+def make_planner(kind: str, scenario: Scenario, **overrides: Any) -> LocalPlanner:
+    """Build the named planner for a scenario (``ps``, ``yuan_shim`` or ``dwa``)."""
+    config = scenario.planner_config(**overrides)
+    if scenario.noise.obstacle_pos > 0 and "tracker" not in scenario.planner:
+        config.tracker = replace(config.tracker, position_noise=max(scenario.noise.obstacle_pos, 1e-3))
+    if kind == "ps":
+        from .planner import RecedingHorizonPlanner
+
+        return RecedingHorizonPlanner(scenario.vehicle, config, scenario.workspace)
+    if kind in ("yuan_shim", "dwa"):
+        from . import baselines
+
+        return baselines.make(kind, scenario.vehicle, scenario.workspace, config)
+    raise ValueError(f"unknown planner {kind!r}: choose one of {', '.join(PLANNERS)}")
+
+
+def simulate(
+    scenario: Scenario,
+    planner: Optional[LocalPlanner] = None,
+    planner_kind: str = "ps",
+    record_plans: bool = False,
+) -> SimResult:
+    """Run one closed-loop simulation of ``scenario`` and return its metrics and traces."""
+    vehicle = scenario.vehicle
+    planner = planner or make_planner(planner_kind, scenario)
+    rng = np.random.default_rng(scenario.seed)
+    base = DiffDriveBase(scenario.start, vehicle, scenario.latency)
+    world = World(scenario.obstacles)
+    spec = scenario.sim
+    dt = spec.dt
+    ctrl_period = 1.0 / spec.control_rate
+    sense_period = 1.0 / spec.sensing_rate
+    goal_queue = list(scenario.goal_changes)
+    goals = [(0.0, (scenario.goal.x, scenario.goal.y, scenario.goal.yaw))]
+    planner.set_goal(scenario.goal, 0.0)
+    steps = int(math.ceil(scenario.time_limit / dt))
+    ctrl_every = max(int(round(ctrl_period / dt)), 1)
+    sense_every = max(int(round(sense_period / dt)), 1)
+    pending_obs: List[ObstacleObservation] = []
+    rows, cmds, clear_rows, centres, present, plans = [], [], [], [], [], []
+    cmd = (0.0, 0.0)
+    min_clear = math.inf
+    contacts = 0
+    in_contact = False
+    path_length = 0.0
+    reached_at: Optional[float] = None
+    last_plan_record = -math.inf
+    t = 0.0
+    for k in range(steps + 1):
+        t = k * dt
+        while goal_queue and t >= goal_queue[0][0] - 1e-9:
+            _, new_goal = goal_queue.pop(0)
+            planner.set_goal(new_goal, t)
+            goals.append((t, (new_goal.x, new_goal.y, new_goal.yaw)))
+        if k % sense_every == 0:
+            pending_obs.extend(_observe(world, base.x, t, scenario.sensing_range, scenario.noise.obstacle_pos, rng))
+        clearance = world.clearance(base.x, t, vehicle.radius)
+        min_clear = min(min_clear, clearance)
+        touching = clearance < 0.0
+        if touching and not in_contact:
+            contacts += 1
+        in_contact = touching
+        if k % ctrl_every == 0:
+            estimate = _odometry(base.x, t, scenario.noise, rng)
+            planner.update(estimate, pending_obs, t)
+            pending_obs = []
+            cmd = planner.command(estimate, t)
+            base.send(cmd[0], cmd[1], t)
+            rows.append(np.r_[t, base.x])
+            cmds.append(cmd)
+            clear_rows.append(clearance)
+            centres.append(world.centres(t))
+            present.append([o.exists(t) for o in world.obstacles])
+            if record_plans and t - last_plan_record >= 0.2 - 1e-9:
+                samples = planner.plan_samples(t, 40)
+                if samples is not None:
+                    plans.append((t, samples[:, :3].copy()))
+                last_plan_record = t
+            if planner.goal_reached and not goal_queue:
+                if reached_at is None:
+                    reached_at = t
+                if abs(base.x[3]) < 0.02 or t - reached_at > 3.0:
+                    break
+            elif reached_at is not None:
+                reached_at = None
+        if k == steps:
+            break
+        before = base.x[:2].copy()
+        base.step(t, dt)
+        path_length += float(np.hypot(*(base.x[:2] - before)))
+    final_goal = goals[-1][1]
+    true_error = math.hypot(base.x[0] - final_goal[0], base.x[1] - final_goal[1])
+    tolerance = float(getattr(getattr(planner, "config", None), "goal_tolerance", 0.3))
+    reached = reached_at is not None and true_error <= 2.0 * tolerance + 3.0 * scenario.noise.odom_pos
+    states = np.array(rows)
+    stats = planner.stats
+    metrics = {
+        "scenario": scenario.name,
+        "planner": planner.name,
+        "reached": bool(reached),
+        "collided": contacts > 0,
+        "collisions": int(contacts),
+        "min_clearance": float(min_clear) if math.isfinite(min_clear) else None,
+        "time_to_goal": float(reached_at) if reached else None,
+        "path_length": path_length,
+        "replans": int(stats.replans),
+        "solve_ms": stats.solve_ms(),
+        "solver_failures": int(stats.solver_failures),
+        "fallbacks": int(stats.fallbacks),
+        "brakes": int(stats.brakes),
+        "replan_reasons": dict(stats.reasons),
+        "failure_statuses": dict(getattr(stats, "failure_statuses", {})),
+        "sim_time": float(t),
+        "final_position_error": true_error,
+        "trajectory": _trajectory_dict(states, np.array(cmds), np.array(clear_rows)),
+        "obstacles": [
+            {"name": world.names[i], "radius": o.radius,
+             "track": [[round(float(c[i][0]), 4), round(float(c[i][1]), 4)] for c in centres[:: max(1, len(centres) // 200)]]}
+            for i, o in enumerate(world.obstacles)
+        ],
+    }
+    return SimResult(
+        metrics=metrics,
+        times=states[:, 0],
+        states=states[:, 1:],
+        commands=np.array(cmds),
+        clearance=np.array(clear_rows),
+        obstacle_centres=np.array(centres) if world.obstacles else np.zeros((len(rows), 0, 2)),
+        obstacle_present=np.array(present, dtype=bool) if world.obstacles else np.zeros((len(rows), 0), dtype=bool),
+        plans=plans,
+        goals=goals,
+    )
+
+
+def _observe(world: World, x: FloatArray, t: float, sensing_range: float, noise: float, rng: np.random.Generator) -> List[ObstacleObservation]:
+    """Noisy sightings of the present obstacles whose circle is within range of the vehicle."""
+    out = []
+    for i in world.present(t):
+        ob = world.obstacles[i]
+        cx, cy = ob.position(t)[0]
+        if math.hypot(cx - x[0], cy - x[1]) - ob.radius > sensing_range:
+            continue
+        if noise > 0:
+            cx, cy = cx + rng.normal(0.0, noise), cy + rng.normal(0.0, noise)
+        out.append(ObstacleObservation(world.names[i], float(cx), float(cy), ob.radius, t))
+    return out
+
+
+def _odometry(x: FloatArray, t: float, noise: Any, rng: np.random.Generator) -> StateEstimate:
+    """A noisy state estimate (position and yaw noise; speeds exact, as wheel odometry gives)."""
+    px, py, yaw = float(x[0]), float(x[1]), float(x[2])
+    if noise.odom_pos > 0:
+        px += rng.normal(0.0, noise.odom_pos)
+        py += rng.normal(0.0, noise.odom_pos)
+    if noise.odom_yaw > 0:
+        yaw += rng.normal(0.0, noise.odom_yaw)
+    return StateEstimate(t, px, py, yaw, float(x[3]), float(x[4]))
+
+
+def _trajectory_dict(states: FloatArray, cmds: FloatArray, clearance: FloatArray, max_rows: int = 1500) -> Dict[str, List[float]]:
+    """The executed trajectory as JSON lists (decimated to at most ``max_rows``)."""
+    every = max(1, int(math.ceil(len(states) / max_rows)))
+    sel = slice(None, None, every)
+    names = ("t", "x", "y", "yaw", "v", "omega")
+    out = {name: [round(float(v), 5) for v in states[sel, i]] for i, name in enumerate(names)}
+    out["v_cmd"] = [round(float(v), 5) for v in cmds[sel, 0]]
+    out["omega_cmd"] = [round(float(v), 5) for v in cmds[sel, 1]]
+    out["clearance"] = [round(float(v), 5) if math.isfinite(v) else None for v in clearance[sel]]
+    return out
+
+
+# ---------------------------------------------------------------------------- CLI
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser."""
+    parser = argparse.ArgumentParser(
+        prog="python -m ugv_ps_planner.sim",
+        description="Closed-loop simulation of a scenario with the receding-horizon PS planner (or a baseline).",
+    )
+    parser.add_argument("scenario", nargs="?", help="scenario YAML (default: the embedded seed case)")
+    parser.add_argument("--planner", choices=PLANNERS, default="ps", help="planner to drive the vehicle (default ps)")
+    parser.add_argument("--json", dest="json_out", help="write the metrics JSON here")
+    parser.add_argument("--plot", dest="plot_out", help="write a PNG figure here")
+    parser.add_argument("--animate", dest="gif_out", help="write an animated GIF of the plans here")
+    parser.add_argument("--quiet", action="store_true", help="print nothing but errors")
+    return parser
+
+
+def run(argv: Optional[List[str]] = None) -> int:
+    """Entry point; returns 0 when the goal is reached without collision, 1 otherwise, 2 on bad input."""
+    args = build_parser().parse_args(argv)
+    try:
+        scenario = load_scenario(args.scenario)
+        planner = make_planner(args.planner, scenario)
+    except (ScenarioError, ValueError) as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    result = simulate(scenario, planner, record_plans=bool(args.gif_out))
+    m = result.metrics
+    if args.json_out:
+        Path(args.json_out).parent.mkdir(parents=True, exist_ok=True)
+        Path(args.json_out).write_text(json.dumps(m, indent=1), encoding="utf-8")
+    if args.plot_out or args.gif_out:
+        from .plotting import animate_run, plot_run
+
+        if args.plot_out:
+            plot_run(result, scenario, args.plot_out)
+        if args.gif_out:
+            animate_run(result, scenario, args.gif_out)
+    if not args.quiet:
+        print(summary_line(m))
+        for label, out in (("json", args.json_out), ("plot", args.plot_out), ("animation", args.gif_out)):
+            if out:
+                print(f"  {label}: {out}")
+    return 0 if m["reached"] and not m["collided"] else 1
+
+
+def summary_line(m: Dict[str, Any]) -> str:
+    """One line: reached, time, clearance, solve times."""
+    ttg = f"{m['time_to_goal']:.2f} s" if m["time_to_goal"] is not None else "not reached"
+    clear = f"{m['min_clearance']:.3f} m" if m["min_clearance"] is not None else "n/a"
+    solve = m["solve_ms"]
+    solve_txt = (f"solve median {solve['median']:.1f} ms, p95 {solve['p95']:.1f} ms, max {solve['max']:.1f} ms"
+                 if solve["median"] is not None else "no solves")
+    return (f"{m['scenario']} [{m['planner']}]: {'REACHED' if m['reached'] else 'NOT REACHED'} in {ttg}, "
+            f"collisions {m['collisions']}, min clearance {clear}, replans {m['replans']}, {solve_txt}, "
+            f"failures {m['solver_failures']}, fallbacks {m['fallbacks']}")
+
+
+def main() -> None:
+    """Console entry point."""
+    sys.exit(run())
+
+
+if __name__ == "__main__":
+    main()
