@@ -175,6 +175,12 @@ class TrackerConfig:
         Cap on that growth rate, m/s.
     max_inflation : float
         Cap on the inflation itself, m (the growth saturates there).
+    static_speed : float
+        A track whose estimated speed stays below this is treated as static (zero velocity, no
+        inflation) once it is ``static_age`` old, m/s. A constant-velocity filter never becomes
+        certain that a pillar will not move; without this, every static obstacle would swell.
+    static_age : float
+        Age a track needs before it can be classified static, s.
     """
 
     position_noise: float = 0.05
@@ -184,10 +190,12 @@ class TrackerConfig:
     inflation_sigma: float = 2.0
     max_growth: float = 0.5
     max_inflation: float = 1.0
+    static_speed: float = 0.1
+    static_age: float = 1.0
 
     def __post_init__(self) -> None:
         for name in ("position_noise", "accel_noise", "initial_speed_std", "timeout", "inflation_sigma", "max_growth",
-                     "max_inflation"):
+                     "max_inflation", "static_speed", "static_age"):
             value = getattr(self, name)
             if not math.isfinite(value) or value < 0:
                 raise ValueError(f"tracker.{name}: must be a finite number >= 0, got {value!r}")
@@ -208,6 +216,10 @@ class Track:
     stamp: float
     first_seen: float
     updates: int = 1
+
+    def is_static(self, speed: float, age: float) -> bool:
+        """Slower than ``speed`` and observed for at least ``age`` seconds."""
+        return self.stamp - self.first_seen >= age and math.hypot(self.s[2], self.s[3]) < speed
 
     def speed_std(self) -> float:
         """Largest standard deviation of the velocity estimate, m/s."""
@@ -285,7 +297,8 @@ class ObstacleTracker:
     def predict(self, t: float, inflate: bool = True) -> List[CircleObstacle]:
         """Every track as a :class:`CircleObstacle` described at time ``t``.
 
-        The centre is the filter prediction; with ``inflate`` the radius grows over the
+        Tracks classified static come out with zero velocity and no inflation. For the others,
+        the centre is the filter prediction; with ``inflate`` the radius grows over the
         prediction gap and keeps growing, from ``inflation_sigma`` times the velocity uncertainty,
         saturating at ``max_inflation``.
         """
@@ -293,6 +306,9 @@ class ObstacleTracker:
         for track in self.tracks.values():
             dt = max(t - track.stamp, 0.0)
             x, y, vx, vy = track.s
+            if track.is_static(self.config.static_speed, self.config.static_age):
+                out.append(CircleObstacle(track.s[0], track.s[1], track.radius, ident=track.ident))
+                continue
             growth = min(self.config.inflation_sigma * track.speed_std(), self.config.max_growth) if inflate else 0.0
             base = CircleObstacle(track.s[0], track.s[1], track.radius, vx, vy, growth, track.ident,
                                   self.config.max_inflation)

@@ -361,6 +361,11 @@ class PseudospectralOCP:
         Extra path-constraint points strictly inside each node interval (0 disables them).
     options : SolverOptions
         IPOPT settings.
+    bounded_between : tuple of (sequence of int, sequence of int)
+        State and control components whose box bounds are also enforced at the check points
+        (e.g. the controls, so that the control polynomial cannot overshoot its limits between
+        nodes). They are lifted like the path-constraint components, so the bounds cost no
+        constraint rows.
     """
 
     def __init__(
@@ -370,6 +375,7 @@ class PseudospectralOCP:
         default_bounds: OCPBounds,
         check_points: int = 0,
         options: Optional[SolverOptions] = None,
+        bounded_between: Tuple[Sequence[int], Sequence[int]] = ((), ()),
     ) -> None:
         if int(n) != n or n < 2:
             raise ValueError(f"polynomial degree n must be an integer >= 2, got {n!r}")
@@ -382,20 +388,25 @@ class PseudospectralOCP:
         self.default_bounds = default_bounds
         self.tau = cheb.cgl_nodes(self.n)
         self.tau_check = cheb.check_points(self.n, self.check_points)
+        self._bounded_between = (tuple(int(i) for i in bounded_between[0]), tuple(int(i) for i in bounded_between[1]))
         self._build()
         self._solvers: Dict[bool, ca.Function] = {}
         self._integrators: Dict[bytes, ca.Function] = {}
 
     # ------------------------------------------------------------------ construction
-    def _path_dependencies(self) -> Tuple[NDArray[np.int64], NDArray[np.int64]]:
-        """Indices of the state and control components the path constraints depend on."""
+    def _lifted_components(self) -> Tuple[NDArray[np.int64], NDArray[np.int64]]:
+        """State and control components lifted at the check points: those the path constraints
+        depend on, plus those whose bounds are enforced between nodes."""
         pr = self.problem
         x = SX.sym("x", pr.n_x)
         u = SX.sym("u", pr.n_u)
-        g = pr.path(x, u, SX.sym("t"), SX.sym("tf"), SX.sym("p", pr.n_p))
-        used_x = [i for i in range(pr.n_x) if ca.depends_on(g, x[i])]
-        used_u = [i for i in range(pr.n_u) if ca.depends_on(g, u[i])]
-        return np.array(used_x, dtype=np.int64), np.array(used_u, dtype=np.int64)
+        used_x = set(self._bounded_between[0])
+        used_u = set(self._bounded_between[1])
+        if pr.path is not None:
+            g = pr.path(x, u, SX.sym("t"), SX.sym("tf"), SX.sym("p", pr.n_p))
+            used_x |= {i for i in range(pr.n_x) if ca.depends_on(g, x[i])}
+            used_u |= {i for i in range(pr.n_u) if ca.depends_on(g, u[i])}
+        return np.array(sorted(used_x), dtype=np.int64), np.array(sorted(used_u), dtype=np.int64)
 
     def _build(self) -> None:
         """Create the symbolic NLP and the layout used to shift warm starts.
@@ -416,12 +427,9 @@ class PseudospectralOCP:
         d = ca.DM(cheb.differentiation_matrix(self.n))
         w = cheb.clenshaw_curtis_weights(self.n)
         t_nodes = (ca.DM(self.tau) + 1.0) * tf / 2.0
-        n_check = self.tau_check.size if pr.path is not None else 0
-        if pr.path is not None:
-            self._used_x, self._used_u = self._path_dependencies()
-        else:
-            self._used_x = self._used_u = np.zeros(0, dtype=np.int64)
+        self._used_x, self._used_u = self._lifted_components()
         n_lift = self._used_x.size + self._used_u.size
+        n_check = self.tau_check.size if n_lift else 0
         cs = SX.sym("C", n_check, n_lift)
         self._emat = cheb.interpolation_matrix(self.n, self.tau_check) if n_check else np.zeros((0, n1))
         self._n_check = n_check
@@ -443,17 +451,17 @@ class PseudospectralOCP:
 
         self._n_path = 0
         self._path_rows = 0
+        if n_check:
+            # Lifting equalities C - E [X U]_used = 0.
+            nodes_used = ca.horzcat(xs[:, list(self._used_x)], us[:, list(self._used_u)])
+            lift = cs - ca.DM(self._emat) @ nodes_used
+            g_parts.append(ca.reshape(lift.T, -1, 1))
+            self._g_blocks.append((np.zeros(n_check * n_lift), np.zeros(n_check * n_lift)))
+            blocks.append(
+                (np.repeat(self.tau_check, n_lift), np.tile(np.arange(n_lift), n_check) + key)
+            )
+            key += n_lift
         if pr.path is not None:
-            if n_check:
-                # Lifting equalities C - E [X U]_used = 0.
-                nodes_used = ca.horzcat(xs[:, list(self._used_x)], us[:, list(self._used_u)])
-                lift = cs - ca.DM(self._emat) @ nodes_used
-                g_parts.append(ca.reshape(lift.T, -1, 1))
-                self._g_blocks.append((np.zeros(n_check * n_lift), np.zeros(n_check * n_lift)))
-                blocks.append(
-                    (np.repeat(self.tau_check, n_lift), np.tile(np.arange(n_lift), n_check) + key)
-                )
-                key += n_lift
             rows = []
             taus = []
             for k in range(n1):

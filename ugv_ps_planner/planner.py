@@ -42,7 +42,7 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass, field, fields
+from dataclasses import dataclass, field, fields, replace
 from typing import Callable, List, Optional, Sequence, Tuple
 
 import numpy as np
@@ -93,16 +93,26 @@ class PlannerConfig:
     final_approach : float
         Remaining plan time below which periodic replans stop (the plan is then tracked to its
         end unless an event forces a replan).
-    k_along, k_cross, k_yaw : float
-        Tracking feedback gains (1/s, 1/m^2, 1/m).
+    k_along : float
+        Along-track feedback gain, 1/s.
+    track_gain, track_bandwidth, track_damping : float
+        Cross-track feedback: the lateral error behaves as a second-order system with natural
+        frequency ``min(track_gain |v|, track_bandwidth)`` (rad/s) and damping
+        ``track_damping``. Capping the bandwidth keeps the yaw-rate demand within what the
+        base's yaw acceleration can follow at speed.
     command_latency : float
         Known delay between a command and its effect, added to the look-ahead.
     sensing_range : float
         Observations whose circle is farther than this are ignored.
-    static_speed : float
-        Tracks slower than this count as static for the route.
     route_resolution : float
         Cell size of the route grid.
+    control_authority : float
+        Fraction of the base's acceleration limits the plans may use (0 < f <= 1). A plan that
+        brakes exactly at the limit leaves the tracking feedback nothing to correct a lag with,
+        and the vehicle overshoots; the rest is kept for feedback.
+    limits_between_nodes : bool
+        Enforce the acceleration limits at the check points too (see
+        :class:`~ugv_ps_planner.ugv_problem.UGVProblemConfig`), so plans stay trackable.
     verify_integration : bool
         Also re-integrate each plan (adds a few ms per solve).
     tracker : TrackerConfig
@@ -126,17 +136,20 @@ class PlannerConfig:
     deviation_threshold: float = 0.6
     final_approach: float = 0.8
     k_along: float = 1.0
-    k_cross: float = 0.6
-    k_yaw: float = 1.6
+    track_gain: float = 1.0
+    track_bandwidth: float = 1.5
+    track_damping: float = 0.8
     command_latency: float = 0.0
     sensing_range: float = math.inf
-    static_speed: float = 0.15
     route_resolution: float = 0.5
+    control_authority: float = 0.9
+    limits_between_nodes: bool = True
     verify_integration: bool = False
     tracker: TrackerConfig = field(default_factory=TrackerConfig)
 
     #: Fields whose change needs the NLP rebuilt.
-    STRUCTURAL = ("nodes", "slots", "check_points", "objective", "solve_budget")
+    STRUCTURAL = ("nodes", "slots", "check_points", "objective", "solve_budget", "control_authority",
+                  "limits_between_nodes")
 
     def __post_init__(self) -> None:
         self.validate()
@@ -157,8 +170,8 @@ class PlannerConfig:
             raise ValueError(f"check_points: must be an integer >= 0 or null, got {self.check_points!r}")
         positive = ("replan_period", "solve_budget", "horizon", "max_free_time", "goal_tolerance", "yaw_tolerance",
                     "deviation_threshold", "route_resolution", "sensing_range")
-        non_negative = ("w_effort", "w_clearance", "margin", "w_terminal", "final_approach", "k_along", "k_cross",
-                        "k_yaw", "command_latency", "static_speed")
+        non_negative = ("w_effort", "w_clearance", "margin", "w_terminal", "final_approach", "k_along", "track_gain",
+                        "track_bandwidth", "track_damping", "command_latency")
         for name in positive + non_negative:
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, (int, float)) or math.isnan(value):
@@ -169,6 +182,9 @@ class PlannerConfig:
                 raise ValueError(f"{name}: must be > 0, got {value!r}")
             if name in non_negative and value < 0:
                 raise ValueError(f"{name}: must be >= 0, got {value!r}")
+        if isinstance(self.control_authority, bool) or not isinstance(self.control_authority, (int, float)) \
+                or not 0.1 <= self.control_authority <= 1.0:
+            raise ValueError(f"control_authority: must be in [0.1, 1], got {self.control_authority!r}")
         if not isinstance(self.tracker, TrackerConfig):
             raise ValueError("tracker: must be a TrackerConfig")
 
@@ -187,6 +203,7 @@ class PlannerConfig:
             slots=self.slots,
             check_points=self.check_points,
             margin=self.margin,
+            limits_between_nodes=self.limits_between_nodes,
             verify_integration=self.verify_integration,
             solver=SolverOptions(max_wall_time=self.solve_budget),
         )
@@ -305,8 +322,7 @@ class RecedingHorizonPlanner:
         self.config = config or PlannerConfig()
         self.config.validate()
         self.workspace = workspace or Workspace()
-        self.optimizer = UGVTrajectoryOptimizer(self.vehicle, self.config.problem_config())
-        self.optimizer.ocp.prepare()
+        self.optimizer = self._build_optimizer(self.config)
         self.tracker = ObstacleTracker(self.config.tracker)
         self.router = GridRouter(self.workspace, self.config.route_resolution, self.vehicle.radius + self.config.margin + 0.1)
         self.stats = PlannerStats()
@@ -323,6 +339,15 @@ class RecedingHorizonPlanner:
         self._route_key: Optional[Tuple] = None
         self.late_solves = 0
 
+    def _build_optimizer(self, config: PlannerConfig) -> UGVTrajectoryOptimizer:
+        """The NLP for ``config``, on the base's limits scaled by the control authority."""
+        veh = self.vehicle
+        limits = replace(veh, accel_max=veh.accel_max * config.control_authority,
+                         alpha_max=veh.alpha_max * config.control_authority)
+        optimizer = UGVTrajectoryOptimizer(limits, config.problem_config())
+        optimizer.ocp.prepare()
+        return optimizer
+
     # ------------------------------------------------------------------ inputs
     def reconfigure(self, config: PlannerConfig) -> None:
         """Apply new settings; rebuilds the NLP when a structural field changed."""
@@ -333,9 +358,7 @@ class RecedingHorizonPlanner:
         self.router = GridRouter(self.workspace, config.route_resolution, self.vehicle.radius + config.margin + 0.1)
         self._route_key = None
         if rebuild:
-            optimizer = UGVTrajectoryOptimizer(self.vehicle, config.problem_config())
-            optimizer.ocp.prepare()
-            self.optimizer = optimizer
+            self.optimizer = self._build_optimizer(config)
             self.last_solution = None
         else:
             self.optimizer.config.margin = config.margin
@@ -530,8 +553,7 @@ class RecedingHorizonPlanner:
         t_apply = now + cfg.solve_budget + cfg.command_latency
         x0 = self._predict_start(t_apply)
         predicted = self.tracker.predict(t_apply)
-        statics = [o for o in predicted if math.hypot(o.vx, o.vy) < cfg.static_speed]
-        statics = [CircleObstacle(o.x, o.y, o.radius, ident=o.ident) for o in statics]
+        statics = [o for o in predicted if not o.moving]
         route = self._current_route(x0, statics)
         length = route.length if route is not None else math.hypot(self.goal.x - x0[0], self.goal.y - x0[1])
         time_to_go = length / veh.v_max + veh.v_max / veh.accel_max
@@ -650,6 +672,10 @@ class RecedingHorizonPlanner:
         e_along = c * ex + s * ey
         e_cross = -s * ex + c * ey
         e_yaw = float(wrap_angle(ref[2] - state.yaw))
-        v = ref[3] * math.cos(e_yaw) + cfg.k_along * e_along
-        w = ref[4] + ref[3] * (cfg.k_cross * e_cross + cfg.k_yaw * math.sin(e_yaw))
+        v_ref = float(ref[3])
+        v = v_ref * math.cos(e_yaw) + cfg.k_along * e_along
+        # Lateral error dynamics e'' + 2 zeta wn e' + wn^2 e = 0 (linearised about the path).
+        wn = min(cfg.track_gain * abs(v_ref), cfg.track_bandwidth)
+        lateral = (wn * wn / v_ref) * e_cross if abs(v_ref) > 1e-3 else 0.0
+        w = ref[4] + lateral + 2.0 * cfg.track_damping * wn * math.sin(e_yaw)
         return v, w

@@ -172,10 +172,10 @@ class Scenario:
     goal_changes: List[Tuple[float, Goal]] = field(default_factory=list)
 
     def planner_config(self, **overrides: Any) -> "PlannerConfig":
-        """Planner settings: defaults, the ``planner:`` block, then ``overrides``."""
-        from .planner import PlannerConfig
-
-        return _planner_config({**self.planner, **{k: v for k, v in overrides.items() if v is not None}})
+        """Planner settings: defaults, the scenario's ``objective``, the ``planner:`` block, then
+        ``overrides``."""
+        values = {"objective": self.objective, **self.planner}
+        return _planner_config({**values, **{k: v for k, v in overrides.items() if v is not None}})
 
     @property
     def all_static(self) -> List["ObstacleSpec"]:

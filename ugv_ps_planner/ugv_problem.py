@@ -98,6 +98,12 @@ class UGVProblemConfig:
         ``tighten_attempts`` times, and otherwise reported with ``success=False``.
     lateral_accel_limit : bool
         Build the ``|v omega| <= a_lat`` constraint (``a_lat`` from the vehicle).
+    limits_between_nodes : bool
+        Also enforce the control bounds at the check points. A minimum-time plan is bang-bang;
+        bounded at the nodes only, its control polynomial overshoots the limits in between, and
+        the plan then brakes later than the vehicle can. Off by default here (it makes the
+        minimum-time answer conservative by about 1 % at N = 20); the receding-horizon planner
+        turns it on.
     terminal_controls : tuple of float, optional
         Fix ``U(tf)`` to this value (the seed's "proposed" formulation); ``None`` leaves it free.
     tf_min, tf_max : float
@@ -125,6 +131,7 @@ class UGVProblemConfig:
     margin: float = 0.05
     verified_clearance: float = 0.0
     lateral_accel_limit: bool = False
+    limits_between_nodes: bool = False
     terminal_controls: Optional[Tuple[float, float]] = None
     tf_min: float = 0.1
     tf_max: float = 100.0
@@ -135,7 +142,7 @@ class UGVProblemConfig:
     solver: SolverOptions = field(default_factory=SolverOptions)
 
     #: Fields whose change requires rebuilding the NLP.
-    STRUCTURAL = ("nodes", "objective", "slots", "check_points", "lateral_accel_limit", "solver")
+    STRUCTURAL = ("nodes", "objective", "slots", "check_points", "lateral_accel_limit", "limits_between_nodes", "solver")
 
     def __post_init__(self) -> None:
         self.validate()
@@ -322,6 +329,7 @@ class UGVTrajectoryOptimizer:
             self._default_bounds(),
             check_points=self.config.effective_check_points,
             options=self.config.solver,
+            bounded_between=((), (0, 1)) if self.config.limits_between_nodes else ((), ()),
         )
         samples = self.config.verify_samples * self.config.nodes + 1
         self._verify_tau = np.linspace(-1.0, 1.0, samples)
