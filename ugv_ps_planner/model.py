@@ -127,6 +127,22 @@ def kinematics(x: ArrayLike, u: ArrayLike, d: float) -> FloatArray:
     )
 
 
+def step_toward(x: ArrayLike, v_cmd: float, omega_cmd: float, dt: float, vehicle: "VehicleParams") -> FloatArray:
+    """Advance the state ``dt`` seconds toward commanded speeds, at the acceleration limits.
+
+    The base model of the simulator and of the planner's predictions: ``dv/dt`` and
+    ``domega/dt`` drive the speeds to their commands as fast as the limits allow, and the pose
+    follows the offset-point kinematics (midpoint rule).
+    """
+    xa = np.asarray(x, dtype=float)
+    u = np.array([
+        np.clip((v_cmd - xa[3]) / dt, -vehicle.accel_max, vehicle.accel_max),
+        np.clip((omega_cmd - xa[4]) / dt, -vehicle.alpha_max, vehicle.alpha_max),
+    ])
+    mid = xa + 0.5 * dt * kinematics(xa, u, vehicle.offset_d)
+    return xa + dt * kinematics(mid, u, vehicle.offset_d)
+
+
 def axle_to_reference(x: float, y: float, yaw: float, d: float) -> Tuple[float, float]:
     """Map the axle-midpoint position A to the reference point C = A + d (cos yaw, sin yaw)."""
     return x + d * math.cos(yaw), y + d * math.sin(yaw)

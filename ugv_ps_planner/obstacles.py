@@ -331,6 +331,19 @@ def in_sensing_range(observations: Iterable[ObstacleObservationLike], x: float, 
     return [o for o in observations if math.hypot(o.x - x, o.y - y) - o.radius <= sensing_range]
 
 
+def closest_approach(
+    obstacles: Sequence[CircleObstacle], path_times: FloatArray, path_xy: FloatArray, vehicle_radius: float
+) -> Tuple[FloatArray, FloatArray]:
+    """Per obstacle, the smallest surface gap to a path sampled at ``path_times`` and its time."""
+    gaps = np.full(len(obstacles), np.inf)
+    when = np.zeros(len(obstacles))
+    for i, ob in enumerate(obstacles):
+        g = np.hypot(*(path_xy - ob.position(path_times)).T) - ob.radius_at(path_times) - vehicle_radius
+        k = int(np.argmin(g))
+        gaps[i], when[i] = g[k], path_times[k]
+    return gaps, when
+
+
 def select_relevant(
     obstacles: Sequence[CircleObstacle],
     path_times: FloatArray,
@@ -347,10 +360,6 @@ def select_relevant(
     """
     if len(obstacles) <= count:
         return list(obstacles)
-    scores = []
-    for ob in obstacles:
-        gaps = np.hypot(*(path_xy - ob.position(path_times)).T) - ob.radius_at(path_times) - vehicle_radius
-        k = int(np.argmin(gaps))
-        scores.append(gaps[k] + time_weight * path_times[k])
-    order = np.argsort(scores, kind="stable")[:count]
+    gaps, when = closest_approach(obstacles, path_times, path_xy, vehicle_radius)
+    order = np.argsort(gaps + time_weight * when, kind="stable")[:count]
     return [obstacles[i] for i in order]

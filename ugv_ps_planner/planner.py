@@ -49,13 +49,27 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .interfaces import ObstacleObservation, PlannerStats, StateEstimate
-from .model import VehicleParams, kinematics, wrap_angle
-from .obstacles import CircleObstacle, ObstacleTracker, TrackerConfig, in_sensing_range, select_relevant, surface_clearance
+from .model import VehicleParams, step_toward, wrap_angle
+from .obstacles import (
+    CircleObstacle,
+    ObstacleTracker,
+    TrackerConfig,
+    closest_approach,
+    in_sensing_range,
+    select_relevant,
+    surface_clearance,
+)
 from .ocp import SolverOptions
 from .route import GridRouter, Route
 from .ugv_problem import OBJECTIVES, Goal, UGVProblemConfig, UGVSolution, UGVTrajectoryOptimizer, Workspace
 
 FloatArray = NDArray[np.float64]
+
+#: Obstacles whose closest approach to the expected path is within this gap (m) must all fit
+#: in the NLP's slots; otherwise the horizon is shortened.
+CROWD_DISTANCE = 1.5
+#: Shortest bounded horizon, s.
+MIN_HORIZON = 2.0
 
 
 @dataclass
@@ -283,11 +297,7 @@ def _brake_profile(x0: FloatArray, vehicle: VehicleParams, omega_target: float, 
     t = 0.0
     while t < limit:
         moving = abs(x[3]) > 1e-3
-        v_cmd = 0.0
-        w_cmd = omega_target if moving else 0.0
-        u1 = float(np.clip((v_cmd - x[3]) / step, -vehicle.accel_max, vehicle.accel_max))
-        u2 = float(np.clip((w_cmd - x[4]) / step, -vehicle.alpha_max, vehicle.alpha_max))
-        x = x + step * kinematics(x, np.array([u1, u2]), vehicle.offset_d)
+        x = step_toward(x, 0.0, omega_target if moving else 0.0, step, vehicle)
         t += step
         rows.append(x.copy())
         times.append(t)
@@ -473,12 +483,20 @@ class RecedingHorizonPlanner:
                 return "periodic"
         return ""
 
-    def _plan_collides(self, plan: TimedPlan, now: float) -> bool:
-        """Whether ``plan`` from ``now`` on hits a currently predicted (inflated) obstacle."""
-        if not self.tracker.tracks:
+    def _plan_collides(self, plan: TimedPlan, now: float, obstacles: Optional[List[CircleObstacle]] = None) -> bool:
+        """Whether ``plan`` from ``now`` on hits a predicted (inflated) obstacle.
+
+        ``obstacles`` are described at ``now`` (default: the tracker's prediction to ``now``).
+        The plan is sampled at about 10 points per second of its remaining duration.
+        """
+        if obstacles is None:
+            if not self.tracker.tracks:
+                return False
+            obstacles = self.tracker.predict(now)
+        if not obstacles:
             return False
-        times, states = plan.samples(now, 60)
-        obstacles = self.tracker.predict(now)
+        count = int(min(max(10.0 * (plan.t_end - now), 20), 400))
+        times, states = plan.samples(now, count)
         gaps = surface_clearance(states, times - now, obstacles, self.vehicle.radius, inflated=True)
         return bool(gaps.min() < 0.0)
 
@@ -499,9 +517,7 @@ class RecedingHorizonPlanner:
                 v_cmd, w_cmd = float(ref[3]), float(ref[4])
             else:
                 v_cmd, w_cmd = 0.0, 0.0
-            u1 = float(np.clip((v_cmd - x[3]) / dt, -veh.accel_max, veh.accel_max))
-            u2 = float(np.clip((w_cmd - x[4]) / dt, -veh.alpha_max, veh.alpha_max))
-            x = x + dt * kinematics(x, np.array([u1, u2]), veh.offset_d)
+            x = step_toward(x, v_cmd, w_cmd, dt, veh)
             t += dt
         return x
 
@@ -555,16 +571,8 @@ class RecedingHorizonPlanner:
         predicted = self.tracker.predict(t_apply)
         statics = [o for o in predicted if not o.moving]
         route = self._current_route(x0, statics)
-        length = route.length if route is not None else math.hypot(self.goal.x - x0[0], self.goal.y - x0[1])
-        time_to_go = length / veh.v_max + veh.v_max / veh.accel_max
-        mode = "goal" if time_to_go <= cfg.max_free_time else "horizon"
-        target = None
-        horizon = None
-        if mode == "horizon":
-            horizon = cfg.horizon
-            ahead = veh.v_max * cfg.horizon
-            target = tuple(route.point_at(ahead)) if route is not None else (self.goal.x, self.goal.y)
-        obstacles = self._select(predicted, x0, t_apply, horizon or time_to_go)
+        mode, horizon, target = self._horizon_policy(x0, t_apply, predicted, route)
+        obstacles = self._select(predicted, x0, t_apply, horizon or cfg.max_free_time, route)
         obstacles = self._soften(obstacles, x0)
         warm = self.last_solution
         use_warm = warm is not None and warm.mode == mode and not self._goal_changed and warm.solution is not None
@@ -575,11 +583,15 @@ class RecedingHorizonPlanner:
         self._goal_changed = False
         self.last_replan = now
         attempt = optimal_plan(solution, t_apply, mode)
-        if solution.usable:
+        status = solution.status
+        usable = solution.usable
+        if usable and len(obstacles) < len(predicted) and self._plan_collides(attempt, t_apply, predicted):
+            usable, status = False, "collides_with_unselected"
+        if usable:
             self.pending = attempt
             self.last_solution = attempt
         else:
-            self.stats.count_failure(solution.status)
+            self.stats.count_failure(status)
             # An iterate stopped by the time budget is still the best start for the next
             # solve: continuing from it spreads a hard solve over several cycles.
             stopped = solution.status in ("Maximum_WallTime_Exceeded", "Maximum_Iterations_Exceeded")
@@ -589,6 +601,34 @@ class RecedingHorizonPlanner:
         self.stats.solve_times.append(elapsed)
         if elapsed > cfg.solve_budget:
             self.late_solves += 1
+
+    def _horizon_policy(
+        self, x0: FloatArray, t_apply: float, predicted: List[CircleObstacle], route: Optional[Route]
+    ) -> Tuple[str, Optional[float], Optional[Tuple[float, float]]]:
+        """Choose free final time to the goal, or a bounded horizon with a route target.
+
+        Free final time when the time to go along the route is within ``max_free_time`` and the
+        obstacles near the expected path fit the slots. Otherwise a horizon of ``horizon``
+        seconds, shortened (to no less than 2 s) to end before the first obstacle that would not
+        fit, so every obstacle the plan can reach is in the NLP.
+        """
+        assert self.goal is not None
+        cfg, veh = self.config, self.vehicle
+        length = route.length if route is not None else math.hypot(self.goal.x - x0[0], self.goal.y - x0[1])
+        time_to_go = length / veh.v_max + veh.v_max / veh.accel_max
+        horizon = None if time_to_go <= cfg.max_free_time else cfg.horizon
+        if len(predicted) > cfg.slots:
+            times, path = self._expected_path(x0, t_apply, min(time_to_go, cfg.max_free_time), route)
+            gaps, when = closest_approach(predicted, times, path, veh.radius)
+            near = np.sort(when[gaps < CROWD_DISTANCE])
+            if near.size > cfg.slots:
+                fit = max(0.9 * float(near[cfg.slots]), MIN_HORIZON)
+                horizon = min(horizon, fit) if horizon is not None else fit
+        if horizon is None:
+            return "goal", None, None
+        ahead = veh.v_max * horizon
+        target = tuple(route.point_at(ahead)) if route is not None else (self.goal.x, self.goal.y)
+        return "horizon", horizon, target
 
     def _solve(
         self,
@@ -629,20 +669,31 @@ class RecedingHorizonPlanner:
         straight = math.hypot(self.goal.x - x0[0], self.goal.y - x0[1])
         return route.points if route.length > 1.2 * straight else None
 
-    def _select(self, predicted: List[CircleObstacle], x0: FloatArray, t_apply: float, span: float) -> List[CircleObstacle]:
+    def _expected_path(
+        self, x0: FloatArray, t_apply: float, span: float, route: Optional[Route]
+    ) -> Tuple[FloatArray, FloatArray]:
+        """Where the vehicle is expected to be over ``span`` seconds from ``t_apply``.
+
+        The current plan where there is one, otherwise the route (or the straight line to the
+        goal) driven at 80 % of top speed.
+        """
+        times = np.linspace(0.0, max(span, 1.0), 60)
+        current = self.pending or self.plan
+        if current is not None and current.kind == "optimal":
+            return times, current.states(t_apply + times)[:, :2]
+        assert self.goal is not None
+        points = route.points if route is not None else np.array([x0[:2], [self.goal.x, self.goal.y]])
+        travelled = Route(points, float(np.hypot(*np.diff(points, axis=0).T).sum()), False)
+        path = np.array([travelled.point_at(0.8 * self.vehicle.v_max * t) for t in times])
+        return times, path
+
+    def _select(
+        self, predicted: List[CircleObstacle], x0: FloatArray, t_apply: float, span: float, route: Optional[Route]
+    ) -> List[CircleObstacle]:
         """The ``slots`` most relevant predictions along the expected path."""
         if len(predicted) <= self.config.slots:
             return predicted
-        times = np.linspace(0.0, max(span, 1.0), 40)
-        current = self.pending or self.plan
-        if current is not None and current.kind == "optimal":
-            path = current.states(t_apply + times)[:, :2]
-        else:
-            assert self.goal is not None
-            direction = np.array([self.goal.x - x0[0], self.goal.y - x0[1]])
-            dist = float(np.hypot(*direction))
-            step = np.minimum(0.8 * self.vehicle.v_max * times, dist)
-            path = x0[None, :2] + (direction / max(dist, 1e-9))[None, :] * step[:, None]
+        times, path = self._expected_path(x0, t_apply, span, route)
         return select_relevant(predicted, times, path, self.config.slots, self.vehicle.radius)
 
     def _fallback(self, now: float, t_apply: float) -> None:

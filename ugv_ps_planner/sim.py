@@ -30,13 +30,13 @@ import math
 import sys
 from dataclasses import dataclass, field, replace
 from pathlib import Path
-from typing import Any, Deque, Dict, List, Optional, Sequence, Tuple
+from typing import Any, Callable, Deque, Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 from numpy.typing import NDArray
 
 from .interfaces import LocalPlanner, ObstacleObservation, StateEstimate
-from .model import VehicleParams, kinematics, wrap_angle
+from .model import VehicleParams, step_toward
 from .scenario import ObstacleSpec, Scenario, ScenarioError, load_scenario
 
 FloatArray = NDArray[np.float64]
@@ -65,13 +65,7 @@ class DiffDriveBase:
             _, v, w = self._queue.popleft()
             veh = self.vehicle
             self._cmd = (float(np.clip(v, veh.speed_min, veh.v_max)), float(np.clip(w, -veh.omega_max, veh.omega_max)))
-        veh = self.vehicle
-        u = np.array([
-            np.clip((self._cmd[0] - self.x[3]) / dt, -veh.accel_max, veh.accel_max),
-            np.clip((self._cmd[1] - self.x[4]) / dt, -veh.alpha_max, veh.alpha_max),
-        ])
-        mid = self.x + 0.5 * dt * kinematics(self.x, u, veh.offset_d)
-        self.x = self.x + dt * kinematics(mid, u, veh.offset_d)
+        self.x = step_toward(self.x, self._cmd[0], self._cmd[1], dt, self.vehicle)
 
 
 class World:
@@ -137,8 +131,13 @@ def simulate(
     planner: Optional[LocalPlanner] = None,
     planner_kind: str = "ps",
     record_plans: bool = False,
+    on_control: Optional[Callable[[float, LocalPlanner], None]] = None,
 ) -> SimResult:
-    """Run one closed-loop simulation of ``scenario`` and return its metrics and traces."""
+    """Run one closed-loop simulation of ``scenario`` and return its metrics and traces.
+
+    ``on_control(t, planner)`` is called before every control step (e.g. to reconfigure the
+    planner mid-run in a test).
+    """
     vehicle = scenario.vehicle
     planner = planner or make_planner(planner_kind, scenario)
     rng = np.random.default_rng(scenario.seed)
@@ -179,6 +178,8 @@ def simulate(
             contacts += 1
         in_contact = touching
         if k % ctrl_every == 0:
+            if on_control is not None:
+                on_control(t, planner)
             estimate = _odometry(base.x, t, scenario.noise, rng)
             planner.update(estimate, pending_obs, t)
             pending_obs = []

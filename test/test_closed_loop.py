@@ -1,0 +1,185 @@
+"""The receding-horizon planner in the ROS-free closed loop, and the simulator's contract."""
+
+import json
+import math
+import subprocess
+import sys
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+from ugv_ps_planner.interfaces import ObstacleObservation, StateEstimate
+from ugv_ps_planner.model import VehicleParams
+from ugv_ps_planner.obstacles import CircleObstacle
+from ugv_ps_planner.planner import PlannerConfig, RecedingHorizonPlanner, brake_plan
+from ugv_ps_planner.route import GridRouter
+from ugv_ps_planner.scenario import ScenarioError, load_scenario, parse_scenario
+from ugv_ps_planner.sim import simulate
+from ugv_ps_planner.ugv_problem import Goal, Workspace
+
+ROOT = Path(__file__).resolve().parents[1]
+CL = ROOT / "scenarios" / "closed_loop"
+SIM_KEYS = ("reached", "collided", "collisions", "min_clearance", "time_to_goal", "path_length",
+            "replans", "solve_ms", "solver_failures", "fallbacks", "trajectory")
+
+
+def run(name, **kwargs):
+    return simulate(load_scenario(str(CL / f"{name}.yaml")), **kwargs)
+
+
+@pytest.mark.parametrize("name", ["yuan_shim", "thesis_moving_case1", "thesis_moving_case2", "thesis_moving_case3"])
+def test_moving_obstacle_scenarios_reached_without_collision(name):
+    m = run(name).metrics
+    assert m["reached"], m
+    assert m["collisions"] == 0 and not m["collided"]
+    assert m["min_clearance"] > 0.0
+
+
+def test_late_obstacle_is_seen_and_avoided():
+    result = run("late_obstacle")
+    m = result.metrics
+    assert m["reached"] and m["collisions"] == 0
+    assert m["replan_reasons"].get("new_obstacle", 0) >= 1
+    # The pop-up sits 0.2 m off the straight line: the path must bend round it.
+    xy = result.states[:, :2]
+    near = np.abs(xy[:, 0] - 13.0) < 1.0
+    assert np.min(np.abs(xy[near, 1] - 0.2)) > 1.0 + 0.42
+
+
+def test_goal_change_mid_run_is_followed():
+    result = run("goal_change")
+    m = result.metrics
+    assert m["reached"] and m["collisions"] == 0
+    assert m["replan_reasons"].get("goal", 0) >= 2
+    final = result.states[-1]
+    assert math.hypot(final[0] - 0.0, final[1] - 30.0) < 0.6
+    assert abs(((final[2] - math.pi) + math.pi) % (2 * math.pi) - math.pi) < 0.4
+    # It never went on to the first goal.
+    assert np.min(np.hypot(result.states[:, 0] - 30, result.states[:, 1] - 30)) > 10.0
+
+
+def test_impossible_budget_falls_back_and_does_not_collide():
+    """At 2.5 s the solve budget becomes impossible. The old plan is kept while it stays safe;
+    when the pop-up obstacle appears on it at 3 s, every solve fails, so the planner brakes and
+    the vehicle stops short of the obstacle."""
+    scenario = load_scenario(str(CL / "late_obstacle.yaml"))
+
+    def sabotage(t, planner):
+        if abs(t - 2.5) < 1e-6:
+            planner.reconfigure(replace(planner.config, solve_budget=1e-6))
+
+    result = simulate(scenario, on_control=sabotage)
+    m = result.metrics
+    assert m["solver_failures"] > 5
+    assert m["fallbacks"] == m["solver_failures"] and m["brakes"] >= 1
+    assert m["collisions"] == 0 and m["min_clearance"] > 0.0
+    assert not m["reached"]
+    final = result.states[-1]
+    assert abs(final[3]) < 0.05
+    assert final[0] < 13.0 - 1.0 - 0.42
+
+
+def test_brake_plan_stops_at_the_deceleration_limit_and_turns_away():
+    vehicle = VehicleParams()
+    x0 = np.array([0.0, 0.0, 0.0, 3.0, 0.0])
+    plan = brake_plan(x0, 10.0, vehicle, [CircleObstacle(1.2, 0.9, 0.3)])
+    end = plan.state(plan.t_end)
+    assert abs(end[3]) < 1e-6
+    # Stopping from 3 m/s at 5 m/s^2 takes 0.6 s and 0.9 m.
+    stop_time = [t for t in np.linspace(10.0, plan.t_end, 400) if abs(plan.state(t)[3]) < 1e-3][0]
+    assert stop_time - 10.0 == pytest.approx(0.6, abs=0.05)
+    assert np.hypot(*end[:2]) == pytest.approx(0.9, abs=0.08)
+    assert end[1] < 0.0  # it turned away from the obstacle on its left
+
+
+def test_latency_compensation_plans_from_the_predicted_state():
+    planner = RecedingHorizonPlanner(VehicleParams(), PlannerConfig(nodes=12, slots=2, solve_budget=0.1))
+    planner.set_goal(Goal(20.0, 0.0, 0.0), 0.0)
+    moving = StateEstimate(0.0, 0.0, 0.0, 0.0, 2.0, 0.0)
+    planner.update(moving, [], 0.0)
+    plan = planner.pending
+    assert plan is not None and plan.t0 == pytest.approx(0.1)
+    # The plan starts where the vehicle will be when it applies: with no plan yet the command
+    # is zero, so the base brakes at 5 m/s^2 from 2 m/s for 0.1 s: x = 0.2 - 0.025 = 0.175 m.
+    start = plan.state(plan.t0)
+    assert start[0] == pytest.approx(0.175, abs=2e-3)
+    assert start[3] == pytest.approx(1.5, abs=1e-3)
+    # Until then there is no plan to follow (zero command); from t0 on the plan's speed.
+    assert planner.command(moving, 0.0) == (0.0, 0.0)
+    there = StateEstimate(0.1, 0.175, 0.0, 0.0, 1.5, 0.0)
+    v, w = planner.command(there, 0.1)
+    assert v == pytest.approx(1.5, abs=0.05) and w == pytest.approx(0.0, abs=0.05)
+
+
+def test_router_finds_the_way_round_a_wall():
+    wall = [CircleObstacle(10.0, y, 0.6) for y in np.arange(-8.0, 8.5, 1.0)]
+    route = GridRouter(Workspace(-20, 30, -20, 20), 0.5, 0.6).route([0, 0], [20, 0], wall)
+    assert route is not None and route.blocked
+    assert route.length > 2 * math.hypot(10, 9) - 1.0
+    assert np.abs(route.points[:, 1]).max() > 8.5
+
+
+def test_planner_survives_bad_inputs():
+    planner = RecedingHorizonPlanner(VehicleParams(), PlannerConfig(nodes=10, slots=2))
+    planner.set_goal(Goal(10.0, 0.0, 0.0), 0.0)
+    planner.update(StateEstimate(0.0, float("nan"), 0.0, 0.0), [], 0.0)
+    bad = [ObstacleObservation("x", float("inf"), 0, 1, 0.0), ObstacleObservation("y", 3, 0, -1, 0.0)]
+    planner.update(StateEstimate(0.0, 0.0, 0.0, 0.0), bad, 0.0)
+    assert not planner.tracker.tracks
+    v, w = planner.command(StateEstimate(0.2, 0.0, 0.0, 0.0), 0.2)
+    assert math.isfinite(v) and math.isfinite(w)
+    with pytest.raises(ValueError, match="goal must be finite"):
+        planner.set_goal(Goal(float("nan"), 0.0, 0.0), 0.0)
+    with pytest.raises(ValueError, match="replan_period"):
+        PlannerConfig(replan_period=0.0)
+
+
+def test_v2_scenario_errors_name_the_field(tmp_path):
+    base = yaml.safe_load((CL / "late_obstacle.yaml").read_text())
+    cases = [
+        (("obstacles", 1, "waypoints"), [[0, 1, 1], [0, 2, 2]], r"obstacles\[1\]\.waypoints\[1\]\[0\]: times must increase"),
+        (("obstacles", 1, "x"), 3.0, r"obstacles\[1\]\.x: not allowed with waypoints"),
+        (("planner",), {"replan_period": -1}, r"planner: replan_period: must be > 0"),
+        (("planner",), {"speed": 1}, r"planner\.speed: unknown key"),
+        (("planner",), {"tracker": {"timeout": 0}}, r"planner: tracker\.timeout: must be > 0"),
+        (("noise",), {"odom_pos": -0.1}, r"noise\.odom_pos: must be >= 0"),
+        (("sensing_range",), 0, r"sensing_range: must be > 0"),
+        (("seed",), 1.5, r"seed: must be an integer"),
+        (("sim",), {"dt": 0.1}, r"sim\.dt: must not exceed the control period"),
+        (("goal_changes",), [{"t": 2, "x": 99, "y": 0, "yaw": 0}], r"goal_changes\[0\]: .* outside the bounds"),
+        (("obstacles", 0, "appear_at"), -1.0, r"obstacles\[0\]\.appear_at: must be >= 0"),
+    ]
+    for path, value, pattern in cases:
+        data = yaml.safe_load(yaml.safe_dump(base))
+        node = data
+        for key in path[:-1]:
+            node = node[key]
+        node[path[-1]] = value
+        with pytest.raises(ScenarioError, match=pattern):
+            parse_scenario(data, "v2.yaml")
+    bad = tmp_path / "bad.yaml"
+    data = yaml.safe_load(yaml.safe_dump(base))
+    data["planner"] = {"nodes": 1}
+    bad.write_text(yaml.safe_dump(data))
+    proc = subprocess.run([sys.executable, "-m", "ugv_ps_planner.sim", str(bad)], capture_output=True, text=True,
+                          cwd=ROOT, timeout=120)
+    assert proc.returncode == 2 and "planner: nodes" in proc.stderr and "Traceback" not in proc.stderr
+
+
+def test_sim_cli_json_has_every_key(tmp_path):
+    out = tmp_path / "run.json"
+    png = tmp_path / "run.png"
+    proc = subprocess.run([sys.executable, "-m", "ugv_ps_planner.sim", str(CL / "head_on.yaml"), "--json", str(out),
+                           "--plot", str(png)], capture_output=True, text=True, cwd=ROOT, timeout=300)
+    assert proc.returncode == 0, proc.stderr
+    doc = json.loads(out.read_text())
+    for key in SIM_KEYS:
+        assert key in doc
+    assert set(doc["solve_ms"]) == {"median", "p95", "max"}
+    assert doc["reached"] and doc["collisions"] == 0
+    assert len(doc["trajectory"]["t"]) == len(doc["trajectory"]["x"]) > 100
+    assert png.read_bytes()[:4] == b"\x89PNG"
+    assert "REACHED" in proc.stdout

@@ -1,0 +1,96 @@
+"""Obstacle tracking: velocity recovery, expiry, static classification, sensing, relevance."""
+
+import math
+
+import numpy as np
+import pytest
+
+from ugv_ps_planner.interfaces import ObstacleObservation
+from ugv_ps_planner.obstacles import (
+    CircleObstacle,
+    ObstacleTracker,
+    TrackerConfig,
+    in_sensing_range,
+    inflation,
+    select_relevant,
+)
+
+
+def feed(tracker, velocity, noise, seconds=5.0, rate=10.0, seed=0, start=(5.0, 3.0)):
+    rng = np.random.default_rng(seed)
+    for k in range(int(seconds * rate) + 1):
+        t = k / rate
+        x = start[0] + velocity[0] * t + rng.normal(0, noise)
+        y = start[1] + velocity[1] * t + rng.normal(0, noise)
+        tracker.update([ObstacleObservation("a", x, y, 0.8, t)], t)
+    return tracker
+
+
+@pytest.mark.parametrize("seed", range(5))
+def test_constant_velocity_recovered_within_5_percent(seed):
+    velocity = np.array([1.5, -0.8])
+    tracker = feed(ObstacleTracker(TrackerConfig(position_noise=0.05)), velocity, noise=0.05, seed=seed)
+    est = tracker.tracks["a"].s[2:]
+    assert np.linalg.norm(est - velocity) / np.linalg.norm(velocity) < 0.05
+    predicted = tracker.predict(7.0)[0]
+    assert predicted.x == pytest.approx(5.0 + 1.5 * 7.0, abs=0.3)
+    assert predicted.vx == pytest.approx(est[0])
+
+
+def test_tracks_expire_and_stale_observations_are_ignored():
+    tracker = ObstacleTracker(TrackerConfig(timeout=0.5))
+    assert tracker.update([ObstacleObservation("a", 1, 1, 1, 0.0)], 0.0) == ["a"]
+    tracker.update([ObstacleObservation("a", 1.1, 1, 1, 0.2)], 0.2)
+    tracker.update([ObstacleObservation("a", 50.0, 50.0, 1, 0.1)], 0.25)  # older than the track
+    assert tracker.tracks["a"].s[0] < 2.0
+    tracker.prune(0.8)
+    assert "a" not in tracker.tracks
+
+
+def test_static_track_is_not_inflated_but_a_new_one_is():
+    tracker = ObstacleTracker(TrackerConfig(position_noise=0.05))
+    feed(tracker, (0.0, 0.0), noise=0.05, seconds=2.0)
+    static = tracker.predict(2.0)[0]
+    assert static.vx == 0.0 and static.vy == 0.0 and static.growth == 0.0
+    fresh = ObstacleTracker()
+    fresh.update([ObstacleObservation("b", 0, 0, 1.0, 0.0)], 0.0)
+    young = fresh.predict(0.0)[0]
+    assert young.growth > 0 and young.growth_cap == fresh.config.max_inflation
+    # The inflation saturates at the cap instead of growing without bound.
+    assert young.radius_at(100.0)[0] == pytest.approx(1.0 + fresh.config.max_inflation, rel=1e-6)
+
+
+def test_inflation_is_linear_uncapped_and_saturating_capped():
+    t = np.array([0.0, 1.0, 10.0])
+    np.testing.assert_allclose(inflation(t, 0.2, math.inf), [0.0, 0.2, 2.0])
+    capped = inflation(t, 0.2, 0.5)
+    assert capped[1] == pytest.approx(0.5 * math.tanh(0.4))
+    assert capped[2] < 0.5
+
+
+def test_shifted_capped_obstacle_continues_the_same_curve():
+    ob = CircleObstacle(0, 0, 1.0, 1.0, 0.0, growth=0.4, growth_cap=0.8)
+    later = ob.shifted(1.5)
+    assert later.radius == pytest.approx(ob.radius_at(1.5)[0])
+    assert later.radius_at(2.0)[0] == pytest.approx(ob.radius_at(3.5)[0], abs=0.05)
+
+
+def test_sensing_range_filter():
+    obs = [ObstacleObservation("near", 5, 0, 1, 0), ObstacleObservation("edge", 11, 0, 1.5, 0),
+           ObstacleObservation("far", 20, 0, 1, 0)]
+    kept = [o.ident for o in in_sensing_range(obs, 0.0, 0.0, 10.0)]
+    assert kept == ["near", "edge"]
+
+
+def test_relevance_prefers_imminent_and_close_obstacles():
+    times = np.linspace(0, 10, 51)
+    path = np.column_stack([2.0 * times, np.zeros_like(times)])
+    obstacles = [
+        CircleObstacle(18.0, 0.0, 1.0, ident="late_on_path"),
+        CircleObstacle(4.0, 1.8, 0.5, ident="soon_close"),
+        CircleObstacle(5.0, 15.0, 0.5, ident="far_off"),
+        CircleObstacle(10.0, 12.0, 1.0, vx=0.0, vy=-2.4, ident="crossing_mover"),
+    ]
+    chosen = [o.ident for o in select_relevant(obstacles, times, path, 3, 0.42)]
+    assert "far_off" not in chosen
+    assert set(chosen) == {"late_on_path", "soon_close", "crossing_mover"}
