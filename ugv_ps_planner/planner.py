@@ -70,6 +70,9 @@ FloatArray = NDArray[np.float64]
 CROWD_DISTANCE = 1.5
 #: Shortest bounded horizon, s.
 MIN_HORIZON = 2.0
+#: A failed replan keeps the old plan if its first predicted contact is this much further away
+#: than a full stop takes, s.
+BRAKE_RESERVE = 1.5
 
 
 @dataclass
@@ -484,21 +487,26 @@ class RecedingHorizonPlanner:
         return ""
 
     def _plan_collides(self, plan: TimedPlan, now: float, obstacles: Optional[List[CircleObstacle]] = None) -> bool:
-        """Whether ``plan`` from ``now`` on hits a predicted (inflated) obstacle.
+        """Whether ``plan`` from ``now`` on hits a predicted (inflated) obstacle."""
+        return math.isfinite(self._first_collision(plan, now, obstacles))
+
+    def _first_collision(self, plan: TimedPlan, now: float, obstacles: Optional[List[CircleObstacle]] = None) -> float:
+        """Absolute time at which ``plan`` first touches a predicted (inflated) obstacle, or inf.
 
         ``obstacles`` are described at ``now`` (default: the tracker's prediction to ``now``).
         The plan is sampled at about 10 points per second of its remaining duration.
         """
         if obstacles is None:
             if not self.tracker.tracks:
-                return False
+                return math.inf
             obstacles = self.tracker.predict(now)
         if not obstacles:
-            return False
+            return math.inf
         count = int(min(max(10.0 * (plan.t_end - now), 20), 400))
         times, states = plan.samples(now, count)
-        gaps = surface_clearance(states, times - now, obstacles, self.vehicle.radius, inflated=True)
-        return bool(gaps.min() < 0.0)
+        gaps = surface_clearance(states, times - now, obstacles, self.vehicle.radius, inflated=True).min(axis=1)
+        hit = np.flatnonzero(gaps < 0.0)
+        return float(times[hit[0]]) if hit.size else math.inf
 
     def _predict_start(self, t_apply: float) -> FloatArray:
         """Propagate the latest estimate to ``t_apply`` through the commands the plan will issue."""
@@ -697,12 +705,21 @@ class RecedingHorizonPlanner:
         return select_relevant(predicted, times, path, self.config.slots, self.vehicle.radius)
 
     def _fallback(self, now: float, t_apply: float) -> None:
-        """Keep the old plan if still safe under the new prediction, else brake now."""
+        """Keep the old plan while it is safe for long enough, else brake now.
+
+        The old plan is kept if it is collision-free under the new prediction, or if its first
+        predicted contact is further away than a stop takes plus ``BRAKE_RESERVE`` seconds: the
+        next cycle's solve (continuing from this one's iterate) then has time to find a way
+        round, instead of an emergency stop for an obstacle that is still far off.
+        """
         self.stats.fallbacks += 1
         current = self.pending or self.plan
-        if current is not None and current.kind == "optimal" and now < current.t_end and not self._plan_collides(current, now):
-            return
         assert self.state is not None
+        if current is not None and current.kind == "optimal" and now < current.t_end:
+            hit = self._first_collision(current, now)
+            stop_time = abs(self.state.v) / self.vehicle.accel_max
+            if hit - now > stop_time + BRAKE_RESERVE:
+                return
         x_now = self._predict_start(now) if self.state.t < now else self.state.vector()
         obstacles = self.tracker.predict(now)
         self.plan = brake_plan(x_now, now, self.vehicle, obstacles)

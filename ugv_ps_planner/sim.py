@@ -108,6 +108,7 @@ class SimResult:
     obstacle_present: NDArray[np.bool_]
     plans: List[Tuple[float, FloatArray]] = field(default_factory=list)
     goals: List[Tuple[float, Tuple[float, float, float]]] = field(default_factory=list)
+    solve_times: List[float] = field(default_factory=list)
 
 
 def make_planner(kind: str, scenario: Scenario, **overrides: Any) -> LocalPlanner:
@@ -248,6 +249,7 @@ def simulate(
         obstacle_present=np.array(present, dtype=bool) if world.obstacles else np.zeros((len(rows), 0), dtype=bool),
         plans=plans,
         goals=goals,
+        solve_times=list(stats.solve_times),
     )
 
 
