@@ -139,121 +139,170 @@ def simulate(
     ``on_control(t, planner)`` is called before every control step (e.g. to reconfigure the
     planner mid-run in a test).
     """
-    vehicle = scenario.vehicle
     planner = planner or make_planner(planner_kind, scenario)
     rng = np.random.default_rng(scenario.seed)
-    base = DiffDriveBase(scenario.start, vehicle, scenario.latency)
+    base = DiffDriveBase(scenario.start, scenario.vehicle, scenario.latency)
     world = World(scenario.obstacles)
     spec = scenario.sim
     dt = spec.dt
     ctrl_period = 1.0 / spec.control_rate
     sense_period = 1.0 / spec.sensing_rate
     goal_queue = list(scenario.goal_changes)
-    goals = [(0.0, (scenario.goal.x, scenario.goal.y, scenario.goal.yaw))]
+    recorder = RunRecorder(scenario, world)
     planner.set_goal(scenario.goal, 0.0)
     steps = int(math.ceil(scenario.time_limit / dt))
     ctrl_every = max(int(round(ctrl_period / dt)), 1)
     sense_every = max(int(round(sense_period / dt)), 1)
     pending_obs: List[ObstacleObservation] = []
-    rows, cmds, clear_rows, centres, present, plans = [], [], [], [], [], []
-    cmd = (0.0, 0.0)
-    min_clear = math.inf
-    contacts = 0
-    in_contact = False
-    path_length = 0.0
-    reached_at: Optional[float] = None
+    plans: List[Tuple[float, FloatArray]] = []
     last_plan_record = -math.inf
-    t = 0.0
     for k in range(steps + 1):
         t = k * dt
         while goal_queue and t >= goal_queue[0][0] - 1e-9:
             _, new_goal = goal_queue.pop(0)
             planner.set_goal(new_goal, t)
-            goals.append((t, (new_goal.x, new_goal.y, new_goal.yaw)))
+            recorder.goal_changed(t, new_goal)
         if k % sense_every == 0:
-            pending_obs.extend(_observe(world, base.x, t, scenario.sensing_range, scenario.noise.obstacle_pos, rng))
-        clearance = world.clearance(base.x, t, vehicle.radius)
-        min_clear = min(min_clear, clearance)
-        touching = clearance < 0.0
-        if touching and not in_contact:
-            contacts += 1
-        in_contact = touching
+            pending_obs.extend(observe(world, base.x, t, scenario.sensing_range, scenario.noise.obstacle_pos, rng))
+        recorder.physics(t, base.x)
         if k % ctrl_every == 0:
             if on_control is not None:
                 on_control(t, planner)
-            estimate = _odometry(base.x, t, scenario.noise, rng)
+            estimate = odometry(base.x, t, scenario.noise, rng)
             planner.update(estimate, pending_obs, t)
             pending_obs = []
             cmd = planner.command(estimate, t)
             base.send(cmd[0], cmd[1], t)
-            rows.append(np.r_[t, base.x])
-            cmds.append(cmd)
-            clear_rows.append(clearance)
-            centres.append(world.centres(t))
-            present.append([o.exists(t) for o in world.obstacles])
+            recorder.control(t, base.x, cmd)
             if record_plans and t - last_plan_record >= 0.2 - 1e-9:
                 samples = planner.plan_samples(t, 40)
                 if samples is not None:
                     plans.append((t, samples[:, :3].copy()))
                 last_plan_record = t
-            if planner.goal_reached and not goal_queue:
-                if reached_at is None:
-                    reached_at = t
-                if abs(base.x[3]) < 0.02 or t - reached_at > 3.0:
-                    break
-            elif reached_at is not None:
-                reached_at = None
+            if recorder.finished(t, base.x, planner.goal_reached and not goal_queue):
+                break
         if k == steps:
             break
-        before = base.x[:2].copy()
         base.step(t, dt)
-        path_length += float(np.hypot(*(base.x[:2] - before)))
-    final_goal = goals[-1][1]
-    true_error = math.hypot(base.x[0] - final_goal[0], base.x[1] - final_goal[1])
     tolerance = float(getattr(getattr(planner, "config", None), "goal_tolerance", 0.3))
-    reached = reached_at is not None and true_error <= 2.0 * tolerance + 3.0 * scenario.noise.odom_pos
-    states = np.array(rows)
-    stats = planner.stats
-    metrics = {
-        "scenario": scenario.name,
-        "planner": planner.name,
-        "reached": bool(reached),
-        "collided": contacts > 0,
-        "collisions": int(contacts),
-        "min_clearance": float(min_clear) if math.isfinite(min_clear) else None,
-        "time_to_goal": float(reached_at) if reached else None,
-        "path_length": path_length,
-        "replans": int(stats.replans),
-        "solve_ms": stats.solve_ms(),
-        "solver_failures": int(stats.solver_failures),
-        "fallbacks": int(stats.fallbacks),
-        "brakes": int(stats.brakes),
-        "replan_reasons": dict(stats.reasons),
-        "failure_statuses": dict(getattr(stats, "failure_statuses", {})),
-        "sim_time": float(t),
-        "final_position_error": true_error,
-        "trajectory": _trajectory_dict(states, np.array(cmds), np.array(clear_rows)),
-        "obstacles": [
-            {"name": world.names[i], "radius": o.radius,
-             "track": [[round(float(c[i][0]), 4), round(float(c[i][1]), 4)] for c in centres[:: max(1, len(centres) // 200)]]}
-            for i, o in enumerate(world.obstacles)
-        ],
-    }
-    return SimResult(
-        metrics=metrics,
-        times=states[:, 0],
-        states=states[:, 1:],
-        commands=np.array(cmds),
-        clearance=np.array(clear_rows),
-        obstacle_centres=np.array(centres) if world.obstacles else np.zeros((len(rows), 0, 2)),
-        obstacle_present=np.array(present, dtype=bool) if world.obstacles else np.zeros((len(rows), 0), dtype=bool),
-        plans=plans,
-        goals=goals,
-        solve_times=list(stats.solve_times),
-    )
+    result = recorder.result(planner.name, planner.stats, tolerance)
+    result.plans = plans
+    return result
 
 
-def _observe(world: World, x: FloatArray, t: float, sensing_range: float, noise: float, rng: np.random.Generator) -> List[ObstacleObservation]:
+class RunRecorder:
+    """Accumulates a run and computes its metrics (shared by :func:`simulate` and the ROS sim node).
+
+    Call :meth:`physics` every physics step (collision check on the true state), :meth:`control`
+    every control step (trace), :meth:`goal_changed` when the goal moves, :meth:`finished` to
+    learn whether the run is over, and :meth:`result` at the end.
+    """
+
+    def __init__(self, scenario: Scenario, world: World) -> None:
+        self.scenario = scenario
+        self.world = world
+        self.goals: List[Tuple[float, Tuple[float, float, float]]] = [
+            (0.0, (scenario.goal.x, scenario.goal.y, scenario.goal.yaw))
+        ]
+        self.rows: List[FloatArray] = []
+        self.cmds: List[Tuple[float, float]] = []
+        self.clear_rows: List[float] = []
+        self.centres: List[FloatArray] = []
+        self.present: List[List[bool]] = []
+        self.min_clear = math.inf
+        self.contacts = 0
+        self.in_contact = False
+        self.path_length = 0.0
+        self.reached_at: Optional[float] = None
+        self.t = 0.0
+        self._clearance = math.inf
+        self._last_xy: Optional[FloatArray] = None
+
+    def goal_changed(self, t: float, goal: Any) -> None:
+        """Record a goal change."""
+        self.goals.append((t, (goal.x, goal.y, goal.yaw)))
+
+    def physics(self, t: float, x: FloatArray) -> float:
+        """Check contact at the true state; accumulate path length. Returns the clearance."""
+        self.t = t
+        if self._last_xy is not None:
+            self.path_length += float(np.hypot(*(x[:2] - self._last_xy)))
+        self._last_xy = np.array(x[:2], dtype=float)
+        clearance = self.world.clearance(x, t, self.scenario.vehicle.radius)
+        self.min_clear = min(self.min_clear, clearance)
+        touching = clearance < 0.0
+        if touching and not self.in_contact:
+            self.contacts += 1
+        self.in_contact = touching
+        self._clearance = clearance
+        return clearance
+
+    def control(self, t: float, x: FloatArray, cmd: Tuple[float, float]) -> None:
+        """Append one trace row."""
+        self.rows.append(np.r_[t, x])
+        self.cmds.append((float(cmd[0]), float(cmd[1])))
+        self.clear_rows.append(self._clearance)
+        self.centres.append(self.world.centres(t))
+        self.present.append([o.exists(t) for o in self.world.obstacles])
+
+    def finished(self, t: float, x: FloatArray, reached: bool) -> bool:
+        """True once the final goal is reached and the vehicle has stopped (or 3 s after)."""
+        if not reached:
+            self.reached_at = None
+            return False
+        if self.reached_at is None:
+            self.reached_at = t
+        return abs(float(x[3])) < 0.02 or t - self.reached_at > 3.0
+
+    def result(self, planner_name: str, stats: Any, goal_tolerance: float) -> SimResult:
+        """The metrics and traces of the run."""
+        scenario, world = self.scenario, self.world
+        states = np.array(self.rows) if self.rows else np.zeros((0, 6))
+        final = states[-1, 1:] if len(states) else scenario.start
+        final_goal = self.goals[-1][1]
+        true_error = math.hypot(final[0] - final_goal[0], final[1] - final_goal[1])
+        reached = self.reached_at is not None and true_error <= 2.0 * goal_tolerance + 3.0 * scenario.noise.odom_pos
+        centres = self.centres
+        metrics = {
+            "scenario": scenario.name,
+            "planner": planner_name,
+            "reached": bool(reached),
+            "collided": self.contacts > 0,
+            "collisions": int(self.contacts),
+            "min_clearance": float(self.min_clear) if math.isfinite(self.min_clear) else None,
+            "time_to_goal": float(self.reached_at) if reached else None,
+            "path_length": self.path_length,
+            "replans": int(stats.replans),
+            "solve_ms": stats.solve_ms(),
+            "solver_failures": int(stats.solver_failures),
+            "fallbacks": int(stats.fallbacks),
+            "brakes": int(stats.brakes),
+            "replan_reasons": dict(stats.reasons),
+            "failure_statuses": dict(getattr(stats, "failure_statuses", {})),
+            "sim_time": float(self.t),
+            "final_position_error": true_error,
+            "trajectory": _trajectory_dict(states, np.array(self.cmds).reshape(-1, 2), np.array(self.clear_rows)),
+            "obstacles": [
+                {"name": world.names[i], "radius": o.radius,
+                 "track": [[round(float(c[i][0]), 4), round(float(c[i][1]), 4)] for c in centres[:: max(1, len(centres) // 200)]]}
+                for i, o in enumerate(world.obstacles)
+            ],
+        }
+        n = len(self.rows)
+        return SimResult(
+            metrics=metrics,
+            times=states[:, 0],
+            states=states[:, 1:],
+            commands=np.array(self.cmds).reshape(-1, 2),
+            clearance=np.array(self.clear_rows),
+            obstacle_centres=np.array(centres) if world.obstacles else np.zeros((n, 0, 2)),
+            obstacle_present=np.array(self.present, dtype=bool) if world.obstacles else np.zeros((n, 0), dtype=bool),
+            goals=self.goals,
+            solve_times=list(stats.solve_times),
+        )
+
+
+def observe(world: World, x: FloatArray, t: float, sensing_range: float, noise: float, rng: np.random.Generator) -> List[ObstacleObservation]:
     """Noisy sightings of the present obstacles whose circle is within range of the vehicle."""
     out = []
     for i in world.present(t):
@@ -267,7 +316,7 @@ def _observe(world: World, x: FloatArray, t: float, sensing_range: float, noise:
     return out
 
 
-def _odometry(x: FloatArray, t: float, noise: Any, rng: np.random.Generator) -> StateEstimate:
+def odometry(x: FloatArray, t: float, noise: Any, rng: np.random.Generator) -> StateEstimate:
     """A noisy state estimate (position and yaw noise; speeds exact, as wheel odometry gives)."""
     px, py, yaw = float(x[0]), float(x[1]), float(x[2])
     if noise.odom_pos > 0:

@@ -1,0 +1,294 @@
+"""ROS message <-> planner types. Message classes only: no rclpy, no node, no executor.
+
+Everything a message can carry that the planner must not see (NaN or inf, a zero quaternion,
+a radius <= 0, an unknown marker type or action, a frame other than the planning frame) raises
+:class:`MessageError` with the reason, so the node can drop the message with a throttled
+warning and keep running.
+
+Frames: the planning frame is the ``header.frame_id`` of the odometry (e.g. ``odom``). There is
+no tf2 on the target machine, so goals and obstacles must already be expressed in that frame;
+anything else is rejected (an empty ``frame_id`` is taken to mean the planning frame).
+
+Points: odometry and goals describe ``base_link`` (the wheel-axle midpoint A). The planner works
+with the reference point C = A + d (cos yaw, sin yaw) (:mod:`ugv_ps_planner.model`); the
+conversions here apply that offset in both directions, so published paths are base_link poses.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Iterable, List, Optional, Sequence, Tuple
+
+import numpy as np
+from builtin_interfaces.msg import Duration, Time
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from geometry_msgs.msg import PoseStamped, Quaternion, Twist, TwistStamped
+from nav_msgs.msg import Odometry, Path
+from visualization_msgs.msg import Marker, MarkerArray
+
+from .interfaces import ObstacleObservation, StateEstimate
+from .model import axle_to_reference, reference_to_axle
+from .obstacles import CircleObstacle
+from .ugv_problem import Goal
+
+
+class MessageError(ValueError):
+    """A message the planner cannot use; the text says why."""
+
+
+def stamp_to_seconds(stamp: Time) -> float:
+    """``builtin_interfaces/Time`` as float seconds."""
+    return float(stamp.sec) + 1e-9 * float(stamp.nanosec)
+
+
+def seconds_to_stamp(t: float) -> Time:
+    """Float seconds as ``builtin_interfaces/Time`` (clamped at 0)."""
+    t = max(float(t), 0.0)
+    sec = int(math.floor(t))
+    nanosec = min(int(round((t - sec) * 1e9)), 999_999_999)
+    return Time(sec=sec, nanosec=nanosec)
+
+
+def duration_to_seconds(d: Duration) -> float:
+    """``builtin_interfaces/Duration`` as float seconds."""
+    return float(d.sec) + 1e-9 * float(d.nanosec)
+
+
+def yaw_from_quaternion(q: Quaternion) -> float:
+    """Yaw of a quaternion (normalised first). Raises on a zero or non-finite quaternion."""
+    values = (q.x, q.y, q.z, q.w)
+    if not all(math.isfinite(v) for v in values):
+        raise MessageError("quaternion has non-finite components")
+    norm = math.sqrt(sum(v * v for v in values))
+    if norm < 1e-6:
+        raise MessageError("zero quaternion")
+    x, y, z, w = (v / norm for v in values)
+    return math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
+
+
+def quaternion_from_yaw(yaw: float) -> Quaternion:
+    """The quaternion of a rotation by ``yaw`` about z."""
+    return Quaternion(x=0.0, y=0.0, z=math.sin(yaw / 2.0), w=math.cos(yaw / 2.0))
+
+
+def _finite(where: str, *values: float) -> None:
+    if not all(math.isfinite(v) for v in values):
+        raise MessageError(f"{where} has non-finite values")
+
+
+def check_frame(frame_id: str, planning_frame: str, what: str) -> None:
+    """Reject a frame other than the planning frame (empty means the planning frame)."""
+    if frame_id and planning_frame and frame_id != planning_frame:
+        raise MessageError(
+            f"{what} is in frame '{frame_id}' but the planning frame is '{planning_frame}' (no tf2 here: "
+            "publish it in the odometry frame)"
+        )
+
+
+def odometry_to_state(msg: Odometry, offset_d: float, fallback_time: float) -> StateEstimate:
+    """Odometry of base_link as a state estimate of the reference point.
+
+    Speeds come from ``twist.twist`` (body frame): ``linear.x`` and ``angular.z``. The stamp is the
+    header's, or ``fallback_time`` when the header is unset.
+    """
+    p = msg.pose.pose.position
+    t = msg.twist.twist
+    _finite("odometry pose", p.x, p.y)
+    _finite("odometry twist", t.linear.x, t.angular.z)
+    yaw = yaw_from_quaternion(msg.pose.pose.orientation)
+    stamp = stamp_to_seconds(msg.header.stamp)
+    x, y = axle_to_reference(p.x, p.y, yaw, offset_d)
+    return StateEstimate(stamp if stamp > 0 else fallback_time, x, y, yaw, float(t.linear.x), float(t.angular.z))
+
+
+def pose_to_goal(msg: PoseStamped, planning_frame: str, offset_d: float) -> Goal:
+    """A goal pose (RViz's 2D Goal Pose) for base_link as a goal of the reference point."""
+    check_frame(msg.header.frame_id, planning_frame, "goal")
+    p = msg.pose.position
+    _finite("goal position", p.x, p.y)
+    yaw = yaw_from_quaternion(msg.pose.orientation)
+    x, y = axle_to_reference(p.x, p.y, yaw, offset_d)
+    return Goal(x, y, yaw)
+
+
+def markers_to_observations(
+    msg: MarkerArray, planning_frame: str, now: float
+) -> Tuple[List[Tuple[ObstacleObservation, float]], List[str], bool, List[str]]:
+    """Parse a MarkerArray of obstacles.
+
+    Each CYLINDER or SPHERE marker with action ADD/MODIFY is one circle: its position, radius
+    ``scale.x / 2``, identity ``"ns/id"``. DELETE removes one identity, DELETEALL all of them.
+    Returns ``(observations with their lifetime in s (0 = forever), deleted identities,
+    delete_all, reasons for the markers that were dropped)``; a bad marker is dropped alone.
+    """
+    observations: List[Tuple[ObstacleObservation, float]] = []
+    deleted: List[str] = []
+    delete_all = False
+    rejected: List[str] = []
+    for marker in msg.markers:
+        ident = f"{marker.ns}/{marker.id}"
+        try:
+            if marker.action == Marker.DELETEALL:
+                delete_all = True
+                observations.clear()
+                deleted.clear()
+                continue
+            if marker.action == Marker.DELETE:
+                deleted.append(ident)
+                continue
+            if marker.action != Marker.ADD:
+                raise MessageError(f"unknown action {marker.action}")
+            if marker.type not in (Marker.CYLINDER, Marker.SPHERE):
+                raise MessageError(f"type {marker.type} is not a CYLINDER or SPHERE")
+            check_frame(marker.header.frame_id, planning_frame, f"marker {ident}")
+            p = marker.pose.position
+            _finite(f"marker {ident}", p.x, p.y, marker.scale.x)
+            radius = 0.5 * float(marker.scale.x)
+            if radius <= 0.0:
+                raise MessageError(f"marker {ident} has radius {radius} <= 0")
+            stamp = stamp_to_seconds(marker.header.stamp)
+            lifetime = duration_to_seconds(marker.lifetime)
+            if not math.isfinite(lifetime) or lifetime < 0:
+                raise MessageError(f"marker {ident} has a bad lifetime")
+            observations.append((ObstacleObservation(ident, float(p.x), float(p.y), radius, stamp if stamp > 0 else now), lifetime))
+        except MessageError as exc:
+            rejected.append(str(exc))
+    return observations, deleted, delete_all, rejected
+
+
+def path_message(samples: Optional[np.ndarray], frame: str, offset_d: float, stamp: Time) -> Path:
+    """A nav_msgs/Path of base_link poses from plan rows ``(t, x, y, yaw, ...)``; each pose is
+    stamped with its time along the trajectory. ``None`` gives an empty path (plan cleared)."""
+    path = Path()
+    path.header.frame_id = frame
+    path.header.stamp = stamp
+    if samples is None:
+        return path
+    for row in samples:
+        pose = PoseStamped()
+        pose.header.frame_id = frame
+        pose.header.stamp = seconds_to_stamp(row[0])
+        ax, ay = reference_to_axle(float(row[1]), float(row[2]), float(row[3]), offset_d)
+        pose.pose.position.x, pose.pose.position.y = ax, ay
+        pose.pose.orientation = quaternion_from_yaw(float(row[3]))
+        path.poses.append(pose)
+    return path
+
+
+def twist_message(v: float, omega: float, stamped: bool, frame: str, stamp: Time):
+    """``Twist`` or ``TwistStamped`` with ``linear.x = v``, ``angular.z = omega`` (non-finite -> 0)."""
+    v = float(v) if math.isfinite(v) else 0.0
+    omega = float(omega) if math.isfinite(omega) else 0.0
+    twist = Twist()
+    twist.linear.x = v
+    twist.angular.z = omega
+    if not stamped:
+        return twist
+    msg = TwistStamped()
+    msg.header.frame_id = frame
+    msg.header.stamp = stamp
+    msg.twist = twist
+    return msg
+
+
+def obstacle_markers(obstacles: Sequence[CircleObstacle], frame: str, stamp: Time, horizon: float, steps: int = 5) -> MarkerArray:
+    """Tracked obstacles now (solid) and predicted over ``horizon`` (fading), plus velocity arrows.
+
+    Starts with a DELETEALL in the node's namespace so vanished tracks disappear in RViz.
+    """
+    out = MarkerArray()
+    clear = Marker()
+    clear.action = Marker.DELETEALL
+    clear.header.frame_id = frame
+    out.markers.append(clear)
+    for i, ob in enumerate(obstacles):
+        for k in range(steps + 1):
+            t = horizon * k / steps
+            centre = ob.position(t)[0]
+            m = Marker()
+            m.header.frame_id = frame
+            m.header.stamp = stamp
+            m.ns = "predicted"
+            m.id = i * (steps + 2) + k
+            m.type = Marker.CYLINDER
+            m.action = Marker.ADD
+            m.pose.position.x, m.pose.position.y = float(centre[0]), float(centre[1])
+            m.pose.orientation.w = 1.0
+            d = 2.0 * float(ob.radius_at(t)[0])
+            m.scale.x = m.scale.y = d
+            m.scale.z = 0.1
+            m.color.r, m.color.g, m.color.b = (1.0, 0.3, 0.1) if ob.moving else (0.4, 0.4, 0.4)
+            m.color.a = 0.8 if k == 0 else 0.5 * (1.0 - k / (steps + 1))
+            out.markers.append(m)
+        if ob.moving:
+            arrow = Marker()
+            arrow.header.frame_id = frame
+            arrow.header.stamp = stamp
+            arrow.ns = "velocity"
+            arrow.id = i
+            arrow.type = Marker.ARROW
+            arrow.action = Marker.ADD
+            arrow.pose.position.x, arrow.pose.position.y = float(ob.x), float(ob.y)
+            arrow.pose.orientation = quaternion_from_yaw(math.atan2(ob.vy, ob.vx))
+            arrow.scale.x = max(math.hypot(ob.vx, ob.vy), 0.05)
+            arrow.scale.y = arrow.scale.z = 0.1
+            arrow.color.r, arrow.color.a = 1.0, 1.0
+            out.markers.append(arrow)
+    return out
+
+
+def diagnostics_message(name: str, level: bytes, message: str, values: Iterable[Tuple[str, object]], stamp: Time,
+                        hardware_id: str = "") -> DiagnosticArray:
+    """A DiagnosticArray with one status (``level`` is ``DiagnosticStatus.OK``/``WARN``/``ERROR``)."""
+    status = DiagnosticStatus()
+    status.level = level
+    status.name = name
+    status.message = message
+    status.hardware_id = hardware_id
+    status.values = [KeyValue(key=str(k), value=_fmt(v)) for k, v in values]
+    array = DiagnosticArray()
+    array.header.stamp = stamp
+    array.status.append(status)
+    return array
+
+
+def _fmt(value: object) -> str:
+    """Diagnostics values are strings."""
+    if isinstance(value, float):
+        return "nan" if math.isnan(value) else f"{value:.4g}"
+    return str(value)
+
+
+def obstacle_marker(ident_ns: str, ident: int, x: float, y: float, radius: float, frame: str, stamp: Time,
+                    lifetime: float = 0.0) -> Marker:
+    """One CYLINDER marker describing a circular obstacle (what the simulator publishes)."""
+    m = Marker()
+    m.header.frame_id = frame
+    m.header.stamp = stamp
+    m.ns = ident_ns
+    m.id = ident
+    m.type = Marker.CYLINDER
+    m.action = Marker.ADD
+    m.pose.position.x, m.pose.position.y = float(x), float(y)
+    m.pose.orientation.w = 1.0
+    m.scale.x = m.scale.y = 2.0 * float(radius)
+    m.scale.z = 1.0
+    m.color.r = m.color.g = m.color.b = 0.5
+    m.color.a = 1.0
+    sec = int(lifetime)
+    m.lifetime = Duration(sec=sec, nanosec=int((lifetime - sec) * 1e9))
+    return m
+
+
+def odometry_message(x: np.ndarray, offset_d: float, frame: str, child: str, stamp: Time) -> Odometry:
+    """Odometry of base_link from a reference-point state ``(x, y, yaw, v, omega)``."""
+    msg = Odometry()
+    msg.header.frame_id = frame
+    msg.header.stamp = stamp
+    msg.child_frame_id = child
+    ax, ay = reference_to_axle(float(x[0]), float(x[1]), float(x[2]), offset_d)
+    msg.pose.pose.position.x, msg.pose.pose.position.y = ax, ay
+    msg.pose.pose.orientation = quaternion_from_yaw(float(x[2]))
+    msg.twist.twist.linear.x = float(x[3])
+    msg.twist.twist.angular.z = float(x[4])
+    return msg
