@@ -360,7 +360,8 @@ def test_yuan_shim_brakes_when_no_admissible_plan_exists():
 
 # ----------------------------------------------------------------------------- DWA specifics
 def test_dwa_brakes_when_boxed_in():
-    ring = [(1.8 * math.cos(a), 1.8 * math.sin(a), 0.5, 0.0, 0.0) for a in np.linspace(0, 2 * math.pi, 12, endpoint=False)]
+    angles = np.linspace(0, 2 * math.pi, 12, endpoint=False)
+    ring = [(1.8 * math.cos(a), 1.8 * math.sin(a), 0.5, 0.0, 0.0) for a in angles]
     planner = DWAPlanner()
     modes: List[str] = []
     command = planner.command

@@ -306,11 +306,15 @@ class DWAPlanner:
     ) -> None:
         self.vehicle = vehicle or VehicleParams()
         cfg = config or DWAConfig()
-        overrides = {k: v for k, v in (("goal_tolerance", goal_tolerance), ("yaw_tolerance", yaw_tolerance)) if v is not None}
+        overrides = {
+            k: v for k, v in (("goal_tolerance", goal_tolerance), ("yaw_tolerance", yaw_tolerance)) if v is not None
+        }
         self.config = dataclasses.replace(cfg, **overrides) if overrides else cfg
         if not self.vehicle.speed_min <= self.config.min_speed < self.vehicle.v_max:
-            raise ValueError(f"min_speed: must be in [{self.vehicle.speed_min}, {self.vehicle.v_max}) for this vehicle, "
-                             f"got {self.config.min_speed!r}")
+            raise ValueError(
+                f"min_speed: must be in [{self.vehicle.speed_min}, {self.vehicle.v_max}) for this vehicle, "
+                f"got {self.config.min_speed!r}"
+            )
         self.workspace = workspace
         self.tracker = ObstacleTracker(self.config.tracker)
         self.stats = PlannerStats()
@@ -407,7 +411,8 @@ class DWAPlanner:
             return
         ax, ay = self._arrival_point(np.array([state.x]), np.array([state.y]), np.array([state.yaw]))
         arrival = math.hypot(goal.x - float(ax[0]), goal.y - float(ay[0]))
-        if arrival <= cfg.arrive_ratio * cfg.goal_tolerance or (self._mode == "align" and arrival <= cfg.goal_tolerance):
+        aligning = self._mode == "align" and arrival <= cfg.goal_tolerance
+        if arrival <= cfg.arrive_ratio * cfg.goal_tolerance or aligning:
             self._mode, self._best = "align", None
             return
         self._evaluate(state, now, reason or "periodic")

@@ -504,7 +504,10 @@ def admissible_candidates(
     ok = _outside_all(cands, centres, radii)
     # Only circles whose nearest point is within the best norm found so far can be active.
     bound = float(np.hypot(*cands[ok].T).min()) if np.any(ok) else max_norm
-    active = np.arange(len(centres)) if not math.isfinite(bound) else np.flatnonzero(near <= bound + 1e-9 * (1.0 + bound))
+    if math.isfinite(bound):
+        active = np.flatnonzero(near <= bound + 1e-9 * (1.0 + bound))
+    else:
+        active = np.arange(len(centres))
     active = active[np.argsort(near[active], kind="stable")][:max_exact]
     found = [cands[ok]]
     if boundary_points > 0 and len(active):
@@ -667,7 +670,9 @@ class YuanShimPlanner:
     ) -> None:
         self.vehicle = vehicle or VehicleParams()
         cfg = config or YuanShimConfig()
-        overrides = {k: v for k, v in (("goal_tolerance", goal_tolerance), ("yaw_tolerance", yaw_tolerance)) if v is not None}
+        overrides = {
+            k: v for k, v in (("goal_tolerance", goal_tolerance), ("yaw_tolerance", yaw_tolerance)) if v is not None
+        }
         self.config = dataclasses.replace(cfg, **overrides) if overrides else cfg
         self.workspace = workspace
         self.tracker = ObstacleTracker(self.config.tracker)
@@ -933,7 +938,9 @@ class YuanShimPlanner:
         use[-1] = True
         for _ in range(cfg.select_rounds):
             circles = free_term_circles(pos[use], bump[use], centres[use], required[use])
-            cands = admissible_candidates(circles[0], circles[1], cfg.boundary_points, cfg.max_deviation, cfg.exact_circles)
+            cands = admissible_candidates(
+                circles[0], circles[1], cfg.boundary_points, cfg.max_deviation, cfg.exact_circles
+            )
             plan = self._first_inside(nominal, cands)
             if plan is None:
                 return None
