@@ -65,7 +65,10 @@ class PlannerStats:
     replans : int
         Trajectory computations attempted.
     solve_times : list of float
-        Wall-clock seconds of each computation.
+        Wall-clock seconds of each computation (the whole replan: prediction, selection,
+        solve, verification).
+    solver_times : list of float
+        Of those, the seconds spent inside the NLP solver.
     solver_failures : int
         Computations that did not produce a usable (verified) plan.
     fallbacks : int
@@ -80,6 +83,7 @@ class PlannerStats:
 
     replans: int = 0
     solve_times: List[float] = field(default_factory=list)
+    solver_times: List[float] = field(default_factory=list)
     solver_failures: int = 0
     fallbacks: int = 0
     brakes: int = 0

@@ -607,6 +607,7 @@ class RecedingHorizonPlanner:
             self._fallback(now, t_apply)
         elapsed = time.perf_counter() - wall
         self.stats.solve_times.append(elapsed)
+        self.stats.solver_times.append(solution.solve_time)
         if elapsed > cfg.solve_budget:
             self.late_solves += 1
 

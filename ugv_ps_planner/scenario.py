@@ -75,6 +75,16 @@ obstacles:
 """
 
 
+#: The main job's default: the same seed case in closed loop (limited sensing, noise, latency).
+DEFAULT_CLOSED_LOOP_SCENARIO = DEFAULT_SCENARIO.replace("name: seed-large-obstacle", "name: seed-moving-closed-loop") + """\
+sensing_range: 15.0
+time_limit: 40.0
+seed: 1
+latency: 0.03
+noise: {odom_pos: 0.01, odom_yaw: 0.005, obstacle_pos: 0.05}
+"""
+
+
 class ScenarioError(ValueError):
     """A scenario file is invalid; the message names the file and the field."""
 

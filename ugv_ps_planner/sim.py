@@ -110,6 +110,26 @@ class SimResult:
     goals: List[Tuple[float, Tuple[float, float, float]]] = field(default_factory=list)
     solve_times: List[float] = field(default_factory=list)
 
+    def save(self, path: str) -> None:
+        """Write the run to an ``.npz`` file (metrics as JSON inside)."""
+        np.savez_compressed(
+            path, metrics=json.dumps(self.metrics), times=self.times, states=self.states, commands=self.commands,
+            clearance=self.clearance, obstacle_centres=self.obstacle_centres, obstacle_present=self.obstacle_present,
+            goals=json.dumps(self.goals), solve_times=np.asarray(self.solve_times, dtype=float),
+        )
+
+    @classmethod
+    def load(cls, path: str) -> "SimResult":
+        """Read a run written by :meth:`save`."""
+        with np.load(path, allow_pickle=False) as data:
+            return cls(
+                metrics=json.loads(str(data["metrics"])), times=data["times"], states=data["states"],
+                commands=data["commands"], clearance=data["clearance"], obstacle_centres=data["obstacle_centres"],
+                obstacle_present=data["obstacle_present"],
+                goals=[(t, tuple(g)) for t, g in json.loads(str(data["goals"]))],
+                solve_times=data["solve_times"].tolist(),
+            )
+
 
 def make_planner(kind: str, scenario: Scenario, **overrides: Any) -> LocalPlanner:
     """Build the named planner for a scenario (``ps``, ``yuan_shim`` or ``dwa``)."""

@@ -1,0 +1,213 @@
+"""Simulated base and obstacles as a ROS 2 node, driven by a scenario file.
+
+It integrates ``cmd_vel`` (Twist, or TwistStamped with ``cmd_vel_stamped``) through the same base
+model as the ROS-free simulator (:class:`~ugv_ps_planner.sim.DiffDriveBase`, acceleration limits,
+latency), publishes ``odom`` (nav_msgs/Odometry of base_link in ``odom``), the scenario's
+obstacles within the sensing range as ``obstacles`` (MarkerArray, noisy positions), and the goal
+(and its scheduled changes) on ``goal_pose``. With ``publish_clock`` it owns time: it advances
+``dt`` per step and publishes ``/clock``, so nodes with ``use_sim_time`` follow it. With
+``planner_node`` this closes the loop over DDS. It records the run with the same
+:class:`~ugv_ps_planner.sim.RunRecorder` as the ROS-free simulator, so its metrics have the
+same schema.
+
+    ros2 run ugv_ps_planner sim_node --ros-args -p scenario:=<file.yaml> [-p publish_clock:=true]
+"""
+
+from __future__ import annotations
+
+import math
+import signal
+import sys
+from typing import Any, List, Optional
+
+import numpy as np
+import rclpy
+from geometry_msgs.msg import PoseStamped, Twist, TwistStamped
+from nav_msgs.msg import Odometry
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.node import Node
+from rclpy.qos import qos_profile_sensor_data
+from rosgraph_msgs.msg import Clock
+from visualization_msgs.msg import MarkerArray
+
+from . import conversions as conv
+from .model import reference_to_axle
+from .planner_node import raise_interrupt
+from .scenario import Scenario, ScenarioError, load_scenario
+from .sim import DiffDriveBase, RunRecorder, SimResult, World, observe, odometry
+from .ugv_problem import Goal
+
+
+class SimNode(Node):
+    """The simulated world of one scenario (see the module docstring)."""
+
+    def __init__(self, scenario: Optional[Scenario] = None, **kwargs: Any) -> None:
+        super().__init__("ugv_sim", **kwargs)
+        self.declare_parameter("scenario", "")
+        self.declare_parameter("publish_clock", False)
+        self.declare_parameter("cmd_vel_stamped", False)
+        self.declare_parameter("odom_frame", "odom")
+        self.declare_parameter("base_frame", "base_link")
+        self.declare_parameter("goal_repeat_period", 1.0)
+        self.declare_parameter("goal_tolerance", 0.6)
+        self.declare_parameter("result_file", "")
+        if scenario is None:
+            path = self.get_parameter("scenario").value or None
+            scenario = load_scenario(path)
+        self.scenario = scenario
+        self.publish_clock = bool(self.get_parameter("publish_clock").value)
+        self.frame = str(self.get_parameter("odom_frame").value)
+        self.child = str(self.get_parameter("base_frame").value)
+        self.goal_repeat = float(self.get_parameter("goal_repeat_period").value)
+        self.goal_tolerance = float(self.get_parameter("goal_tolerance").value)
+        self.result_file = str(self.get_parameter("result_file").value)
+        self.rng = np.random.default_rng(scenario.seed)
+        self.base = DiffDriveBase(scenario.start, scenario.vehicle, scenario.latency)
+        self.world = World(scenario.obstacles)
+        self.recorder = RunRecorder(scenario, self.world)
+        self.goal: Goal = scenario.goal
+        self._goal_queue = list(scenario.goal_changes)
+        self.t = 0.0
+        self._t0: Optional[float] = None
+        self._steps = 0
+        self._last_goal_pub = -math.inf
+        self._cmd = (0.0, 0.0)
+        self.commands_received = 0
+        self.done = False
+        spec = scenario.sim
+        self.dt = spec.dt
+        self._odom_every = max(int(round(1.0 / (spec.control_rate * 2.5) / spec.dt)), 1)
+        self._sense_every = max(int(round(1.0 / spec.sensing_rate / spec.dt)), 1)
+        self._record_every = max(int(round(1.0 / spec.control_rate / spec.dt)), 1)
+        stamped = bool(self.get_parameter("cmd_vel_stamped").value)
+        self.create_subscription(TwistStamped if stamped else Twist, "cmd_vel", self._on_cmd, 10)
+        self._odom_pub = self.create_publisher(Odometry, "odom", qos_profile_sensor_data)
+        self._obs_pub = self.create_publisher(MarkerArray, "obstacles", 10)
+        self._goal_pub = self.create_publisher(PoseStamped, "goal_pose", 10)
+        self._clock_pub = self.create_publisher(Clock, "/clock", 10) if self.publish_clock else None
+        self.create_timer(self.dt, self._on_step)
+
+    # ------------------------------------------------------------------ callbacks
+    def _on_cmd(self, msg: Any) -> None:
+        twist = msg.twist if isinstance(msg, TwistStamped) else msg
+        v, w = float(twist.linear.x), float(twist.angular.z)
+        if not (math.isfinite(v) and math.isfinite(w)):
+            self.get_logger().error("non-finite cmd_vel received: ignored")
+            return
+        self._cmd = (v, w)
+        self.commands_received += 1
+        self.base.send(v, w, self.t)
+
+    def _sim_time(self) -> float:
+        """Seconds since the first step: our own clock, or the node clock's."""
+        if self.publish_clock:
+            return self._steps * self.dt
+        now = self.get_clock().now().nanoseconds * 1e-9
+        if self._t0 is None:
+            self._t0 = now
+        return now - self._t0
+
+    def stamp(self) -> Any:
+        """The message stamp of the current simulated instant."""
+        if self.publish_clock:
+            return conv.seconds_to_stamp(self.t)
+        return self.get_clock().now().to_msg()
+
+    def _on_step(self) -> None:
+        if self.publish_clock:
+            self._advance()
+            return
+        # Follow the node clock in fixed steps (a timer may fire late); at most 10 at once.
+        target = self._sim_time()
+        for _ in range(10):
+            if self.t + self.dt > target + 1e-9:
+                break
+            self._advance()
+
+    def _advance(self) -> None:
+        k = self._steps
+        t = self.t
+        while self._goal_queue and t >= self._goal_queue[0][0] - 1e-9:
+            _, self.goal = self._goal_queue.pop(0)
+            self.recorder.goal_changed(t, self.goal)
+            self._last_goal_pub = -math.inf
+        self.recorder.physics(t, self.base.x)
+        if self._clock_pub is not None:
+            self._clock_pub.publish(Clock(clock=conv.seconds_to_stamp(t)))
+        if k % self._odom_every == 0:
+            est = odometry(self.base.x, t, self.scenario.noise, self.rng)
+            self._odom_pub.publish(conv.odometry_message(est.vector(), self.scenario.vehicle.offset_d, self.frame,
+                                                         self.child, self.stamp()))
+        if k % self._sense_every == 0:
+            self._publish_obstacles(t)
+        if t - self._last_goal_pub >= self.goal_repeat:
+            self._publish_goal()
+            self._last_goal_pub = t
+        if k % self._record_every == 0:
+            self.recorder.control(t, self.base.x, self._cmd)
+            self.done = self._check_reached()
+        self.base.step(t, self.dt)
+        self._steps += 1
+        self.t = self._steps * self.dt
+
+    def _publish_obstacles(self, t: float) -> None:
+        seen = observe(self.world, self.base.x, t, self.scenario.sensing_range, self.scenario.noise.obstacle_pos, self.rng)
+        msg = MarkerArray()
+        stamp = self.stamp()
+        for ob in seen:
+            index = self.world.names.index(ob.ident)
+            msg.markers.append(conv.obstacle_marker("sim", index, ob.x, ob.y, ob.radius, self.frame, stamp, lifetime=1.0))
+        self._obs_pub.publish(msg)
+
+    def _publish_goal(self) -> None:
+        g = self.goal
+        # The goal is for the reference point; publish the base_link pose that puts it there.
+        ax, ay = reference_to_axle(g.x, g.y, g.yaw, self.scenario.vehicle.offset_d)
+        msg = PoseStamped()
+        msg.header.frame_id = self.frame
+        msg.header.stamp = self.stamp()
+        msg.pose.position.x, msg.pose.position.y = ax, ay
+        msg.pose.orientation = conv.quaternion_from_yaw(g.yaw)
+        self._goal_pub.publish(msg)
+
+    # ------------------------------------------------------------------ results
+    def _check_reached(self) -> bool:
+        """Within ``goal_tolerance`` of the final goal and stopped (the recorder's rule)."""
+        x = self.base.x
+        close = not self._goal_queue and math.hypot(x[0] - self.goal.x, x[1] - self.goal.y) <= self.goal_tolerance
+        return self.recorder.finished(self.t, x, close)
+
+    def result(self, planner_name: str, stats: Any) -> SimResult:
+        """Metrics and traces in the ROS-free simulator's schema (``reached`` uses half of
+        ``goal_tolerance`` as the planner's tolerance)."""
+        return self.recorder.result(planner_name, stats, 0.5 * self.goal_tolerance)
+
+
+def main(args: Optional[List[str]] = None) -> None:
+    """Console entry point."""
+    rclpy.init(args=args, signal_handler_options=rclpy.signals.SignalHandlerOptions.NO)
+    signal.signal(signal.SIGTERM, raise_interrupt)
+    node = None
+    try:
+        node = SimNode()
+        executor = SingleThreadedExecutor()
+        executor.add_node(node)
+        executor.spin()
+    except ScenarioError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        sys.exit(2)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        if node is not None:
+            if node.result_file:
+                from .interfaces import PlannerStats
+
+                node.result("ps (ROS 2)", PlannerStats()).save(node.result_file)
+            node.destroy_node()
+        if rclpy.ok():
+            rclpy.shutdown()
+
+
+if __name__ == "__main__":
+    main()
