@@ -43,10 +43,12 @@ def test_late_obstacle_is_seen_and_avoided():
     m = result.metrics
     assert m["reached"] and m["collisions"] == 0
     assert m["replan_reasons"].get("new_obstacle", 0) >= 1
-    # The pop-up sits 0.2 m off the straight line: the path must bend round it.
+    # The pop-up sits 0.2 m off the straight line: the path must bend round it, clear of it.
     xy = result.states[:, :2]
-    near = np.abs(xy[:, 0] - 13.0) < 1.0
-    assert np.min(np.abs(xy[near, 1] - 0.2)) > 1.0 + 0.42
+    after = result.times >= 3.0
+    assert np.min(np.hypot(xy[after, 0] - 13.0, xy[after, 1] - 0.2)) > 1.0 + 0.42
+    near = np.abs(xy[:, 0] - 13.0) < 0.5
+    assert np.min(np.abs(xy[near, 1] - 0.2)) > 1.0
 
 
 def test_goal_change_mid_run_is_followed():

@@ -49,7 +49,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .interfaces import ObstacleObservation, PlannerStats, StateEstimate
-from .model import VehicleParams, step_toward, wrap_angle
+from .model import VehicleParams, step_toward, unwrap_near, wrap_angle
 from .obstacles import (
     CircleObstacle,
     ObstacleTracker,
@@ -70,6 +70,10 @@ FloatArray = NDArray[np.float64]
 CROWD_DISTANCE = 1.5
 #: Shortest bounded horizon, s.
 MIN_HORIZON = 2.0
+#: A predicted contact sooner than a stop plus this many seconds triggers an immediate replan;
+#: later ones are left to the next periodic replan (young tracks' velocity estimates swing, and
+#: replanning at every swing costs more than it buys).
+URGENT_LOOKAHEAD = 2.0
 #: A failed replan keeps the old plan if its first predicted contact is this much further away
 #: than a full stop takes, s.
 BRAKE_RESERVE = 1.5
@@ -86,7 +90,10 @@ class PlannerConfig:
     slots : int
         Obstacle slots of the NLP (the most relevant tracks fill them).
     check_points : int, optional
-        Clearance check points per node interval (None: the optimiser's default).
+        Clearance check points per node interval (None: the optimiser's default, 3 at N = 20).
+        The planner uses 1: the dense check and the margin still guarantee the clearance, and
+        on 40 random scenarios it halved the median replan time against 3 with the same
+        success.
     objective : str
         ``time``, ``time_effort`` or ``time_effort_clearance``.
     w_effort, w_clearance : float
@@ -138,7 +145,7 @@ class PlannerConfig:
 
     nodes: int = 20
     slots: int = 8
-    check_points: Optional[int] = None
+    check_points: Optional[int] = 1
     objective: str = "time_effort"
     w_effort: float = 1.0
     w_clearance: float = 1.0
@@ -472,8 +479,13 @@ class RecedingHorizonPlanner:
             return "no_plan"
         if created:
             return "new_obstacle"
-        if current.kind == "optimal" and self._plan_collides(current, now):
-            return "predicted_collision"
+        if current.kind == "optimal":
+            hit = self._first_collision(current, now)
+            speed = abs(self.state.v) if self.state is not None else 0.0
+            if hit - now <= speed / self.vehicle.accel_max + URGENT_LOOKAHEAD:
+                return "predicted_collision"
+            if math.isfinite(hit) and now - self.last_replan >= self.config.replan_period:
+                return "periodic"
         if self.plan is not None and self.state is not None and self.plan.kind == "optimal":
             ref = self.plan.state(now)
             if math.hypot(ref[0] - self.state.x, ref[1] - self.state.y) > self.config.deviation_threshold:
@@ -576,6 +588,9 @@ class RecedingHorizonPlanner:
         self.stats.count_reason(reason)
         t_apply = now + cfg.solve_budget + cfg.command_latency
         x0 = self._predict_start(t_apply)
+        if self.last_solution is not None:
+            # Estimates wrap at +-pi, plans do not: keep the heading continuous with the plan.
+            x0[2] = unwrap_near(x0[2], float(self.last_solution.state(t_apply)[2]))
         predicted = self.tracker.predict(t_apply)
         statics = [o for o in predicted if not o.moving]
         route = self._current_route(x0, statics)

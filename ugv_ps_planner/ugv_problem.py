@@ -46,7 +46,7 @@ from .model import (
     unwrap_near,
 )
 from .obstacles import CircleObstacle, surface_clearance
-from .ocp import OCPBounds, OCPDefinition, OCPGuess, OCPResult, PseudospectralOCP, SolverOptions
+from .ocp import OCPBounds, OCPDefinition, OCPGuess, OCPResult, PseudospectralOCP, SolverOptions, WarmStart
 
 FloatArray = NDArray[np.float64]
 
@@ -58,6 +58,8 @@ SLOT_SIZE = 8
 UNCAPPED = 1.0e4
 #: Global parameters: d, w_effort, w_clearance, target x, target y, w_terminal.
 N_GLOBAL = 6
+#: Time over which a warm start's offset from the new start state is blended out, s.
+BLEND_TIME = 1.0
 #: Largest constraint violation of a returned point that still counts as feasible.
 FEASIBLE_TOL = 1e-4
 #: Where unused slots are parked (m from the origin).
@@ -550,6 +552,7 @@ class UGVTrajectoryOptimizer:
             start_point = self.ocp.shift(warm.result, shift, tf_new)
             if horizon is None:
                 start_point.z[-1] = float(np.clip(start_point.z[-1], self.config.tf_min, self.config.tf_max))
+            start_point = self._blend_start(start_point, x0)
             guess = None
         else:
             start_point = None
@@ -627,6 +630,22 @@ class UGVTrajectoryOptimizer:
         )
 
     # ------------------------------------------------------------------ helpers
+    def _blend_start(self, start_point: WarmStart, x0: FloatArray) -> WarmStart:
+        """Make a shifted warm start begin exactly at ``x0``, smoothly.
+
+        In closed loop the new start (a noisy, tracking-lagged estimate) is off the shifted plan
+        by a few centimetres; pinning only the first node to it would make a kink that the
+        clustered CGL nodes turn into large dynamics defects. Instead the offset is blended out
+        over the first ``BLEND_TIME`` seconds, ``x_k + (x0 - x_0) (1 - t_k / T)^2``.
+        """
+        tf, xs, us = self.ocp.unpack(start_point.z)
+        offset = x0 - xs[0]
+        horizon = min(BLEND_TIME, 0.5 * tf)
+        times = cheb.map_to_time(self.ocp.tau, 0.0, tf)
+        weight = np.clip(1.0 - times / horizon, 0.0, 1.0) ** 2
+        xs = xs + weight[:, None] * offset[None, :]
+        return WarmStart(self.ocp.pack(tf, xs, us), start_point.lam_x, start_point.lam_g)
+
     @staticmethod
     def unwrapped_goal(start: FloatArray, goal: Goal | ArrayLike) -> FloatArray:
         """Goal state with its yaw unwrapped to the turn the vehicle would naturally make.
