@@ -34,7 +34,8 @@ setup(
     zip_safe=True,
     maintainer="ugv_ps_planner developers",
     maintainer_email="dev@ugv-ps-planner.invalid",
-    description="Chebyshev pseudospectral minimum-time planner for differential-drive UGVs (ROS 2 Jazzy).",
+    description="Chebyshev pseudospectral minimum-time planner for differential-drive UGVs "
+    "(ROS 2 Jazzy).",
     license="Apache-2.0",
     tests_require=["pytest"],
     entry_points={

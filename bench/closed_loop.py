@@ -23,11 +23,9 @@ import math
 import time
 from typing import Any, Dict, List, Optional
 
+from common import machine, markdown_table, percentile, ROOT, write_results  # noqa: I100
 import numpy as np
-
-from common import ROOT, machine, markdown_table, percentile, write_results  # noqa: I100
-
-from ugv_ps_planner.scenario import Scenario, load_scenario, parse_scenario
+from ugv_ps_planner.scenario import load_scenario, parse_scenario, Scenario
 from ugv_ps_planner.sim import simulate
 from ugv_ps_planner.ugv_problem import UGVProblemConfig, UGVTrajectoryOptimizer
 
@@ -57,14 +55,25 @@ def random_scenario(seed: int, density: float, movers: int, max_speed: float) ->
         if any(np.hypot(x - a, y - b) < r + c + 1.2 for a, b, c in placed):
             continue
         placed.append((x, y, r))
-        obstacles.append({"x": round(x, 3), "y": round(y, 3), "radius": round(r, 3), "name": f"post{len(placed)}"})
+        obstacles.append(
+            {
+                "x": round(x, 3),
+                "y": round(y, 3),
+                "radius": round(r, 3),
+                "name": f"post{len(placed)}",
+            }
+        )
     for k in range(movers):
         for _ in range(50):
             s = rng.uniform(0.25, 0.8)
             cross = start + s * (goal - start)
             t_cross = s * np.hypot(*(goal - start)) / (0.75 * v_max) + rng.uniform(-2.0, 2.0)
             speed = rng.uniform(0.3, max_speed) * v_max
-            angle = heading + rng.choice([-1, 1]) * rng.uniform(math.pi / 4, 3 * math.pi / 4) + rng.choice([0, math.pi])
+            angle = (
+                heading
+                + rng.choice([-1, 1]) * rng.uniform(math.pi / 4, 3 * math.pi / 4)
+                + rng.choice([0, math.pi])
+            )
             vel = speed * np.array([math.cos(angle), math.sin(angle)])
             p0 = cross - vel * max(t_cross, 1.0)
             r = rng.uniform(0.4, 0.9)
@@ -72,14 +81,26 @@ def random_scenario(seed: int, density: float, movers: int, max_speed: float) ->
             early = min(np.hypot(*(p0 + vel * t - start)) for t in np.linspace(0, 3, 7))
             if early < r + 3.0:
                 continue
-            obstacles.append({"x": round(float(p0[0]), 3), "y": round(float(p0[1]), 3), "radius": round(r, 3),
-                              "vx": round(float(vel[0]), 3), "vy": round(float(vel[1]), 3), "name": f"mover{k}"})
+            obstacles.append(
+                {
+                    "x": round(float(p0[0]), 3),
+                    "y": round(float(p0[1]), 3),
+                    "radius": round(r, 3),
+                    "vx": round(float(vel[0]), 3),
+                    "vy": round(float(vel[1]), 3),
+                    "name": f"mover{k}",
+                }
+            )
             break
     return {
         "name": f"random_{seed}",
         "bounds": {"x": [-10.0, length + 10.0], "y": [-25.0, 25.0]},
         "start": {"x": 0.0, "y": float(y0), "yaw": float(heading + rng.uniform(-0.5, 0.5))},
-        "goal": {"x": float(length), "y": float(y1), "yaw": float(heading + rng.uniform(-0.5, 0.5))},
+        "goal": {
+            "x": float(length),
+            "y": float(y1),
+            "yaw": float(heading + rng.uniform(-0.5, 0.5)),
+        },
         "objective": "time_effort",
         "obstacles": obstacles,
         "sensing_range": 15.0,
@@ -95,17 +116,26 @@ def oracle(scenario: Scenario, nodes: int = 30) -> Optional[float]:
 
     Defined when every obstacle moves at constant velocity from t = 0 and the goal is fixed.
     """
-    if scenario.goal_changes or any(o.waypoints is not None or o.appear_at > 0 for o in scenario.obstacles):
+    if scenario.goal_changes or any(
+        o.waypoints is not None or o.appear_at > 0 for o in scenario.obstacles
+    ):
         return None
     obstacles = scenario.circle_obstacles()
-    config = UGVProblemConfig(nodes=nodes, objective=scenario.objective, slots=max(len(obstacles), 1),
-                              margin=0.0, verify_integration=False)
+    config = UGVProblemConfig(
+        nodes=nodes,
+        objective=scenario.objective,
+        slots=max(len(obstacles), 1),
+        margin=0.0,
+        verify_integration=False,
+    )
     opt = UGVTrajectoryOptimizer(scenario.vehicle, config)
     sol = opt.solve(scenario.start, scenario.goal, obstacles, scenario.workspace)
     return sol.tf if sol.success else None
 
 
-def run_all(scenarios: List[Scenario], planners: List[str], oracles: Dict[str, Optional[float]]) -> List[Dict[str, Any]]:
+def run_all(
+    scenarios: List[Scenario], planners: List[str], oracles: Dict[str, Optional[float]]
+) -> List[Dict[str, Any]]:
     """Drive every scenario with every planner; one row per (scenario, planner)."""
     rows = []
     for i, scenario in enumerate(scenarios):
@@ -115,20 +145,35 @@ def run_all(scenarios: List[Scenario], planners: List[str], oracles: Dict[str, O
             m = result.metrics
             ok = bool(m["reached"] and not m["collided"])
             ref = oracles.get(scenario.name)
-            rows.append({
-                "scenario": scenario.name, "planner": kind, "success": ok, "reached": m["reached"],
-                "collisions": m["collisions"], "min_clearance": m["min_clearance"],
-                "time_to_goal": m["time_to_goal"], "oracle": ref,
-                "ratio": (m["time_to_goal"] / ref) if (ok and ref) else None,
-                "solve_times_ms": [round(v * 1e3, 3) for v in result.solve_times],
-                "replans": m["replans"], "failures": m["solver_failures"], "fallbacks": m["fallbacks"],
-                "wall_s": time.perf_counter() - t0,
-            })
+            rows.append(
+                {
+                    "scenario": scenario.name,
+                    "planner": kind,
+                    "success": ok,
+                    "reached": m["reached"],
+                    "collisions": m["collisions"],
+                    "min_clearance": m["min_clearance"],
+                    "time_to_goal": m["time_to_goal"],
+                    "oracle": ref,
+                    "ratio": (m["time_to_goal"] / ref) if (ok and ref) else None,
+                    "solve_times_ms": [round(v * 1e3, 3) for v in result.solve_times],
+                    "replans": m["replans"],
+                    "failures": m["solver_failures"],
+                    "fallbacks": m["fallbacks"],
+                    "wall_s": time.perf_counter() - t0,
+                }
+            )
         done = rows[-len(planners):]
-        print(f"[{i + 1}/{len(scenarios)}] {scenario.name}: " + ", ".join(
-            f"{r['planner']} {'ok' if r['success'] else 'FAIL'}"
-            + (f" x{r['ratio']:.3f}" if r["ratio"] else "") + (f" C{r['collisions']}" if r["collisions"] else "")
-            for r in done), flush=True)
+        print(
+            f"[{i + 1}/{len(scenarios)}] {scenario.name}: "
+            + ", ".join(
+                f"{r['planner']} {'ok' if r['success'] else 'FAIL'}"
+                + (f" x{r['ratio']:.3f}" if r["ratio"] else "")
+                + (f" C{r['collisions']}" if r["collisions"] else "")
+                for r in done
+            ),
+            flush=True,
+        )
     return rows
 
 
@@ -139,20 +184,22 @@ def summarise(rows: List[Dict[str, Any]], planners: List[str]) -> List[Dict[str,
         mine = [r for r in rows if r["planner"] == kind]
         ratios = [r["ratio"] for r in mine if r["ratio"] is not None]
         times = [t for r in mine for t in r["solve_times_ms"]]
-        out.append({
-            "planner": kind,
-            "runs": len(mine),
-            "success_rate": sum(r["success"] for r in mine) / max(len(mine), 1),
-            "runs_with_collision": sum(r["collisions"] > 0 for r in mine),
-            "collision_events": sum(r["collisions"] for r in mine),
-            "not_reached": sum(not r["reached"] for r in mine),
-            "ratio_median": float(np.median(ratios)) if ratios else None,
-            "ratio_p90": percentile(ratios, 90) if ratios else None,
-            "ratio_count": len(ratios),
-            "plan_ms_median": float(np.median(times)) if times else None,
-            "plan_ms_p95": percentile(times, 95) if times else None,
-            "plan_ms_max": float(max(times)) if times else None,
-        })
+        out.append(
+            {
+                "planner": kind,
+                "runs": len(mine),
+                "success_rate": sum(r["success"] for r in mine) / max(len(mine), 1),
+                "runs_with_collision": sum(r["collisions"] > 0 for r in mine),
+                "collision_events": sum(r["collisions"] for r in mine),
+                "not_reached": sum(not r["reached"] for r in mine),
+                "ratio_median": float(np.median(ratios)) if ratios else None,
+                "ratio_p90": percentile(ratios, 90) if ratios else None,
+                "ratio_count": len(ratios),
+                "plan_ms_median": float(np.median(times)) if times else None,
+                "plan_ms_p95": percentile(times, 95) if times else None,
+                "plan_ms_max": float(max(times)) if times else None,
+            }
+        )
     return out
 
 
@@ -168,9 +215,13 @@ def main() -> None:
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--density", type=float, default=1.2, help="static posts per 100 m^2")
     parser.add_argument("--movers", type=int, default=2)
-    parser.add_argument("--max-speed", type=float, default=0.6, help="mover speed cap as a fraction of v_max")
+    parser.add_argument(
+        "--max-speed", type=float, default=0.6, help="mover speed cap as a fraction of v_max"
+    )
     parser.add_argument("--planners", default=",".join(PLANNERS))
-    parser.add_argument("--named", action="store_true", help="also run every scenario in scenarios/closed_loop")
+    parser.add_argument(
+        "--named", action="store_true", help="also run every scenario in scenarios/closed_loop"
+    )
     parser.add_argument("--name", default="closed_loop", help="results file stem")
     args = parser.parse_args()
     planners = [p for p in args.planners.split(",") if p]
@@ -204,25 +255,49 @@ def main() -> None:
     named_rows = [r for r in rows if not r["scenario"].startswith("random_")]
     summary_random = summarise(random_rows, planners)
     summary_all = summarise(rows, planners)
-    headers = ["planner", "success", "runs with collision (events)", "not reached", "time / oracle median (p90, n)",
-               "plan ms median", "plan ms p95", "plan ms max"]
+    headers = [
+        "planner",
+        "success",
+        "runs with collision (events)",
+        "not reached",
+        "time / oracle median (p90, n)",
+        "plan ms median",
+        "plan ms p95",
+        "plan ms max",
+    ]
 
     def table(summary: List[Dict[str, Any]]) -> str:
-        return markdown_table(headers, [[s["planner"], f"{100 * s['success_rate']:.1f} % of {s['runs']}",
-                                         f"{s['runs_with_collision']} ({s['collision_events']})", s["not_reached"],
-                                         f"{fmt(s['ratio_median'])} ({fmt(s['ratio_p90'])}, {s['ratio_count']})",
-                                         fmt(s["plan_ms_median"], 1), fmt(s["plan_ms_p95"], 1), fmt(s["plan_ms_max"], 1)]
-                                        for s in summary])
+        return markdown_table(
+            headers,
+            [
+                [
+                    s["planner"],
+                    f"{100 * s['success_rate']:.1f} % of {s['runs']}",
+                    f"{s['runs_with_collision']} ({s['collision_events']})",
+                    s["not_reached"],
+                    f"{fmt(s['ratio_median'])} ({fmt(s['ratio_p90'])}, {s['ratio_count']})",
+                    fmt(s["plan_ms_median"], 1),
+                    fmt(s["plan_ms_p95"], 1),
+                    fmt(s["plan_ms_max"], 1),
+                ]
+                for s in summary
+            ],
+        )
 
     md = [
         "# Closed-loop benchmark",
         "",
         f"Machine: {info}",
         "",
-        f"{len(scenarios)} random scenarios (seeds from {args.seed}, density {args.density} posts / 100 m^2, "
-        f"{args.movers} movers up to {args.max_speed} v_max; {discarded} generated scenarios discarded because "
-        "their oracle does not exist)" + (f" plus {len(named)} named scenarios" if named else "") + ".",
-        "Success = goal reached without contact. Time / oracle: executed time-to-goal over the open-loop optimum",
+        f"{len(scenarios)} random scenarios (seeds from {args.seed}, density {args.density} "
+        "posts / 100 m^2, "
+        f"{args.movers} movers up to {args.max_speed} v_max; {discarded} generated scenarios "
+        "discarded because "
+        "their oracle does not exist)"
+        + (f" plus {len(named)} named scenarios" if named else "")
+        + ".",
+        "Success = goal reached without contact. Time / oracle: executed time-to-goal over the "
+        "open-loop optimum",
         "with the obstacles' future known (median over the planner's own successful runs).",
         "",
         "## Random scenarios",
@@ -230,17 +305,54 @@ def main() -> None:
         table(summary_random),
     ]
     if named:
-        md += ["", "## Random and named scenarios together", "", table(summary_all), "", "## Named scenarios", ""]
-        md.append(markdown_table(["scenario"] + planners, [
-            [sc.name] + [next(("ok" if r["success"] else ("collision" if r["collisions"] else "not reached"))
-                              + (f" ({r['time_to_goal']:.1f} s)" if r["time_to_goal"] else "")
-                              for r in named_rows if r["scenario"] == sc.name and r["planner"] == p) for p in planners]
-            for sc in named]))
-    failures = [f"{r['scenario']} [{r['planner']}]" for r in rows if not r["success"] and r["planner"] == "ps"]
+        md += [
+            "",
+            "## Random and named scenarios together",
+            "",
+            table(summary_all),
+            "",
+            "## Named scenarios",
+            "",
+        ]
+        md.append(
+            markdown_table(
+                ["scenario"] + planners,
+                [
+                    [sc.name]
+                    + [
+                        next(
+                            (
+                                "ok"
+                                if r["success"]
+                                else ("collision" if r["collisions"] else "not reached")
+                            )
+                            + (f" ({r['time_to_goal']:.1f} s)" if r["time_to_goal"] else "")
+                            for r in named_rows
+                            if r["scenario"] == sc.name and r["planner"] == p
+                        )
+                        for p in planners
+                    ]
+                    for sc in named
+                ],
+            )
+        )
+    failures = [
+        f"{r['scenario']} [{r['planner']}]"
+        for r in rows
+        if not r["success"] and r["planner"] == "ps"
+    ]
     md += ["", f"PS planner failures: {', '.join(failures) if failures else 'none'}"]
-    path = write_results(args.name, "\n".join(md), {"machine": info, "summary_random": summary_random,
-                                                    "summary_all": summary_all, "rows": rows,
-                                                    "discarded": discarded})
+    path = write_results(
+        args.name,
+        "\n".join(md),
+        {
+            "machine": info,
+            "summary_random": summary_random,
+            "summary_all": summary_all,
+            "rows": rows,
+            "discarded": discarded,
+        },
+    )
     print(path.read_text())
 
 

@@ -5,10 +5,10 @@ from __future__ import annotations
 import datetime as _dt
 import json
 import os
+from pathlib import Path
 import platform
 import statistics
 import sys
-from pathlib import Path
 from typing import Any, Dict, Iterable, List, Sequence
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -62,5 +62,7 @@ def write_results(name: str, markdown: str, data: Dict[str, Any]) -> Path:
     RESULTS.mkdir(parents=True, exist_ok=True)
     md_path = RESULTS / f"{name}.md"
     md_path.write_text(markdown + "\n", encoding="utf-8")
-    (RESULTS / f"{name}.json").write_text(json.dumps(data, indent=1, default=float), encoding="utf-8")
+    (RESULTS / f"{name}.json").write_text(
+        json.dumps(data, indent=1, default=float), encoding="utf-8"
+    )
     return md_path

@@ -8,13 +8,12 @@ the CasADi functions' numeric values only; every derivative is a finite differen
 
 from __future__ import annotations
 
-import time
 from dataclasses import dataclass
+import time
 from typing import Optional, Sequence
 
 import numpy as np
 from scipy.optimize import minimize
-
 from ugv_ps_planner.obstacles import CircleObstacle
 from ugv_ps_planner.ocp import OCPResult, WarmStart
 from ugv_ps_planner.ugv_problem import Goal, UGVTrajectoryOptimizer, Workspace
@@ -70,9 +69,17 @@ def solve_slsqp(
 
     constraints = [
         {"type": "eq", "fun": lambda zf: g(zf)[eq] - lbg[eq]},
-        {"type": "ineq", "fun": lambda zf: np.concatenate([g(zf)[lo] - lbg[lo], ubg[hi] - g(zf)[hi]])},
+        {
+            "type": "ineq",
+            "fun": lambda zf: np.concatenate([g(zf)[lo] - lbg[lo], ubg[hi] - g(zf)[hi]]),
+        },
     ]
-    box = list(zip(np.where(np.isfinite(lbx[free]), lbx[free], None), np.where(np.isfinite(ubx[free]), ubx[free], None)))
+    box = list(
+        zip(
+            np.where(np.isfinite(lbx[free]), lbx[free], None),
+            np.where(np.isfinite(ubx[free]), ubx[free], None),
+        )
+    )
     t0 = time.perf_counter()
     res = minimize(
         lambda zf: ocp.objective_value(full(zf), p),
@@ -88,9 +95,18 @@ def solve_slsqp(
     violation = float(max(np.max(np.maximum(lbg - gv, 0)), np.max(np.maximum(gv - ubg, 0))))
     tf, xs, us = ocp.unpack(z)
     result = OCPResult(
-        success=bool(res.success), status=str(res.message), tf=tf, cost=float(res.fun),
-        iterations=int(res.nit), solve_time=elapsed, tau=ocp.tau.copy(), x=xs, u=us,
-        warm=WarmStart(z, np.zeros(ocp.n_z), np.zeros(ocp.n_g)), p=p, max_violation=violation,
+        success=bool(res.success),
+        status=str(res.message),
+        tf=tf,
+        cost=float(res.fun),
+        iterations=int(res.nit),
+        solve_time=elapsed,
+        tau=ocp.tau.copy(),
+        x=xs,
+        u=us,
+        warm=WarmStart(z, np.zeros(ocp.n_z), np.zeros(ocp.n_g)),
+        p=p,
+        max_violation=violation,
     )
     clearance, _ = optimizer._dense_clearance(result, list(obstacles))
     return ReferenceResult(

@@ -12,13 +12,17 @@ from __future__ import annotations
 
 import argparse
 
-from common import ROOT, machine, markdown_table, median, percentile, write_results  # noqa: I100
-
+from common import machine, markdown_table, median, percentile, ROOT, write_results  # noqa: I100
 from reference_slsqp import solve_slsqp
 from ugv_ps_planner.scenario import load_scenario
 from ugv_ps_planner.ugv_problem import UGVTrajectoryOptimizer
 
-SCENARIOS = ("thesis_large_mid_45_45", "thesis_multiple_obstacles", "thesis_moving_case3", "thesis_small_obstacles")
+SCENARIOS = (
+    "thesis_large_mid_45_45",
+    "thesis_multiple_obstacles",
+    "thesis_moving_case3",
+    "thesis_small_obstacles",
+)
 SHIFT = 0.1
 
 
@@ -28,7 +32,9 @@ def run_scenario(name: str, repeats: int, ref_repeats: int) -> dict:
     obstacles = scenario.circle_obstacles()
     moved = [o.shifted(SHIFT) for o in obstacles]
     opt = UGVTrajectoryOptimizer(scenario.vehicle, scenario.problem_config(nodes=20, slots=8))
-    opt.solve(scenario.start, scenario.goal, obstacles, scenario.workspace)  # first call builds the solver
+    opt.solve(
+        scenario.start, scenario.goal, obstacles, scenario.workspace
+    )  # first call builds the solver
     cold_ms, warm_ms, warm_iters, cold_iters, ref_ms = [], [], [], [], []
     ref = None
     for k in range(repeats):
@@ -71,24 +77,48 @@ def main() -> None:
     for name in SCENARIOS:
         r = run_scenario(name, args.repeats, args.ref_repeats)
         results.append(r)
-        print(f"{name}: cold {r['cold_ms']:.1f} ms, warm {r['warm_ms']:.1f} ms, SLSQP {r['ref_ms']:.0f} ms, ratio {r['ratio']:.0f}")
-    headers = ["scenario", "cold median ms (p95)", "cold iters", "warm median ms (p95)", "warm iters",
-               "SLSQP-FD median ms", "SLSQP / cold", "dense clearance cold / warm m"]
-    rows = [[r["scenario"], f"{r['cold_ms']:.1f} ({r['cold_p95_ms']:.1f})", f"{r['cold_iterations']:.0f}",
-             f"{r['warm_ms']:.1f} ({r['warm_p95_ms']:.1f})", f"{r['warm_iterations']:.0f}",
-             f"{r['ref_ms']:.0f}" + ("" if r["ref_success"] else " (failed)"), f"{r['ratio']:.0f}x",
-             f"{r['cold_clearance']:.3f} / {r['warm_clearance']:.3f}"] for r in results]
-    md = "\n".join([
-        "# Solve speed at N = 20, 8 obstacle slots, 3 check points per interval",
-        "",
-        f"Machine: {info}",
-        "",
-        f"Cold: from the bent-line guess. Warm: after a {SHIFT} s shift of the start, primal-dual warm start.",
-        f"{args.repeats} repeats (SLSQP: {args.ref_repeats}), interleaved in one process. Targets: cold <= 40 ms,",
-        "warm <= 10 ms, SLSQP / cold >= 100.",
-        "",
-        markdown_table(headers, rows),
-    ])
+        print(
+            f"{name}: cold {r['cold_ms']:.1f} ms, warm {r['warm_ms']:.1f} ms, SLSQP "
+            f"{r['ref_ms']:.0f} ms, ratio {r['ratio']:.0f}"
+        )
+    headers = [
+        "scenario",
+        "cold median ms (p95)",
+        "cold iters",
+        "warm median ms (p95)",
+        "warm iters",
+        "SLSQP-FD median ms",
+        "SLSQP / cold",
+        "dense clearance cold / warm m",
+    ]
+    rows = [
+        [
+            r["scenario"],
+            f"{r['cold_ms']:.1f} ({r['cold_p95_ms']:.1f})",
+            f"{r['cold_iterations']:.0f}",
+            f"{r['warm_ms']:.1f} ({r['warm_p95_ms']:.1f})",
+            f"{r['warm_iterations']:.0f}",
+            f"{r['ref_ms']:.0f}" + ("" if r["ref_success"] else " (failed)"),
+            f"{r['ratio']:.0f}x",
+            f"{r['cold_clearance']:.3f} / {r['warm_clearance']:.3f}",
+        ]
+        for r in results
+    ]
+    md = "\n".join(
+        [
+            "# Solve speed at N = 20, 8 obstacle slots, 3 check points per interval",
+            "",
+            f"Machine: {info}",
+            "",
+            f"Cold: from the bent-line guess. Warm: after a {SHIFT} s shift of the start, "
+            "primal-dual warm start.",
+            f"{args.repeats} repeats (SLSQP: {args.ref_repeats}), interleaved in one process. "
+            "Targets: cold <= 40 ms,",
+            "warm <= 10 ms, SLSQP / cold >= 100.",
+            "",
+            markdown_table(headers, rows),
+        ]
+    )
     path = write_results("speed", md, {"machine": info, "results": results})
     print(path.read_text())
 

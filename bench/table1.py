@@ -1,4 +1,5 @@
-"""Reproduce the thesis's Table 1 side by side with the fmincon-like reference, plus a no-cut sweep.
+"""Reproduce the thesis's Table 1 side by side with the fmincon-like reference, plus a no-cut
+sweep.
 
 Table 1: node counts 6, 7, 8, 9, 10, 12, 25, objective ``time_effort``, the multi-obstacle seed
 case (``scenarios/thesis_multiple_obstacles.yaml``). Each row solves the *same* NLP cold with
@@ -17,14 +18,21 @@ import argparse
 import math
 from typing import Any, Dict, List
 
-from common import ROOT, machine, markdown_table, median, write_results  # noqa: I100
-
+from common import machine, markdown_table, median, ROOT, write_results  # noqa: I100
 from reference_slsqp import solve_slsqp
 from ugv_ps_planner.scenario import load_scenario
 from ugv_ps_planner.ugv_problem import UGVTrajectoryOptimizer
 
 NODES = (6, 7, 8, 9, 10, 12, 25)
-THESIS_SECONDS = {6: 0.558836, 7: 1.004668, 8: 1.459270, 9: 1.300093, 10: 1.796466, 12: 1.757472, 25: 12.986705}
+THESIS_SECONDS = {
+    6: 0.558836,
+    7: 1.004668,
+    8: 1.459270,
+    9: 1.300093,
+    10: 1.796466,
+    12: 1.757472,
+    25: 12.986705,
+}
 
 
 def fmt(value: float, digits: int = 3) -> str:
@@ -38,13 +46,19 @@ def table1(repeats: int, ref_repeats: int) -> Dict[str, Any]:
     obstacles = scenario.circle_obstacles()
     rows: List[Dict[str, Any]] = []
     for n in NODES:
-        opt = UGVTrajectoryOptimizer(scenario.vehicle, scenario.problem_config(nodes=n, objective="time_effort"))
+        opt = UGVTrajectoryOptimizer(
+            scenario.vehicle, scenario.problem_config(nodes=n, objective="time_effort")
+        )
         ours, ref = [], []
         for k in range(max(repeats, ref_repeats)):
             if k < repeats:
-                ours.append(opt.solve(scenario.start, scenario.goal, obstacles, scenario.workspace))
+                ours.append(
+                    opt.solve(scenario.start, scenario.goal, obstacles, scenario.workspace)
+                )
             if k < ref_repeats:
-                ref.append(solve_slsqp(opt, scenario.start, scenario.goal, obstacles, scenario.workspace))
+                ref.append(
+                    solve_slsqp(opt, scenario.start, scenario.goal, obstacles, scenario.workspace)
+                )
         o, r = ours[-1], ref[-1]
         ours_ms = median(s.solve_time for s in ours) * 1e3
         ref_ms = median(s.solve_time for s in ref) * 1e3
@@ -67,7 +81,10 @@ def table1(repeats: int, ref_repeats: int) -> Dict[str, Any]:
                 "thesis_s": THESIS_SECONDS[n],
             }
         )
-        print(f"N={n}: ours {ours_ms:.1f} ms ({o.status}), SLSQP {ref_ms:.0f} ms ({r.status}), ratio {ref_ms / ours_ms:.0f}")
+        print(
+            f"N={n}: ours {ours_ms:.1f} ms ({o.status}), SLSQP {ref_ms:.0f} ms ({r.status}), "
+            f"ratio {ref_ms / ours_ms:.0f}"
+        )
     return {"scenario": scenario.name, "rows": rows}
 
 
@@ -80,8 +97,17 @@ def no_cut_sweep() -> Dict[str, Any]:
         for n in NODES:
             opt = UGVTrajectoryOptimizer(scenario.vehicle, scenario.problem_config(nodes=n))
             s = opt.solve(scenario.start, scenario.goal, obstacles, scenario.workspace)
-            rows.append({"scenario": scenario.name, "nodes": n, "success": s.success, "status": s.status,
-                         "min_clearance": s.min_clearance, "tf": s.tf, "solve_ms": s.solve_time * 1e3})
+            rows.append(
+                {
+                    "scenario": scenario.name,
+                    "nodes": n,
+                    "success": s.success,
+                    "status": s.status,
+                    "min_clearance": s.min_clearance,
+                    "tf": s.tf,
+                    "solve_ms": s.solve_time * 1e3,
+                }
+            )
     return {"rows": rows}
 
 
@@ -94,35 +120,72 @@ def main() -> None:
     info = machine()
     t1 = table1(args.repeats, args.ref_repeats)
     sweep = no_cut_sweep()
-    headers = ["N", "check pts", "ours median ms", "SLSQP-FD median ms", "ratio", "ours J", "SLSQP J",
-               "ours dense clearance m", "SLSQP dense clearance m", "thesis fmincon s"]
+    headers = [
+        "N",
+        "check pts",
+        "ours median ms",
+        "SLSQP-FD median ms",
+        "ratio",
+        "ours J",
+        "SLSQP J",
+        "ours dense clearance m",
+        "SLSQP dense clearance m",
+        "thesis fmincon s",
+    ]
     rows = []
     for r in t1["rows"]:
         ours_j = fmt(r["ours_cost"], 4) if r["ours_success"] else f"fail ({r['ours_status']})"
         ref_j = fmt(r["ref_cost"], 4) if r["ref_success"] else f"fail ({r['ref_status'][:40]})"
-        rows.append([r["nodes"], r["check_points"], fmt(r["ours_ms"], 1), fmt(r["ref_ms"], 0), f"{r['ratio']:.0f}x",
-                     ours_j, ref_j, fmt(r["ours_clearance"]), fmt(r["ref_clearance"]), r["thesis_s"]])
+        rows.append(
+            [
+                r["nodes"],
+                r["check_points"],
+                fmt(r["ours_ms"], 1),
+                fmt(r["ref_ms"], 0),
+                f"{r['ratio']:.0f}x",
+                ours_j,
+                ref_j,
+                fmt(r["ours_clearance"]),
+                fmt(r["ref_clearance"]),
+                r["thesis_s"],
+            ]
+        )
     reported = [r for r in sweep["rows"] if r["success"]]
-    worst = min((r["min_clearance"] for r in reported if math.isfinite(r["min_clearance"])), default=float("inf"))
-    failures = [f"{r['scenario']} N={r['nodes']} ({r['status']})" for r in sweep["rows"] if not r["success"]]
+    worst = min(
+        (r["min_clearance"] for r in reported if math.isfinite(r["min_clearance"])),
+        default=float("inf"),
+    )
+    failures = [
+        f"{r['scenario']} N={r['nodes']} ({r['status']})"
+        for r in sweep["rows"]
+        if not r["success"]
+    ]
     md = [
         f"# Table 1 reproduction ({t1['scenario']}, objective time_effort)",
         "",
         f"Machine: {info}",
         "",
-        "Both solvers get the same NLP (same transcription, check points, margin and initial guess).",
-        "Dense clearance is the minimum surface-to-surface distance on a fine grid of the interpolated",
-        "trajectory (negative = the path crosses an obstacle between constraint points). Our solver",
+        "Both solvers get the same NLP (same transcription, check points, margin and initial "
+        "guess).",
+        "Dense clearance is the minimum surface-to-surface distance on a fine grid of the "
+        "interpolated",
+        "trajectory (negative = the path crosses an obstacle between constraint points). Our "
+        "solver",
         "re-solves when its dense check fails; SLSQP's answer is reported as it comes.",
         "",
         markdown_table(headers, rows),
         "",
-        f"## No-cut sweep: {len(sweep['rows'])} solves (every thesis scenario x N in {list(NODES)})",
+        f"## No-cut sweep: {len(sweep['rows'])} solves (every thesis scenario x N in "
+        f"{list(NODES)})",
         "",
-        f"- reported as success: {len(reported)}; minimum dense clearance among them: {fmt(worst, 4)} m",
-        f"- not reported as a solution: {len(failures)}" + (": " + "; ".join(failures) if failures else ""),
+        f"- reported as success: {len(reported)}; minimum dense clearance among them: "
+        f"{fmt(worst, 4)} m",
+        f"- not reported as a solution: {len(failures)}"
+        + (": " + "; ".join(failures) if failures else ""),
     ]
-    path = write_results("table1", "\n".join(md), {"machine": info, "table1": t1, "no_cut_sweep": sweep})
+    path = write_results(
+        "table1", "\n".join(md), {"machine": info, "table1": t1, "no_cut_sweep": sweep}
+    )
     print(path.read_text())
 
 

@@ -7,14 +7,13 @@ and exact obstacle positions (never velocities) every step.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
+import math
 from typing import List, Optional, Sequence, Tuple
 
 import numpy as np
 import pytest
-
-from ugv_ps_planner.baselines import DWAConfig, DWAPlanner, YuanShimConfig, YuanShimPlanner, make
+from ugv_ps_planner.baselines import DWAConfig, DWAPlanner, make, YuanShimConfig, YuanShimPlanner
 from ugv_ps_planner.baselines.yuan_shim import (
     bump_coefficients,
     free_term_circles,
@@ -101,7 +100,9 @@ def simulate(
     return run
 
 
-def assert_at_goal(planner, run: Run, goal: Goal, pos_tol: float = 0.3, yaw_tol: float = 0.35) -> None:
+def assert_at_goal(
+    planner, run: Run, goal: Goal, pos_tol: float = 0.3, yaw_tol: float = 0.35
+) -> None:
     x, y, yaw, v, w = run.final
     assert planner.goal_reached
     assert math.hypot(x - goal.x, y - goal.y) <= pos_tol
@@ -190,9 +191,14 @@ def test_commands_finite_in_degenerate_situations(name):
     for k in range(30):
         t = 1.0 + 0.1 * k
         planner.set_goal(Goal(*rng.uniform(-5, 5, 2), rng.uniform(-math.pi, math.pi)), t)
-        state = StateEstimate(t, *rng.uniform(-3, 3, 2), rng.uniform(-7, 7), rng.uniform(-3, 3), rng.uniform(-10, 10))
+        state = StateEstimate(
+            t, *rng.uniform(-3, 3, 2), rng.uniform(-7, 7), rng.uniform(-3, 3), rng.uniform(-10, 10)
+        )
         # Obstacles anywhere, including on top of the vehicle; a NaN one must be ignored.
-        obs = [ObstacleObservation(f"o{i}", *rng.uniform(-4, 4, 2), rng.uniform(0.1, 1.0), t) for i in range(4)]
+        obs = [
+            ObstacleObservation(f"o{i}", *rng.uniform(-4, 4, 2), rng.uniform(0.1, 1.0), t)
+            for i in range(4)
+        ]
         obs.append(ObstacleObservation("bad", math.nan, 0.0, 0.5, t))
         planner.update(state, obs, t)
         v, w = planner.command(state, t)
@@ -229,8 +235,12 @@ def test_make_takes_shared_settings_by_name():
 
     ys = make("yuan_shim", VEHICLE, None, Other())
     assert isinstance(ys, YuanShimPlanner)
-    assert (ys.config.goal_tolerance, ys.config.yaw_tolerance, ys.config.margin, ys.config.replan_period) == (
-        0.5, 0.2, 0.25, 0.4)
+    assert (
+        ys.config.goal_tolerance,
+        ys.config.yaw_tolerance,
+        ys.config.margin,
+        ys.config.replan_period,
+    ) == (0.5, 0.2, 0.25, 0.4)
     dwa = make("dwa", VEHICLE, None, Other())
     assert isinstance(dwa, DWAPlanner)
     assert (dwa.config.margin, dwa.config.replan_period) == (0.25, DWAConfig().replan_period)
@@ -250,7 +260,9 @@ def test_free_coefficient_selection_returns_origin_when_nothing_interferes():
     assert ab is not None
     np.testing.assert_array_equal(ab, [0.0, 0.0])
     # No circles at all: the nominal plan.
-    np.testing.assert_array_equal(select_free_coefficients(np.zeros((0, 2)), np.zeros(0)), [0.0, 0.0])
+    np.testing.assert_array_equal(
+        select_free_coefficients(np.zeros((0, 2)), np.zeros(0)), [0.0, 0.0]
+    )
 
 
 def test_free_coefficient_selection_is_outside_every_circle_and_minimal():
@@ -272,7 +284,11 @@ def test_free_coefficient_selection_is_outside_every_circle_and_minimal():
         ab = select_free_coefficients(centres, radii)
         assert ab is not None
         assert np.all(np.hypot(*(ab - centres).T) >= radii * (1 - 1e-9))
-        ok = np.all(np.hypot(points[:, None, 0] - centres[:, 0], points[:, None, 1] - centres[:, 1]) >= radii, axis=1)
+        ok = np.all(
+            np.hypot(points[:, None, 0] - centres[:, 0], points[:, None, 1] - centres[:, 1])
+            >= radii,
+            axis=1,
+        )
         assert np.hypot(*ab) <= np.hypot(*points[ok].T).min() + 1e-9
     # Nothing admissible within the allowed deviation.
     assert select_free_coefficients(np.array([[0.0, 0.0]]), np.array([5.0]), max_norm=3.0) is None
@@ -283,8 +299,12 @@ def test_polynomial_pieces_meet_the_boundary_conditions():
     c = quintic_coefficients(1.0, 2.0, -0.5, 10.0, 0.2, 0.0, h)
     p = np.polynomial.polynomial
     d1, d2 = p.polyder(c), p.polyder(c, 2)
-    np.testing.assert_allclose([p.polyval(0, c), p.polyval(0, d1), p.polyval(0, d2)], [1.0, 2.0, -0.5], atol=1e-12)
-    np.testing.assert_allclose([p.polyval(h, c), p.polyval(h, d1), p.polyval(h, d2)], [10.0, 0.2, 0.0], atol=1e-9)
+    np.testing.assert_allclose(
+        [p.polyval(0, c), p.polyval(0, d1), p.polyval(0, d2)], [1.0, 2.0, -0.5], atol=1e-12
+    )
+    np.testing.assert_allclose(
+        [p.polyval(h, c), p.polyval(h, d1), p.polyval(h, d2)], [10.0, 0.2, 0.0], atol=1e-9
+    )
     g = bump_coefficients(h)
     for deriv in range(3):
         gd = p.polyder(g, deriv) if deriv else g
@@ -324,11 +344,18 @@ def test_yuan_shim_plan_clears_obstacle_and_respects_limits():
     for k in range(1, 6):
         t = 0.2 * k
         pos_k = plan.evaluate(t)[0][0]
-        planner.update(StateEstimate(t, pos_k[0], pos_k[1], 0.0), [ObstacleObservation("a", 10.0, 0.0, 0.5, t)], t)
+        planner.update(
+            StateEstimate(t, pos_k[0], pos_k[1], 0.0),
+            [ObstacleObservation("a", 10.0, 0.0, 0.5, t)],
+            t,
+        )
     assert planner.stats.replans == 1 and planner.plan is plan
     # A new obstacle triggers an immediate replan.
     t = 1.05
-    obs = [ObstacleObservation("a", 10.0, 0.0, 0.5, t), ObstacleObservation("b", 14.0, -2.0, 0.5, t)]
+    obs = [
+        ObstacleObservation("a", 10.0, 0.0, 0.5, t),
+        ObstacleObservation("b", 14.0, -2.0, 0.5, t),
+    ]
     planner.update(StateEstimate(t, *plan.evaluate(t)[0][0], 0.0), obs, t)
     assert planner.stats.replans == 2 and planner.stats.reasons.get("new_obstacle") == 1
 
@@ -347,13 +374,24 @@ def test_yuan_shim_turns_in_place_toward_a_goal_behind():
 
 
 def test_yuan_shim_brakes_when_no_admissible_plan_exists():
-    ring = [(2.2 * math.cos(a), 2.2 * math.sin(a), 0.5) for a in np.linspace(0, 2 * math.pi, 14, endpoint=False)]
+    ring = [
+        (2.2 * math.cos(a), 2.2 * math.sin(a), 0.5)
+        for a in np.linspace(0, 2 * math.pi, 14, endpoint=False)
+    ]
     planner = YuanShimPlanner()
     planner.set_goal(Goal(20.0, 0.0, 0.0), 0.0)
     state = StateEstimate(0.0, 0.0, 0.0, 0.0, 2.0, 0.5)
-    planner.update(state, [ObstacleObservation(f"r{i}", x, y, r, 0.0) for i, (x, y, r) in enumerate(ring)], 0.0)
+    planner.update(
+        state,
+        [ObstacleObservation(f"r{i}", x, y, r, 0.0) for i, (x, y, r) in enumerate(ring)],
+        0.0,
+    )
     assert planner.plan is None
-    assert planner.stats.solver_failures == 1 and planner.stats.brakes == 1 and planner.stats.fallbacks == 1
+    assert (
+        planner.stats.solver_failures == 1
+        and planner.stats.brakes == 1
+        and planner.stats.fallbacks == 1
+    )
     v, w = planner.command(state, 0.0)
     assert 0.0 <= v < 2.0 and 0.0 <= w < 0.5
 
@@ -374,8 +412,15 @@ def test_dwa_brakes_when_boxed_in():
     planner.command = recording_command
     run = simulate(planner, (0, 0, 0, 2.0, 0), Goal(20.0, 0.0, 0.0), ring, t_max=5.0)
     assert run.collisions() == 0 and run.min_clearance() > 0.05
-    assert planner.stats.brakes >= 1 and planner.stats.solver_failures >= 1 and planner.stats.fallbacks >= 1
-    assert planner.stats.failure_statuses.get("no_admissible_rollout") == planner.stats.solver_failures
+    assert (
+        planner.stats.brakes >= 1
+        and planner.stats.solver_failures >= 1
+        and planner.stats.fallbacks >= 1
+    )
+    assert (
+        planner.stats.failure_statuses.get("no_admissible_rollout")
+        == planner.stats.solver_failures
+    )
     v_cmd = np.array([c[0] for c in run.commands])
     braking = np.array([m == "brake" for m in modes])
     assert braking[0]  # every rollout at 2 m/s runs into the ring: brake at once
@@ -397,7 +442,9 @@ def test_dwa_samples_respect_the_dynamic_window():
     planner.update(state, [], 0.0)
     v, w = planner.command(state, 0.0)
     period = planner.config.replan_period
-    assert abs(v - 1.0) <= VEHICLE.accel_max * period + 1e-9 and v > 1.0  # speeds up, within the window
+    assert (
+        abs(v - 1.0) <= VEHICLE.accel_max * period + 1e-9 and v > 1.0
+    )  # speeds up, within the window
     assert abs(w) <= VEHICLE.alpha_max * period + 1e-9 and w > 0.0  # turns toward the goal
     samples = planner.plan_samples(0.0, 25)
     assert samples.shape == (25, 3)

@@ -2,7 +2,6 @@
 
 import numpy as np
 import pytest
-
 from ugv_ps_planner import chebyshev as cheb
 
 
@@ -23,7 +22,9 @@ def test_differentiation_exact_on_polynomials_up_to_degree_n(n):
         coeffs = np.zeros(degree + 1)
         coeffs[-1] = 1.0
         poly = np.polynomial.Polynomial(np.arange(1.0, degree + 2.0))  # all monomials present
-        np.testing.assert_allclose(d @ poly(tau), poly.deriv()(tau), atol=1e-10 * max(1, degree**2))
+        np.testing.assert_allclose(
+            d @ poly(tau), poly.deriv()(tau), atol=1e-10 * max(1, degree**2)
+        )
     monomial = tau**n
     np.testing.assert_allclose(d @ monomial, n * tau ** (n - 1), atol=1e-10 * n**2)
 

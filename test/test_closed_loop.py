@@ -1,36 +1,48 @@
 """The receding-horizon planner in the ROS-free closed loop, and the simulator's contract."""
 
+from dataclasses import replace
 import json
 import math
+from pathlib import Path
 import subprocess
 import sys
-from dataclasses import replace
-from pathlib import Path
 
 import numpy as np
 import pytest
-import yaml
-
 from ugv_ps_planner.interfaces import ObstacleObservation, StateEstimate
 from ugv_ps_planner.model import VehicleParams
 from ugv_ps_planner.obstacles import CircleObstacle
-from ugv_ps_planner.planner import PlannerConfig, RecedingHorizonPlanner, brake_plan
+from ugv_ps_planner.planner import brake_plan, PlannerConfig, RecedingHorizonPlanner
 from ugv_ps_planner.route import GridRouter
-from ugv_ps_planner.scenario import ScenarioError, load_scenario, parse_scenario
+from ugv_ps_planner.scenario import load_scenario, parse_scenario, ScenarioError
 from ugv_ps_planner.sim import simulate
 from ugv_ps_planner.ugv_problem import Goal, Workspace
+import yaml
 
 ROOT = Path(__file__).resolve().parents[1]
 CL = ROOT / "scenarios" / "closed_loop"
-SIM_KEYS = ("reached", "collided", "collisions", "min_clearance", "time_to_goal", "path_length",
-            "replans", "solve_ms", "solver_failures", "fallbacks", "trajectory")
+SIM_KEYS = (
+    "reached",
+    "collided",
+    "collisions",
+    "min_clearance",
+    "time_to_goal",
+    "path_length",
+    "replans",
+    "solve_ms",
+    "solver_failures",
+    "fallbacks",
+    "trajectory",
+)
 
 
 def run(name, **kwargs):
     return simulate(load_scenario(str(CL / f"{name}.yaml")), **kwargs)
 
 
-@pytest.mark.parametrize("name", ["yuan_shim", "thesis_moving_case1", "thesis_moving_case2", "thesis_moving_case3"])
+@pytest.mark.parametrize(
+    "name", ["yuan_shim", "thesis_moving_case1", "thesis_moving_case2", "thesis_moving_case3"]
+)
 def test_moving_obstacle_scenarios_reached_without_collision(name):
     m = run(name).metrics
     assert m["reached"], m
@@ -98,7 +110,9 @@ def test_brake_plan_stops_at_the_deceleration_limit_and_turns_away():
 
 
 def test_latency_compensation_plans_from_the_predicted_state():
-    planner = RecedingHorizonPlanner(VehicleParams(), PlannerConfig(nodes=12, slots=2, solve_budget=0.1))
+    planner = RecedingHorizonPlanner(
+        VehicleParams(), PlannerConfig(nodes=12, slots=2, solve_budget=0.1)
+    )
     planner.set_goal(Goal(20.0, 0.0, 0.0), 0.0)
     moving = StateEstimate(0.0, 0.0, 0.0, 0.0, 2.0, 0.0)
     planner.update(moving, [], 0.0)
@@ -128,7 +142,10 @@ def test_planner_survives_bad_inputs():
     planner = RecedingHorizonPlanner(VehicleParams(), PlannerConfig(nodes=10, slots=2))
     planner.set_goal(Goal(10.0, 0.0, 0.0), 0.0)
     planner.update(StateEstimate(0.0, float("nan"), 0.0, 0.0), [], 0.0)
-    bad = [ObstacleObservation("x", float("inf"), 0, 1, 0.0), ObstacleObservation("y", 3, 0, -1, 0.0)]
+    bad = [
+        ObstacleObservation("x", float("inf"), 0, 1, 0.0),
+        ObstacleObservation("y", 3, 0, -1, 0.0),
+    ]
     planner.update(StateEstimate(0.0, 0.0, 0.0, 0.0), bad, 0.0)
     assert not planner.tracker.tracks
     v, w = planner.command(StateEstimate(0.2, 0.0, 0.0, 0.0), 0.2)
@@ -142,7 +159,11 @@ def test_planner_survives_bad_inputs():
 def test_v2_scenario_errors_name_the_field(tmp_path):
     base = yaml.safe_load((CL / "late_obstacle.yaml").read_text())
     cases = [
-        (("obstacles", 1, "waypoints"), [[0, 1, 1], [0, 2, 2]], r"obstacles\[1\]\.waypoints\[1\]\[0\]: times must increase"),
+        (
+            ("obstacles", 1, "waypoints"),
+            [[0, 1, 1], [0, 2, 2]],
+            r"obstacles\[1\]\.waypoints\[1\]\[0\]: times must increase",
+        ),
         (("obstacles", 1, "x"), 3.0, r"obstacles\[1\]\.x: not allowed with waypoints"),
         (("planner",), {"replan_period": -1}, r"planner: replan_period: must be > 0"),
         (("planner",), {"speed": 1}, r"planner\.speed: unknown key"),
@@ -151,7 +172,11 @@ def test_v2_scenario_errors_name_the_field(tmp_path):
         (("sensing_range",), 0, r"sensing_range: must be > 0"),
         (("seed",), 1.5, r"seed: must be an integer"),
         (("sim",), {"dt": 0.1}, r"sim\.dt: must not exceed the control period"),
-        (("goal_changes",), [{"t": 2, "x": 99, "y": 0, "yaw": 0}], r"goal_changes\[0\]: .* outside the bounds"),
+        (
+            ("goal_changes",),
+            [{"t": 2, "x": 99, "y": 0, "yaw": 0}],
+            r"goal_changes\[0\]: .* outside the bounds",
+        ),
         (("obstacles", 0, "appear_at"), -1.0, r"obstacles\[0\]\.appear_at: must be >= 0"),
     ]
     for path, value, pattern in cases:
@@ -166,16 +191,37 @@ def test_v2_scenario_errors_name_the_field(tmp_path):
     data = yaml.safe_load(yaml.safe_dump(base))
     data["planner"] = {"nodes": 1}
     bad.write_text(yaml.safe_dump(data))
-    proc = subprocess.run([sys.executable, "-m", "ugv_ps_planner.sim", str(bad)], capture_output=True, text=True,
-                          cwd=ROOT, timeout=120)
-    assert proc.returncode == 2 and "planner: nodes" in proc.stderr and "Traceback" not in proc.stderr
+    proc = subprocess.run(
+        [sys.executable, "-m", "ugv_ps_planner.sim", str(bad)],
+        capture_output=True,
+        text=True,
+        cwd=ROOT,
+        timeout=120,
+    )
+    assert (
+        proc.returncode == 2 and "planner: nodes" in proc.stderr and "Traceback" not in proc.stderr
+    )
 
 
 def test_sim_cli_json_has_every_key(tmp_path):
     out = tmp_path / "run.json"
     png = tmp_path / "run.png"
-    proc = subprocess.run([sys.executable, "-m", "ugv_ps_planner.sim", str(CL / "head_on.yaml"), "--json", str(out),
-                           "--plot", str(png)], capture_output=True, text=True, cwd=ROOT, timeout=300)
+    proc = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "ugv_ps_planner.sim",
+            str(CL / "head_on.yaml"),
+            "--json",
+            str(out),
+            "--plot",
+            str(png),
+        ],
+        capture_output=True,
+        text=True,
+        cwd=ROOT,
+        timeout=300,
+    )
     assert proc.returncode == 0, proc.stderr
     doc = json.loads(out.read_text())
     for key in SIM_KEYS:

@@ -3,7 +3,6 @@
 import casadi as ca
 import numpy as np
 import pytest
-
 from ugv_ps_planner.ocp import OCPBounds, OCPDefinition, OCPGuess, PseudospectralOCP
 
 G0 = 9.80665
@@ -17,8 +16,16 @@ def brachistochrone(n: int) -> PseudospectralOCP:
 
     problem = OCPDefinition(n_x=3, n_u=1, dynamics=dynamics, mayer=lambda x0, xf, tf, p: tf)
     bounds = OCPBounds(
-        x_lb=[0, 0, 0], x_ub=[10, 10, 100], u_lb=[0], u_ub=[np.pi], tf_lb=0.1, tf_ub=10,
-        x0_lb=[0, 10, 0], x0_ub=[0, 10, 0], xf_lb=[10, 5, 0], xf_ub=[10, 5, 100],
+        x_lb=[0, 0, 0],
+        x_ub=[10, 10, 100],
+        u_lb=[0],
+        u_ub=[np.pi],
+        tf_lb=0.1,
+        tf_ub=10,
+        x0_lb=[0, 10, 0],
+        x0_ub=[0, 10, 0],
+        xf_lb=[10, 5, 0],
+        xf_ub=[10, 5, 100],
     )
     return PseudospectralOCP(problem, n, bounds)
 
@@ -42,13 +49,22 @@ def test_brachistochrone_final_time(n):
 def double_integrator(n: int, u_max: float = 100.0) -> PseudospectralOCP:
     """min int u^2, x'' = u, rest to rest from 0 to 1 in tf = 1: u = 6 - 12 t, J = 12."""
     problem = OCPDefinition(
-        n_x=2, n_u=1,
+        n_x=2,
+        n_u=1,
         dynamics=lambda x, u, p: ca.vertcat(x[1], u[0]),
         lagrange=lambda x, u, t, p: u[0] ** 2,
     )
     bounds = OCPBounds(
-        x_lb=[-10, -10], x_ub=[10, 10], u_lb=[-u_max], u_ub=[u_max], tf_lb=1.0, tf_ub=1.0,
-        x0_lb=[0, 0], x0_ub=[0, 0], xf_lb=[1, 0], xf_ub=[1, 0],
+        x_lb=[-10, -10],
+        x_ub=[10, 10],
+        u_lb=[-u_max],
+        u_ub=[u_max],
+        tf_lb=1.0,
+        tf_ub=1.0,
+        x0_lb=[0, 0],
+        x0_ub=[0, 0],
+        xf_lb=[1, 0],
+        xf_ub=[1, 0],
     )
     return PseudospectralOCP(problem, n, bounds)
 
@@ -72,25 +88,40 @@ def test_infeasible_problem_is_a_failed_result_not_an_exception():
 
 
 def test_boundary_function_and_path_constraint():
-    """Reach the line x + y = 15 from (0, 10) (brachistochrone dynamics) with |theta - pi/2| <= 1."""
+    """Reach the line x + y = 15 from (0, 10) (brachistochrone dynamics) with |theta - pi/2| <=
+    1."""
 
     def dynamics(x, u, p):
         return ca.vertcat(x[2] * ca.sin(u[0]), -x[2] * ca.cos(u[0]), G0 * ca.cos(u[0]))
 
     problem = OCPDefinition(
-        n_x=3, n_u=1, n_p=1, dynamics=dynamics,
+        n_x=3,
+        n_u=1,
+        n_p=1,
+        dynamics=dynamics,
         mayer=lambda x0, xf, tf, p: tf,
         boundary=lambda x0, u0, xf, uf, tf, p: xf[0] + xf[1] - p[0],
-        boundary_lb=[0.0], boundary_ub=[0.0],
-        path=lambda x, u, t, tf, p: u[0] - np.pi / 2, path_lb=[-1.0], path_ub=[1.0],
+        boundary_lb=[0.0],
+        boundary_ub=[0.0],
+        path=lambda x, u, t, tf, p: u[0] - np.pi / 2,
+        path_lb=[-1.0],
+        path_ub=[1.0],
     )
     bounds = OCPBounds(
-        x_lb=[0, 0, 0], x_ub=[20, 20, 100], u_lb=[0], u_ub=[np.pi], tf_lb=0.05, tf_ub=10,
-        x0_lb=[0, 10, 0], x0_ub=[0, 10, 0],
+        x_lb=[0, 0, 0],
+        x_ub=[20, 20, 100],
+        u_lb=[0],
+        u_ub=[np.pi],
+        tf_lb=0.05,
+        tf_ub=10,
+        x0_lb=[0, 10, 0],
+        x0_ub=[0, 10, 0],
     )
     ocp = PseudospectralOCP(problem, 12, bounds, check_points=2)
     s = (ocp.tau + 1) / 2
-    result = ocp.solve(p=[15.0], guess=OCPGuess(1.0, np.c_[5 * s, 10 + 0 * s, 5 * s], np.full((13, 1), np.pi / 2)))
+    result = ocp.solve(
+        p=[15.0], guess=OCPGuess(1.0, np.c_[5 * s, 10 + 0 * s, 5 * s], np.full((13, 1), np.pi / 2))
+    )
     assert result.success, result.status
     assert result.x[-1, 0] + result.x[-1, 1] == pytest.approx(15.0, abs=1e-6)
     # Enforced at the nodes and at the check points between them ...

@@ -1,14 +1,13 @@
 """Scenario files: every shipped file loads and solves; every kind of bad file is rejected."""
 
 import json
+from pathlib import Path
 import subprocess
 import sys
-from pathlib import Path
 
 import pytest
+from ugv_ps_planner.scenario import DEFAULT_SCENARIO, load_scenario, parse_scenario, ScenarioError
 import yaml
-
-from ugv_ps_planner.scenario import DEFAULT_SCENARIO, ScenarioError, load_scenario, parse_scenario
 
 ROOT = Path(__file__).resolve().parents[1]
 SCENARIOS = sorted((ROOT / "scenarios").glob("thesis_*.yaml"))
@@ -21,9 +20,16 @@ def base() -> dict:
 def test_shipped_thesis_scenarios_exist_and_load():
     names = {p.stem for p in SCENARIOS}
     for expected in (
-        "thesis_free_45_45", "thesis_free_60_30", "thesis_large_mid_45_45", "thesis_large_near_start",
-        "thesis_large_near_goal", "thesis_small_obstacles", "thesis_multiple_obstacles",
-        "thesis_moving_case1", "thesis_moving_case2", "thesis_moving_case3",
+        "thesis_free_45_45",
+        "thesis_free_60_30",
+        "thesis_large_mid_45_45",
+        "thesis_large_near_start",
+        "thesis_large_near_goal",
+        "thesis_small_obstacles",
+        "thesis_multiple_obstacles",
+        "thesis_moving_case1",
+        "thesis_moving_case2",
+        "thesis_moving_case3",
     ):
         assert expected in names
     for path in SCENARIOS:
@@ -114,7 +120,10 @@ def test_not_a_mapping_and_bad_yaml(tmp_path):
 def run_cli(*args, cwd=None):
     return subprocess.run(
         [sys.executable, "-m", "ugv_ps_planner.solve", *args],
-        capture_output=True, text=True, cwd=cwd or ROOT, timeout=300,
+        capture_output=True,
+        text=True,
+        cwd=cwd or ROOT,
+        timeout=300,
     )
 
 
@@ -126,18 +135,39 @@ def test_cli_bad_file_exits_2_without_traceback(tmp_path):
     assert "obstacles[0].radius: must be > 0" in proc.stderr
     assert "Traceback" not in proc.stderr
     proc = run_cli(str(tmp_path / "nope.yaml"))
-    assert proc.returncode == 2 and "cannot read file" in proc.stderr and "Traceback" not in proc.stderr
+    assert (
+        proc.returncode == 2
+        and "cannot read file" in proc.stderr
+        and "Traceback" not in proc.stderr
+    )
 
 
 def test_cli_writes_json_with_every_key_and_a_plot(tmp_path):
     out_json = tmp_path / "r.json"
     out_png = tmp_path / "r.png"
-    proc = run_cli(str(ROOT / "scenarios" / "thesis_large_mid_45_45.yaml"), "--nodes", "12",
-                   "--json", str(out_json), "--plot", str(out_png))
+    proc = run_cli(
+        str(ROOT / "scenarios" / "thesis_large_mid_45_45.yaml"),
+        "--nodes",
+        "12",
+        "--json",
+        str(out_json),
+        "--plot",
+        str(out_png),
+    )
     assert proc.returncode == 0, proc.stderr
     doc = json.loads(out_json.read_text())
-    for key in ("success", "status", "tf", "cost", "solve_ms", "iterations", "nodes",
-                "min_clearance", "integration_error", "trajectory"):
+    for key in (
+        "success",
+        "status",
+        "tf",
+        "cost",
+        "solve_ms",
+        "iterations",
+        "nodes",
+        "min_clearance",
+        "integration_error",
+        "trajectory",
+    ):
         assert key in doc
     assert doc["success"] is True and doc["nodes"] == 12
     assert doc["min_clearance"] >= 0.0
@@ -149,7 +179,9 @@ def test_cli_writes_json_with_every_key_and_a_plot(tmp_path):
 
 def test_cli_obstacle_free_reports_null_clearance(tmp_path):
     out_json = tmp_path / "free.json"
-    proc = run_cli(str(ROOT / "scenarios" / "thesis_free_45_45.yaml"), "--json", str(out_json), "--quiet")
+    proc = run_cli(
+        str(ROOT / "scenarios" / "thesis_free_45_45.yaml"), "--json", str(out_json), "--quiet"
+    )
     assert proc.returncode == 0 and proc.stdout == ""
     doc = json.loads(out_json.read_text())
     assert doc["min_clearance"] is None

@@ -4,15 +4,14 @@ import math
 
 import numpy as np
 import pytest
-
 from ugv_ps_planner.interfaces import ObstacleObservation
 from ugv_ps_planner.obstacles import (
     CircleObstacle,
-    ObstacleTracker,
-    TrackerConfig,
     in_sensing_range,
     inflation,
+    ObstacleTracker,
     select_relevant,
+    TrackerConfig,
 )
 
 
@@ -29,7 +28,9 @@ def feed(tracker, velocity, noise, seconds=5.0, rate=10.0, seed=0, start=(5.0, 3
 @pytest.mark.parametrize("seed", range(5))
 def test_constant_velocity_recovered_within_5_percent(seed):
     velocity = np.array([1.5, -0.8])
-    tracker = feed(ObstacleTracker(TrackerConfig(position_noise=0.05)), velocity, noise=0.05, seed=seed)
+    tracker = feed(
+        ObstacleTracker(TrackerConfig(position_noise=0.05)), velocity, noise=0.05, seed=seed
+    )
     est = tracker.tracks["a"].s[2:]
     assert np.linalg.norm(est - velocity) / np.linalg.norm(velocity) < 0.05
     predicted = tracker.predict(7.0)[0]
@@ -76,8 +77,11 @@ def test_shifted_capped_obstacle_continues_the_same_curve():
 
 
 def test_sensing_range_filter():
-    obs = [ObstacleObservation("near", 5, 0, 1, 0), ObstacleObservation("edge", 11, 0, 1.5, 0),
-           ObstacleObservation("far", 20, 0, 1, 0)]
+    obs = [
+        ObstacleObservation("near", 5, 0, 1, 0),
+        ObstacleObservation("edge", 11, 0, 1.5, 0),
+        ObstacleObservation("far", 20, 0, 1, 0),
+    ]
     kept = [o.ident for o in in_sensing_range(obs, 0.0, 0.0, 10.0)]
     assert kept == ["near", "edge"]
 

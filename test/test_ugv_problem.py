@@ -4,8 +4,7 @@ import math
 
 import numpy as np
 import pytest
-
-from ugv_ps_planner.model import VehicleParams, kinematics, unwrap_near
+from ugv_ps_planner.model import kinematics, unwrap_near, VehicleParams
 from ugv_ps_planner.obstacles import CircleObstacle
 from ugv_ps_planner.ugv_problem import Goal, UGVProblemConfig, UGVTrajectoryOptimizer, Workspace
 
@@ -40,8 +39,12 @@ def test_offset_kinematics_sign_by_finite_differences():
     omega = 0.8 - 0.4 * t
     v = 1.0 + 0.5 * np.sin(t)
     dt = t[1] - t[0]
-    xa = np.concatenate([[0.0], np.cumsum(0.5 * (v[1:] * np.cos(yaw[1:]) + v[:-1] * np.cos(yaw[:-1])) * dt)])
-    ya = np.concatenate([[0.0], np.cumsum(0.5 * (v[1:] * np.sin(yaw[1:]) + v[:-1] * np.sin(yaw[:-1])) * dt)])
+    xa = np.concatenate(
+        [[0.0], np.cumsum(0.5 * (v[1:] * np.cos(yaw[1:]) + v[:-1] * np.cos(yaw[:-1])) * dt)]
+    )
+    ya = np.concatenate(
+        [[0.0], np.cumsum(0.5 * (v[1:] * np.sin(yaw[1:]) + v[:-1] * np.sin(yaw[:-1])) * dt)]
+    )
     xc = xa + d * np.cos(yaw)
     yc = ya + d * np.sin(yaw)
     fd = np.stack([np.gradient(xc, dt), np.gradient(yc, dt)], axis=1)[5:-5]
@@ -79,11 +82,15 @@ def test_nodes_only_constraints_cut_the_obstacle_and_check_points_fix_it(nodes):
     """With constraints at the nodes only (the seed's transcription) the path jumps across the
     obstacle between two nodes; the dense check rejects it. Check points prevent it."""
     obstacle = CircleObstacle(15.0, 15.0, 3.0)
-    raw = optimizer(nodes=nodes, slots=1, check_points=0, margin=0.0).solve(START, GOAL, [obstacle])
+    raw = optimizer(nodes=nodes, slots=1, check_points=0, margin=0.0).solve(
+        START, GOAL, [obstacle]
+    )
     assert raw.min_clearance < -1.0
     assert not raw.success and raw.status == "collision_between_nodes"
     assert raw.attempts == 1  # too deep to be sag: no pointless tightening
-    fixed = optimizer(nodes=nodes, slots=1, check_points=3, margin=0.0).solve(START, GOAL, [obstacle])
+    fixed = optimizer(nodes=nodes, slots=1, check_points=3, margin=0.0).solve(
+        START, GOAL, [obstacle]
+    )
     assert fixed.success and fixed.min_clearance >= -1e-6
 
 
@@ -93,7 +100,7 @@ def test_sag_between_check_points_is_removed_by_tightening():
     check passes, at a negligible cost in time."""
     obstacle = CircleObstacle(10.0, 0.3, 4.0)
     start, goal = [0.0, 0.0, 0.0, 0.0, 0.0], Goal(20.0, 0.0, 0.0)
-    settings = dict(nodes=30, slots=1, check_points=1, margin=0.0, objective="time")
+    settings = {"nodes": 30, "slots": 1, "check_points": 1, "margin": 0.0, "objective": "time"}
     loose = optimizer(tighten_attempts=0, **settings).solve(start, goal, [obstacle])
     tight = optimizer(tighten_attempts=4, **settings).solve(start, goal, [obstacle])
     assert loose.min_clearance < -1e-4
@@ -126,7 +133,9 @@ def test_lateral_acceleration_limit_holds():
     vehicle = VehicleParams(a_lat=0.5)
     goal = Goal(10.0, 10.0, -math.pi / 2)
     free = optimizer(nodes=20, slots=0).solve(START, goal)
-    limited = optimizer(vehicle=vehicle, nodes=20, slots=0, lateral_accel_limit=True).solve(START, goal)
+    limited = optimizer(vehicle=vehicle, nodes=20, slots=0, lateral_accel_limit=True).solve(
+        START, goal
+    )
     assert free.success and limited.success
     t = np.linspace(0, limited.tf, 2001)
     x = limited.state(t)
@@ -138,7 +147,9 @@ def test_lateral_acceleration_limit_holds():
 def test_time_effort_clearance_objective_keeps_farther_away():
     obstacle = CircleObstacle(15.0, 15.0, 3.0)
     plain = optimizer(nodes=16, slots=1).solve(START, GOAL, [obstacle])
-    shy = optimizer(nodes=16, slots=1, objective="time_effort_clearance", w_clearance=2.0).solve(START, GOAL, [obstacle])
+    shy = optimizer(nodes=16, slots=1, objective="time_effort_clearance", w_clearance=2.0).solve(
+        START, GOAL, [obstacle]
+    )
     assert plain.success and shy.success
     assert shy.min_clearance > plain.min_clearance + 0.2
 

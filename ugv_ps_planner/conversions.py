@@ -19,11 +19,11 @@ from __future__ import annotations
 import math
 from typing import Iterable, List, Optional, Sequence, Tuple
 
-import numpy as np
 from builtin_interfaces.msg import Duration, Time
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import PoseStamped, Quaternion, Twist, TwistStamped
 from nav_msgs.msg import Odometry, Path
+import numpy as np
 from visualization_msgs.msg import Marker, MarkerArray
 
 from .interfaces import ObstacleObservation, StateEstimate
@@ -80,7 +80,8 @@ def check_frame(frame_id: str, planning_frame: str, what: str) -> None:
     """Reject a frame other than the planning frame (empty means the planning frame)."""
     if frame_id and planning_frame and frame_id != planning_frame:
         raise MessageError(
-            f"{what} is in frame '{frame_id}' but the planning frame is '{planning_frame}' (no tf2 here: "
+            f"{what} is in frame '{frame_id}' but the planning frame is '{planning_frame}' (no "
+            "tf2 here: "
             "publish it in the odometry frame)"
         )
 
@@ -98,7 +99,9 @@ def odometry_to_state(msg: Odometry, offset_d: float, fallback_time: float) -> S
     yaw = yaw_from_quaternion(msg.pose.pose.orientation)
     stamp = stamp_to_seconds(msg.header.stamp)
     x, y = axle_to_reference(p.x, p.y, yaw, offset_d)
-    return StateEstimate(stamp if stamp > 0 else fallback_time, x, y, yaw, float(t.linear.x), float(t.angular.z))
+    return StateEstimate(
+        stamp if stamp > 0 else fallback_time, x, y, yaw, float(t.linear.x), float(t.angular.z)
+    )
 
 
 def pose_to_goal(msg: PoseStamped, planning_frame: str, offset_d: float) -> Goal:
@@ -150,7 +153,14 @@ def markers_to_observations(
             lifetime = duration_to_seconds(marker.lifetime)
             if not math.isfinite(lifetime) or lifetime < 0:
                 raise MessageError(f"marker {ident} has a bad lifetime")
-            observations.append((ObstacleObservation(ident, float(p.x), float(p.y), radius, stamp if stamp > 0 else now), lifetime))
+            observations.append(
+                (
+                    ObstacleObservation(
+                        ident, float(p.x), float(p.y), radius, stamp if stamp > 0 else now
+                    ),
+                    lifetime,
+                )
+            )
         except MessageError as exc:
             rejected.append(str(exc))
     return observations, deleted, delete_all, rejected
@@ -176,7 +186,8 @@ def path_message(samples: Optional[np.ndarray], frame: str, offset_d: float, sta
 
 
 def twist_message(v: float, omega: float, stamped: bool, frame: str, stamp: Time):
-    """``Twist`` or ``TwistStamped`` with ``linear.x = v``, ``angular.z = omega`` (non-finite -> 0)."""
+    """``Twist`` or ``TwistStamped`` with ``linear.x = v``, ``angular.z = omega`` (non-finite ->
+    0)."""
     v = float(v) if math.isfinite(v) else 0.0
     omega = float(omega) if math.isfinite(omega) else 0.0
     twist = Twist()
@@ -191,7 +202,9 @@ def twist_message(v: float, omega: float, stamped: bool, frame: str, stamp: Time
     return msg
 
 
-def obstacle_markers(obstacles: Sequence[CircleObstacle], frame: str, stamp: Time, horizon: float, steps: int = 5) -> MarkerArray:
+def obstacle_markers(
+    obstacles: Sequence[CircleObstacle], frame: str, stamp: Time, horizon: float, steps: int = 5
+) -> MarkerArray:
     """Tracked obstacles now (solid) and predicted over ``horizon`` (fading), plus velocity arrows.
 
     Starts with a DELETEALL in the node's namespace so vanished tracks disappear in RViz.
@@ -237,9 +250,16 @@ def obstacle_markers(obstacles: Sequence[CircleObstacle], frame: str, stamp: Tim
     return out
 
 
-def diagnostics_message(name: str, level: bytes, message: str, values: Iterable[Tuple[str, object]], stamp: Time,
-                        hardware_id: str = "") -> DiagnosticArray:
-    """A DiagnosticArray with one status (``level`` is ``DiagnosticStatus.OK``/``WARN``/``ERROR``)."""
+def diagnostics_message(
+    name: str,
+    level: bytes,
+    message: str,
+    values: Iterable[Tuple[str, object]],
+    stamp: Time,
+    hardware_id: str = "",
+) -> DiagnosticArray:
+    """A DiagnosticArray with one status (``level`` is
+    ``DiagnosticStatus.OK``/``WARN``/``ERROR``)."""
     status = DiagnosticStatus()
     status.level = level
     status.name = name
@@ -259,8 +279,16 @@ def _fmt(value: object) -> str:
     return str(value)
 
 
-def obstacle_marker(ident_ns: str, ident: int, x: float, y: float, radius: float, frame: str, stamp: Time,
-                    lifetime: float = 0.0) -> Marker:
+def obstacle_marker(
+    ident_ns: str,
+    ident: int,
+    x: float,
+    y: float,
+    radius: float,
+    frame: str,
+    stamp: Time,
+    lifetime: float = 0.0,
+) -> Marker:
     """One CYLINDER marker describing a circular obstacle (what the simulator publishes)."""
     m = Marker()
     m.header.frame_id = frame
@@ -280,7 +308,9 @@ def obstacle_marker(ident_ns: str, ident: int, x: float, y: float, radius: float
     return m
 
 
-def odometry_message(x: np.ndarray, offset_d: float, frame: str, child: str, stamp: Time) -> Odometry:
+def odometry_message(
+    x: np.ndarray, offset_d: float, frame: str, child: str, stamp: Time
+) -> Odometry:
     """Odometry of base_link from a reference-point state ``(x, y, yaw, v, omega)``."""
     msg = Odometry()
     msg.header.frame_id = frame

@@ -1,11 +1,13 @@
 """The main job: planner_node and sim_node closing the loop over DDS on a seed scenario.
 
-    python -m ugv_ps_planner.demo [SCENARIO.yaml] [--json OUT.json] [--plot OUT.png] [--wall-limit S]
+    python -m ugv_ps_planner.demo [SCENARIO.yaml] [--json OUT.json] [--plot OUT.png] [--wall-limit
+    S]
 
 planner_node runs in this process under a multi-threaded executor and sim_node in a second
 process (so the simulator's 100 Hz loop does not compete with the planner for the GIL), both
 with localhost-only discovery and a domain of their own (set here, before rclpy is imported,
-unless the caller set the domain). Without a scenario it runs the embedded seed moving-obstacle case in closed loop. It
+unless the caller set the domain). Without a scenario it runs the embedded seed moving-obstacle
+case in closed loop. It
 writes the metrics JSON (the ROS-free simulator's schema) and a plot, and prints a summary.
 """
 
@@ -17,18 +19,23 @@ import random
 os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
 os.environ.setdefault("ROS_DOMAIN_ID", str(random.randint(120, 200)))
 
-import argparse  # noqa: E402
+import argparse  # noqa: E402, I100
 import json  # noqa: E402
+from pathlib import Path  # noqa: E402
 import signal  # noqa: E402
 import subprocess  # noqa: E402
 import sys  # noqa: E402
 import tempfile  # noqa: E402
 import threading  # noqa: E402
 import time  # noqa: E402
-from pathlib import Path  # noqa: E402
 from typing import List, Optional  # noqa: E402
 
-from .scenario import DEFAULT_CLOSED_LOOP_SCENARIO, ScenarioError, load_scenario, parse_scenario  # noqa: E402
+from .scenario import (  # noqa: E402
+    DEFAULT_CLOSED_LOOP_SCENARIO,
+    load_scenario,
+    parse_scenario,
+    ScenarioError,
+)
 
 
 def planner_overrides(scenario) -> List:
@@ -56,7 +63,11 @@ def planner_overrides(scenario) -> List:
             continue
         if spec.field == "check_points":
             value = -1 if value is None else value
-        if isinstance(spec.default, float) and isinstance(value, int) and not isinstance(value, bool):
+        if (
+            isinstance(spec.default, float)
+            and isinstance(value, int)
+            and not isinstance(value, bool)
+        ):
             value = float(value)
         values[spec.name] = value
     values["sensing_range"] = float(scenario.sensing_range)
@@ -65,11 +76,22 @@ def planner_overrides(scenario) -> List:
 
 def run(argv: Optional[List[str]] = None) -> int:
     """Entry point; 0 when the goal is reached without collision."""
-    parser = argparse.ArgumentParser(prog="python -m ugv_ps_planner.demo", description=__doc__.splitlines()[0])
-    parser.add_argument("scenario", nargs="?", help="scenario YAML (default: the embedded seed moving-obstacle case)")
+    parser = argparse.ArgumentParser(
+        prog="python -m ugv_ps_planner.demo", description=__doc__.splitlines()[0]
+    )
+    parser.add_argument(
+        "scenario",
+        nargs="?",
+        help="scenario YAML (default: the embedded seed moving-obstacle case)",
+    )
     parser.add_argument("--json", dest="json_out", default="out/demo.json")
     parser.add_argument("--plot", dest="plot_out", default="out/demo.png")
-    parser.add_argument("--wall-limit", type=float, default=None, help="stop after this many seconds (default: time_limit + 10)")
+    parser.add_argument(
+        "--wall-limit",
+        type=float,
+        default=None,
+        help="stop after this many seconds (default: time_limit + 10)",
+    )
     args = parser.parse_args(argv)
     try:
         if args.scenario:
@@ -78,7 +100,9 @@ def run(argv: Optional[List[str]] = None) -> int:
         else:
             import yaml
 
-            scenario = parse_scenario(yaml.safe_load(DEFAULT_CLOSED_LOOP_SCENARIO), "<embedded closed-loop default>")
+            scenario = parse_scenario(
+                yaml.safe_load(DEFAULT_CLOSED_LOOP_SCENARIO), "<embedded closed-loop default>"
+            )
             scenario_path = None
     except ScenarioError as exc:
         print(f"error: {exc}", file=sys.stderr)
@@ -98,21 +122,41 @@ def run(argv: Optional[List[str]] = None) -> int:
     result_file = os.path.join(workdir, "run.npz")
     domain = int(os.environ["ROS_DOMAIN_ID"])
     context = Context()
-    rclpy.init(context=context, domain_id=domain, signal_handler_options=rclpy.signals.SignalHandlerOptions.NO)
+    rclpy.init(
+        context=context,
+        domain_id=domain,
+        signal_handler_options=rclpy.signals.SignalHandlerOptions.NO,
+    )
     planner_node = None
     executor = MultiThreadedExecutor(num_threads=2, context=context)
     sim = None
     try:
-        planner_node = PlannerNode(context=context, parameter_overrides=planner_overrides(scenario))
+        planner_node = PlannerNode(
+            context=context, parameter_overrides=planner_overrides(scenario)
+        )
         executor.add_node(planner_node)
         tolerance = planner_node.planner.config.goal_tolerance
         sim = subprocess.Popen(
-            [sys.executable, "-m", "ugv_ps_planner.sim_node", "--ros-args", "-p", f"scenario:={scenario_path}",
-             "-p", f"result_file:={result_file}", "-p", f"goal_tolerance:={2.0 * tolerance}"],
-            env=dict(os.environ), stdout=subprocess.DEVNULL,
+            [
+                sys.executable,
+                "-m",
+                "ugv_ps_planner.sim_node",
+                "--ros-args",
+                "-p",
+                f"scenario:={scenario_path}",
+                "-p",
+                f"result_file:={result_file}",
+                "-p",
+                f"goal_tolerance:={2.0 * tolerance}",
+            ],
+            env=dict(os.environ),
+            stdout=subprocess.DEVNULL,
         )
-        print(f"{scenario.name}: planner_node (this process) + sim_node (pid {sim.pid}) over DDS, "
-              f"domain {domain}, localhost only", flush=True)
+        print(
+            f"{scenario.name}: planner_node (this process) + sim_node (pid {sim.pid}) over DDS, "
+            f"domain {domain}, localhost only",
+            flush=True,
+        )
         spinner = threading.Thread(target=executor.spin, daemon=True)
         spinner.start()
         limit = args.wall_limit if args.wall_limit is not None else scenario.time_limit + 10.0
@@ -146,16 +190,18 @@ def run(argv: Optional[List[str]] = None) -> int:
         return 1
     recorded = SimResult.load(result_file)
     stats = planner_node.planner.stats
-    recorded.metrics.update({
-        "planner": "ps (ROS 2)",
-        "replans": int(stats.replans),
-        "solve_ms": stats.solve_ms(),
-        "solver_failures": int(stats.solver_failures),
-        "fallbacks": int(stats.fallbacks),
-        "brakes": int(stats.brakes),
-        "replan_reasons": dict(stats.reasons),
-        "failure_statuses": dict(stats.failure_statuses),
-    })
+    recorded.metrics.update(
+        {
+            "planner": "ps (ROS 2)",
+            "replans": int(stats.replans),
+            "solve_ms": stats.solve_ms(),
+            "solver_failures": int(stats.solver_failures),
+            "fallbacks": int(stats.fallbacks),
+            "brakes": int(stats.brakes),
+            "replan_reasons": dict(stats.reasons),
+            "failure_statuses": dict(stats.failure_statuses),
+        }
+    )
     recorded.solve_times = list(stats.solve_times)
     metrics = recorded.metrics
     if args.json_out:

@@ -16,7 +16,7 @@ from typing import Optional, Sequence, Tuple
 import numpy as np
 from numpy.typing import NDArray
 
-from .model import VehicleParams, unwrap_near
+from .model import unwrap_near, VehicleParams
 from .obstacles import CircleObstacle
 
 FloatArray = NDArray[np.float64]
@@ -72,7 +72,9 @@ def bend_path(
         pts = p0[None, :] + s[:, None] * (p1 - p0)[None, :]
     direction = p1 - p0
     length = float(np.hypot(*direction))
-    normal = np.array([-direction[1], direction[0]]) / length if length > 1e-9 else np.array([0.0, 1.0])
+    normal = (
+        np.array([-direction[1], direction[0]]) / length if length > 1e-9 else np.array([0.0, 1.0])
+    )
     t = np.zeros(samples) if times is None else np.asarray(times, dtype=float)
     for _ in range(passes):
         moved = False
@@ -119,7 +121,11 @@ def speed_profile(
     t_list, s_list, v_list = [0.0], [0.0], [v0]
     s, v = 0.0, v0
     while s < length - 1e-9 and len(t_list) < 20 * steps:
-        v = min(v_cruise, v + accel * dt, math.sqrt(max(2.0 * accel * (length - s), 0.0)) + accel * dt * 0.5)
+        v = min(
+            v_cruise,
+            v + accel * dt,
+            math.sqrt(max(2.0 * accel * (length - s), 0.0)) + accel * dt * 0.5,
+        )
         v = max(v, 1e-3)
         s = min(s + v * dt, length)
         t_list.append(t_list[-1] + dt)
@@ -158,7 +164,9 @@ def straight_guess(
     if obstacles:
         arc = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(path, axis=0).T))])
         pt, ps, _ = speed_profile(arc[-1], start[3], v_cruise, accel)
-        path = bend_path(start[:2], goal[:2], obstacles, clearance, times=np.interp(arc, ps, pt), through=route)
+        path = bend_path(
+            start[:2], goal[:2], obstacles, clearance, times=np.interp(arc, ps, pt), through=route
+        )
     arc = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(path, axis=0).T))])
     pt, ps, pv = speed_profile(arc[-1], start[3], v_cruise, accel)
     natural = float(pt[-1])

@@ -9,8 +9,8 @@ observations (identity, position, radius, time stamp: never velocities), and ret
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
+import math
 from typing import Dict, List, Optional, Protocol, Sequence, Tuple
 
 import numpy as np
@@ -38,7 +38,9 @@ class StateEstimate:
 
     def is_finite(self) -> bool:
         """True when every field is a finite number."""
-        return all(math.isfinite(v) for v in (self.t, self.x, self.y, self.yaw, self.v, self.omega))
+        return all(
+            math.isfinite(v) for v in (self.t, self.x, self.y, self.yaw, self.v, self.omega)
+        )
 
 
 @dataclass(frozen=True)
@@ -53,7 +55,10 @@ class ObstacleObservation:
 
     def is_valid(self) -> bool:
         """True when finite, with a positive radius."""
-        return all(math.isfinite(v) for v in (self.x, self.y, self.radius, self.stamp)) and self.radius > 0
+        return (
+            all(math.isfinite(v) for v in (self.x, self.y, self.radius, self.stamp))
+            and self.radius > 0
+        )
 
 
 @dataclass
@@ -76,7 +81,8 @@ class PlannerStats:
     brakes : int
         Fallbacks that commanded an emergency stop.
     reasons : dict
-        Replans by trigger (``periodic``, ``goal``, ``new_obstacle``, ``predicted_collision``, ...).
+        Replans by trigger (``periodic``, ``goal``, ``new_obstacle``, ``predicted_collision``,
+        ...).
     failure_statuses : dict
         Failed computations by solver status.
     """
@@ -104,7 +110,11 @@ class PlannerStats:
         if not self.solve_times:
             return {"median": None, "p95": None, "max": None}
         ms = np.asarray(self.solve_times) * 1e3
-        return {"median": float(np.median(ms)), "p95": float(np.percentile(ms, 95)), "max": float(ms.max())}
+        return {
+            "median": float(np.median(ms)),
+            "p95": float(np.percentile(ms, 95)),
+            "max": float(ms.max()),
+        }
 
 
 class LocalPlanner(Protocol):
@@ -119,7 +129,9 @@ class LocalPlanner(Protocol):
     def clear_goal(self) -> None:
         """Forget the goal: the vehicle stops."""
 
-    def update(self, state: StateEstimate, observations: Sequence[ObstacleObservation], now: float) -> None:
+    def update(
+        self, state: StateEstimate, observations: Sequence[ObstacleObservation], now: float
+    ) -> None:
         """Ingest a state estimate and the observations since the last call; replan if due."""
 
     def command(self, state: StateEstimate, now: float) -> Tuple[float, float]:

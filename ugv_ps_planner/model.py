@@ -13,8 +13,8 @@ and :func:`reference_to_axle`.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, fields
+import math
 from typing import Optional, Tuple
 
 import casadi as ca
@@ -71,7 +71,11 @@ class VehicleParams:
             value = getattr(self, f.name)
             if value is None:
                 continue
-            if not isinstance(value, (int, float)) or isinstance(value, bool) or not math.isfinite(value):
+            if (
+                not isinstance(value, (int, float))
+                or isinstance(value, bool)
+                or not math.isfinite(value)
+            ):
                 raise ValueError(f"vehicle.{f.name}: must be a finite number, got {value!r}")
         for name in ("radius", "v_max", "omega_max", "accel_max", "alpha_max"):
             if getattr(self, name) <= 0:
@@ -127,7 +131,9 @@ def kinematics(x: ArrayLike, u: ArrayLike, d: float) -> FloatArray:
     )
 
 
-def step_toward(x: ArrayLike, v_cmd: float, omega_cmd: float, dt: float, vehicle: "VehicleParams") -> FloatArray:
+def step_toward(
+    x: ArrayLike, v_cmd: float, omega_cmd: float, dt: float, vehicle: "VehicleParams"
+) -> FloatArray:
     """Advance the state ``dt`` seconds toward commanded speeds, at the acceleration limits.
 
     The base model of the simulator and of the planner's predictions: ``dv/dt`` and
@@ -135,10 +141,12 @@ def step_toward(x: ArrayLike, v_cmd: float, omega_cmd: float, dt: float, vehicle
     follows the offset-point kinematics (midpoint rule).
     """
     xa = np.asarray(x, dtype=float)
-    u = np.array([
-        np.clip((v_cmd - xa[3]) / dt, -vehicle.accel_max, vehicle.accel_max),
-        np.clip((omega_cmd - xa[4]) / dt, -vehicle.alpha_max, vehicle.alpha_max),
-    ])
+    u = np.array(
+        [
+            np.clip((v_cmd - xa[3]) / dt, -vehicle.accel_max, vehicle.accel_max),
+            np.clip((omega_cmd - xa[4]) / dt, -vehicle.alpha_max, vehicle.alpha_max),
+        ]
+    )
     mid = xa + 0.5 * dt * kinematics(xa, u, vehicle.offset_d)
     return xa + dt * kinematics(mid, u, vehicle.offset_d)
 

@@ -13,8 +13,8 @@ constant-velocity Kalman filter per identity; :func:`in_sensing_range` and
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
+import math
 from typing import Iterable, List, Optional, Protocol, Sequence, Tuple
 
 import numpy as np
@@ -85,7 +85,11 @@ class CircleObstacle:
         grown = float(inflation(np.array([dt]), self.growth, self.growth_cap)[0])
         cap = self.growth_cap - grown if math.isfinite(self.growth_cap) else math.inf
         # The saturating growth continues from where it is: its slope there, and what is left.
-        rate = self.growth if not math.isfinite(self.growth_cap) else self.growth * (1.0 - (grown / self.growth_cap) ** 2)
+        rate = (
+            self.growth
+            if not math.isfinite(self.growth_cap)
+            else self.growth * (1.0 - (grown / self.growth_cap) ** 2)
+        )
         return CircleObstacle(
             self.x + self.vx * dt,
             self.y + self.vy * dt,
@@ -145,7 +149,8 @@ def min_clearance(
 def point_in_obstacle(
     x: float, y: float, obstacles: Iterable[CircleObstacle], clearance: float = 0.0, t: float = 0.0
 ) -> Tuple[bool, int]:
-    """Return ``(inside, index)`` for the first obstacle whose circle (grown by ``clearance``) holds
+    """Return ``(inside, index)`` for the first obstacle whose circle (grown by ``clearance``)
+    holds
     the point at time ``t``; ``(False, -1)`` otherwise."""
     for i, ob in enumerate(obstacles):
         cx, cy = ob.position(t)[0]
@@ -194,8 +199,17 @@ class TrackerConfig:
     static_age: float = 1.0
 
     def __post_init__(self) -> None:
-        for name in ("position_noise", "accel_noise", "initial_speed_std", "timeout", "inflation_sigma", "max_growth",
-                     "max_inflation", "static_speed", "static_age"):
+        for name in (
+            "position_noise",
+            "accel_noise",
+            "initial_speed_std",
+            "timeout",
+            "inflation_sigma",
+            "max_growth",
+            "max_inflation",
+            "static_speed",
+            "static_age",
+        ):
             value = getattr(self, name)
             if not math.isfinite(value) or value < 0:
                 raise ValueError(f"tracker.{name}: must be a finite number >= 0, got {value!r}")
@@ -263,7 +277,9 @@ class ObstacleTracker:
             track = self.tracks.get(ob.ident)
             if track is None:
                 p0 = np.diag([cfg.position_noise**2] * 2 + [cfg.initial_speed_std**2] * 2)
-                self.tracks[ob.ident] = Track(ob.ident, np.array([ob.x, ob.y, 0.0, 0.0]), p0, ob.radius, ob.stamp, ob.stamp)
+                self.tracks[ob.ident] = Track(
+                    ob.ident, np.array([ob.x, ob.y, 0.0, 0.0]), p0, ob.radius, ob.stamp, ob.stamp
+                )
                 created.append(ob.ident)
                 continue
             dt = ob.stamp - track.stamp
@@ -309,15 +325,28 @@ class ObstacleTracker:
             if track.is_static(self.config.static_speed, self.config.static_age):
                 out.append(CircleObstacle(track.s[0], track.s[1], track.radius, ident=track.ident))
                 continue
-            growth = min(self.config.inflation_sigma * track.speed_std(), self.config.max_growth) if inflate else 0.0
-            base = CircleObstacle(track.s[0], track.s[1], track.radius, vx, vy, growth, track.ident,
-                                  self.config.max_inflation)
+            growth = (
+                min(self.config.inflation_sigma * track.speed_std(), self.config.max_growth)
+                if inflate
+                else 0.0
+            )
+            base = CircleObstacle(
+                track.s[0],
+                track.s[1],
+                track.radius,
+                vx,
+                vy,
+                growth,
+                track.ident,
+                self.config.max_inflation,
+            )
             out.append(base.shifted(dt))
         return out
 
 
 class ObstacleObservationLike(Protocol):
-    """Anything with ``ident, x, y, radius, stamp`` (see :class:`interfaces.ObstacleObservation`)."""
+    """Anything with ``ident, x, y, radius, stamp`` (see
+    :class:`interfaces.ObstacleObservation`)."""
 
     ident: str
     x: float
@@ -326,19 +355,28 @@ class ObstacleObservationLike(Protocol):
     stamp: float
 
 
-def in_sensing_range(observations: Iterable[ObstacleObservationLike], x: float, y: float, sensing_range: float) -> List:
+def in_sensing_range(
+    observations: Iterable[ObstacleObservationLike], x: float, y: float, sensing_range: float
+) -> List:
     """Observations whose circle reaches within ``sensing_range`` of ``(x, y)``."""
     return [o for o in observations if math.hypot(o.x - x, o.y - y) - o.radius <= sensing_range]
 
 
 def closest_approach(
-    obstacles: Sequence[CircleObstacle], path_times: FloatArray, path_xy: FloatArray, vehicle_radius: float
+    obstacles: Sequence[CircleObstacle],
+    path_times: FloatArray,
+    path_xy: FloatArray,
+    vehicle_radius: float,
 ) -> Tuple[FloatArray, FloatArray]:
     """Per obstacle, the smallest surface gap to a path sampled at ``path_times`` and its time."""
     gaps = np.full(len(obstacles), np.inf)
     when = np.zeros(len(obstacles))
     for i, ob in enumerate(obstacles):
-        g = np.hypot(*(path_xy - ob.position(path_times)).T) - ob.radius_at(path_times) - vehicle_radius
+        g = (
+            np.hypot(*(path_xy - ob.position(path_times)).T)
+            - ob.radius_at(path_times)
+            - vehicle_radius
+        )
         k = int(np.argmin(g))
         gaps[i], when[i] = g[k], path_times[k]
     return gaps, when

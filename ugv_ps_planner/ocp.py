@@ -26,8 +26,8 @@ raises. Misuse (wrong shapes, non-finite inputs) raises :class:`ValueError`.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 import time
-from dataclasses import dataclass, field, replace
 from typing import Callable, Dict, List, Optional, Sequence, Tuple
 
 import casadi as ca
@@ -232,7 +232,8 @@ class SolverOptions:
 
 @dataclass
 class OCPGuess:
-    """An initial guess at the nodes: final time, states ``(n+1, n_x)``, controls ``(n+1, n_u)``."""
+    """An initial guess at the nodes: final time, states ``(n+1, n_x)``, controls ``(n+1,
+    n_u)``."""
 
     tf: float
     x: FloatArray
@@ -341,9 +342,7 @@ def _layout(blocks: List[Tuple[FloatArray, NDArray[np.int64]]]) -> _Layout:
     """Concatenate per-block ``(tau, key)`` arrays into one layout."""
     if not blocks:
         return _Layout(np.zeros(0), np.zeros(0, dtype=np.int64))
-    return _Layout(
-        np.concatenate([b[0] for b in blocks]), np.concatenate([b[1] for b in blocks])
-    )
+    return _Layout(np.concatenate([b[0] for b in blocks]), np.concatenate([b[1] for b in blocks]))
 
 
 class PseudospectralOCP:
@@ -388,7 +387,10 @@ class PseudospectralOCP:
         self.default_bounds = default_bounds
         self.tau = cheb.cgl_nodes(self.n)
         self.tau_check = cheb.check_points(self.n, self.check_points)
-        self._bounded_between = (tuple(int(i) for i in bounded_between[0]), tuple(int(i) for i in bounded_between[1]))
+        self._bounded_between = (
+            tuple(int(i) for i in bounded_between[0]),
+            tuple(int(i) for i in bounded_between[1]),
+        )
         self._build()
         self._solvers: Dict[bool, ca.Function] = {}
         self._integrators: Dict[bytes, ca.Function] = {}
@@ -431,7 +433,9 @@ class PseudospectralOCP:
         n_lift = self._used_x.size + self._used_u.size
         n_check = self.tau_check.size if n_lift else 0
         cs = SX.sym("C", n_check, n_lift)
-        self._emat = cheb.interpolation_matrix(self.n, self.tau_check) if n_check else np.zeros((0, n1))
+        self._emat = (
+            cheb.interpolation_matrix(self.n, self.tau_check) if n_check else np.zeros((0, n1))
+        )
         self._n_check = n_check
         self._n_lift = n_lift
 
@@ -571,7 +575,7 @@ class PseudospectralOCP:
         za = np.asarray(z, dtype=float).ravel()
         n1, nx, nu = self.n + 1, self.problem.n_x, self.problem.n_u
         x = za[: n1 * nx].reshape(n1, nx)
-        u = za[n1 * nx : n1 * (nx + nu)].reshape(n1, nu)
+        u = za[n1 * nx:n1 * (nx + nu)].reshape(n1, nu)
         return float(za[-1]), x, u
 
     def bounds_vectors(
@@ -581,7 +585,9 @@ class PseudospectralOCP:
         b = bounds or self.default_bounds
         nx, nu, n1 = self.problem.n_x, self.problem.n_u, self.n + 1
 
-        def pick(value: Optional[ArrayLike], fallback: ArrayLike, size: int, name: str) -> FloatArray:
+        def pick(
+            value: Optional[ArrayLike], fallback: ArrayLike, size: int, name: str
+        ) -> FloatArray:
             return _vec(fallback if value is None else value, size, name, True)
 
         xl, xu = pick(None, b.x_lb, nx, "x_lb"), pick(None, b.x_ub, nx, "x_ub")
@@ -596,7 +602,9 @@ class PseudospectralOCP:
         c_ub = np.tile(np.concatenate([xu[self._used_x], uu[self._used_u]]), self._n_check)
         tf_lb, tf_ub = float(b.tf_lb), float(b.tf_ub)
         if not (np.isfinite(tf_lb) and tf_lb > 0 and tf_ub >= tf_lb):
-            raise ValueError(f"final-time bounds must satisfy 0 < tf_lb <= tf_ub, got {tf_lb}, {tf_ub}")
+            raise ValueError(
+                f"final-time bounds must satisfy 0 < tf_lb <= tf_ub, got {tf_lb}, {tf_ub}"
+            )
         lbx = np.concatenate([x_lb.ravel(), u_lb.ravel(), c_lb, [tf_lb]])
         ubx = np.concatenate([x_ub.ravel(), u_ub.ravel(), c_ub, [tf_ub]])
         if np.any(lbx > ubx):
@@ -651,7 +659,9 @@ class PseudospectralOCP:
             args["lam_x0"] = _vec(warm_start.lam_x, self.n_z, "warm_start.lam_x")
             args["lam_g0"] = _vec(warm_start.lam_g, self.n_g, "warm_start.lam_g")
         elif guess is not None:
-            args["x0"] = np.clip(_vec(self.pack(guess.tf, guess.x, guess.u), self.n_z, "guess"), lbx, ubx)
+            args["x0"] = np.clip(
+                _vec(self.pack(guess.tf, guess.x, guess.u), self.n_z, "guess"), lbx, ubx
+            )
         else:
             args["x0"] = np.clip(np.zeros(self.n_z), lbx, ubx)
             args["x0"][-1] = max(lbx[-1], min(ubx[-1], 1.0))
@@ -678,14 +688,18 @@ class PseudospectralOCP:
         g = np.asarray(out["g"]).ravel()
         status = str(stats.get("return_status", "unknown"))
         finite = bool(np.all(np.isfinite(z)))
-        violation = float(
-            max(
-                np.max(np.maximum(lbg - g, 0.0), initial=0.0),
-                np.max(np.maximum(g - ubg, 0.0), initial=0.0),
-                np.max(np.maximum(lbx - z, 0.0), initial=0.0),
-                np.max(np.maximum(z - ubx, 0.0), initial=0.0),
+        violation = (
+            float(
+                max(
+                    np.max(np.maximum(lbg - g, 0.0), initial=0.0),
+                    np.max(np.maximum(g - ubg, 0.0), initial=0.0),
+                    np.max(np.maximum(lbx - z, 0.0), initial=0.0),
+                    np.max(np.maximum(z - ubx, 0.0), initial=0.0),
+                )
             )
-        ) if finite else float("inf")
+            if finite
+            else float("inf")
+        )
         success = status in SUCCESS_STATUSES and finite
         tf, x, u = self.unpack(z)
         return OCPResult(
@@ -714,7 +728,9 @@ class PseudospectralOCP:
         return float(self._f_fn(np.asarray(z, dtype=float), pv))
 
     # ------------------------------------------------------------------ warm starts
-    def guess_from_result(self, result: OCPResult, dt: float = 0.0, tf: Optional[float] = None) -> OCPGuess:
+    def guess_from_result(
+        self, result: OCPResult, dt: float = 0.0, tf: Optional[float] = None
+    ) -> OCPGuess:
         """Re-interpolate ``result`` onto this grid, starting ``dt`` later, lasting ``tf``.
 
         ``tf`` defaults to ``result.tf - dt`` (the remaining time of a free-final-time plan).
@@ -757,8 +773,12 @@ class PseudospectralOCP:
                 lam_x = result.warm.lam_x.copy()
                 lam_g = result.warm.lam_g.copy()
             else:
-                lam_x = _shift_multipliers(result.warm.lam_x, self._z_layout, result.tf, guess.tf, dt)
-                lam_g = _shift_multipliers(result.warm.lam_g, self._g_layout, result.tf, guess.tf, dt)
+                lam_x = _shift_multipliers(
+                    result.warm.lam_x, self._z_layout, result.tf, guess.tf, dt
+                )
+                lam_g = _shift_multipliers(
+                    result.warm.lam_g, self._g_layout, result.tf, guess.tf, dt
+                )
         return WarmStart(z, lam_x, lam_g)
 
     def _integrator(self, tau_eval: FloatArray) -> ca.Function:
@@ -786,7 +806,12 @@ class PseudospectralOCP:
         dae = {"x": x, "t": tau, "p": ca.vertcat(ca.reshape(coeffs, -1, 1), tf, p), "ode": rhs}
         grid = [float(v) for v in tau_eval]
         fn = ca.integrator(
-            "reintegrate", "cvodes", dae, -1.0, grid, {"abstol": 1e-9, "reltol": 1e-9, "max_num_steps": 100000}
+            "reintegrate",
+            "cvodes",
+            dae,
+            -1.0,
+            grid,
+            {"abstol": 1e-9, "reltol": 1e-9, "max_num_steps": 100000},
         )
         self._integrators[cache_key] = fn
         return fn
@@ -799,7 +824,9 @@ class PseudospectralOCP:
         integration fails.
         """
         grid = np.asarray(tau_eval, dtype=float).ravel()
-        vander = np.cos(np.arange(self.n + 1)[None, :] * np.arccos(np.clip(self.tau, -1, 1))[:, None])
+        vander = np.cos(
+            np.arange(self.n + 1)[None, :] * np.arccos(np.clip(self.tau, -1, 1))[:, None]
+        )
         coeffs = np.linalg.solve(vander, result.u)
         fn = self._integrator(grid)
         pvec = np.concatenate([coeffs.ravel(order="F"), [result.tf], result.p])

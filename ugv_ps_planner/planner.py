@@ -5,7 +5,8 @@ simulator and the benchmarks all drive through the :class:`~ugv_ps_planner.inter
 protocol. It imports no ROS.
 
 Inputs: time-stamped state estimates of the planning reference point, a goal, and raw obstacle
-observations (identity, centre, radius, stamp). An :class:`~ugv_ps_planner.obstacles.ObstacleTracker`
+observations (identity, centre, radius, stamp). An
+:class:`~ugv_ps_planner.obstacles.ObstacleTracker`
 estimates obstacle velocities; predictions are constant-velocity circles whose radius grows with
 prediction time by a multiple of the velocity uncertainty.
 
@@ -40,28 +41,35 @@ and the command is zero until a new goal arrives.
 
 from __future__ import annotations
 
+from dataclasses import dataclass, field, fields, replace
 import math
 import time
-from dataclasses import dataclass, field, fields, replace
 from typing import Callable, List, Optional, Sequence, Tuple
 
 import numpy as np
 from numpy.typing import NDArray
 
 from .interfaces import ObstacleObservation, PlannerStats, StateEstimate
-from .model import VehicleParams, step_toward, unwrap_near, wrap_angle
+from .model import step_toward, unwrap_near, VehicleParams, wrap_angle
 from .obstacles import (
     CircleObstacle,
-    ObstacleTracker,
-    TrackerConfig,
     closest_approach,
     in_sensing_range,
+    ObstacleTracker,
     select_relevant,
     surface_clearance,
+    TrackerConfig,
 )
 from .ocp import SolverOptions
 from .route import GridRouter, Route
-from .ugv_problem import OBJECTIVES, Goal, UGVProblemConfig, UGVSolution, UGVTrajectoryOptimizer, Workspace
+from .ugv_problem import (
+    Goal,
+    OBJECTIVES,
+    UGVProblemConfig,
+    UGVSolution,
+    UGVTrajectoryOptimizer,
+    Workspace,
+)
 
 FloatArray = NDArray[np.float64]
 
@@ -172,8 +180,15 @@ class PlannerConfig:
     tracker: TrackerConfig = field(default_factory=TrackerConfig)
 
     #: Fields whose change needs the NLP rebuilt.
-    STRUCTURAL = ("nodes", "slots", "check_points", "objective", "solve_budget", "control_authority",
-                  "limits_between_nodes")
+    STRUCTURAL = (
+        "nodes",
+        "slots",
+        "check_points",
+        "objective",
+        "solve_budget",
+        "control_authority",
+        "limits_between_nodes",
+    )
 
     def __post_init__(self) -> None:
         self.validate()
@@ -181,7 +196,9 @@ class PlannerConfig:
     def validate(self) -> None:
         """Raise ``ValueError`` naming the first invalid field."""
         if self.objective not in OBJECTIVES:
-            raise ValueError(f"objective: must be one of {', '.join(OBJECTIVES)}, got {self.objective!r}")
+            raise ValueError(
+                f"objective: must be one of {', '.join(OBJECTIVES)}, got {self.objective!r}"
+            )
         for name in ("nodes", "slots"):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, int):
@@ -190,12 +207,37 @@ class PlannerConfig:
             raise ValueError(f"nodes: must be in [2, 200], got {self.nodes}")
         if not 0 <= self.slots <= 64:
             raise ValueError(f"slots: must be in [0, 64], got {self.slots}")
-        if self.check_points is not None and (isinstance(self.check_points, bool) or not isinstance(self.check_points, int) or self.check_points < 0):
-            raise ValueError(f"check_points: must be an integer >= 0 or null, got {self.check_points!r}")
-        positive = ("replan_period", "solve_budget", "horizon", "max_free_time", "goal_tolerance", "yaw_tolerance",
-                    "deviation_threshold", "route_resolution", "sensing_range")
-        non_negative = ("w_effort", "w_clearance", "margin", "w_terminal", "final_approach", "k_along", "track_gain",
-                        "track_bandwidth", "track_damping", "command_latency")
+        if self.check_points is not None and (
+            isinstance(self.check_points, bool)
+            or not isinstance(self.check_points, int)
+            or self.check_points < 0
+        ):
+            raise ValueError(
+                f"check_points: must be an integer >= 0 or null, got {self.check_points!r}"
+            )
+        positive = (
+            "replan_period",
+            "solve_budget",
+            "horizon",
+            "max_free_time",
+            "goal_tolerance",
+            "yaw_tolerance",
+            "deviation_threshold",
+            "route_resolution",
+            "sensing_range",
+        )
+        non_negative = (
+            "w_effort",
+            "w_clearance",
+            "margin",
+            "w_terminal",
+            "final_approach",
+            "k_along",
+            "track_gain",
+            "track_bandwidth",
+            "track_damping",
+            "command_latency",
+        )
         for name in positive + non_negative:
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, (int, float)) or math.isnan(value):
@@ -206,9 +248,14 @@ class PlannerConfig:
                 raise ValueError(f"{name}: must be > 0, got {value!r}")
             if name in non_negative and value < 0:
                 raise ValueError(f"{name}: must be >= 0, got {value!r}")
-        if isinstance(self.control_authority, bool) or not isinstance(self.control_authority, (int, float)) \
-                or not 0.1 <= self.control_authority <= 1.0:
-            raise ValueError(f"control_authority: must be in [0.1, 1], got {self.control_authority!r}")
+        if (
+            isinstance(self.control_authority, bool)
+            or not isinstance(self.control_authority, (int, float))
+            or not 0.1 <= self.control_authority <= 1.0
+        ):
+            raise ValueError(
+                f"control_authority: must be in [0.1, 1], got {self.control_authority!r}"
+            )
         if not isinstance(self.tracker, TrackerConfig):
             raise ValueError("tracker: must be a TrackerConfig")
 
@@ -287,7 +334,11 @@ def brake_plan(
     best: Optional[Tuple[float, FloatArray, FloatArray]] = None
     for fraction in (0.0, 0.5, -0.5, 1.0, -1.0):
         times, states = _brake_profile(x0, vehicle, fraction * vehicle.omega_max, step)
-        clear = surface_clearance(states, times, list(obstacles), vehicle.radius).min() if obstacles else math.inf
+        clear = (
+            surface_clearance(states, times, list(obstacles), vehicle.radius).min()
+            if obstacles
+            else math.inf
+        )
         if best is None or clear > best[0] + 1e-3:
             best = (clear, times, states)
     _, times, states = best
@@ -298,7 +349,9 @@ def brake_plan(
     return TimedPlan(t0, "brake", float(times[-1]), evaluate, None, "brake")
 
 
-def _brake_profile(x0: FloatArray, vehicle: VehicleParams, omega_target: float, step: float) -> Tuple[FloatArray, FloatArray]:
+def _brake_profile(
+    x0: FloatArray, vehicle: VehicleParams, omega_target: float, step: float
+) -> Tuple[FloatArray, FloatArray]:
     """Integrate a stop at the deceleration limit with a yaw-rate target while moving."""
     x = np.asarray(x0, dtype=float).copy()
     rows = [x.copy()]
@@ -344,7 +397,11 @@ class RecedingHorizonPlanner:
         self.workspace = workspace or Workspace()
         self.optimizer = self._build_optimizer(self.config)
         self.tracker = ObstacleTracker(self.config.tracker)
-        self.router = GridRouter(self.workspace, self.config.route_resolution, self.vehicle.radius + self.config.margin + 0.1)
+        self.router = GridRouter(
+            self.workspace,
+            self.config.route_resolution,
+            self.vehicle.radius + self.config.margin + 0.1,
+        )
         self.stats = PlannerStats()
         self.goal: Optional[Goal] = None
         self.plan: Optional[TimedPlan] = None
@@ -362,8 +419,11 @@ class RecedingHorizonPlanner:
     def _build_optimizer(self, config: PlannerConfig) -> UGVTrajectoryOptimizer:
         """The NLP for ``config``, on the base's limits scaled by the control authority."""
         veh = self.vehicle
-        limits = replace(veh, accel_max=veh.accel_max * config.control_authority,
-                         alpha_max=veh.alpha_max * config.control_authority)
+        limits = replace(
+            veh,
+            accel_max=veh.accel_max * config.control_authority,
+            alpha_max=veh.alpha_max * config.control_authority,
+        )
         optimizer = UGVTrajectoryOptimizer(limits, config.problem_config())
         optimizer.ocp.prepare()
         return optimizer
@@ -372,10 +432,14 @@ class RecedingHorizonPlanner:
     def reconfigure(self, config: PlannerConfig) -> None:
         """Apply new settings; rebuilds the NLP when a structural field changed."""
         config.validate()
-        rebuild = any(getattr(config, f) != getattr(self.config, f) for f in PlannerConfig.STRUCTURAL)
+        rebuild = any(
+            getattr(config, f) != getattr(self.config, f) for f in PlannerConfig.STRUCTURAL
+        )
         self.config = config
         self.tracker.config = config.tracker
-        self.router = GridRouter(self.workspace, config.route_resolution, self.vehicle.radius + config.margin + 0.1)
+        self.router = GridRouter(
+            self.workspace, config.route_resolution, self.vehicle.radius + config.margin + 0.1
+        )
         self._route_key = None
         if rebuild:
             self.optimizer = self._build_optimizer(config)
@@ -408,7 +472,9 @@ class RecedingHorizonPlanner:
         """True once the goal tolerances were met (until a new goal)."""
         return self._reached
 
-    def update(self, state: StateEstimate, observations: Sequence[ObstacleObservation], now: float) -> None:
+    def update(
+        self, state: StateEstimate, observations: Sequence[ObstacleObservation], now: float
+    ) -> None:
         """Ingest the latest estimate and observations; replan when due or on an event."""
         if not state.is_finite():
             return
@@ -466,7 +532,9 @@ class RecedingHorizonPlanner:
     def _at_goal(self, state: StateEstimate) -> bool:
         """Goal tolerances on position and heading."""
         assert self.goal is not None
-        close = math.hypot(state.x - self.goal.x, state.y - self.goal.y) <= self.config.goal_tolerance
+        close = (
+            math.hypot(state.x - self.goal.x, state.y - self.goal.y) <= self.config.goal_tolerance
+        )
         aligned = abs(float(wrap_angle(state.yaw - self.goal.yaw))) <= self.config.yaw_tolerance
         return close and aligned
 
@@ -488,21 +556,32 @@ class RecedingHorizonPlanner:
                 return "periodic"
         if self.plan is not None and self.state is not None and self.plan.kind == "optimal":
             ref = self.plan.state(now)
-            if math.hypot(ref[0] - self.state.x, ref[1] - self.state.y) > self.config.deviation_threshold:
+            if (
+                math.hypot(ref[0] - self.state.x, ref[1] - self.state.y)
+                > self.config.deviation_threshold
+            ):
                 return "deviation"
         if now >= current.t_end:
             return "plan_end"
         if now - self.last_replan >= self.config.replan_period:
             remaining = current.t_end - now
-            if current.kind == "brake" or current.mode == "horizon" or remaining > self.config.final_approach:
+            if (
+                current.kind == "brake"
+                or current.mode == "horizon"
+                or remaining > self.config.final_approach
+            ):
                 return "periodic"
         return ""
 
-    def _plan_collides(self, plan: TimedPlan, now: float, obstacles: Optional[List[CircleObstacle]] = None) -> bool:
+    def _plan_collides(
+        self, plan: TimedPlan, now: float, obstacles: Optional[List[CircleObstacle]] = None
+    ) -> bool:
         """Whether ``plan`` from ``now`` on hits a predicted (inflated) obstacle."""
         return math.isfinite(self._first_collision(plan, now, obstacles))
 
-    def _first_collision(self, plan: TimedPlan, now: float, obstacles: Optional[List[CircleObstacle]] = None) -> float:
+    def _first_collision(
+        self, plan: TimedPlan, now: float, obstacles: Optional[List[CircleObstacle]] = None
+    ) -> float:
         """Absolute time at which ``plan`` first touches a predicted (inflated) obstacle, or inf.
 
         ``obstacles`` are described at ``now`` (default: the tracker's prediction to ``now``).
@@ -516,12 +595,15 @@ class RecedingHorizonPlanner:
             return math.inf
         count = int(min(max(10.0 * (plan.t_end - now), 20), 400))
         times, states = plan.samples(now, count)
-        gaps = surface_clearance(states, times - now, obstacles, self.vehicle.radius, inflated=True).min(axis=1)
+        gaps = surface_clearance(
+            states, times - now, obstacles, self.vehicle.radius, inflated=True
+        ).min(axis=1)
         hit = np.flatnonzero(gaps < 0.0)
         return float(times[hit[0]]) if hit.size else math.inf
 
     def _predict_start(self, t_apply: float) -> FloatArray:
-        """Propagate the latest estimate to ``t_apply`` through the commands the plan will issue."""
+        """Propagate the latest estimate to ``t_apply`` through the commands the plan will
+        issue."""
         assert self.state is not None
         x = self.state.vector()
         t = self.state.t
@@ -541,11 +623,16 @@ class RecedingHorizonPlanner:
             t += dt
         return x
 
-    def _current_route(self, start: FloatArray, statics: Sequence[CircleObstacle]) -> Optional[Route]:
+    def _current_route(
+        self, start: FloatArray, statics: Sequence[CircleObstacle]
+    ) -> Optional[Route]:
         """The grid route to the goal, recomputed when the goal or the static obstacles change."""
         assert self.goal is not None
-        key = (round(self.goal.x, 2), round(self.goal.y, 2),
-               tuple(sorted((round(o.x, 0), round(o.y, 0), round(o.radius, 1)) for o in statics)))
+        key = (
+            round(self.goal.x, 2),
+            round(self.goal.y, 2),
+            tuple(sorted((round(o.x, 0), round(o.y, 0), round(o.radius, 1)) for o in statics)),
+        )
         if key != self._route_key or self._route is None:
             self._route = self.router.route(start[:2], (self.goal.x, self.goal.y), statics)
             self._route_key = key
@@ -557,7 +644,11 @@ class RecedingHorizonPlanner:
         pts = route.points
         dist = np.hypot(pts[:, 0] - start[0], pts[:, 1] - start[1])
         k = int(np.argmin(dist))
-        tail = np.vstack([start[:2], pts[k + 1 :]]) if k + 1 < len(pts) else np.vstack([start[:2], pts[-1:]])
+        tail = (
+            np.vstack([start[:2], pts[k + 1:]])
+            if k + 1 < len(pts)
+            else np.vstack([start[:2], pts[-1:]])
+        )
         return Route(tail, float(np.hypot(*np.diff(tail, axis=0).T).sum()), route.blocked)
 
     def _soften(self, obstacles: List[CircleObstacle], x0: FloatArray) -> List[CircleObstacle]:
@@ -573,8 +664,16 @@ class RecedingHorizonPlanner:
             if gap < 0.02:
                 shrink = 0.02 - gap
                 cap = ob.growth_cap + shrink if math.isfinite(ob.growth_cap) else math.inf
-                ob = CircleObstacle(ob.x, ob.y, max(ob.radius - shrink, 0.05), ob.vx, ob.vy,
-                                    ob.growth + shrink, ob.ident, cap)
+                ob = CircleObstacle(
+                    ob.x,
+                    ob.y,
+                    max(ob.radius - shrink, 0.05),
+                    ob.vx,
+                    ob.vy,
+                    ob.growth + shrink,
+                    ob.ident,
+                    cap,
+                )
             out.append(ob)
         return out
 
@@ -583,7 +682,6 @@ class RecedingHorizonPlanner:
         assert self.goal is not None and self.state is not None
         wall = time.perf_counter()
         cfg = self.config
-        veh = self.vehicle
         self.stats.replans += 1
         self.stats.count_reason(reason)
         t_apply = now + cfg.solve_budget + cfg.command_latency
@@ -598,9 +696,20 @@ class RecedingHorizonPlanner:
         obstacles = self._select(predicted, x0, t_apply, horizon or cfg.max_free_time, route)
         obstacles = self._soften(obstacles, x0)
         warm = self.last_solution
-        use_warm = warm is not None and warm.mode == mode and not self._goal_changed and warm.solution is not None
-        solution = self._solve(x0, obstacles, mode, horizon, target, route, warm if use_warm else None, t_apply)
-        if not solution.usable and use_warm and time.perf_counter() - wall < 0.3 * cfg.solve_budget:
+        use_warm = (
+            warm is not None
+            and warm.mode == mode
+            and not self._goal_changed
+            and warm.solution is not None
+        )
+        solution = self._solve(
+            x0, obstacles, mode, horizon, target, route, warm if use_warm else None, t_apply
+        )
+        if (
+            not solution.usable
+            and use_warm
+            and time.perf_counter() - wall < 0.3 * cfg.solve_budget
+        ):
             solution = self._solve(x0, obstacles, mode, horizon, target, route, None, t_apply)
         self.last_result = solution
         self._goal_changed = False
@@ -608,7 +717,11 @@ class RecedingHorizonPlanner:
         attempt = optimal_plan(solution, t_apply, mode)
         status = solution.status
         usable = solution.usable
-        if usable and len(obstacles) < len(predicted) and self._plan_collides(attempt, t_apply, predicted):
+        if (
+            usable
+            and len(obstacles) < len(predicted)
+            and self._plan_collides(attempt, t_apply, predicted)
+        ):
             usable, status = False, "collides_with_unselected"
         if usable:
             self.pending = attempt
@@ -617,7 +730,10 @@ class RecedingHorizonPlanner:
             self.stats.count_failure(status)
             # An iterate stopped by the time budget is still the best start for the next
             # solve: continuing from it spreads a hard solve over several cycles.
-            stopped = solution.status in ("Maximum_WallTime_Exceeded", "Maximum_Iterations_Exceeded")
+            stopped = solution.status in (
+                "Maximum_WallTime_Exceeded",
+                "Maximum_Iterations_Exceeded",
+            )
             self.last_solution = attempt if stopped and np.all(np.isfinite(solution.x)) else None
             self._fallback(now, t_apply)
         elapsed = time.perf_counter() - wall
@@ -627,7 +743,11 @@ class RecedingHorizonPlanner:
             self.late_solves += 1
 
     def _horizon_policy(
-        self, x0: FloatArray, t_apply: float, predicted: List[CircleObstacle], route: Optional[Route]
+        self,
+        x0: FloatArray,
+        t_apply: float,
+        predicted: List[CircleObstacle],
+        route: Optional[Route],
     ) -> Tuple[str, Optional[float], Optional[Tuple[float, float]]]:
         """Choose free final time to the goal, or a bounded horizon with a route target.
 
@@ -638,11 +758,17 @@ class RecedingHorizonPlanner:
         """
         assert self.goal is not None
         cfg, veh = self.config, self.vehicle
-        length = route.length if route is not None else math.hypot(self.goal.x - x0[0], self.goal.y - x0[1])
+        length = (
+            route.length
+            if route is not None
+            else math.hypot(self.goal.x - x0[0], self.goal.y - x0[1])
+        )
         time_to_go = length / veh.v_max + veh.v_max / veh.accel_max
         horizon = None if time_to_go <= cfg.max_free_time else cfg.horizon
         if len(predicted) > cfg.slots:
-            times, path = self._expected_path(x0, t_apply, min(time_to_go, cfg.max_free_time), route)
+            times, path = self._expected_path(
+                x0, t_apply, min(time_to_go, cfg.max_free_time), route
+            )
             gaps, when = closest_approach(predicted, times, path, veh.radius)
             near = np.sort(when[gaps < CROWD_DISTANCE])
             if near.size > cfg.slots:
@@ -706,13 +832,20 @@ class RecedingHorizonPlanner:
         if current is not None and current.kind == "optimal":
             return times, current.states(t_apply + times)[:, :2]
         assert self.goal is not None
-        points = route.points if route is not None else np.array([x0[:2], [self.goal.x, self.goal.y]])
+        points = (
+            route.points if route is not None else np.array([x0[:2], [self.goal.x, self.goal.y]])
+        )
         travelled = Route(points, float(np.hypot(*np.diff(points, axis=0).T).sum()), False)
         path = np.array([travelled.point_at(0.8 * self.vehicle.v_max * t) for t in times])
         return times, path
 
     def _select(
-        self, predicted: List[CircleObstacle], x0: FloatArray, t_apply: float, span: float, route: Optional[Route]
+        self,
+        predicted: List[CircleObstacle],
+        x0: FloatArray,
+        t_apply: float,
+        span: float,
+        route: Optional[Route],
     ) -> List[CircleObstacle]:
         """The ``slots`` most relevant predictions along the expected path."""
         if len(predicted) <= self.config.slots:

@@ -28,33 +28,33 @@ back as the planner does; a reached goal gives a zero command and an empty path;
 
 from __future__ import annotations
 
+from dataclasses import dataclass, replace
 import math
 import signal
 import sys
 import threading
 import time
-from dataclasses import dataclass, fields, replace
 from typing import Any, Dict, List, Optional, Sequence, Tuple
 
-import numpy as np
-import rclpy
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from geometry_msgs.msg import PoseStamped, Twist, TwistStamped
 from nav_msgs.msg import Odometry, Path
+import numpy as np
 from rcl_interfaces.msg import SetParametersResult
+import rclpy
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
 from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
-from rclpy.qos import QoSProfile, qos_profile_sensor_data
+from rclpy.qos import qos_profile_sensor_data
 from visualization_msgs.msg import MarkerArray
 
 from . import conversions as conv
 from .interfaces import ObstacleObservation, StateEstimate
 from .model import VehicleParams
-from .obstacles import TrackerConfig, surface_clearance
+from .obstacles import surface_clearance, TrackerConfig
 from .planner import PlannerConfig, RecedingHorizonPlanner
-from .ros_params import ParamSpec, descriptor, specs_for, to_field
+from .ros_params import descriptor, ParamSpec, specs_for, to_field
 from .ugv_problem import Goal, Workspace
 
 
@@ -92,11 +92,26 @@ class NodeConfig:
     warn_period: float = 2.0
 
     def __post_init__(self) -> None:
-        for name in ("control_rate", "odom_timeout", "diagnostics_period", "prediction_display", "warn_period"):
+        for name in (
+            "control_rate",
+            "odom_timeout",
+            "diagnostics_period",
+            "prediction_display",
+            "warn_period",
+        ):
             value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) or value <= 0:
+            if (
+                isinstance(value, bool)
+                or not isinstance(value, (int, float))
+                or not math.isfinite(value)
+                or value <= 0
+            ):
                 raise ValueError(f"{name}: must be a finite number > 0, got {value!r}")
-        if isinstance(self.plan_points, bool) or not isinstance(self.plan_points, int) or self.plan_points < 2:
+        if (
+            isinstance(self.plan_points, bool)
+            or not isinstance(self.plan_points, int)
+            or self.plan_points < 2
+        ):
             raise ValueError(f"plan_points: must be an integer >= 2, got {self.plan_points!r}")
 
 
@@ -117,9 +132,17 @@ def parameter_specs() -> List[ParamSpec]:
     return specs
 
 
-def build_configs(values: Dict[str, Any], specs: Sequence[ParamSpec]) -> Tuple[NodeConfig, PlannerConfig, VehicleParams, Workspace]:
+def build_configs(
+    values: Dict[str, Any], specs: Sequence[ParamSpec]
+) -> Tuple[NodeConfig, PlannerConfig, VehicleParams, Workspace]:
     """Settings objects from parameter values; raises ValueError naming the bad parameter."""
-    groups: Dict[str, Dict[str, Any]] = {"node": {}, "planner": {}, "tracker": {}, "vehicle": {}, "bounds": {}}
+    groups: Dict[str, Dict[str, Any]] = {
+        "node": {},
+        "planner": {},
+        "tracker": {},
+        "vehicle": {},
+        "bounds": {},
+    }
     for spec in specs:
         groups[spec.group][spec.field] = to_field(spec, values[spec.name])
     try:
@@ -171,7 +194,9 @@ class PlannerNode(Node):
             self.declare_parameter(spec.name, spec.default, descriptor(spec))
         values = {s.name: self.get_parameter(s.name).value for s in self._specs}
         try:
-            self.node_config, planner_config, self.vehicle, self.bounds = build_configs(values, self._specs)
+            self.node_config, planner_config, self.vehicle, self.bounds = build_configs(
+                values, self._specs
+            )
         except ValueError as exc:
             self.get_logger().fatal(f"invalid parameters: {exc}")
             raise
@@ -198,20 +223,31 @@ class PlannerNode(Node):
         control = MutuallyExclusiveCallbackGroup()
         planning = MutuallyExclusiveCallbackGroup()
         cfg = self.node_config
-        self.create_subscription(Odometry, "odom", self._on_odom, qos_profile_sensor_data, callback_group=control)
-        self.create_subscription(PoseStamped, "goal_pose", self._on_goal, 10, callback_group=control)
-        self.create_subscription(MarkerArray, "obstacles", self._on_obstacles, 10, callback_group=control)
-        self._cmd_pub = self.create_publisher(TwistStamped if cfg.cmd_vel_stamped else Twist, "cmd_vel", 10)
+        self.create_subscription(
+            Odometry, "odom", self._on_odom, qos_profile_sensor_data, callback_group=control
+        )
+        self.create_subscription(
+            PoseStamped, "goal_pose", self._on_goal, 10, callback_group=control
+        )
+        self.create_subscription(
+            MarkerArray, "obstacles", self._on_obstacles, 10, callback_group=control
+        )
+        self._cmd_pub = self.create_publisher(
+            TwistStamped if cfg.cmd_vel_stamped else Twist, "cmd_vel", 10
+        )
         self._path_pub = self.create_publisher(Path, "plan", 10)
         self._marker_pub = self.create_publisher(MarkerArray, "~/predicted_obstacles", 10)
         self._diag_pub = self.create_publisher(DiagnosticArray, "/diagnostics", 10)
         period = 1.0 / cfg.control_rate
         self.create_timer(period, self._on_control, callback_group=control)
         self.create_timer(period, self._on_plan, callback_group=planning)
-        self._diag_timer = self.create_timer(cfg.diagnostics_period, self._on_diagnostics, callback_group=control)
+        self._diag_timer = self.create_timer(
+            cfg.diagnostics_period, self._on_diagnostics, callback_group=control
+        )
         self.add_on_set_parameters_callback(self._on_parameters)
         self.get_logger().info(
-            f"ready: N={planner_config.nodes}, slots={planner_config.slots}, control {cfg.control_rate:g} Hz, "
+            f"ready: N={planner_config.nodes}, slots={planner_config.slots}, control "
+            f"{cfg.control_rate:g} Hz, "
             f"cmd_vel {'TwistStamped' if cfg.cmd_vel_stamped else 'Twist'}"
         )
 
@@ -246,7 +282,10 @@ class PlannerNode(Node):
             return
         with self._lock:
             if self._frame and msg.header.frame_id and msg.header.frame_id != self._frame:
-                self._warn("odom_frame", f"odometry frame changed from '{self._frame}' to '{msg.header.frame_id}'")
+                self._warn(
+                    "odom_frame",
+                    f"odometry frame changed from '{self._frame}' to '{msg.header.frame_id}'",
+                )
             self._frame = msg.header.frame_id or self._frame or "odom"
             self._state = state
             self._odom_rx = now
@@ -280,9 +319,15 @@ class PlannerNode(Node):
         """Why a goal cannot be accepted, or an empty string."""
         if not self.bounds.contains(goal.x, goal.y):
             b = self.bounds
-            return f"({goal.x:.2f}, {goal.y:.2f}) is outside the bounds x [{b.x_min}, {b.x_max}], y [{b.y_min}, {b.y_max}]"
+            return (
+                f"({goal.x:.2f}, {goal.y:.2f}) is outside the bounds x [{b.x_min}, {b.x_max}], "
+                f"y [{b.y_min}, {b.y_max}]"
+            )
         for ob in self.planner.tracker.predict(self.now(), inflate=False):
-            if not ob.moving and math.hypot(goal.x - ob.x, goal.y - ob.y) < ob.radius + self.vehicle.radius:
+            if (
+                not ob.moving
+                and math.hypot(goal.x - ob.x, goal.y - ob.y) < ob.radius + self.vehicle.radius
+            ):
                 return f"inside obstacle {ob.ident}"
         return ""
 
@@ -322,9 +367,14 @@ class PlannerNode(Node):
         except ValueError as exc:
             return SetParametersResult(successful=False, reason=str(exc))
         with self._lock:
-            self.node_config = replace(self.node_config, odom_timeout=node.odom_timeout, plan_points=node.plan_points,
-                                       prediction_display=node.prediction_display, warn_period=node.warn_period,
-                                       diagnostics_period=node.diagnostics_period)
+            self.node_config = replace(
+                self.node_config,
+                odom_timeout=node.odom_timeout,
+                plan_points=node.plan_points,
+                prediction_display=node.prediction_display,
+                warn_period=node.warn_period,
+                diagnostics_period=node.diagnostics_period,
+            )
             self._throttle.period = node.warn_period
             self._pending_config = planner
         return SetParametersResult(successful=True)
@@ -369,8 +419,14 @@ class PlannerNode(Node):
         if now - self._last_markers > 0.2:
             self._last_markers = now
             stamp = self.get_clock().now().to_msg()
-            self._marker_pub.publish(conv.obstacle_markers(planner.tracker.predict(now), self._frame, stamp,
-                                                           self.node_config.prediction_display))
+            self._marker_pub.publish(
+                conv.obstacle_markers(
+                    planner.tracker.predict(now),
+                    self._frame,
+                    stamp,
+                    self.node_config.prediction_display,
+                )
+            )
 
     def _publish_plan(self, now: float) -> None:
         """Publish the Path when the plan object changed (empty when cleared)."""
@@ -385,8 +441,11 @@ class PlannerNode(Node):
         if current is not None:
             times, states = current.samples(now, self.node_config.plan_points)
             samples = np.column_stack([times, states])
-        self._path_pub.publish(conv.path_message(samples, self._frame, self.vehicle.offset_d,
-                                                 self.get_clock().now().to_msg()))
+        self._path_pub.publish(
+            conv.path_message(
+                samples, self._frame, self.vehicle.offset_d, self.get_clock().now().to_msg()
+            )
+        )
 
     def _on_control(self) -> None:
         self._guard("control", self._control_step)
@@ -413,8 +472,13 @@ class PlannerNode(Node):
         if not (math.isfinite(v) and math.isfinite(w)):
             self.nonfinite_commands += 1
             v, w = 0.0, 0.0
-        msg = conv.twist_message(v, w, self.node_config.cmd_vel_stamped, self.node_config.base_frame,
-                                 self.get_clock().now().to_msg())
+        msg = conv.twist_message(
+            v,
+            w,
+            self.node_config.cmd_vel_stamped,
+            self.node_config.base_frame,
+            self.get_clock().now().to_msg(),
+        )
         self._cmd_pub.publish(msg)
         self.commands_sent += 1
 
@@ -432,7 +496,9 @@ class PlannerNode(Node):
         if current is not None and current.kind == "optimal" and planner.tracker.tracks:
             times, states = current.samples(now, 50)
             obs = planner.tracker.predict(now)
-            clearance = float(surface_clearance(states, times - now, obs, self.vehicle.radius).min())
+            clearance = float(
+                surface_clearance(states, times - now, obs, self.vehicle.radius).min()
+            )
         with self._lock:
             stale = not self._odom_fresh(now)
             odom_age = now - self._odom_rx
@@ -462,11 +528,25 @@ class PlannerNode(Node):
             ("odom_age_s", odom_age),
             ("plan_kind", current.kind if current is not None else "none"),
             ("plan_mode", current.mode if current is not None else "none"),
-            ("dropped_messages", sum(v for k, v in self._throttle.counts.items() if k.startswith("bad_"))),
-            ("callback_exceptions", sum(v for k, v in self._throttle.counts.items() if k.startswith("exception:"))),
+            (
+                "dropped_messages",
+                sum(v for k, v in self._throttle.counts.items() if k.startswith("bad_")),
+            ),
+            (
+                "callback_exceptions",
+                sum(v for k, v in self._throttle.counts.items() if k.startswith("exception:")),
+            ),
         ]
-        self._diag_pub.publish(conv.diagnostics_message("ugv_ps_planner: planner", level, message, values,
-                                                        self.get_clock().now().to_msg(), self.get_name()))
+        self._diag_pub.publish(
+            conv.diagnostics_message(
+                "ugv_ps_planner: planner",
+                level,
+                message,
+                values,
+                self.get_clock().now().to_msg(),
+                self.get_name(),
+            )
+        )
 
     def stop(self) -> None:
         """Publish zero commands (a few, for lossy links) before shutting down."""
@@ -479,7 +559,10 @@ class PlannerNode(Node):
 
 def _same_goal(a: Goal, b: Goal) -> bool:
     """Goals within 1 mm and 1 mrad are the same (re-sent goals do not restart the plan)."""
-    return math.hypot(a.x - b.x, a.y - b.y) < 1e-3 and abs(math.remainder(a.yaw - b.yaw, 2 * math.pi)) < 1e-3
+    return (
+        math.hypot(a.x - b.x, a.y - b.y) < 1e-3
+        and abs(math.remainder(a.yaw - b.yaw, 2 * math.pi)) < 1e-3
+    )
 
 
 def raise_interrupt(signum: int, frame: Any) -> None:

@@ -4,14 +4,14 @@ from __future__ import annotations
 
 import math
 from pathlib import Path
-from typing import TYPE_CHECKING, Optional, Sequence
+from typing import Optional, Sequence, TYPE_CHECKING
 
 import matplotlib
 
 matplotlib.use("Agg")
+from matplotlib.patches import Circle  # noqa: E402
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
-from matplotlib.patches import Circle  # noqa: E402
 
 from .obstacles import CircleObstacle  # noqa: E402
 from .ugv_problem import UGVSolution, Workspace  # noqa: E402
@@ -21,7 +21,9 @@ if TYPE_CHECKING:  # pragma: no cover
     from .sim import SimResult
 
 
-def draw_obstacles(ax: plt.Axes, obstacles: Sequence[CircleObstacle], times: np.ndarray, label_moving: bool = True) -> None:
+def draw_obstacles(
+    ax: plt.Axes, obstacles: Sequence[CircleObstacle], times: np.ndarray, label_moving: bool = True
+) -> None:
     """Draw static obstacles solid and moving ones as a swept sequence of faded circles.
 
     ``times`` are the instants at which moving obstacles are drawn; the last is drawn solid and
@@ -34,7 +36,16 @@ def draw_obstacles(ax: plt.Axes, obstacles: Sequence[CircleObstacle], times: np.
         centres = ob.position(times)
         for k, (cx, cy) in enumerate(centres):
             alpha = 0.08 + 0.5 * k / max(len(times) - 1, 1)
-            ax.add_patch(Circle((cx, cy), ob.radius, facecolor="tab:red", edgecolor="none", alpha=alpha, zorder=2))
+            ax.add_patch(
+                Circle(
+                    (cx, cy),
+                    ob.radius,
+                    facecolor="tab:red",
+                    edgecolor="none",
+                    alpha=alpha,
+                    zorder=2,
+                )
+            )
         ax.plot(centres[:, 0], centres[:, 1], color="tab:red", lw=0.8, ls=":", zorder=2)
         ax.annotate(
             "",
@@ -59,12 +70,31 @@ def plot_solution(
     ax = fig.add_subplot(grid[:, 0])
     snapshots = np.linspace(0.0, solution.tf, 8)
     draw_obstacles(ax, solution.obstacles, snapshots)
-    ax.plot(xs[:, 0], xs[:, 1], color="tab:blue", lw=2, label="trajectory (interpolated)", zorder=4)
-    ax.plot(solution.x[:, 0], solution.x[:, 1], "o", color="tab:orange", ms=4, label=f"CGL nodes (N = {solution.n})", zorder=5)
+    ax.plot(
+        xs[:, 0], xs[:, 1], color="tab:blue", lw=2, label="trajectory (interpolated)", zorder=4
+    )
+    ax.plot(
+        solution.x[:, 0],
+        solution.x[:, 1],
+        "o",
+        color="tab:orange",
+        ms=4,
+        label=f"CGL nodes (N = {solution.n})",
+        zorder=5,
+    )
     # Vehicle footprint at the snapshot times, matching the obstacle snapshots.
     for k, p in enumerate(solution.state(snapshots)):
         alpha = 0.1 + 0.5 * k / (len(snapshots) - 1)
-        ax.add_patch(Circle((p[0], p[1]), solution.vehicle_radius, fill=False, ec="tab:blue", alpha=alpha, zorder=4))
+        ax.add_patch(
+            Circle(
+                (p[0], p[1]),
+                solution.vehicle_radius,
+                fill=False,
+                ec="tab:blue",
+                alpha=alpha,
+                zorder=4,
+            )
+        )
     ax.plot(*xs[0, :2], "s", color="tab:green", ms=8, label="start", zorder=6)
     if goal_xy is not None:
         ax.plot(goal_xy[0], goal_xy[1], "*", color="tab:green", ms=14, label="goal", zorder=6)
@@ -79,9 +109,12 @@ def plot_solution(
     ax.grid(alpha=0.3)
     ax.legend(loc="upper left", fontsize=8)
     verdict = "ok" if solution.success else "FAILED"
-    clearance = "n/a" if not np.isfinite(solution.min_clearance) else f"{solution.min_clearance:.3f} m"
+    clearance = (
+        "n/a" if not np.isfinite(solution.min_clearance) else f"{solution.min_clearance:.3f} m"
+    )
     ax.set_title(
-        f"{title}\n{verdict} ({solution.status}), tf = {solution.tf:.3f} s, J = {solution.cost:.3f}, "
+        f"{title}\n{verdict} ({solution.status}), tf = {solution.tf:.3f} s, J = "
+        f"{solution.cost:.3f}, "
         f"min clearance {clearance}, {solution.solve_time * 1e3:.1f} ms",
         fontsize=9,
     )
@@ -108,10 +141,15 @@ def plot_solution(
     if solution.obstacles:
         from .obstacles import surface_clearance
 
-        clear = surface_clearance(xs, times, solution.obstacles, solution.vehicle_radius).min(axis=1)
+        clear = surface_clearance(xs, times, solution.obstacles, solution.vehicle_radius).min(
+            axis=1
+        )
         ax_c.plot(times, clear, color="tab:purple", label="min surface clearance [m]")
         ax_c.axhline(0.0, color="k", lw=0.8)
-        ax_c.set_ylim(min(-0.1, float(clear.min()) - 0.1), max(1.0, min(float(np.percentile(clear, 60)), 10.0)))
+        ax_c.set_ylim(
+            min(-0.1, float(clear.min()) - 0.1),
+            max(1.0, min(float(np.percentile(clear, 60)), 10.0)),
+        )
         ax_c.legend(fontsize=8)
     else:
         ax_c.text(0.5, 0.5, "no obstacles", ha="center", va="center", transform=ax_c.transAxes)
@@ -146,15 +184,49 @@ def plot_run(result: "SimResult", scenario: "Scenario", path: str) -> str:
         colour = cmap(n / max(len(snaps) - 1, 1))
         for j, ob in enumerate(scenario.obstacles):
             if ob.moving and result.obstacle_present[k, j]:
-                ax.add_patch(Circle(result.obstacle_centres[k, j], ob.radius, fc=colour, ec="k", lw=0.5, alpha=0.45, zorder=3))
+                ax.add_patch(
+                    Circle(
+                        result.obstacle_centres[k, j],
+                        ob.radius,
+                        fc=colour,
+                        ec="k",
+                        lw=0.5,
+                        alpha=0.45,
+                        zorder=3,
+                    )
+                )
         ax.add_patch(Circle(states[k, :2], veh.radius, fc="none", ec=colour, lw=1.5, zorder=5))
-        ax.annotate(f"{times[k]:.1f}s", states[k, :2], fontsize=7, xytext=(4, 4), textcoords="offset points", zorder=6)
-    ax.plot(states[:, 0], states[:, 1], color="tab:blue", lw=2, label=f"executed ({result.metrics['planner']})", zorder=4)
+        ax.annotate(
+            f"{times[k]:.1f}s",
+            states[k, :2],
+            fontsize=7,
+            xytext=(4, 4),
+            textcoords="offset points",
+            zorder=6,
+        )
+    ax.plot(
+        states[:, 0],
+        states[:, 1],
+        color="tab:blue",
+        lw=2,
+        label=f"executed ({result.metrics['planner']})",
+        zorder=4,
+    )
     for t_goal, (gx, gy, _) in result.goals:
-        ax.plot(gx, gy, "*", color="tab:green", ms=14, zorder=6, label="goal" if t_goal == 0 else f"goal from {t_goal:.1f}s")
+        ax.plot(
+            gx,
+            gy,
+            "*",
+            color="tab:green",
+            ms=14,
+            zorder=6,
+            label="goal" if t_goal == 0 else f"goal from {t_goal:.1f}s",
+        )
     ax.plot(*states[0, :2], "s", color="tab:green", ms=8, label="start", zorder=6)
     if math.isfinite(scenario.sensing_range):
-        ax.add_patch(Circle(states[0, :2], scenario.sensing_range, fill=False, ls="--", ec="0.6", lw=0.8))
+        ax.add_patch(
+            Circle(states[0, :2], scenario.sensing_range, fill=False, ls="--", ec="0.6", lw=0.8)
+        )
     ax.set_aspect("equal")
     everything = [states[:, :2]]
     for j in range(result.obstacle_centres.shape[1]):
@@ -174,10 +246,13 @@ def plot_run(result: "SimResult", scenario: "Scenario", path: str) -> str:
     m = result.metrics
     ttg = f"{m['time_to_goal']:.2f} s" if m["time_to_goal"] is not None else "not reached"
     clear = "n/a" if m["min_clearance"] is None else f"{m['min_clearance']:.3f} m"
-    ax.set_title(f"{scenario.name}: {'reached' if m['reached'] else 'NOT reached'} in {ttg}, "
-                 f"collisions {m['collisions']}, min clearance {clear}\n"
-                 f"replans {m['replans']}, failures {m['solver_failures']}, fallbacks {m['fallbacks']} "
-                 "(circles: vehicle and movers at the same instants)", fontsize=9)
+    ax.set_title(
+        f"{scenario.name}: {'reached' if m['reached'] else 'NOT reached'} in {ttg}, "
+        f"collisions {m['collisions']}, min clearance {clear}\n"
+        f"replans {m['replans']}, failures {m['solver_failures']}, fallbacks {m['fallbacks']} "
+        "(circles: vehicle and movers at the same instants)",
+        fontsize=9,
+    )
     ax_c = fig.add_subplot(grid[0, 1])
     clearance = np.where(np.isfinite(result.clearance), result.clearance, np.nan)
     ax_c.plot(times, clearance, color="tab:purple")
@@ -206,7 +281,9 @@ def plot_run(result: "SimResult", scenario: "Scenario", path: str) -> str:
     return path
 
 
-def animate_run(result: "SimResult", scenario: "Scenario", path: str, fps: int = 10, max_frames: int = 160) -> str:
+def animate_run(
+    result: "SimResult", scenario: "Scenario", path: str, fps: int = 10, max_frames: int = 160
+) -> str:
     """Animated GIF: the vehicle, the obstacles and the current plan as it evolves."""
     from matplotlib.animation import FuncAnimation, PillowWriter
 
@@ -214,7 +291,10 @@ def animate_run(result: "SimResult", scenario: "Scenario", path: str, fps: int =
     frames = np.linspace(0, len(times) - 1, min(max_frames, len(times))).astype(int)
     plan_times = np.array([p[0] for p in result.plans]) if result.plans else np.zeros(0)
     fig, ax = plt.subplots(figsize=(7, 7))
-    pts = np.vstack([states[:, :2]] + [result.obstacle_centres[:, j, :] for j in range(result.obstacle_centres.shape[1])])
+    pts = np.vstack(
+        [states[:, :2]]
+        + [result.obstacle_centres[:, j, :] for j in range(result.obstacle_centres.shape[1])]
+    )
     lo, hi = pts.min(axis=0) - 3, pts.max(axis=0) + 3
     veh = scenario.vehicle
 
@@ -224,18 +304,39 @@ def animate_run(result: "SimResult", scenario: "Scenario", path: str, fps: int =
         t = times[k]
         for j, ob in enumerate(scenario.obstacles):
             if result.obstacle_present[k, j]:
-                ax.add_patch(Circle(result.obstacle_centres[k, j], ob.radius,
-                                    color="tab:red" if ob.moving else "0.35", alpha=0.6))
+                ax.add_patch(
+                    Circle(
+                        result.obstacle_centres[k, j],
+                        ob.radius,
+                        color="tab:red" if ob.moving else "0.35",
+                        alpha=0.6,
+                    )
+                )
         if math.isfinite(scenario.sensing_range):
-            ax.add_patch(Circle(states[k, :2], scenario.sensing_range, fill=False, ls="--", ec="0.7"))
+            ax.add_patch(
+                Circle(states[k, :2], scenario.sensing_range, fill=False, ls="--", ec="0.7")
+            )
         ax.plot(states[: k + 1, 0], states[: k + 1, 1], color="tab:blue", lw=1.5)
         if plan_times.size:
             i = int(np.searchsorted(plan_times, t, side="right")) - 1
             if i >= 0:
-                ax.plot(result.plans[i][1][:, 1], result.plans[i][1][:, 2], color="tab:orange", lw=1.5, label="current plan")
+                ax.plot(
+                    result.plans[i][1][:, 1],
+                    result.plans[i][1][:, 2],
+                    color="tab:orange",
+                    lw=1.5,
+                    label="current plan",
+                )
         ax.add_patch(Circle(states[k, :2], veh.radius, fc="tab:blue", alpha=0.8))
         yaw = states[k, 2]
-        ax.arrow(states[k, 0], states[k, 1], 1.2 * math.cos(yaw), 1.2 * math.sin(yaw), width=0.05, color="k")
+        ax.arrow(
+            states[k, 0],
+            states[k, 1],
+            1.2 * math.cos(yaw),
+            1.2 * math.sin(yaw),
+            width=0.05,
+            color="k",
+        )
         active_goal = [g for g in result.goals if g[0] <= t][-1][1]
         ax.plot(active_goal[0], active_goal[1], "*", color="tab:green", ms=14)
         ax.set_xlim(lo[0], hi[0])

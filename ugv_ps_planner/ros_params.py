@@ -9,23 +9,39 @@ means automatic, ``vehicle.a_lat`` 0 means no lateral-acceleration limit.
 
 from __future__ import annotations
 
+from dataclasses import dataclass, fields, MISSING
 import math
 import re
-from dataclasses import MISSING, dataclass, fields
-from typing import Any, Dict, List, Optional, Tuple, Type
+from typing import Any, Dict, List, Tuple, Type
 
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
 
 #: (low, high) of numeric parameters; others are only checked by their dataclass.
 RANGES: Dict[str, Tuple[float, float]] = {
-    "nodes": (2, 200), "slots": (0, 64), "check_points": (-1, 50),
-    "replan_period": (0.01, 10.0), "solve_budget": (1e-4, 5.0), "horizon": (0.5, 120.0),
-    "max_free_time": (0.5, 600.0), "margin": (0.0, 5.0), "goal_tolerance": (0.01, 10.0),
-    "yaw_tolerance": (0.01, 3.15), "control_authority": (0.1, 1.0), "command_latency": (0.0, 2.0),
-    "control_rate": (1.0, 200.0), "odom_timeout": (0.01, 10.0), "diagnostics_period": (0.05, 60.0),
-    "plan_points": (2, 1000), "vehicle.radius": (0.01, 20.0), "vehicle.v_max": (0.01, 100.0),
-    "vehicle.omega_max": (0.01, 100.0), "vehicle.accel_max": (0.01, 100.0), "vehicle.alpha_max": (0.01, 100.0),
-    "vehicle.offset_d": (0.0, 10.0), "vehicle.a_lat": (0.0, 100.0), "vehicle.v_min": (-100.0, 0.0),
+    "nodes": (2, 200),
+    "slots": (0, 64),
+    "check_points": (-1, 50),
+    "replan_period": (0.01, 10.0),
+    "solve_budget": (1e-4, 5.0),
+    "horizon": (0.5, 120.0),
+    "max_free_time": (0.5, 600.0),
+    "margin": (0.0, 5.0),
+    "goal_tolerance": (0.01, 10.0),
+    "yaw_tolerance": (0.01, 3.15),
+    "control_authority": (0.1, 1.0),
+    "command_latency": (0.0, 2.0),
+    "control_rate": (1.0, 200.0),
+    "odom_timeout": (0.01, 10.0),
+    "diagnostics_period": (0.05, 60.0),
+    "plan_points": (2, 1000),
+    "vehicle.radius": (0.01, 20.0),
+    "vehicle.v_max": (0.01, 100.0),
+    "vehicle.omega_max": (0.01, 100.0),
+    "vehicle.accel_max": (0.01, 100.0),
+    "vehicle.alpha_max": (0.01, 100.0),
+    "vehicle.offset_d": (0.0, 10.0),
+    "vehicle.a_lat": (0.0, 100.0),
+    "vehicle.v_min": (-100.0, 0.0),
 }
 
 
@@ -74,13 +90,24 @@ def _ros_default(group: str, name: str, value: Any) -> Any:
         return 0.0
     if group == "vehicle" and name == "v_min" and value is None:
         return -1.0  # placeholder: replaced by -v_max in vehicle_specs
-    if isinstance(value, int) and not isinstance(value, bool) and group != "planner" and name not in ("slots", "nodes"):
+    if (
+        isinstance(value, int)
+        and not isinstance(value, bool)
+        and group != "planner"
+        and name not in ("slots", "nodes")
+    ):
         return float(value) if name not in ("plan_points",) else value
     return value
 
 
-def specs_for(cls: Type, group: str, prefix: str = "", read_only: bool = False,
-              skip: Tuple[str, ...] = (), instance: Any = None) -> List[ParamSpec]:
+def specs_for(
+    cls: Type,
+    group: str,
+    prefix: str = "",
+    read_only: bool = False,
+    skip: Tuple[str, ...] = (),
+    instance: Any = None,
+) -> List[ParamSpec]:
     """Parameter specs for every scalar field of ``cls`` (defaults from ``instance`` if given)."""
     docs = field_docs(cls)
     out = []
@@ -95,8 +122,16 @@ def specs_for(cls: Type, group: str, prefix: str = "", read_only: bool = False,
             continue
         if not isinstance(value, (bool, int, float, str)) and value is not None:
             continue
-        out.append(ParamSpec(prefix + f.name, _ros_default(group, f.name, value), docs.get(f.name, f.name), group,
-                             f.name, read_only))
+        out.append(
+            ParamSpec(
+                prefix + f.name,
+                _ros_default(group, f.name, value),
+                docs.get(f.name, f.name),
+                group,
+                f.name,
+                read_only,
+            )
+        )
     return out
 
 
@@ -106,9 +141,15 @@ def descriptor(spec: ParamSpec) -> ParameterDescriptor:
     bounds = RANGES.get(spec.name)
     if bounds is not None and not isinstance(spec.default, bool):
         if isinstance(spec.default, int):
-            d.integer_range = [IntegerRange(from_value=int(bounds[0]), to_value=int(bounds[1]), step=1)]
+            d.integer_range = [
+                IntegerRange(from_value=int(bounds[0]), to_value=int(bounds[1]), step=1)
+            ]
         elif isinstance(spec.default, float) and math.isfinite(spec.default):
-            d.floating_point_range = [FloatingPointRange(from_value=float(bounds[0]), to_value=float(bounds[1]), step=0.0)]
+            d.floating_point_range = [
+                FloatingPointRange(
+                    from_value=float(bounds[0]), to_value=float(bounds[1]), step=0.0
+                )
+            ]
     return d
 
 

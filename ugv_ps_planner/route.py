@@ -11,8 +11,8 @@ string pulling.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
+import math
 from typing import Optional, Sequence, Tuple
 
 import numpy as np
@@ -39,14 +39,18 @@ class Route:
         seg = np.hypot(*np.diff(self.points, axis=0).T)
         arc = np.concatenate([[0.0], np.cumsum(seg)])
         d = float(np.clip(distance, 0.0, arc[-1]))
-        return np.array([np.interp(d, arc, self.points[:, 0]), np.interp(d, arc, self.points[:, 1])])
+        return np.array(
+            [np.interp(d, arc, self.points[:, 0]), np.interp(d, arc, self.points[:, 1])]
+        )
 
     def remaining_after(self, distance: float) -> float:
         """Route length left after ``distance`` metres."""
         return max(self.length - distance, 0.0)
 
 
-def segment_clear(p: FloatArray, q: FloatArray, obstacles: Sequence[CircleObstacle], clearance: float) -> bool:
+def segment_clear(
+    p: FloatArray, q: FloatArray, obstacles: Sequence[CircleObstacle], clearance: float
+) -> bool:
     """True when the segment ``p -> q`` keeps ``clearance`` from every circle."""
     if not obstacles:
         return True
@@ -54,7 +58,11 @@ def segment_clear(p: FloatArray, q: FloatArray, obstacles: Sequence[CircleObstac
     radii = np.array([o.radius for o in obstacles]) + clearance
     d = q - p
     length2 = float(d @ d)
-    s = np.clip(((centres - p) @ d) / length2, 0.0, 1.0) if length2 > 0 else np.zeros(len(obstacles))
+    s = (
+        np.clip(((centres - p) @ d) / length2, 0.0, 1.0)
+        if length2 > 0
+        else np.zeros(len(obstacles))
+    )
     closest = p[None, :] + s[:, None] * d[None, :]
     return bool(np.all(np.hypot(*(centres - closest).T) >= radii))
 
@@ -72,7 +80,9 @@ class GridRouter:
         Inflation of every circle (vehicle radius plus a margin), m.
     """
 
-    def __init__(self, workspace: Workspace, resolution: float = 0.5, clearance: float = 0.6) -> None:
+    def __init__(
+        self, workspace: Workspace, resolution: float = 0.5, clearance: float = 0.6
+    ) -> None:
         if resolution <= 0 or not math.isfinite(resolution):
             raise ValueError(f"resolution must be > 0, got {resolution}")
         self.workspace = workspace
@@ -107,7 +117,7 @@ class GridRouter:
             i0, i1 = max(0, -di), self.nx - max(0, di)
             j0, j1 = max(0, -dj), self.ny - max(0, dj)
             a = index[i0:i1, j0:j1]
-            b = index[i0 + di : i1 + di, j0 + dj : j1 + dj]
+            b = index[i0 + di:i1 + di, j0 + dj:j1 + dj]
             fa = free.ravel()[a.ravel()]
             fb = free.ravel()[b.ravel()]
             ok = fa & fb
@@ -153,7 +163,12 @@ class GridRouter:
             for di in (-1, 0, 1):
                 for dj in (-1, 0, 1):
                     ni, nj = i + di, j + dj
-                    if (di or dj) and 0 <= ni < self.nx and 0 <= nj < self.ny and field[ni, nj] < best_val:
+                    if (
+                        (di or dj)
+                        and 0 <= ni < self.nx
+                        and 0 <= nj < self.ny
+                        and field[ni, nj] < best_val
+                    ):
                         best, best_val = (ni, nj), field[ni, nj]
             if best is None:
                 return None
@@ -169,7 +184,9 @@ class GridRouter:
         i = 0
         while i < len(pts) - 1:
             j = len(pts) - 1
-            while j > i + 1 and not segment_clear(pts[i], pts[j], obstacles, self.clearance * 0.999):
+            while j > i + 1 and not segment_clear(
+                pts[i], pts[j], obstacles, self.clearance * 0.999
+            ):
                 j -= 1
             out.append(pts[j])
             i = j

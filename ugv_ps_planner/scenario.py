@@ -3,7 +3,8 @@
 Version 1 (open-loop solve)::
 
     name: seed-large-obstacle
-    vehicle: {radius: 0.42, offset_d: 0.0, v_max: 3.0, omega_max: 10.0, accel_max: 5.0, alpha_max: 5.0}
+    vehicle: {radius: 0.42, offset_d: 0.0, v_max: 3.0, omega_max: 10.0, accel_max: 5.0, alpha_max:
+    5.0}
     bounds: {x: [-50, 50], y: [-50, 50]}
     start: {x: 0.0, y: 0.0, yaw: 0.7853981634, v: 0.0, omega: 0.0}
     goal: {x: 30.0, y: 30.0, yaw: 0.7853981634}
@@ -30,7 +31,8 @@ Version 2 (closed-loop simulation) adds, all optional::
     sim: {dt: 0.01, control_rate: 20.0, sensing_rate: 10.0}
     goal_changes: [{t: 6.0, x: 10.0, y: 25.0, yaw: 1.57}]
     obstacles:
-      - {radius: 1.0, waypoints: [[0, 10, 0], [5, 10, 10], [9, 0, 10]]}  # piecewise linear, holds the last
+      - {radius: 1.0, waypoints: [[0, 10, 0], [5, 10, 10], [9, 0, 10]]}  # piecewise linear, holds
+      the last
       - {x: 8, y: 8, radius: 1.0, appear_at: 4.0}                        # pops up at t = 4 s
 
 A waypoint obstacle has no ``x``/``y``/``vx``/``vy``: its track gives its position (held before
@@ -45,17 +47,17 @@ planner settings the planner rejects.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field, fields
+import math
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, Dict, List, Mapping, Optional, Sequence, Tuple
+from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple, TYPE_CHECKING
 
 import numpy as np
 import yaml
 
 from .model import VehicleParams
 from .obstacles import CircleObstacle
-from .ugv_problem import OBJECTIVES, Goal, UGVProblemConfig, Workspace
+from .ugv_problem import Goal, OBJECTIVES, UGVProblemConfig, Workspace
 
 if TYPE_CHECKING:  # pragma: no cover
     from .planner import PlannerConfig
@@ -76,13 +78,15 @@ obstacles:
 
 
 #: The main job's default: the same seed case in closed loop (limited sensing, noise, latency).
-DEFAULT_CLOSED_LOOP_SCENARIO = DEFAULT_SCENARIO.replace("name: seed-large-obstacle", "name: seed-moving-closed-loop") + """\
+DEFAULT_CLOSED_LOOP_SCENARIO = (
+    DEFAULT_SCENARIO.replace("name: seed-large-obstacle", "name: seed-moving-closed-loop") + """\
 sensing_range: 15.0
 time_limit: 40.0
 seed: 1
 latency: 0.03
 noise: {odom_pos: 0.01, odom_yaw: 0.005, obstacle_pos: 0.05}
 """
+)
 
 
 class ScenarioError(ValueError):
@@ -116,7 +120,9 @@ class ObstacleSpec:
         if self.waypoints is None:
             return np.stack([self.x + self.vx * times, self.y + self.vy * times], axis=-1)
         w = np.asarray(self.waypoints, dtype=float)
-        return np.stack([np.interp(times, w[:, 0], w[:, 1]), np.interp(times, w[:, 0], w[:, 2])], axis=-1)
+        return np.stack(
+            [np.interp(times, w[:, 0], w[:, 1]), np.interp(times, w[:, 0], w[:, 2])], axis=-1
+        )
 
     def velocity(self, t: float) -> Tuple[float, float]:
         """Velocity at time ``t`` (the current segment's for a waypoint track)."""
@@ -197,7 +203,10 @@ class Scenario:
 
         Obstacle slots default to the number of obstacles (at least one).
         """
-        values: Dict[str, Any] = {"objective": self.objective, "slots": max(1, len(self.obstacles))}
+        values: Dict[str, Any] = {
+            "objective": self.objective,
+            "slots": max(1, len(self.obstacles)),
+        }
         values.update(self.ocp)
         values.update({k: v for k, v in overrides.items() if v is not None})
         return UGVProblemConfig(**values)
@@ -218,19 +227,26 @@ class _Checker:
         """Return an error for field ``where``."""
         return ScenarioError(f"{self.source}: {where}: {message}")
 
-    def mapping(self, value: Any, where: str, allowed: Sequence[str], required: Sequence[str] = ()) -> Mapping[str, Any]:
+    def mapping(
+        self, value: Any, where: str, allowed: Sequence[str], required: Sequence[str] = ()
+    ) -> Mapping[str, Any]:
         """Check that ``value`` is a mapping with only ``allowed`` keys and all ``required``."""
         if not isinstance(value, Mapping):
             raise self.fail(where, f"must be a mapping, got {type(value).__name__}")
         for key in value:
             if key not in allowed:
-                raise self.fail(f"{where}.{key}" if where else str(key), f"unknown key (allowed: {', '.join(allowed)})")
+                raise self.fail(
+                    f"{where}.{key}" if where else str(key),
+                    f"unknown key (allowed: {', '.join(allowed)})",
+                )
         for key in required:
             if key not in value:
                 raise self.fail(f"{where}.{key}" if where else str(key), "missing required key")
         return value
 
-    def number(self, value: Any, where: str, positive: bool = False, non_negative: bool = False) -> float:
+    def number(
+        self, value: Any, where: str, positive: bool = False, non_negative: bool = False
+    ) -> float:
         """Check a finite real number (booleans are not numbers here)."""
         if isinstance(value, bool) or not isinstance(value, (int, float)):
             raise self.fail(where, f"must be a number, got {value!r}")
@@ -260,8 +276,23 @@ class _Checker:
 
 
 TOP_LEVEL_KEYS = (
-    "name", "description", "vehicle", "bounds", "start", "goal", "objective", "obstacles", "ocp",
-    "sensing_range", "time_limit", "seed", "latency", "noise", "planner", "sim", "goal_changes",
+    "name",
+    "description",
+    "vehicle",
+    "bounds",
+    "start",
+    "goal",
+    "objective",
+    "obstacles",
+    "ocp",
+    "sensing_range",
+    "time_limit",
+    "seed",
+    "latency",
+    "noise",
+    "planner",
+    "sim",
+    "goal_changes",
 )
 VEHICLE_KEYS = tuple(f.name for f in fields(VehicleParams))
 STATE_KEYS = ("x", "y", "yaw", "v", "omega")
@@ -300,7 +331,9 @@ def _obstacle(chk: _Checker, raw: Any, where: str, allowed: Sequence[str]) -> Di
     if has_track:
         for key in ("x", "y", "vx", "vy"):
             if key in data:
-                raise chk.fail(f"{where}.{key}", "not allowed with waypoints (the track gives the position)")
+                raise chk.fail(
+                    f"{where}.{key}", "not allowed with waypoints (the track gives the position)"
+                )
     else:
         for key in ("x", "y"):
             if key not in data:
@@ -354,7 +387,9 @@ def _planner_block(chk: _Checker, raw: Any) -> Dict[str, Any]:
     allowed = tuple(PlannerConfig.field_names()) + ("tracker",)
     data = dict(chk.mapping(raw, "planner", allowed))
     if "tracker" in data:
-        chk.mapping(data["tracker"], "planner.tracker", tuple(f.name for f in fields(TrackerConfig)))
+        chk.mapping(
+            data["tracker"], "planner.tracker", tuple(f.name for f in fields(TrackerConfig))
+        )
     if "sensing_range" in data and data["sensing_range"] is not None:
         chk.number(data["sensing_range"], "planner.sensing_range", positive=True)
     try:
@@ -364,8 +399,13 @@ def _planner_block(chk: _Checker, raw: Any) -> Dict[str, Any]:
     return data
 
 
-def _goal_changes(chk: _Checker, raw: Any, workspace: Workspace, statics: Sequence[Tuple[str, CircleObstacle]],
-                  vehicle: VehicleParams) -> List[Tuple[float, Goal]]:
+def _goal_changes(
+    chk: _Checker,
+    raw: Any,
+    workspace: Workspace,
+    statics: Sequence[Tuple[str, CircleObstacle]],
+    vehicle: VehicleParams,
+) -> List[Tuple[float, Goal]]:
     """Parse ``goal_changes: [{t, x, y, yaw[, v, omega]}, ...]``."""
     if not isinstance(raw, list):
         raise chk.fail("goal_changes", f"must be a list, got {type(raw).__name__}")
@@ -381,7 +421,18 @@ def _goal_changes(chk: _Checker, raw: Any, workspace: Workspace, statics: Sequen
         for name, ob in statics:
             if math.hypot(values["x"] - ob.x, values["y"] - ob.y) < ob.radius + vehicle.radius:
                 raise chk.fail(where, f"inside static obstacle {name}")
-        out.append((values["t"], Goal(values["x"], values["y"], values["yaw"], values.get("v", 0.0), values.get("omega", 0.0))))
+        out.append(
+            (
+                values["t"],
+                Goal(
+                    values["x"],
+                    values["y"],
+                    values["yaw"],
+                    values.get("v", 0.0),
+                    values.get("omega", 0.0),
+                ),
+            )
+        )
     return out
 
 
@@ -412,17 +463,22 @@ def check_placement(
         if not workspace.contains(pose["x"], pose["y"]):
             raise chk.fail(
                 where,
-                f"({pose['x']}, {pose['y']}) is outside the bounds x [{workspace.x_min}, {workspace.x_max}], "
+                f"({pose['x']}, {pose['y']}) is outside the bounds x [{workspace.x_min}, "
+                f"{workspace.x_max}], "
                 f"y [{workspace.y_min}, {workspace.y_max}]",
             )
     for name, ob, present in obstacles:
         gap = math.hypot(start["x"] - ob.x, start["y"] - ob.y) - ob.radius - vehicle.radius
         if gap < 0 and present:
-            raise chk.fail("start", f"inside obstacle {name} (surface clearance {gap:.3f} m at t = 0)")
+            raise chk.fail(
+                "start", f"inside obstacle {name} (surface clearance {gap:.3f} m at t = 0)"
+            )
         if not ob.moving:
             gap = math.hypot(goal["x"] - ob.x, goal["y"] - ob.y) - ob.radius - vehicle.radius
             if gap < 0:
-                raise chk.fail("goal", f"inside static obstacle {name} (surface clearance {gap:.3f} m)")
+                raise chk.fail(
+                    "goal", f"inside static obstacle {name} (surface clearance {gap:.3f} m)"
+                )
 
 
 def parse_scenario(data: Any, source: str = "<scenario>") -> Scenario:
@@ -455,13 +511,17 @@ def parse_scenario(data: Any, source: str = "<scenario>") -> Scenario:
     for i, o in enumerate(obstacles):
         circle = o.at_start()
         if o.moving and not circle.moving:  # a track that is momentarily at rest still moves
-            circle = CircleObstacle(circle.x, circle.y, circle.radius, 1e-9, 0.0, ident=circle.ident)
+            circle = CircleObstacle(
+                circle.x, circle.y, circle.radius, 1e-9, 0.0, ident=circle.ident
+            )
         placed.append((f"obstacles[{i}]", circle, o.appear_at <= 0.0))
     check_placement(chk, workspace, vehicle, start, goal, placed)
     sensing_range = top.get("sensing_range", math.inf)
     if sensing_range is None:
         sensing_range = math.inf
-    elif not (isinstance(sensing_range, float) and math.isinf(sensing_range) and sensing_range > 0):
+    elif not (
+        isinstance(sensing_range, float) and math.isinf(sensing_range) and sensing_range > 0
+    ):
         sensing_range = chk.number(sensing_range, "sensing_range", positive=True)
     time_limit = chk.number(top.get("time_limit", 60.0), "time_limit", positive=True)
     seed = top.get("seed", 0)
@@ -469,14 +529,21 @@ def parse_scenario(data: Any, source: str = "<scenario>") -> Scenario:
         raise chk.fail("seed", f"must be an integer >= 0, got {seed!r}")
     latency = chk.number(top.get("latency", 0.0), "latency", non_negative=True)
     noise_raw = chk.mapping(top.get("noise", {}) or {}, "noise", NOISE_KEYS)
-    noise = NoiseSpec(**{k: chk.number(v, f"noise.{k}", non_negative=True) for k, v in noise_raw.items()})
+    noise = NoiseSpec(
+        **{k: chk.number(v, f"noise.{k}", non_negative=True) for k, v in noise_raw.items()}
+    )
     sim_raw = chk.mapping(top.get("sim", {}) or {}, "sim", SIM_KEYS)
     sim = SimSpec(**{k: chk.number(v, f"sim.{k}", positive=True) for k, v in sim_raw.items()})
     if sim.dt > 1.0 / sim.control_rate:
-        raise chk.fail("sim.dt", f"must not exceed the control period 1/control_rate = {1.0 / sim.control_rate}")
+        raise chk.fail(
+            "sim.dt",
+            f"must not exceed the control period 1/control_rate = {1.0 / sim.control_rate}",
+        )
     planner = _planner_block(chk, top.get("planner", {}) or {})
     statics = [(name, c) for name, c, _ in placed if not c.moving]
-    goal_changes = _goal_changes(chk, top.get("goal_changes", []) or [], workspace, statics, vehicle)
+    goal_changes = _goal_changes(
+        chk, top.get("goal_changes", []) or [], workspace, statics, vehicle
+    )
     start_state = np.array([start[k] if k in start else 0.0 for k in STATE_KEYS])
     goal_pose = Goal(goal["x"], goal["y"], goal["yaw"], goal.get("v", 0.0), goal.get("omega", 0.0))
     return Scenario(
@@ -517,7 +584,9 @@ def read_yaml(path: Optional[str]) -> Tuple[Any, str]:
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         where = f"line {mark.line + 1}, column {mark.column + 1}" if mark is not None else "syntax"
-        raise ScenarioError(f"{source}: {where}: invalid YAML ({getattr(exc, 'problem', None) or exc})") from None
+        raise ScenarioError(
+            f"{source}: {where}: invalid YAML ({getattr(exc, 'problem', None) or exc})"
+        ) from None
 
 
 def load_scenario(path: Optional[str] = None) -> Scenario:

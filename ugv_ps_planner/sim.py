@@ -25,19 +25,19 @@ from __future__ import annotations
 
 import argparse
 import collections
+from dataclasses import dataclass, field, replace
 import json
 import math
-import sys
-from dataclasses import dataclass, field, replace
 from pathlib import Path
+import sys
 from typing import Any, Callable, Deque, Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 from numpy.typing import NDArray
 
 from .interfaces import LocalPlanner, ObstacleObservation, StateEstimate
-from .model import VehicleParams, step_toward
-from .scenario import ObstacleSpec, Scenario, ScenarioError, load_scenario
+from .model import step_toward, VehicleParams
+from .scenario import load_scenario, ObstacleSpec, Scenario, ScenarioError
 
 FloatArray = NDArray[np.float64]
 PLANNERS = ("ps", "yuan_shim", "dwa")
@@ -64,7 +64,10 @@ class DiffDriveBase:
         while self._queue and self._queue[0][0] <= now + 1e-12:
             _, v, w = self._queue.popleft()
             veh = self.vehicle
-            self._cmd = (float(np.clip(v, veh.speed_min, veh.v_max)), float(np.clip(w, -veh.omega_max, veh.omega_max)))
+            self._cmd = (
+                float(np.clip(v, veh.speed_min, veh.v_max)),
+                float(np.clip(w, -veh.omega_max, veh.omega_max)),
+            )
         self.x = step_toward(self.x, self._cmd[0], self._cmd[1], dt, self.vehicle)
 
 
@@ -113,9 +116,16 @@ class SimResult:
     def save(self, path: str) -> None:
         """Write the run to an ``.npz`` file (metrics as JSON inside)."""
         np.savez_compressed(
-            path, metrics=json.dumps(self.metrics), times=self.times, states=self.states, commands=self.commands,
-            clearance=self.clearance, obstacle_centres=self.obstacle_centres, obstacle_present=self.obstacle_present,
-            goals=json.dumps(self.goals), solve_times=np.asarray(self.solve_times, dtype=float),
+            path,
+            metrics=json.dumps(self.metrics),
+            times=self.times,
+            states=self.states,
+            commands=self.commands,
+            clearance=self.clearance,
+            obstacle_centres=self.obstacle_centres,
+            obstacle_present=self.obstacle_present,
+            goals=json.dumps(self.goals),
+            solve_times=np.asarray(self.solve_times, dtype=float),
         )
 
     @classmethod
@@ -123,8 +133,12 @@ class SimResult:
         """Read a run written by :meth:`save`."""
         with np.load(path, allow_pickle=False) as data:
             return cls(
-                metrics=json.loads(str(data["metrics"])), times=data["times"], states=data["states"],
-                commands=data["commands"], clearance=data["clearance"], obstacle_centres=data["obstacle_centres"],
+                metrics=json.loads(str(data["metrics"])),
+                times=data["times"],
+                states=data["states"],
+                commands=data["commands"],
+                clearance=data["clearance"],
+                obstacle_centres=data["obstacle_centres"],
                 obstacle_present=data["obstacle_present"],
                 goals=[(t, tuple(g)) for t, g in json.loads(str(data["goals"]))],
                 solve_times=data["solve_times"].tolist(),
@@ -135,7 +149,9 @@ def make_planner(kind: str, scenario: Scenario, **overrides: Any) -> LocalPlanne
     """Build the named planner for a scenario (``ps``, ``yuan_shim`` or ``dwa``)."""
     config = scenario.planner_config(**overrides)
     if scenario.noise.obstacle_pos > 0 and "tracker" not in scenario.planner:
-        config.tracker = replace(config.tracker, position_noise=max(scenario.noise.obstacle_pos, 1e-3))
+        config.tracker = replace(
+            config.tracker, position_noise=max(scenario.noise.obstacle_pos, 1e-3)
+        )
     if kind == "ps":
         from .planner import RecedingHorizonPlanner
 
@@ -183,7 +199,9 @@ def simulate(
             planner.set_goal(new_goal, t)
             recorder.goal_changed(t, new_goal)
         if k % sense_every == 0:
-            pending_obs.extend(observe(world, base.x, t, scenario.sensing_range, scenario.noise.obstacle_pos, rng))
+            pending_obs.extend(
+                observe(world, base.x, t, scenario.sensing_range, scenario.noise.obstacle_pos, rng)
+            )
         recorder.physics(t, base.x)
         if k % ctrl_every == 0:
             if on_control is not None:
@@ -211,7 +229,8 @@ def simulate(
 
 
 class RunRecorder:
-    """Accumulates a run and computes its metrics (shared by :func:`simulate` and the ROS sim node).
+    """Accumulates a run and computes its metrics (shared by :func:`simulate` and the ROS sim
+    node).
 
     Call :meth:`physics` every physics step (collision check on the true state), :meth:`control`
     every control step (trace), :meth:`goal_changed` when the goal moves, :meth:`finished` to
@@ -281,7 +300,10 @@ class RunRecorder:
         final = states[-1, 1:] if len(states) else scenario.start
         final_goal = self.goals[-1][1]
         true_error = math.hypot(final[0] - final_goal[0], final[1] - final_goal[1])
-        reached = self.reached_at is not None and true_error <= 2.0 * goal_tolerance + 3.0 * scenario.noise.odom_pos
+        reached = (
+            self.reached_at is not None
+            and true_error <= 2.0 * goal_tolerance + 3.0 * scenario.noise.odom_pos
+        )
         centres = self.centres
         metrics = {
             "scenario": scenario.name,
@@ -301,10 +323,18 @@ class RunRecorder:
             "failure_statuses": dict(getattr(stats, "failure_statuses", {})),
             "sim_time": float(self.t),
             "final_position_error": true_error,
-            "trajectory": _trajectory_dict(states, np.array(self.cmds).reshape(-1, 2), np.array(self.clear_rows)),
+            "trajectory": _trajectory_dict(
+                states, np.array(self.cmds).reshape(-1, 2), np.array(self.clear_rows)
+            ),
             "obstacles": [
-                {"name": world.names[i], "radius": o.radius,
-                 "track": [[round(float(c[i][0]), 4), round(float(c[i][1]), 4)] for c in centres[:: max(1, len(centres) // 200)]]}
+                {
+                    "name": world.names[i],
+                    "radius": o.radius,
+                    "track": [
+                        [round(float(c[i][0]), 4), round(float(c[i][1]), 4)]
+                        for c in centres[:: max(1, len(centres) // 200)]
+                    ],
+                }
                 for i, o in enumerate(world.obstacles)
             ],
         }
@@ -316,13 +346,24 @@ class RunRecorder:
             commands=np.array(self.cmds).reshape(-1, 2),
             clearance=np.array(self.clear_rows),
             obstacle_centres=np.array(centres) if world.obstacles else np.zeros((n, 0, 2)),
-            obstacle_present=np.array(self.present, dtype=bool) if world.obstacles else np.zeros((n, 0), dtype=bool),
+            obstacle_present=(
+                np.array(self.present, dtype=bool)
+                if world.obstacles
+                else np.zeros((n, 0), dtype=bool)
+            ),
             goals=self.goals,
             solve_times=list(stats.solve_times),
         )
 
 
-def observe(world: World, x: FloatArray, t: float, sensing_range: float, noise: float, rng: np.random.Generator) -> List[ObstacleObservation]:
+def observe(
+    world: World,
+    x: FloatArray,
+    t: float,
+    sensing_range: float,
+    noise: float,
+    rng: np.random.Generator,
+) -> List[ObstacleObservation]:
     """Noisy sightings of the present obstacles whose circle is within range of the vehicle."""
     out = []
     for i in world.present(t):
@@ -347,7 +388,9 @@ def odometry(x: FloatArray, t: float, noise: Any, rng: np.random.Generator) -> S
     return StateEstimate(t, px, py, yaw, float(x[3]), float(x[4]))
 
 
-def _trajectory_dict(states: FloatArray, cmds: FloatArray, clearance: FloatArray, max_rows: int = 1500) -> Dict[str, List[float]]:
+def _trajectory_dict(
+    states: FloatArray, cmds: FloatArray, clearance: FloatArray, max_rows: int = 1500
+) -> Dict[str, List[float]]:
     """The executed trajectory as JSON lists (decimated to at most ``max_rows``)."""
     every = max(1, int(math.ceil(len(states) / max_rows)))
     sel = slice(None, None, every)
@@ -364,19 +407,30 @@ def build_parser() -> argparse.ArgumentParser:
     """The argument parser."""
     parser = argparse.ArgumentParser(
         prog="python -m ugv_ps_planner.sim",
-        description="Closed-loop simulation of a scenario with the receding-horizon PS planner (or a baseline).",
+        description="Closed-loop simulation of a scenario with the receding-horizon PS planner "
+        "(or a baseline).",
     )
-    parser.add_argument("scenario", nargs="?", help="scenario YAML (default: the embedded seed case)")
-    parser.add_argument("--planner", choices=PLANNERS, default="ps", help="planner to drive the vehicle (default ps)")
+    parser.add_argument(
+        "scenario", nargs="?", help="scenario YAML (default: the embedded seed case)"
+    )
+    parser.add_argument(
+        "--planner",
+        choices=PLANNERS,
+        default="ps",
+        help="planner to drive the vehicle (default ps)",
+    )
     parser.add_argument("--json", dest="json_out", help="write the metrics JSON here")
     parser.add_argument("--plot", dest="plot_out", help="write a PNG figure here")
-    parser.add_argument("--animate", dest="gif_out", help="write an animated GIF of the plans here")
+    parser.add_argument(
+        "--animate", dest="gif_out", help="write an animated GIF of the plans here"
+    )
     parser.add_argument("--quiet", action="store_true", help="print nothing but errors")
     return parser
 
 
 def run(argv: Optional[List[str]] = None) -> int:
-    """Entry point; returns 0 when the goal is reached without collision, 1 otherwise, 2 on bad input."""
+    """Entry point; returns 0 when the goal is reached without collision, 1 otherwise, 2 on bad
+    input."""
     args = build_parser().parse_args(argv)
     try:
         scenario = load_scenario(args.scenario)
@@ -398,7 +452,11 @@ def run(argv: Optional[List[str]] = None) -> int:
             animate_run(result, scenario, args.gif_out)
     if not args.quiet:
         print(summary_line(m))
-        for label, out in (("json", args.json_out), ("plot", args.plot_out), ("animation", args.gif_out)):
+        for label, out in (
+            ("json", args.json_out),
+            ("plot", args.plot_out),
+            ("animation", args.gif_out),
+        ):
             if out:
                 print(f"  {label}: {out}")
     return 0 if m["reached"] and not m["collided"] else 1
@@ -409,11 +467,19 @@ def summary_line(m: Dict[str, Any]) -> str:
     ttg = f"{m['time_to_goal']:.2f} s" if m["time_to_goal"] is not None else "not reached"
     clear = f"{m['min_clearance']:.3f} m" if m["min_clearance"] is not None else "n/a"
     solve = m["solve_ms"]
-    solve_txt = (f"solve median {solve['median']:.1f} ms, p95 {solve['p95']:.1f} ms, max {solve['max']:.1f} ms"
-                 if solve["median"] is not None else "no solves")
-    return (f"{m['scenario']} [{m['planner']}]: {'REACHED' if m['reached'] else 'NOT REACHED'} in {ttg}, "
-            f"collisions {m['collisions']}, min clearance {clear}, replans {m['replans']}, {solve_txt}, "
-            f"failures {m['solver_failures']}, fallbacks {m['fallbacks']}")
+    solve_txt = (
+        f"solve median {solve['median']:.1f} ms, p95 {solve['p95']:.1f} ms, max "
+        f"{solve['max']:.1f} ms"
+        if solve["median"] is not None
+        else "no solves"
+    )
+    return (
+        f"{m['scenario']} [{m['planner']}]: {'REACHED' if m['reached'] else 'NOT REACHED'} in "
+        f"{ttg}, "
+        f"collisions {m['collisions']}, min clearance {clear}, replans {m['replans']}, "
+        f"{solve_txt}, "
+        f"failures {m['solver_failures']}, fallbacks {m['fallbacks']}"
+    )
 
 
 def main() -> None:

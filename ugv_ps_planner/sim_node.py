@@ -20,10 +20,10 @@ import signal
 import sys
 from typing import Any, List, Optional
 
-import numpy as np
-import rclpy
 from geometry_msgs.msg import PoseStamped, Twist, TwistStamped
 from nav_msgs.msg import Odometry
+import numpy as np
+import rclpy
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.qos import qos_profile_sensor_data
@@ -33,8 +33,8 @@ from visualization_msgs.msg import MarkerArray
 from . import conversions as conv
 from .model import reference_to_axle
 from .planner_node import raise_interrupt
-from .scenario import Scenario, ScenarioError, load_scenario
-from .sim import DiffDriveBase, RunRecorder, SimResult, World, observe, odometry
+from .scenario import load_scenario, Scenario, ScenarioError
+from .sim import DiffDriveBase, observe, odometry, RunRecorder, SimResult, World
 from .ugv_problem import Goal
 
 
@@ -84,7 +84,9 @@ class SimNode(Node):
         self._odom_pub = self.create_publisher(Odometry, "odom", qos_profile_sensor_data)
         self._obs_pub = self.create_publisher(MarkerArray, "obstacles", 10)
         self._goal_pub = self.create_publisher(PoseStamped, "goal_pose", 10)
-        self._clock_pub = self.create_publisher(Clock, "/clock", 10) if self.publish_clock else None
+        self._clock_pub = (
+            self.create_publisher(Clock, "/clock", 10) if self.publish_clock else None
+        )
         self.create_timer(self.dt, self._on_step)
 
     # ------------------------------------------------------------------ callbacks
@@ -136,8 +138,15 @@ class SimNode(Node):
             self._clock_pub.publish(Clock(clock=conv.seconds_to_stamp(t)))
         if k % self._odom_every == 0:
             est = odometry(self.base.x, t, self.scenario.noise, self.rng)
-            self._odom_pub.publish(conv.odometry_message(est.vector(), self.scenario.vehicle.offset_d, self.frame,
-                                                         self.child, self.stamp()))
+            self._odom_pub.publish(
+                conv.odometry_message(
+                    est.vector(),
+                    self.scenario.vehicle.offset_d,
+                    self.frame,
+                    self.child,
+                    self.stamp(),
+                )
+            )
         if k % self._sense_every == 0:
             self._publish_obstacles(t)
         if t - self._last_goal_pub >= self.goal_repeat:
@@ -151,12 +160,23 @@ class SimNode(Node):
         self.t = self._steps * self.dt
 
     def _publish_obstacles(self, t: float) -> None:
-        seen = observe(self.world, self.base.x, t, self.scenario.sensing_range, self.scenario.noise.obstacle_pos, self.rng)
+        seen = observe(
+            self.world,
+            self.base.x,
+            t,
+            self.scenario.sensing_range,
+            self.scenario.noise.obstacle_pos,
+            self.rng,
+        )
         msg = MarkerArray()
         stamp = self.stamp()
         for ob in seen:
             index = self.world.names.index(ob.ident)
-            msg.markers.append(conv.obstacle_marker("sim", index, ob.x, ob.y, ob.radius, self.frame, stamp, lifetime=1.0))
+            msg.markers.append(
+                conv.obstacle_marker(
+                    "sim", index, ob.x, ob.y, ob.radius, self.frame, stamp, lifetime=1.0
+                )
+            )
         self._obs_pub.publish(msg)
 
     def _publish_goal(self) -> None:
@@ -174,7 +194,10 @@ class SimNode(Node):
     def _check_reached(self) -> bool:
         """Within ``goal_tolerance`` of the final goal and stopped (the recorder's rule)."""
         x = self.base.x
-        close = not self._goal_queue and math.hypot(x[0] - self.goal.x, x[1] - self.goal.y) <= self.goal_tolerance
+        close = (
+            not self._goal_queue
+            and math.hypot(x[0] - self.goal.x, x[1] - self.goal.y) <= self.goal_tolerance
+        )
         return self.recorder.finished(self.t, x, close)
 
     def result(self, planner_name: str, stats: Any) -> SimResult:

@@ -20,11 +20,11 @@ from __future__ import annotations
 import argparse
 import json
 import math
-import sys
 from pathlib import Path
+import sys
 from typing import Any, Dict, List, Optional
 
-from .scenario import Scenario, ScenarioError, load_scenario
+from .scenario import load_scenario, Scenario, ScenarioError
 from .ugv_problem import OBJECTIVES, UGVSolution, UGVTrajectoryOptimizer
 
 
@@ -33,7 +33,9 @@ def _finite_or_none(value: float) -> Optional[float]:
     return float(value) if math.isfinite(value) else None
 
 
-def solution_to_dict(solution: UGVSolution, scenario: Scenario, samples: int = 200) -> Dict[str, Any]:
+def solution_to_dict(
+    solution: UGVSolution, scenario: Scenario, samples: int = 200
+) -> Dict[str, Any]:
     """The CLI's JSON document for a solution."""
     cfg_nodes = solution.n
     return {
@@ -64,10 +66,21 @@ def build_parser() -> argparse.ArgumentParser:
         prog="python -m ugv_ps_planner.solve",
         description="Solve one Chebyshev pseudospectral minimum-time trajectory, open loop.",
     )
-    parser.add_argument("scenario", nargs="?", help="scenario YAML (default: the embedded seed case)")
-    parser.add_argument("--nodes", type=int, help="polynomial degree N (N + 1 CGL points); default 20")
-    parser.add_argument("--objective", choices=OBJECTIVES, help="override the scenario's objective")
-    parser.add_argument("--check-points", type=int, dest="check_points", help="clearance check points per node interval (default: max(3, ceil(64/N) - 1))")
+    parser.add_argument(
+        "scenario", nargs="?", help="scenario YAML (default: the embedded seed case)"
+    )
+    parser.add_argument(
+        "--nodes", type=int, help="polynomial degree N (N + 1 CGL points); default 20"
+    )
+    parser.add_argument(
+        "--objective", choices=OBJECTIVES, help="override the scenario's objective"
+    )
+    parser.add_argument(
+        "--check-points",
+        type=int,
+        dest="check_points",
+        help="clearance check points per node interval (default: max(3, ceil(64/N) - 1))",
+    )
     parser.add_argument("--json", dest="json_out", help="write the result as JSON here")
     parser.add_argument("--plot", dest="plot_out", help="write a PNG figure here")
     parser.add_argument("--quiet", action="store_true", help="print nothing but errors")
@@ -80,7 +93,9 @@ def run(argv: Optional[List[str]] = None) -> int:
     args = parser.parse_args(argv)
     try:
         scenario = load_scenario(args.scenario)
-        config = scenario.problem_config(nodes=args.nodes, objective=args.objective, check_points=args.check_points)
+        config = scenario.problem_config(
+            nodes=args.nodes, objective=args.objective, check_points=args.check_points
+        )
     except ScenarioError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
@@ -88,7 +103,9 @@ def run(argv: Optional[List[str]] = None) -> int:
         print(f"error: {exc}", file=sys.stderr)
         return 2
     optimizer = UGVTrajectoryOptimizer(scenario.vehicle, config)
-    solution = optimizer.solve(scenario.start, scenario.goal, scenario.circle_obstacles(), scenario.workspace)
+    solution = optimizer.solve(
+        scenario.start, scenario.goal, scenario.circle_obstacles(), scenario.workspace
+    )
     doc = solution_to_dict(solution, scenario)
     doc["objective"] = config.objective
     doc["check_points"] = config.effective_check_points
@@ -99,14 +116,20 @@ def run(argv: Optional[List[str]] = None) -> int:
     if args.plot_out:
         from .plotting import plot_solution
 
-        plot_solution(solution, args.plot_out, title=f"{scenario.name} ({config.objective})", goal_xy=(scenario.goal.x, scenario.goal.y))
+        plot_solution(
+            solution,
+            args.plot_out,
+            title=f"{scenario.name} ({config.objective})",
+            goal_xy=(scenario.goal.x, scenario.goal.y),
+        )
     if not args.quiet:
         clearance = "n/a" if doc["min_clearance"] is None else f"{doc['min_clearance']:.3f} m"
         print(
             f"{scenario.name}: {'OK' if solution.success else 'FAILED'} [{solution.status}] "
             f"tf={solution.tf:.3f} s cost={solution.cost:.4f} N={solution.n} "
             f"solve={doc['solve_ms']:.1f} ms iterations={solution.iterations} "
-            f"min_clearance={clearance} integration_error={doc['integration_error'] or float('nan'):.2e} m"
+            f"min_clearance={clearance} "
+            f"integration_error={doc['integration_error'] or float('nan'):.2e} m"
         )
         for label, out in (("json", args.json_out), ("plot", args.plot_out)):
             if out:

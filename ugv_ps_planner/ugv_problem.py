@@ -25,9 +25,9 @@ bounds without rebuilding. It adds to :mod:`ugv_ps_planner.ocp`:
 
 from __future__ import annotations
 
+from dataclasses import dataclass, field, fields
 import math
 import time
-from dataclasses import dataclass, field, fields
 from typing import Dict, List, Optional, Sequence, Tuple
 
 import casadi as ca
@@ -38,15 +38,23 @@ from . import chebyshev as cheb
 from .initial_guess import straight_guess
 from .model import (
     CONTROL_NAMES,
+    kinematics_casadi,
     N_CONTROL,
     N_STATE,
     STATE_NAMES,
-    VehicleParams,
-    kinematics_casadi,
     unwrap_near,
+    VehicleParams,
 )
 from .obstacles import CircleObstacle, surface_clearance
-from .ocp import OCPBounds, OCPDefinition, OCPGuess, OCPResult, PseudospectralOCP, SolverOptions, WarmStart
+from .ocp import (
+    OCPBounds,
+    OCPDefinition,
+    OCPGuess,
+    OCPResult,
+    PseudospectralOCP,
+    SolverOptions,
+    WarmStart,
+)
 
 FloatArray = NDArray[np.float64]
 
@@ -144,33 +152,72 @@ class UGVProblemConfig:
     solver: SolverOptions = field(default_factory=SolverOptions)
 
     #: Fields whose change requires rebuilding the NLP.
-    STRUCTURAL = ("nodes", "objective", "slots", "check_points", "lateral_accel_limit", "limits_between_nodes", "solver")
+    STRUCTURAL = (
+        "nodes",
+        "objective",
+        "slots",
+        "check_points",
+        "lateral_accel_limit",
+        "limits_between_nodes",
+        "solver",
+    )
 
     def __post_init__(self) -> None:
         self.validate()
 
     def validate(self) -> None:
         """Raise ``ValueError`` naming the first invalid field."""
-        if not isinstance(self.nodes, int) or isinstance(self.nodes, bool) or not 2 <= self.nodes <= 200:
+        if (
+            not isinstance(self.nodes, int)
+            or isinstance(self.nodes, bool)
+            or not 2 <= self.nodes <= 200
+        ):
             raise ValueError(f"nodes: must be an integer in [2, 200], got {self.nodes!r}")
         if self.objective not in OBJECTIVES:
-            raise ValueError(f"objective: must be one of {', '.join(OBJECTIVES)}, got {self.objective!r}")
-        for name in ("w_effort", "w_clearance", "margin", "verified_clearance", "tf_min", "tf_max", "tighten_limit"):
+            raise ValueError(
+                f"objective: must be one of {', '.join(OBJECTIVES)}, got {self.objective!r}"
+            )
+        for name in (
+            "w_effort",
+            "w_clearance",
+            "margin",
+            "verified_clearance",
+            "tf_min",
+            "tf_max",
+            "tighten_limit",
+        ):
             value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) or value < 0:
+            if (
+                isinstance(value, bool)
+                or not isinstance(value, (int, float))
+                or not math.isfinite(value)
+                or value < 0
+            ):
                 raise ValueError(f"{name}: must be a finite number >= 0, got {value!r}")
-        for name, low in (("slots", 0), ("check_points", 0), ("verify_samples", 2), ("tighten_attempts", 0)):
+        for name, low in (
+            ("slots", 0),
+            ("check_points", 0),
+            ("verify_samples", 2),
+            ("tighten_attempts", 0),
+        ):
             value = getattr(self, name)
             if name == "check_points" and value is None:
                 continue
             if not isinstance(value, int) or isinstance(value, bool) or value < low:
                 raise ValueError(f"{name}: must be an integer >= {low}, got {value!r}")
         if not 0 < self.tf_min < self.tf_max:
-            raise ValueError(f"tf_min, tf_max: need 0 < tf_min < tf_max, got {self.tf_min}, {self.tf_max}")
+            raise ValueError(
+                f"tf_min, tf_max: need 0 < tf_min < tf_max, got {self.tf_min}, {self.tf_max}"
+            )
         if self.terminal_controls is not None:
             tc = tuple(self.terminal_controls)
-            if len(tc) != 2 or not all(isinstance(v, (int, float)) and math.isfinite(v) for v in tc):
-                raise ValueError(f"terminal_controls: must be two finite numbers or null, got {self.terminal_controls!r}")
+            if len(tc) != 2 or not all(
+                isinstance(v, (int, float)) and math.isfinite(v) for v in tc
+            ):
+                raise ValueError(
+                    "terminal_controls: must be two finite numbers or null, got "
+                    f"{self.terminal_controls!r}"
+                )
             self.terminal_controls = (float(tc[0]), float(tc[1]))
 
     @property
@@ -212,7 +259,9 @@ class Workspace:
 
     def contains(self, x: float, y: float, pad: float = 0.0) -> bool:
         """True when ``(x, y)`` lies inside, at least ``pad`` from the edges."""
-        return self.x_min + pad <= x <= self.x_max - pad and self.y_min + pad <= y <= self.y_max - pad
+        return (
+            self.x_min + pad <= x <= self.x_max - pad and self.y_min + pad <= y <= self.y_max - pad
+        )
 
 
 @dataclass
@@ -319,7 +368,9 @@ class UGVTrajectoryOptimizer:
         NLP settings.
     """
 
-    def __init__(self, vehicle: Optional[VehicleParams] = None, config: Optional[UGVProblemConfig] = None) -> None:
+    def __init__(
+        self, vehicle: Optional[VehicleParams] = None, config: Optional[UGVProblemConfig] = None
+    ) -> None:
         self.vehicle = vehicle or VehicleParams()
         self.config = config or UGVProblemConfig()
         self.config.validate()
@@ -443,11 +494,27 @@ class UGVTrajectoryOptimizer:
                 ob = obstacles[i]
                 radius = ob.radius + self.vehicle.radius + cfg.margin + extra_margin
                 cap = ob.growth_cap if math.isfinite(ob.growth_cap) else UNCAPPED
-                p[base : base + SLOT_SIZE] = [ob.x, ob.y, ob.vx, ob.vy, radius, ob.growth, 1.0, cap]
+                p[base:base + SLOT_SIZE] = [
+                    ob.x,
+                    ob.y,
+                    ob.vx,
+                    ob.vy,
+                    radius,
+                    ob.growth,
+                    1.0,
+                    cap,
+                ]
             else:
                 angle = 2.0 * math.pi * i / max(cfg.slots, 1)
-                p[base : base + SLOT_SIZE] = [
-                    PARK_DISTANCE * math.cos(angle), PARK_DISTANCE * math.sin(angle), 0, 0, 1.0, 0, 0.0, UNCAPPED
+                p[base:base + SLOT_SIZE] = [
+                    PARK_DISTANCE * math.cos(angle),
+                    PARK_DISTANCE * math.sin(angle),
+                    0,
+                    0,
+                    1.0,
+                    0,
+                    0.0,
+                    UNCAPPED,
                 ]
         return p
 
@@ -532,7 +599,9 @@ class UGVTrajectoryOptimizer:
         """
         x0 = np.asarray(start, dtype=float).ravel()
         if x0.size != N_STATE or not np.all(np.isfinite(x0)):
-            raise ValueError(f"start must be 5 finite numbers (x, y, yaw, v, omega), got {start!r}")
+            raise ValueError(
+                f"start must be 5 finite numbers (x, y, yaw, v, omega), got {start!r}"
+            )
         xf = self.unwrapped_goal(x0, goal) if goal is not None else None
         if horizon is not None:
             if not (math.isfinite(horizon) and horizon > 0):
@@ -545,19 +614,29 @@ class UGVTrajectoryOptimizer:
         bounds = self.bounds(x0, xf, workspace, horizon)
         p_weight = w_terminal if horizon is not None else 0.0
         extra = 0.0
-        if warm is not None and warm.n == self.config.nodes and warm.result.warm.z.size == self.ocp.n_z:
+        if (
+            warm is not None
+            and warm.n == self.config.nodes
+            and warm.result.warm.z.size == self.ocp.n_z
+        ):
             # Keep the tightening the previous solve needed: the same arc sags the same way.
             extra = warm.extra_margin
             tf_new = horizon if horizon is not None else None
             start_point = self.ocp.shift(warm.result, shift, tf_new)
             if horizon is None:
-                start_point.z[-1] = float(np.clip(start_point.z[-1], self.config.tf_min, self.config.tf_max))
+                start_point.z[-1] = float(
+                    np.clip(start_point.z[-1], self.config.tf_min, self.config.tf_max)
+                )
             start_point = self._blend_start(start_point, x0)
             guess = None
         else:
             start_point = None
             guess = self.initial_guess(
-                x0, xf if xf is not None else np.r_[target, x0[2], 0.0, 0.0], obstacles, horizon, route
+                x0,
+                xf if xf is not None else np.r_[target, x0[2], 0.0, 0.0],
+                obstacles,
+                horizon,
+                route,
             )
         return self._solve_verified(
             x0, obstacles, bounds, guess, start_point, target, p_weight, horizon is not None, extra
@@ -603,11 +682,17 @@ class UGVTrajectoryOptimizer:
             start_point = result.warm
             guess = None
         t0 = time.perf_counter()
-        error = self.integration_error(result) if self.config.verify_integration and result.success else float("nan")
+        error = (
+            self.integration_error(result)
+            if self.config.verify_integration and result.success
+            else float("nan")
+        )
         verify_total += time.perf_counter() - t0
         status = result.status
         success = result.success
-        verified = bool(inflated >= self.config.verified_clearance - self.config.solver.constr_viol_tol)
+        verified = bool(
+            inflated >= self.config.verified_clearance - self.config.solver.constr_viol_tol
+        )
         if success and not verified:
             success = False
             status = "collision_between_nodes"
@@ -626,7 +711,9 @@ class UGVTrajectoryOptimizer:
             vehicle_radius=self.vehicle.radius,
             horizon=horizon,
             verified=verified,
-            feasible=bool(np.isfinite(result.max_violation) and result.max_violation <= FEASIBLE_TOL),
+            feasible=bool(
+                np.isfinite(result.max_violation) and result.max_violation <= FEASIBLE_TOL
+            ),
         )
 
     # ------------------------------------------------------------------ helpers
@@ -697,15 +784,20 @@ class UGVTrajectoryOptimizer:
         return float(nominal.min()), float(inflated.min())
 
     def integration_error(self, result: OCPResult) -> float:
-        """Max position error of re-integrating the interpolated controls from ``x(0)`` (CVODES)."""
+        """Max position error of re-integrating the interpolated controls from ``x(0)``
+        (CVODES)."""
         integrated = self.ocp.reintegrate(result, self._verify_tau)
         interpolated = self._verify_matrix @ result.x
         return float(np.max(np.hypot(*(integrated[:, :2] - interpolated[:, :2]).T)))
 
-    def clearance_profile(self, solution: UGVSolution, count: int = 400) -> Tuple[FloatArray, FloatArray]:
+    def clearance_profile(
+        self, solution: UGVSolution, count: int = 400
+    ) -> Tuple[FloatArray, FloatArray]:
         """Times and minimum surface clearance over obstacles along ``solution`` (for plots)."""
         times = np.linspace(0.0, solution.tf, count)
         pos = solution.state(times)
         if not solution.obstacles:
             return times, np.full(count, np.inf)
-        return times, surface_clearance(pos, times, solution.obstacles, self.vehicle.radius).min(axis=1)
+        return times, surface_clearance(pos, times, solution.obstacles, self.vehicle.radius).min(
+            axis=1
+        )

@@ -19,10 +19,10 @@ from __future__ import annotations
 import dataclasses
 from typing import Any, Optional, Union
 
-from ..model import VehicleParams
-from ..ugv_problem import Workspace
 from .dwa import DWAConfig, DWAPlanner
 from .yuan_shim import YuanShimConfig, YuanShimPlanner
+from ..model import VehicleParams
+from ..ugv_problem import Workspace
 
 __all__ = ["DWAConfig", "DWAPlanner", "YuanShimConfig", "YuanShimPlanner", "BASELINES", "make"]
 
@@ -67,6 +67,8 @@ def make(
     if config is None or isinstance(config, config_cls):
         own = config
     else:
-        shared = {name: getattr(config, name) for name in SHARED_FIELDS[kind] if hasattr(config, name)}
+        shared = {
+            name: getattr(config, name) for name in SHARED_FIELDS[kind] if hasattr(config, name)
+        }
         own = dataclasses.replace(config_cls(), **shared)  # replace() re-runs the validation
     return planner_cls(vehicle, own, workspace)

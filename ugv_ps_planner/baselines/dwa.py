@@ -46,9 +46,9 @@ every rollout collides it brakes in place even if a mover is about to hit it.
 from __future__ import annotations
 
 import dataclasses
+from dataclasses import dataclass, field
 import math
 import time
-from dataclasses import dataclass, field
 from typing import List, Optional, Sequence, Tuple
 
 import numpy as np
@@ -135,17 +135,34 @@ class DWAConfig:
 
     def validate(self) -> None:
         """Raise ``ValueError`` naming the first invalid field."""
-        for name in ("replan_period", "sim_time", "sim_dt", "clearance_scale", "goal_tolerance",
-                     "yaw_tolerance", "approach_decel", "k_rotate"):
+        for name in (
+            "replan_period",
+            "sim_time",
+            "sim_dt",
+            "clearance_scale",
+            "goal_tolerance",
+            "yaw_tolerance",
+            "approach_decel",
+            "k_rotate",
+        ):
             _check_number(name, getattr(self, name), 0.0, strict=True)
-        for name in ("w_progress", "w_heading", "w_clearance", "w_speed", "margin", "growth_horizon"):
+        for name in (
+            "w_progress",
+            "w_heading",
+            "w_clearance",
+            "w_speed",
+            "margin",
+            "growth_horizon",
+        ):
             _check_number(name, getattr(self, name), 0.0)
         _check_number("min_speed", self.min_speed, -math.inf)
         _check_number("arrive_ratio", self.arrive_ratio, 0.0, strict=True)
         if self.arrive_ratio > 1.0:
             raise ValueError(f"arrive_ratio: must be in (0, 1], got {self.arrive_ratio!r}")
         if self.sim_dt > self.sim_time:
-            raise ValueError(f"sim_dt: must not exceed sim_time ({self.sim_time}), got {self.sim_dt!r}")
+            raise ValueError(
+                f"sim_dt: must not exceed sim_time ({self.sim_time}), got {self.sim_dt!r}"
+            )
         for name in ("v_samples", "omega_samples"):
             value = getattr(self, name)
             if not isinstance(value, int) or isinstance(value, bool) or value < 2:
@@ -183,7 +200,9 @@ def dynamic_window(
     return v_lo, v_hi, w_lo, w_hi
 
 
-def sample_window(window: Tuple[float, float, float, float], nv: int, nw: int, extra_w: Sequence[float]) -> FloatArray:
+def sample_window(
+    window: Tuple[float, float, float, float], nv: int, nw: int, extra_w: Sequence[float]
+) -> FloatArray:
     """Grid of ``(v, omega)`` samples over the window, shape ``(k, 2)``.
 
     ``extra_w`` values inside the window (e.g. 0 and the current yaw rate) are added to the
@@ -199,7 +218,12 @@ def sample_window(window: Tuple[float, float, float, float], nv: int, nw: int, e
 
 
 def ramp_profiles(
-    start: float, targets: FloatArray, rate: float, steps: int, dt: float, brake_after: Optional[int] = None
+    start: float,
+    targets: FloatArray,
+    rate: float,
+    steps: int,
+    dt: float,
+    brake_after: Optional[int] = None,
 ) -> FloatArray:
     """Rate-limited velocity profiles toward per-sample targets, shape ``(k, steps)``.
 
@@ -220,7 +244,8 @@ def integrate_rollouts(
 ) -> FloatArray:
     """Integrate the reference-point kinematics for velocity profiles ``v, w`` of shape (k, n).
 
-    Returns poses ``(k, n + 1, 3)`` of ``(x, y, yaw)`` at ``0, dt, ..., n dt`` (midpoint heading per
+    Returns poses ``(k, n + 1, 3)`` of ``(x, y, yaw)`` at ``0, dt, ..., n dt`` (midpoint heading
+    per
     step).
     """
     k, n = v.shape
@@ -307,12 +332,15 @@ class DWAPlanner:
         self.vehicle = vehicle or VehicleParams()
         cfg = config or DWAConfig()
         overrides = {
-            k: v for k, v in (("goal_tolerance", goal_tolerance), ("yaw_tolerance", yaw_tolerance)) if v is not None
+            k: v
+            for k, v in (("goal_tolerance", goal_tolerance), ("yaw_tolerance", yaw_tolerance))
+            if v is not None
         }
         self.config = dataclasses.replace(cfg, **overrides) if overrides else cfg
         if not self.vehicle.speed_min <= self.config.min_speed < self.vehicle.v_max:
             raise ValueError(
-                f"min_speed: must be in [{self.vehicle.speed_min}, {self.vehicle.v_max}) for this vehicle, "
+                f"min_speed: must be in [{self.vehicle.speed_min}, {self.vehicle.v_max}) for "
+                "this vehicle, "
                 f"got {self.config.min_speed!r}"
             )
         self.workspace = workspace
@@ -357,7 +385,9 @@ class DWAPlanner:
         self._best = None
         self._command = (0.0, 0.0)
 
-    def update(self, state: StateEstimate, observations: Sequence[ObstacleObservation], now: float) -> None:
+    def update(
+        self, state: StateEstimate, observations: Sequence[ObstacleObservation], now: float
+    ) -> None:
         """Track the obstacles; evaluate the window when due."""
         created = self.tracker.update([o for o in observations if o.is_valid()], now)
         if created and self._pending is None:
@@ -406,10 +436,16 @@ class DWAPlanner:
         cfg, goal = self.config, self._goal
         dist = math.hypot(goal.x - state.x, goal.y - state.y)
         yaw_err = abs(float(wrap_angle(goal.yaw - state.yaw)))
-        if dist <= cfg.goal_tolerance and yaw_err <= cfg.yaw_tolerance and self._stops_inside(state):
+        if (
+            dist <= cfg.goal_tolerance
+            and yaw_err <= cfg.yaw_tolerance
+            and self._stops_inside(state)
+        ):
             self._reached, self._mode, self._best, self._command = True, "done", None, (0.0, 0.0)
             return
-        ax, ay = self._arrival_point(np.array([state.x]), np.array([state.y]), np.array([state.yaw]))
+        ax, ay = self._arrival_point(
+            np.array([state.x]), np.array([state.y]), np.array([state.yaw])
+        )
         arrival = math.hypot(goal.x - float(ax[0]), goal.y - float(ay[0]))
         aligning = self._mode == "align" and arrival <= cfg.goal_tolerance
         if arrival <= cfg.arrive_ratio * cfg.goal_tolerance or aligning:
@@ -417,7 +453,9 @@ class DWAPlanner:
             return
         self._evaluate(state, now, reason or "periodic")
 
-    def _arrival_point(self, x: FloatArray, y: FloatArray, yaw: FloatArray) -> Tuple[FloatArray, FloatArray]:
+    def _arrival_point(
+        self, x: FloatArray, y: FloatArray, yaw: FloatArray
+    ) -> Tuple[FloatArray, FloatArray]:
         """Where the reference point ends up after turning in place to the goal yaw.
 
         The reference point lies ``d`` ahead of the axle, so a turn in place moves it; the
@@ -467,7 +505,9 @@ class DWAPlanner:
         """Score every admissible sample of the window; None when none is admissible."""
         cfg, veh, goal = self.config, self.vehicle, self._goal
         assert goal is not None
-        ax, ay = self._arrival_point(np.array([state.x]), np.array([state.y]), np.array([state.yaw]))
+        ax, ay = self._arrival_point(
+            np.array([state.x]), np.array([state.y]), np.array([state.yaw])
+        )
         dist0 = math.hypot(goal.x - float(ax[0]), goal.y - float(ay[0]))
         v_cap = min(veh.v_max, math.sqrt(2.0 * cfg.approach_decel * dist0))
         window = dynamic_window(state.v, state.omega, veh, cfg.replan_period, cfg.min_speed, v_cap)
@@ -493,8 +533,12 @@ class DWAPlanner:
             ok &= self._can_stop(state, samples, steps, dt, times, obstacles, current)
         if self.workspace is not None:
             ws, pad = self.workspace, veh.radius
-            inside = ((poses[..., 0] >= ws.x_min + pad) & (poses[..., 0] <= ws.x_max - pad)
-                      & (poses[..., 1] >= ws.y_min + pad) & (poses[..., 1] <= ws.y_max - pad))
+            inside = (
+                (poses[..., 0] >= ws.x_min + pad)
+                & (poses[..., 0] <= ws.x_max - pad)
+                & (poses[..., 1] >= ws.y_min + pad)
+                & (poses[..., 1] <= ws.y_max - pad)
+            )
             if ws.contains(state.x, state.y, pad):  # (outside already: do not block the way back)
                 ok &= inside.all(axis=1)
         if not np.any(ok):
@@ -502,7 +546,9 @@ class DWAPlanner:
         cost = self._score(samples, poses, min_clear, dist0)
         cost[~ok] = np.inf
         k = int(np.argmin(cost))
-        return Rollout(now, float(samples[k, 0]), float(samples[k, 1]), times, poses[k], float(cost[k]))
+        return Rollout(
+            now, float(samples[k, 0]), float(samples[k, 1]), times, poses[k], float(cost[k])
+        )
 
     def _can_stop(
         self,
@@ -523,14 +569,20 @@ class DWAPlanner:
         wb = ramp_profiles(state.omega, samples[:, 1], veh.alpha_max, steps, dt, brake_after=after)
         poses = integrate_rollouts(state.x, state.y, state.yaw, vb, wb, dt, veh.offset_d)
         clear = rollout_clearance(poses, times, obstacles, veh.radius, 0.0)
-        moving = np.concatenate([np.ones((len(samples), 1), dtype=bool), (np.abs(vb) > 1e-9) | (np.abs(wb) > 1e-9)], 1)
+        moving = np.concatenate(
+            [np.ones((len(samples), 1), dtype=bool), (np.abs(vb) > 1e-9) | (np.abs(wb) > 1e-9)], 1
+        )
         # Pose j is reached while moving when the step before it still moved.
-        reached_moving = np.concatenate([np.ones((len(samples), 1), dtype=bool), moving[:, :-1]], 1)
+        reached_moving = np.concatenate(
+            [np.ones((len(samples), 1), dtype=bool), moving[:, :-1]], 1
+        )
         contact = np.where(current >= 0.0, 0.0, current - _ESCAPE_SLACK)
         bad = (clear < contact[None, None, :]).any(axis=2) & reached_moving
         return ~bad.any(axis=1)
 
-    def _score(self, samples: FloatArray, poses: FloatArray, min_clear: FloatArray, dist0: float) -> FloatArray:
+    def _score(
+        self, samples: FloatArray, poses: FloatArray, min_clear: FloatArray, dist0: float
+    ) -> FloatArray:
         """Weighted critic sum of every sample (lower is better)."""
         cfg, veh, goal = self.config, self.vehicle, self._goal
         assert goal is not None
@@ -546,7 +598,12 @@ class DWAPlanner:
         heading = np.where(dist_end <= cfg.goal_tolerance, 0.0, bearing_err) / math.pi
         clearance = np.clip(1.0 - min_clear / cfg.clearance_scale, 0.0, 1.0)
         speed = (veh.v_max - samples[:, 0]) / veh.v_max
-        return cfg.w_progress * progress + cfg.w_heading * heading + cfg.w_clearance * clearance + cfg.w_speed * speed
+        return (
+            cfg.w_progress * progress
+            + cfg.w_heading * heading
+            + cfg.w_clearance * clearance
+            + cfg.w_speed * speed
+        )
 
 
 __all__: List[str] = ["DWAConfig", "DWAPlanner", "Rollout", "dynamic_window", "sample_window"]

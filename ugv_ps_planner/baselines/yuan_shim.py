@@ -69,9 +69,9 @@ bump gives one detour, so a slalom needs successive replans; and an obstacle sit
 from __future__ import annotations
 
 import dataclasses
+from dataclasses import dataclass, field
 import math
 import time
-from dataclasses import dataclass, field
 from typing import List, Optional, Sequence, Tuple
 
 import numpy as np
@@ -214,29 +214,57 @@ class YuanShimConfig:
     def validate(self) -> None:
         """Raise ``ValueError`` naming the first invalid field."""
         positive = (
-            "replan_period", "goal_tolerance", "yaw_tolerance", "horizon_min", "horizon_max", "check_dt", "select_dt",
-            "max_deviation", "tracking_error_replan", "k_x", "track_bandwidth", "track_damping", "k_position",
-            "rotate_threshold", "align_tolerance", "k_rotate",
+            "replan_period",
+            "goal_tolerance",
+            "yaw_tolerance",
+            "horizon_min",
+            "horizon_max",
+            "check_dt",
+            "select_dt",
+            "max_deviation",
+            "tracking_error_replan",
+            "k_x",
+            "track_bandwidth",
+            "track_damping",
+            "k_position",
+            "rotate_threshold",
+            "align_tolerance",
+            "k_rotate",
         )
         for name in positive:
             _check_number(name, getattr(self, name), low=0.0, strict=True)
-        for name in ("margin", "approach_speed", "growth_horizon", "min_obstacle_speed", "velocity_sigma",
-                     "rotate_speed"):
+        for name in (
+            "margin",
+            "approach_speed",
+            "growth_horizon",
+            "min_obstacle_speed",
+            "velocity_sigma",
+            "rotate_speed",
+        ):
             _check_number(name, getattr(self, name), low=0.0)
         _check_number("limit_fraction", self.limit_fraction, low=0.0, strict=True)
         if self.limit_fraction > 1.0:
             raise ValueError(f"limit_fraction: must be in (0, 1], got {self.limit_fraction!r}")
         _check_number("horizon_ratio", self.horizon_ratio, low=1.0, strict=True)
-        for name, low in (("horizon_steps", 1), ("max_check_samples", 4), ("boundary_points", 0),
-                          ("exact_circles", 2), ("select_rounds", 1)):
+        for name, low in (
+            ("horizon_steps", 1),
+            ("max_check_samples", 4),
+            ("boundary_points", 0),
+            ("exact_circles", 2),
+            ("select_rounds", 1),
+        ):
             value = getattr(self, name)
             if not isinstance(value, int) or isinstance(value, bool) or value < low:
                 raise ValueError(f"{name}: must be an integer >= {low}, got {value!r}")
         if self.horizon_max < self.horizon_min:
-            raise ValueError(f"horizon_max: must be >= horizon_min ({self.horizon_min}), got {self.horizon_max!r}")
+            raise ValueError(
+                f"horizon_max: must be >= horizon_min ({self.horizon_min}), got "
+                f"{self.horizon_max!r}"
+            )
         if self.max_check_samples * self.check_dt < self.horizon_max:
             raise ValueError(
-                f"max_check_samples: must be >= horizon_max / check_dt = {self.horizon_max / self.check_dt:.0f}, "
+                "max_check_samples: must be >= horizon_max / check_dt = "
+                f"{self.horizon_max / self.check_dt:.0f}, "
                 f"got {self.max_check_samples!r}"
             )
         if not isinstance(self.tracker, TrackerConfig):
@@ -279,7 +307,9 @@ def quintic_coefficients(
     r0 = pf - (c0 + c1 * h + c2 * h**2)
     r1 = vf - (c1 + 2.0 * c2 * h)
     r2 = af - 2.0 * c2
-    m = np.array([[h**3, h**4, h**5], [3 * h**2, 4 * h**3, 5 * h**4], [6 * h, 12 * h**2, 20 * h**3]])
+    m = np.array(
+        [[h**3, h**4, h**5], [3 * h**2, 4 * h**3, 5 * h**4], [6 * h, 12 * h**2, 20 * h**3]]
+    )
     c3, c4, c5 = np.linalg.solve(m, np.array([r0, r1, r2]))
     return np.array([c0, c1, c2, c3, c4, c5], dtype=float)
 
@@ -296,7 +326,8 @@ def bump_coefficients(horizon: float) -> FloatArray:
 
 @dataclass
 class PolynomialPlan:
-    """A planned trajectory ``p(t) = nominal(tau) + (a, b) g(tau)``, ``tau = t - t0`` in [0, horizon].
+    """A planned trajectory ``p(t) = nominal(tau) + (a, b) g(tau)``, ``tau = t - t0`` in [0,
+    horizon].
 
     Attributes
     ----------
@@ -344,7 +375,13 @@ class PolynomialPlan:
         out = []
         for c in self.coefficients():
             d1 = npoly.polyder(c)
-            out.append((npoly.polyval(tau, c), npoly.polyval(tau, d1), npoly.polyval(tau, npoly.polyder(d1))))
+            out.append(
+                (
+                    npoly.polyval(tau, c),
+                    npoly.polyval(tau, d1),
+                    npoly.polyval(tau, npoly.polyder(d1)),
+                )
+            )
         (x, vx, ax), (y, vy, ay) = out
         return np.stack([x, y], 1), np.stack([vx, vy], 1), np.stack([ax, ay], 1)
 
@@ -356,7 +393,8 @@ def free_term_circles(
     """The circles of the ``(a, b)`` plane that the collision-avoidance condition excludes.
 
     ``|nominal_j + (a, b) g_j - o_ij| >= R_ij`` is ``|(a, b) - (o_ij - nominal_j) / g_j| >= R_ij /
-    g_j``: the outside of a circle. Samples with ``g_j = 0`` (the end points) are left out; the free
+    g_j``: the outside of a circle. Samples with ``g_j = 0`` (the end points) are left out; the
+    free
     term cannot act there.
 
     Parameters
@@ -404,7 +442,7 @@ def _outside_all(points: FloatArray, centres: FloatArray, radii: FloatArray) -> 
         sl = slice(start, start + size)
         start, size = start + size, 512
         for lo in range(0, len(alive), 2048):  # chunks bound the memory of the distance table
-            idx = alive[lo : lo + 2048]
+            idx = alive[lo:lo + 2048]
             # |p - c|^2 - |c|^2 = |p|^2 - 2 p.c, compared without forming the differences.
             d2 = sq[idx][:, None] - 2.0 * (points[idx] @ centres[sl].T)
             ok[idx] = np.all(d2 >= limit[sl][None, :], axis=1)
@@ -412,7 +450,9 @@ def _outside_all(points: FloatArray, centres: FloatArray, radii: FloatArray) -> 
     return ok
 
 
-def _drop_contained(centres: FloatArray, radii: FloatArray, reach: int = 8) -> Tuple[FloatArray, FloatArray]:
+def _drop_contained(
+    centres: FloatArray, radii: FloatArray, reach: int = 8
+) -> Tuple[FloatArray, FloatArray]:
     """Remove disks that lie inside one of their ``reach`` neighbours on either side.
 
     The union is unchanged. Consecutive disks (neighbouring sample times of one obstacle) are the
@@ -499,7 +539,9 @@ def admissible_candidates(
         return origin
     dist = np.hypot(centres[:, 0], centres[:, 1])
     near = dist - radii
-    direction = np.where(dist[:, None] > 1e-12, centres / np.maximum(dist, 1e-12)[:, None], [[1.0, 0.0]])
+    direction = np.where(
+        dist[:, None] > 1e-12, centres / np.maximum(dist, 1e-12)[:, None], [[1.0, 0.0]]
+    )
     cands = np.concatenate([origin, centres - radii[:, None] * direction])
     ok = _outside_all(cands, centres, radii)
     # Only circles whose nearest point is within the best norm found so far can be active.
@@ -545,7 +587,9 @@ def select_free_coefficients(
 def reference_velocity(state: StateEstimate, offset_d: float) -> FloatArray:
     """Velocity of the reference point from a state estimate."""
     c, s = math.cos(state.yaw), math.sin(state.yaw)
-    return np.array([state.v * c - offset_d * state.omega * s, state.v * s + offset_d * state.omega * c])
+    return np.array(
+        [state.v * c - offset_d * state.omega * s, state.v * s + offset_d * state.omega * c]
+    )
 
 
 def flat_feedforward(vel: FloatArray, acc: FloatArray) -> Tuple[float, float, float]:
@@ -557,7 +601,11 @@ def flat_feedforward(vel: FloatArray, acc: FloatArray) -> Tuple[float, float, fl
     """
     speed = float(math.hypot(vel[0], vel[1]))
     if speed > _V_EPS:
-        return math.atan2(vel[1], vel[0]), speed, float((vel[0] * acc[1] - vel[1] * acc[0]) / speed**2)
+        return (
+            math.atan2(vel[1], vel[0]),
+            speed,
+            float((vel[0] * acc[1] - vel[1] * acc[0]) / speed**2),
+        )
     if math.hypot(acc[0], acc[1]) > 1e-6:
         return math.atan2(acc[1], acc[0]), speed, 0.0
     return math.nan, speed, 0.0
@@ -575,7 +623,8 @@ def tracking_command(
 
     With the errors ``(e_x, e_y, e_th)`` of the reference in the vehicle frame,
     ``v = v_r cos e_th + k_x e_x`` and ``omega = omega_r + 2 zeta w_n sin e_th + w_n^2 e_y / v_r``:
-    the linearised lateral error then obeys ``e_y'' + 2 zeta w_n e_y' + w_n^2 e_y = 0`` at any speed
+    the linearised lateral error then obeys ``e_y'' + 2 zeta w_n e_y' + w_n^2 e_y = 0`` at any
+    speed
     (``|v_r|`` is floored at 0.5 m/s in the lateral gain). ``gains = (k_x, w_n, zeta)``.
 
     The reference runs forward when its direction is within 90 degrees of the vehicle heading and
@@ -620,12 +669,19 @@ def turn_command(error: float, gain: float, omega_max: float, alpha_max: float) 
     return float(np.clip(gain * error, -cap, cap))
 
 
-def brake_command(state: StateEstimate, vehicle: VehicleParams, period: float) -> Tuple[float, float]:
-    """The command of an emergency stop: ``(v, omega)`` stepped toward 0 at the full deceleration."""
+def brake_command(
+    state: StateEstimate, vehicle: VehicleParams, period: float
+) -> Tuple[float, float]:
+    """The command of an emergency stop: ``(v, omega)`` stepped toward 0 at the full
+    deceleration."""
     dv = vehicle.accel_max * period
     dw = vehicle.alpha_max * period
     v = math.copysign(max(abs(state.v) - dv, 0.0), state.v) if math.isfinite(state.v) else 0.0
-    w = math.copysign(max(abs(state.omega) - dw, 0.0), state.omega) if math.isfinite(state.omega) else 0.0
+    w = (
+        math.copysign(max(abs(state.omega) - dw, 0.0), state.omega)
+        if math.isfinite(state.omega)
+        else 0.0
+    )
     return v, w
 
 
@@ -671,7 +727,9 @@ class YuanShimPlanner:
         self.vehicle = vehicle or VehicleParams()
         cfg = config or YuanShimConfig()
         overrides = {
-            k: v for k, v in (("goal_tolerance", goal_tolerance), ("yaw_tolerance", yaw_tolerance)) if v is not None
+            k: v
+            for k, v in (("goal_tolerance", goal_tolerance), ("yaw_tolerance", yaw_tolerance))
+            if v is not None
         }
         self.config = dataclasses.replace(cfg, **overrides) if overrides else cfg
         self.workspace = workspace
@@ -725,8 +783,11 @@ class YuanShimPlanner:
         self._mode = "idle"
         self._reached = False
 
-    def update(self, state: StateEstimate, observations: Sequence[ObstacleObservation], now: float) -> None:
-        """Track the obstacles and, at sampling times (or at once on a trigger), re-select the plan."""
+    def update(
+        self, state: StateEstimate, observations: Sequence[ObstacleObservation], now: float
+    ) -> None:
+        """Track the obstacles and, at sampling times (or at once on a trigger), re-select the
+        plan."""
         valid = [o for o in observations if o.is_valid()]
         created = self.tracker.update(valid, now)
         if not state.is_finite():
@@ -771,7 +832,8 @@ class YuanShimPlanner:
 
     # ------------------------------------------------------------------ sampling-time logic
     def _step(self, state: StateEstimate, now: float, trigger: Optional[str]) -> None:
-        """Decide, at a sampling time or on a trigger, whether to keep, recompute or suspend the plan."""
+        """Decide, at a sampling time or on a trigger, whether to keep, recompute or suspend the
+        plan."""
         if self._goal is None or self._reached:
             self._pending = None
             return
@@ -786,7 +848,9 @@ class YuanShimPlanner:
         cfg = self.config
         dist = math.hypot(self._goal.x - state.x, self._goal.y - state.y)
         ending = self._plan is None or now >= self._plan.t_end - cfg.replan_period
-        if (dist <= cfg.goal_tolerance and ending) or (self._mode == "align" and dist <= 1.5 * cfg.goal_tolerance):
+        if (dist <= cfg.goal_tolerance and ending) or (
+            self._mode == "align" and dist <= 1.5 * cfg.goal_tolerance
+        ):
             self._mode, self._plan = "align", None
             return
         if self._mode == "align":
@@ -826,7 +890,9 @@ class YuanShimPlanner:
         start = time.perf_counter()
         self.stats.replans += 1
         self.stats.count_reason(reason)
-        plan = self._search(state, now, reset_arrival=reason in ("goal", "rotated", "overrun", "left_goal"))
+        plan = self._search(
+            state, now, reset_arrival=reason in ("goal", "rotated", "overrun", "left_goal")
+        )
         self.stats.solve_times.append(time.perf_counter() - start)
         if plan is None:
             self.stats.count_failure("no_admissible_plan")
@@ -842,10 +908,13 @@ class YuanShimPlanner:
         self._braking = False
 
     # ------------------------------------------------------------------ planning
-    def _search(self, state: StateEstimate, now: float, reset_arrival: bool) -> Optional[PolynomialPlan]:
+    def _search(
+        self, state: StateEstimate, now: float, reset_arrival: bool
+    ) -> Optional[PolynomialPlan]:
         """Try the kept arrival time, then the horizon grid; return the first admissible plan.
 
-        The grid runs ``h_0 r^k`` from ``h_0 = max(horizon_min, distance / (limit_fraction v_max))``
+        The grid runs ``h_0 r^k`` from ``h_0 = max(horizon_min, distance / (limit_fraction
+        v_max))``
         up to ``horizon_max``: the first horizon whose plan respects the limits and clears the
         obstacles wins, i.e. the arrival time is stretched just as far as needed. A collision-free
         plan that exceeds the limits on every horizon is returned as a last resort (the base
@@ -859,17 +928,24 @@ class YuanShimPlanner:
         if self._plan is not None and not self._braking and now <= self._plan.t_end:
             a0 = self._plan.evaluate(now)[2][0]
         dist = math.hypot(goal.x - p0[0], goal.y - p0[1])
-        lower = min(max(cfg.horizon_min, dist / (cfg.limit_fraction * self.vehicle.v_max)), cfg.horizon_max)
+        lower = min(
+            max(cfg.horizon_min, dist / (cfg.limit_fraction * self.vehicle.v_max)), cfg.horizon_max
+        )
         grid = [lower * cfg.horizon_ratio**k for k in range(cfg.horizon_steps)]
         horizons = [h for h in grid if h <= cfg.horizon_max * (1.0 + 1e-9)]
-        if not reset_arrival and self._arrival is not None and lower <= self._arrival - now <= cfg.horizon_max:
+        if (
+            not reset_arrival
+            and self._arrival is not None
+            and lower <= self._arrival - now <= cfg.horizon_max
+        ):
             horizons.insert(0, self._arrival - now)
         vf = cfg.approach_speed * np.array([math.cos(goal.yaw), math.sin(goal.yaw)])
         obstacles = self._predict(now)
         backup: Optional[PolynomialPlan] = None
         for h in horizons:
             nominal = PolynomialPlan(
-                now, h,
+                now,
+                h,
                 quintic_coefficients(p0[0], v0[0], a0[0], goal.x, vf[0], 0.0, h),
                 quintic_coefficients(p0[1], v0[1], a0[1], goal.y, vf[1], 0.0, h),
                 bump_coefficients(h),
@@ -887,7 +963,10 @@ class YuanShimPlanner:
     def _sample_times(self, plan: PolynomialPlan, start: float) -> FloatArray:
         """Absolute sample times from ``start`` to the arrival time."""
         span = max(plan.t_end - start, 0.0)
-        n = int(min(max(math.ceil(span / self.config.check_dt), 2), self.config.max_check_samples)) + 1
+        n = (
+            int(min(max(math.ceil(span / self.config.check_dt), 2), self.config.max_check_samples))
+            + 1
+        )
         return np.linspace(start, plan.t_end, n)
 
     def _obstacle_geometry(
@@ -915,7 +994,8 @@ class YuanShimPlanner:
     def _choose_free(
         self, nominal: PolynomialPlan, obstacles: Sequence[CircleObstacle], p0: FloatArray
     ) -> Optional[PolynomialPlan]:
-        """The nominal plan with the min-norm admissible ``(a, b)`` (inside the workspace), or None.
+        """The nominal plan with the min-norm admissible ``(a, b)`` (inside the workspace), or
+        None.
 
         Constraint generation: the circles of every ``select_dt`` start the search; the choice is
         then checked at every ``check_dt`` sample, the violated samples join the circle set and
@@ -945,14 +1025,19 @@ class YuanShimPlanner:
             if plan is None:
                 return None
             full = pos + bump[:, None] * np.array([plan.a, plan.b])
-            gap = np.hypot(full[:, None, 0] - centres[..., 0], full[:, None, 1] - centres[..., 1]) - required
+            gap = (
+                np.hypot(full[:, None, 0] - centres[..., 0], full[:, None, 1] - centres[..., 1])
+                - required
+            )
             bad = np.any(gap < -1e-6, axis=1) & ~use
             if not np.any(bad):
                 return plan
             use |= bad
         return None
 
-    def _first_inside(self, nominal: PolynomialPlan, cands: FloatArray) -> Optional[PolynomialPlan]:
+    def _first_inside(
+        self, nominal: PolynomialPlan, cands: FloatArray
+    ) -> Optional[PolynomialPlan]:
         """The nominal plan with the first candidate ``(a, b)`` that keeps it in the workspace."""
         if self.workspace is None:
             return nominal.with_free(*cands[0]) if len(cands) else None
@@ -967,10 +1052,13 @@ class YuanShimPlanner:
         if self.workspace is None:
             return True
         pos = plan.evaluate(self._sample_times(plan, plan.t0))[0]
-        return all(self.workspace.contains(float(x), float(y), self.vehicle.radius) for x, y in pos)
+        return all(
+            self.workspace.contains(float(x), float(y), self.vehicle.radius) for x, y in pos
+        )
 
     def _within_limits(self, plan: PolynomialPlan) -> bool:
-        """True when speed, tangential acceleration and yaw rate stay within the allowed fraction."""
+        """True when speed, tangential acceleration and yaw rate stay within the allowed
+        fraction."""
         f, veh = self.config.limit_fraction, self.vehicle
         _, vel, acc = plan.evaluate(self._sample_times(plan, plan.t0))
         speed = np.hypot(vel[:, 0], vel[:, 1])
@@ -982,7 +1070,10 @@ class YuanShimPlanner:
         vm, am, sm = vel[moving], acc[moving], speed[moving]
         tangential = (vm * am).sum(1) / sm
         omega = (vm[:, 0] * am[:, 1] - vm[:, 1] * am[:, 0]) / sm**2
-        return bool(np.abs(tangential).max() <= f * veh.accel_max and np.abs(omega).max() <= f * veh.omega_max)
+        return bool(
+            np.abs(tangential).max() <= f * veh.accel_max
+            and np.abs(omega).max() <= f * veh.omega_max
+        )
 
     def _plan_admissible(self, plan: PolynomialPlan, state: StateEstimate, now: float) -> bool:
         """True when the rest of the plan clears every obstacle as predicted now."""
@@ -991,8 +1082,13 @@ class YuanShimPlanner:
             return True
         times = self._sample_times(plan, now)
         pos = plan.evaluate(times)[0]
-        centres, required = self._obstacle_geometry(obstacles, times, now, np.array([state.x, state.y]))
-        gap = np.hypot(pos[:, None, 0] - centres[..., 0], pos[:, None, 1] - centres[..., 1]) - required
+        centres, required = self._obstacle_geometry(
+            obstacles, times, now, np.array([state.x, state.y])
+        )
+        gap = (
+            np.hypot(pos[:, None, 0] - centres[..., 0], pos[:, None, 1] - centres[..., 1])
+            - required
+        )
         return bool(gap.min() >= -_KEEP_SLACK)
 
     # ------------------------------------------------------------------ helpers
@@ -1009,7 +1105,9 @@ class YuanShimPlanner:
             if ob.moving:
                 track = self.tracker.tracks.get(ob.ident)
                 sigma = track.speed_std() if track is not None else 0.0
-                if math.hypot(ob.vx, ob.vy) < max(cfg.min_obstacle_speed, cfg.velocity_sigma * sigma):
+                if math.hypot(ob.vx, ob.vy) < max(
+                    cfg.min_obstacle_speed, cfg.velocity_sigma * sigma
+                ):
                     ob = dataclasses.replace(ob, vx=0.0, vy=0.0)
             out.append(ob)
         return out
@@ -1029,7 +1127,11 @@ class YuanShimPlanner:
         if self._goal is None:
             return False
         plan = self._plan
-        if self._mode == "track" and plan is not None and now < plan.t_end - self.config.replan_period:
+        if (
+            self._mode == "track"
+            and plan is not None
+            and now < plan.t_end - self.config.replan_period
+        ):
             return False
         dist = math.hypot(self._goal.x - state.x, self._goal.y - state.y)
         yaw_err = abs(float(wrap_angle(self._goal.yaw - state.yaw)))
@@ -1044,7 +1146,9 @@ class YuanShimPlanner:
         if not (math.isfinite(v) and math.isfinite(omega)):
             return 0.0, 0.0
         veh = self.vehicle
-        return float(np.clip(v, veh.speed_min, veh.v_max)), float(np.clip(omega, -veh.omega_max, veh.omega_max))
+        return float(np.clip(v, veh.speed_min, veh.v_max)), float(
+            np.clip(omega, -veh.omega_max, veh.omega_max)
+        )
 
 
 __all__: List[str] = [
