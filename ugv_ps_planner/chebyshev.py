@@ -1,4 +1,19 @@
-"""Chebyshev-Gauss-Lobatto (CGL) nodes, differentiation, quadrature and interpolation.
+# Copyright 2026 ugv_ps_planner developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+Chebyshev-Gauss-Lobatto (CGL) nodes, differentiation, quadrature and interpolation.
 
 Pure numpy. Nodes are in *ascending* order, ``tau_k = -cos(pi k / N)`` for ``k = 0..N``, so
 ``tau_0 = -1`` is the initial time and ``tau_N = +1`` the final time. Throughout, ``n`` is the
@@ -27,7 +42,8 @@ def _check_degree(n: int) -> int:
 
 
 def cgl_nodes(n: int) -> FloatArray:
-    """Return the ``n + 1`` CGL nodes in ascending order on ``[-1, 1]``.
+    """
+    Return the ``n + 1`` CGL nodes in ascending order on ``[-1, 1]``.
 
     Parameters
     ----------
@@ -38,6 +54,7 @@ def cgl_nodes(n: int) -> FloatArray:
     -------
     numpy.ndarray
         ``tau_k = -cos(pi k / n)``, with the end points exactly ``-1`` and ``+1``.
+
     """
     n = _check_degree(n)
     tau = -np.cos(np.pi * np.arange(n + 1) / n)
@@ -48,7 +65,8 @@ def cgl_nodes(n: int) -> FloatArray:
 
 
 def barycentric_weights(n: int) -> FloatArray:
-    """Return the barycentric interpolation weights of the CGL nodes.
+    """
+    Return the barycentric interpolation weights of the CGL nodes.
 
     For Chebyshev points of the second kind the weights are ``(-1)^k delta_k`` with
     ``delta_k = 1/2`` at the end points and ``1`` elsewhere (any common factor cancels).
@@ -61,7 +79,8 @@ def barycentric_weights(n: int) -> FloatArray:
 
 
 def differentiation_matrix(n: int) -> FloatArray:
-    """Return the ``(n + 1) x (n + 1)`` CGL differentiation matrix.
+    """
+    Return the ``(n + 1) x (n + 1)`` CGL differentiation matrix.
 
     ``D @ f(tau)`` is the exact derivative at the nodes of the degree-``n`` interpolant of the
     values ``f(tau)``: exact for every polynomial of degree ``<= n``.
@@ -81,7 +100,8 @@ def differentiation_matrix(n: int) -> FloatArray:
 
 
 def clenshaw_curtis_weights(n: int) -> FloatArray:
-    """Return the Clenshaw-Curtis quadrature weights on ``[-1, 1]`` for the CGL nodes.
+    """
+    Return the Clenshaw-Curtis quadrature weights on ``[-1, 1]`` for the CGL nodes.
 
     ``w_k = (c_k / n) (1 - sum_{j=1}^{floor(n/2)} b_j cos(2 j theta_k) / (4 j^2 - 1))`` with
     ``theta_k = pi k / n``, ``b_j = 1`` if ``j = n/2`` else ``2``, and ``c_k = 1`` at the end
@@ -104,7 +124,8 @@ def clenshaw_curtis_weights(n: int) -> FloatArray:
 
 
 def interpolation_matrix(n: int, tau: ArrayLike) -> FloatArray:
-    """Return the matrix that evaluates the degree-``n`` CGL interpolant at points ``tau``.
+    """
+    Return the matrix that evaluates the degree-``n`` CGL interpolant at points ``tau``.
 
     ``interpolation_matrix(n, tau) @ f_nodes`` is the value at ``tau`` of the polynomial through
     ``(tau_k, f_k)``. The matrix is linear in the node values, which is what lets the optimiser
@@ -122,6 +143,7 @@ def interpolation_matrix(n: int, tau: ArrayLike) -> FloatArray:
     -------
     numpy.ndarray
         Shape ``(len(tau), n + 1)``.
+
     """
     nodes = cgl_nodes(n)
     w = barycentric_weights(n)
@@ -152,7 +174,8 @@ def map_to_tau(t: ArrayLike, t0: float, tf: float) -> FloatArray:
 
 
 def check_points(n: int, per_interval: int) -> FloatArray:
-    """Return ``per_interval`` equally spaced points strictly inside each node interval.
+    """
+    Return ``per_interval`` equally spaced points strictly inside each node interval.
 
     These are the points between CGL nodes where path constraints are enforced in addition to
     the nodes themselves. ``per_interval = 0`` gives an empty array.

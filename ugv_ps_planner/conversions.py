@@ -1,4 +1,21 @@
-"""ROS message <-> planner types. Message classes only: no rclpy, no node, no executor.
+# Copyright 2026 ugv_ps_planner developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+ROS message <-> planner types.
+
+Message classes only: no rclpy, no node, no executor.
 
 Everything a message can carry that the planner must not see (NaN or inf, a zero quaternion,
 a radius <= 0, an unknown marker type or action, a frame other than the planning frame) raises
@@ -55,7 +72,11 @@ def duration_to_seconds(d: Duration) -> float:
 
 
 def yaw_from_quaternion(q: Quaternion) -> float:
-    """Yaw of a quaternion (normalised first). Raises on a zero or non-finite quaternion."""
+    """
+    Return the yaw of a quaternion (normalised first).
+
+    Raises on a zero or non-finite quaternion.
+    """
     values = (q.x, q.y, q.z, q.w)
     if not all(math.isfinite(v) for v in values):
         raise MessageError("quaternion has non-finite components")
@@ -67,7 +88,7 @@ def yaw_from_quaternion(q: Quaternion) -> float:
 
 
 def quaternion_from_yaw(yaw: float) -> Quaternion:
-    """The quaternion of a rotation by ``yaw`` about z."""
+    """Return the quaternion of a rotation by ``yaw`` about z."""
     return Quaternion(x=0.0, y=0.0, z=math.sin(yaw / 2.0), w=math.cos(yaw / 2.0))
 
 
@@ -87,7 +108,8 @@ def check_frame(frame_id: str, planning_frame: str, what: str) -> None:
 
 
 def odometry_to_state(msg: Odometry, offset_d: float, fallback_time: float) -> StateEstimate:
-    """Odometry of base_link as a state estimate of the reference point.
+    """
+    Odometry of base_link as a state estimate of the reference point.
 
     Speeds come from ``twist.twist`` (body frame): ``linear.x`` and ``angular.z``. The stamp is the
     header's, or ``fallback_time`` when the header is unset.
@@ -105,7 +127,7 @@ def odometry_to_state(msg: Odometry, offset_d: float, fallback_time: float) -> S
 
 
 def pose_to_goal(msg: PoseStamped, planning_frame: str, offset_d: float) -> Goal:
-    """A goal pose (RViz's 2D Goal Pose) for base_link as a goal of the reference point."""
+    """Convert a goal pose (RViz's 2D Goal Pose) for base_link to a goal of the reference point."""
     check_frame(msg.header.frame_id, planning_frame, "goal")
     p = msg.pose.position
     _finite("goal position", p.x, p.y)
@@ -117,7 +139,8 @@ def pose_to_goal(msg: PoseStamped, planning_frame: str, offset_d: float) -> Goal
 def markers_to_observations(
     msg: MarkerArray, planning_frame: str, now: float
 ) -> Tuple[List[Tuple[ObstacleObservation, float]], List[str], bool, List[str]]:
-    """Parse a MarkerArray of obstacles.
+    """
+    Parse a MarkerArray of obstacles.
 
     Each CYLINDER or SPHERE marker with action ADD/MODIFY is one circle: its position, radius
     ``scale.x / 2``, identity ``"ns/id"``. DELETE removes one identity, DELETEALL all of them.
@@ -167,8 +190,12 @@ def markers_to_observations(
 
 
 def path_message(samples: Optional[np.ndarray], frame: str, offset_d: float, stamp: Time) -> Path:
-    """A nav_msgs/Path of base_link poses from plan rows ``(t, x, y, yaw, ...)``; each pose is
-    stamped with its time along the trajectory. ``None`` gives an empty path (plan cleared)."""
+    """
+    Build a nav_msgs/Path of base_link poses from plan rows ``(t, x, y, yaw, ...)``.
+
+    Each pose is stamped with its time along the trajectory. ``None`` gives an empty path (plan
+    cleared).
+    """
     path = Path()
     path.header.frame_id = frame
     path.header.stamp = stamp
@@ -186,8 +213,11 @@ def path_message(samples: Optional[np.ndarray], frame: str, offset_d: float, sta
 
 
 def twist_message(v: float, omega: float, stamped: bool, frame: str, stamp: Time):
-    """``Twist`` or ``TwistStamped`` with ``linear.x = v``, ``angular.z = omega`` (non-finite ->
-    0)."""
+    """
+    Build a ``Twist`` or ``TwistStamped`` with ``linear.x = v``, ``angular.z = omega``.
+
+    Non-finite values become 0.
+    """
     v = float(v) if math.isfinite(v) else 0.0
     omega = float(omega) if math.isfinite(omega) else 0.0
     twist = Twist()
@@ -205,7 +235,8 @@ def twist_message(v: float, omega: float, stamped: bool, frame: str, stamp: Time
 def obstacle_markers(
     obstacles: Sequence[CircleObstacle], frame: str, stamp: Time, horizon: float, steps: int = 5
 ) -> MarkerArray:
-    """Tracked obstacles now (solid) and predicted over ``horizon`` (fading), plus velocity arrows.
+    """
+    Tracked obstacles now (solid) and predicted over ``horizon`` (fading), plus velocity arrows.
 
     Starts with a DELETEALL in the node's namespace so vanished tracks disappear in RViz.
     """
@@ -258,8 +289,11 @@ def diagnostics_message(
     stamp: Time,
     hardware_id: str = "",
 ) -> DiagnosticArray:
-    """A DiagnosticArray with one status (``level`` is
-    ``DiagnosticStatus.OK``/``WARN``/``ERROR``)."""
+    """
+    Build a DiagnosticArray with one status.
+
+    ``level`` is ``DiagnosticStatus.OK``/``WARN``/``ERROR``.
+    """
     status = DiagnosticStatus()
     status.level = level
     status.name = name

@@ -1,14 +1,29 @@
-"""The main job: planner_node and sim_node closing the loop over DDS on a seed scenario.
+# Copyright 2026 ugv_ps_planner developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
 
-    python -m ugv_ps_planner.demo [SCENARIO.yaml] [--json OUT.json] [--plot OUT.png] [--wall-limit
-    S]
+"""
+The main job: planner_node and sim_node closing the loop over DDS on a seed scenario.
+
+    python -m ugv_ps_planner.demo [SCENARIO.yaml] [--json OUT.json] [--plot OUT.png]
+        [--wall-limit S]
 
 planner_node runs in this process under a multi-threaded executor and sim_node in a second
 process (so the simulator's 100 Hz loop does not compete with the planner for the GIL), both
 with localhost-only discovery and a domain of their own (set here, before rclpy is imported,
 unless the caller set the domain). Without a scenario it runs the embedded seed moving-obstacle
-case in closed loop. It
-writes the metrics JSON (the ROS-free simulator's schema) and a plot, and prints a summary.
+case in closed loop. It writes the metrics JSON (the ROS-free simulator's schema) and a plot,
+and prints a summary.
 """
 
 from __future__ import annotations
@@ -77,7 +92,7 @@ def planner_overrides(scenario) -> List:
 def run(argv: Optional[List[str]] = None) -> int:
     """Entry point; 0 when the goal is reached without collision."""
     parser = argparse.ArgumentParser(
-        prog="python -m ugv_ps_planner.demo", description=__doc__.splitlines()[0]
+        prog="python -m ugv_ps_planner.demo", description=__doc__.strip().splitlines()[0]
     )
     parser.add_argument(
         "scenario",

@@ -1,4 +1,19 @@
-"""Collision-aware straight-line initial guesses for the UGV trajectory optimiser.
+# Copyright 2026 ugv_ps_planner developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+Collision-aware straight-line initial guesses for the UGV trajectory optimiser.
 
 The seed used a straight line at 1 m/s. A straight line through the middle of an obstacle is a
 bad start for a local NLP solver: the constraint gradient has no sideways component there, so
@@ -23,7 +38,7 @@ FloatArray = NDArray[np.float64]
 
 
 def resample(polyline: FloatArray, samples: int) -> FloatArray:
-    """``samples`` points equally spaced in arc length along ``polyline`` (rows ``x, y``)."""
+    """Resample ``polyline`` (rows ``x, y``) to ``samples`` points equally spaced in arc length."""
     pts = np.asarray(polyline, dtype=float)
     arc = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(pts, axis=0).T))])
     if arc[-1] <= 1e-12:
@@ -42,7 +57,8 @@ def bend_path(
     passes: int = 30,
     through: Optional[FloatArray] = None,
 ) -> FloatArray:
-    """Return ``samples`` points from ``start`` to ``goal`` pushed outside the obstacles.
+    """
+    Return ``samples`` points from ``start`` to ``goal`` pushed outside the obstacles.
 
     Parameters
     ----------
@@ -62,6 +78,7 @@ def bend_path(
         A polyline to start from (e.g. a grid route) instead of the straight segment. Its
         corners are rounded by at least ``passes // 2`` smoothing passes (each followed by the
         push out of the obstacles), since a heading jump makes a poor dynamic guess.
+
     """
     p0 = np.asarray(start, dtype=float)
     p1 = np.asarray(goal, dtype=float)
@@ -109,7 +126,8 @@ def bend_path(
 def speed_profile(
     length: float, v0: float, v_cruise: float, accel: float, steps: int = 400
 ) -> Tuple[FloatArray, FloatArray, FloatArray]:
-    """Time, arc length and speed of a profile that covers ``length`` and stops at its end.
+    """
+    Time, arc length and speed of a profile that covers ``length`` and stops at its end.
 
     Starts at speed ``max(v0, 0)``, accelerates at ``accel`` up to ``v_cruise`` and brakes at
     ``accel`` to arrive at rest, forward-integrated on ``steps`` steps.
@@ -147,7 +165,8 @@ def straight_guess(
     accel_fraction: float = 0.6,
     route: Optional[FloatArray] = None,
 ) -> Tuple[float, FloatArray, FloatArray]:
-    """Return ``(tf, X, U)`` at the nodes ``tau`` for a bent-line guess with a speed profile.
+    """
+    Return ``(tf, X, U)`` at the nodes ``tau`` for a bent-line guess with a speed profile.
 
     ``start`` and ``goal`` are full states ``(x, y, yaw, v, omega)``. Without ``tf`` the guess
     drives the whole path and stops at the goal, and ``tf`` is its duration. With ``tf`` shorter

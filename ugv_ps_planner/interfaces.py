@@ -1,4 +1,19 @@
-"""Types shared by the planners, the simulator, the benchmarks and the ROS node (no ROS here).
+# Copyright 2026 ugv_ps_planner developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+Types shared by the planners, the simulator, the benchmarks and the ROS node (no ROS here).
 
 Every local planner (the PS receding-horizon planner and the baselines) implements
 :class:`LocalPlanner`: it receives time-stamped state estimates, a goal and raw obstacle
@@ -33,11 +48,11 @@ class StateEstimate:
     omega: float = 0.0
 
     def vector(self) -> FloatArray:
-        """The state as ``[x, y, yaw, v, omega]``."""
+        """Return the state as ``[x, y, yaw, v, omega]``."""
         return np.array([self.x, self.y, self.yaw, self.v, self.omega], dtype=float)
 
     def is_finite(self) -> bool:
-        """True when every field is a finite number."""
+        """Return True when every field is a finite number."""
         return all(
             math.isfinite(v) for v in (self.t, self.x, self.y, self.yaw, self.v, self.omega)
         )
@@ -54,7 +69,7 @@ class ObstacleObservation:
     stamp: float
 
     def is_valid(self) -> bool:
-        """True when finite, with a positive radius."""
+        """Return True when finite, with a positive radius."""
         return (
             all(math.isfinite(v) for v in (self.x, self.y, self.radius, self.stamp))
             and self.radius > 0
@@ -63,7 +78,8 @@ class ObstacleObservation:
 
 @dataclass
 class PlannerStats:
-    """Counters every planner keeps (the simulator and the node report them).
+    """
+    Counters every planner keeps (the simulator and the node report them).
 
     Attributes
     ----------
@@ -85,6 +101,7 @@ class PlannerStats:
         ...).
     failure_statuses : dict
         Failed computations by solver status.
+
     """
 
     replans: int = 0
@@ -135,11 +152,11 @@ class LocalPlanner(Protocol):
         """Ingest a state estimate and the observations since the last call; replan if due."""
 
     def command(self, state: StateEstimate, now: float) -> Tuple[float, float]:
-        """The ``(v, omega)`` command at time ``now`` (always finite)."""
+        """Return the ``(v, omega)`` command at time ``now`` (always finite)."""
 
     @property
     def goal_reached(self) -> bool:
-        """True once the goal tolerances are met (the planner then commands a stop)."""
+        """Return True once the goal tolerances are met (the planner then commands a stop)."""
 
     def plan_samples(self, now: float, count: int = 40) -> Optional[FloatArray]:
-        """The current plan from ``now`` on, as rows ``(t, x, y)``, or None."""
+        """Return the current plan from ``now`` on, as rows ``(t, x, y)``, or None."""

@@ -1,4 +1,19 @@
-"""Differential-drive vehicle model: limits and the kinematics of the offset reference point.
+# Copyright 2026 ugv_ps_planner developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+Differential-drive vehicle model: limits and the kinematics of the offset reference point.
 
 State ``X = (x, y, yaw, v, omega)``, control ``U = (u1, u2) = (dv/dt, domega/dt)``. ``(x, y)`` is
 the reference point C at distance ``d`` ahead of the wheel-axle midpoint A:
@@ -31,7 +46,8 @@ N_CONTROL = 2
 
 @dataclass
 class VehicleParams:
-    """Vehicle geometry and limits (seed thesis defaults).
+    """
+    Vehicle geometry and limits (seed thesis defaults).
 
     Attributes
     ----------
@@ -51,6 +67,7 @@ class VehicleParams:
         Lowest (most negative) speed; defaults to ``-v_max`` as in the seed.
     a_lat : float, optional
         Lateral-acceleration limit ``|v omega| <= a_lat`` (Choi); ``None`` disables it.
+
     """
 
     radius: float = 0.42
@@ -89,7 +106,7 @@ class VehicleParams:
 
     @property
     def speed_min(self) -> float:
-        """The lowest allowed speed (``v_min`` or ``-v_max``)."""
+        """Return the lowest allowed speed (``v_min`` or ``-v_max``)."""
         return -self.v_max if self.v_min is None else float(self.v_min)
 
     def control_bounds(self) -> Tuple[FloatArray, FloatArray]:
@@ -115,7 +132,7 @@ def kinematics_casadi(x: ca.SX, u: ca.SX, d: ca.SX) -> ca.SX:
 
 
 def kinematics(x: ArrayLike, u: ArrayLike, d: float) -> FloatArray:
-    """Return ``dX/dt`` for the offset-point kinematics (numpy, broadcasting over rows)."""
+    """Return ``dX/dt`` for the offset-point kinematics in numpy, broadcasting over rows."""
     xa = np.asarray(x, dtype=float)
     ua = np.asarray(u, dtype=float)
     yaw, v, omega = xa[..., 2], xa[..., 3], xa[..., 4]
@@ -134,7 +151,8 @@ def kinematics(x: ArrayLike, u: ArrayLike, d: float) -> FloatArray:
 def step_toward(
     x: ArrayLike, v_cmd: float, omega_cmd: float, dt: float, vehicle: "VehicleParams"
 ) -> FloatArray:
-    """Advance the state ``dt`` seconds toward commanded speeds, at the acceleration limits.
+    """
+    Advance the state ``dt`` seconds toward commanded speeds, at the acceleration limits.
 
     The base model of the simulator and of the planner's predictions: ``dv/dt`` and
     ``domega/dt`` drive the speeds to their commands as fast as the limits allow, and the pose

@@ -1,4 +1,19 @@
-"""Circular obstacles: constant-velocity prediction, tracking, sensing range, relevance.
+# Copyright 2026 ugv_ps_planner developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+Circular obstacles: constant-velocity prediction, tracking, sensing range, relevance.
 
 An obstacle is a circle of ``radius`` whose centre moves as ``(x + vx t, y + vy t)`` from the time
 it was described (``t = 0``). ``growth`` inflates the predicted radius with prediction time to
@@ -25,7 +40,8 @@ FloatArray = NDArray[np.float64]
 
 @dataclass(frozen=True)
 class CircleObstacle:
-    """A circle moving at constant velocity.
+    """
+    A circle moving at constant velocity.
 
     Attributes
     ----------
@@ -41,6 +57,7 @@ class CircleObstacle:
         Largest inflation, m (> 0; ``inf`` for linear growth).
     ident : str
         Track identity (free text).
+
     """
 
     x: float
@@ -66,7 +83,7 @@ class CircleObstacle:
 
     @property
     def moving(self) -> bool:
-        """True when the velocity is non-zero."""
+        """Return True when the velocity is non-zero."""
         return self.vx != 0.0 or self.vy != 0.0
 
     def position(self, t: ArrayLike) -> FloatArray:
@@ -80,7 +97,7 @@ class CircleObstacle:
         return self.radius + inflation(times, self.growth, self.growth_cap)
 
     def shifted(self, dt: float) -> "CircleObstacle":
-        """The same obstacle described ``dt`` seconds later (its prediction re-based)."""
+        """Return the same obstacle described ``dt`` seconds later (its prediction re-based)."""
         dt = max(dt, 0.0)
         grown = float(inflation(np.array([dt]), self.growth, self.growth_cap)[0])
         cap = self.growth_cap - grown if math.isfinite(self.growth_cap) else math.inf
@@ -118,7 +135,8 @@ def surface_clearance(
     vehicle_radius: float,
     inflated: bool = False,
 ) -> FloatArray:
-    """Surface-to-surface clearance of the vehicle at ``positions`` (at ``times``) per obstacle.
+    """
+    Surface-to-surface clearance of the vehicle at ``positions`` (at ``times``) per obstacle.
 
     Returns shape ``(len(times), len(obstacles))``: centre distance minus both radii. With
     ``inflated`` the predicted radius includes ``growth``.
@@ -149,9 +167,12 @@ def min_clearance(
 def point_in_obstacle(
     x: float, y: float, obstacles: Iterable[CircleObstacle], clearance: float = 0.0, t: float = 0.0
 ) -> Tuple[bool, int]:
-    """Return ``(inside, index)`` for the first obstacle whose circle (grown by ``clearance``)
-    holds
-    the point at time ``t``; ``(False, -1)`` otherwise."""
+    """
+    Return ``(inside, index)`` for the first obstacle holding the point at time ``t``.
+
+    An obstacle holds the point when its circle, grown by ``clearance``, contains it. The result
+    is ``(False, -1)`` when no obstacle does.
+    """
     for i, ob in enumerate(obstacles):
         cx, cy = ob.position(t)[0]
         if math.hypot(x - cx, y - cy) < ob.radius + clearance:
@@ -162,7 +183,8 @@ def point_in_obstacle(
 # ---------------------------------------------------------------------------- tracking
 @dataclass
 class TrackerConfig:
-    """Settings of the per-identity constant-velocity Kalman filter.
+    """
+    Settings of the per-identity constant-velocity Kalman filter.
 
     Attributes
     ----------
@@ -186,6 +208,7 @@ class TrackerConfig:
         certain that a pillar will not move; without this, every static obstacle would swell.
     static_age : float
         Age a track needs before it can be classified static, s.
+
     """
 
     position_noise: float = 0.05
@@ -252,7 +275,8 @@ def _transition(dt: float, accel_noise: float) -> Tuple[FloatArray, FloatArray]:
 
 
 class ObstacleTracker:
-    """Tracks circular obstacles by identity and estimates their velocities.
+    """
+    Tracks circular obstacles by identity and estimates their velocities.
 
     Observations carry positions only; each identity gets a constant-velocity Kalman filter.
     Observations older than their track are ignored, and tracks expire after ``timeout``.
@@ -311,7 +335,8 @@ class ObstacleTracker:
         self.tracks.pop(ident, None)
 
     def predict(self, t: float, inflate: bool = True) -> List[CircleObstacle]:
-        """Every track as a :class:`CircleObstacle` described at time ``t``.
+        """
+        Every track as a :class:`CircleObstacle` described at time ``t``.
 
         Tracks classified static come out with zero velocity and no inflation. For the others,
         the centre is the filter prediction; with ``inflate`` the radius grows over the
@@ -345,8 +370,11 @@ class ObstacleTracker:
 
 
 class ObstacleObservationLike(Protocol):
-    """Anything with ``ident, x, y, radius, stamp`` (see
-    :class:`interfaces.ObstacleObservation`)."""
+    """
+    Anything with ``ident, x, y, radius, stamp``.
+
+    See :class:`interfaces.ObstacleObservation`.
+    """
 
     ident: str
     x: float
@@ -390,7 +418,8 @@ def select_relevant(
     vehicle_radius: float,
     time_weight: float = 0.5,
 ) -> List[CircleObstacle]:
-    """The ``count`` obstacles that matter most along a predicted vehicle path.
+    """
+    Return the ``count`` obstacles that matter most along a predicted vehicle path.
 
     For each obstacle, the closest approach between its prediction and the path (sampled at
     ``path_times``) gives a surface gap ``g`` and a time ``t*``; the score ``g + time_weight t*``

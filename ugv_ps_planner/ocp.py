@@ -1,4 +1,19 @@
-"""Generic Chebyshev pseudospectral (PS) transcription of optimal control problems.
+# Copyright 2026 ugv_ps_planner developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+Generic Chebyshev pseudospectral (PS) transcription of optimal control problems.
 
 The problem is
 
@@ -65,7 +80,10 @@ def _vec(values: ArrayLike, size: int, name: str, allow_inf: bool = False) -> Fl
 
 @dataclass
 class OCPBounds:
-    """Box bounds of one solve. ``None`` entries fall back to the general state/control bounds.
+    """
+    Box bounds of one solve.
+
+    ``None`` entries fall back to the general state/control bounds.
 
     Attributes
     ----------
@@ -81,6 +99,7 @@ class OCPBounds:
         Bounds on the first and last node controls (e.g. fixed terminal controls).
     path_lb, path_ub : array_like, optional
         Path-constraint bounds; default to the problem's.
+
     """
 
     x_lb: ArrayLike
@@ -103,7 +122,8 @@ class OCPBounds:
 
 @dataclass
 class OCPDefinition:
-    """A continuous-time optimal control problem (see the module docstring).
+    """
+    A continuous-time optimal control problem (see the module docstring).
 
     The callables receive and return CasADi ``SX`` column vectors. ``t`` is the time since the
     start of the trajectory (``t0 = 0``).
@@ -128,6 +148,7 @@ class OCPDefinition:
         Bounds of ``boundary``.
     state_names, control_names : sequence of str
         Used in messages and plots.
+
     """
 
     n_x: int
@@ -148,7 +169,8 @@ class OCPDefinition:
 
 @dataclass
 class SolverOptions:
-    """IPOPT settings for cold and warm solves.
+    """
+    IPOPT settings for cold and warm solves.
 
     Attributes
     ----------
@@ -178,6 +200,7 @@ class SolverOptions:
         at N = 20 with 8 slots, with the same iterates on the seed cases.
     print_level : int
         IPOPT verbosity, 0 to 12.
+
     """
 
     tol: float = 1e-6
@@ -232,8 +255,7 @@ class SolverOptions:
 
 @dataclass
 class OCPGuess:
-    """An initial guess at the nodes: final time, states ``(n+1, n_x)``, controls ``(n+1,
-    n_u)``."""
+    """Initial guess at the nodes: final time, states ``(n+1, n_x)``, controls ``(n+1, n_u)``."""
 
     tf: float
     x: FloatArray
@@ -251,7 +273,8 @@ class WarmStart:
 
 @dataclass
 class OCPResult:
-    """The outcome of one solve, evaluable at any time.
+    """
+    The outcome of one solve, evaluable at any time.
 
     Attributes
     ----------
@@ -277,6 +300,7 @@ class OCPResult:
         The parameter vector used.
     max_violation : float
         Largest constraint violation of the returned point (at nodes and check points).
+
     """
 
     success: bool
@@ -303,7 +327,8 @@ class OCPResult:
         return cheb.map_to_time(self.tau, 0.0, self.tf)
 
     def evaluate(self, t: ArrayLike) -> Tuple[FloatArray, FloatArray]:
-        """Evaluate states and controls at times ``t`` (clamped to ``[0, tf]``).
+        """
+        Evaluate states and controls at times ``t`` (clamped to ``[0, tf]``).
 
         Returns arrays of shape ``(len(t), n_x)`` and ``(len(t), n_u)``.
         """
@@ -316,7 +341,7 @@ class OCPResult:
         return self.evaluate(t)[0]
 
     def control(self, t: ArrayLike) -> FloatArray:
-        """Controls at times ``t``, shape ``(len(t), n_u)``."""
+        """Return the controls at times ``t``, shape ``(len(t), n_u)``."""
         return self.evaluate(t)[1]
 
     def sample(self, count: int = 200) -> Tuple[FloatArray, FloatArray, FloatArray]:
@@ -328,7 +353,8 @@ class OCPResult:
 
 @dataclass
 class _Layout:
-    """Where each decision variable and constraint row sits in time, for shifting warm starts.
+    """
+    Where each decision variable and constraint row sits in time, for shifting warm starts.
 
     ``tau`` is the computational time of a row (NaN for rows not tied to a time) and ``key`` the
     component it belongs to; rows with the same key form one function of time.
@@ -346,7 +372,8 @@ def _layout(blocks: List[Tuple[FloatArray, NDArray[np.int64]]]) -> _Layout:
 
 
 class PseudospectralOCP:
-    """A CGL pseudospectral NLP for an :class:`OCPDefinition`, built once and solved many times.
+    """
+    A CGL pseudospectral NLP for an :class:`OCPDefinition`, built once and solved many times.
 
     Parameters
     ----------
@@ -365,6 +392,7 @@ class PseudospectralOCP:
         (e.g. the controls, so that the control polynomial cannot overshoot its limits between
         nodes). They are lifted like the path-constraint components, so the bounds cost no
         constraint rows.
+
     """
 
     def __init__(
@@ -397,8 +425,12 @@ class PseudospectralOCP:
 
     # ------------------------------------------------------------------ construction
     def _lifted_components(self) -> Tuple[NDArray[np.int64], NDArray[np.int64]]:
-        """State and control components lifted at the check points: those the path constraints
-        depend on, plus those whose bounds are enforced between nodes."""
+        """
+        Return the state and control components lifted at the check points.
+
+        These are those the path constraints depend on, plus those whose bounds are enforced
+        between nodes.
+        """
         pr = self.problem
         x = SX.sym("x", pr.n_x)
         u = SX.sym("u", pr.n_u)
@@ -411,7 +443,8 @@ class PseudospectralOCP:
         return np.array(sorted(used_x), dtype=np.int64), np.array(sorted(used_u), dtype=np.int64)
 
     def _build(self) -> None:
-        """Create the symbolic NLP and the layout used to shift warm starts.
+        """
+        Create the symbolic NLP and the layout used to shift warm starts.
 
         Decision vector ``z = [vec(X), vec(U), vec(C), tf]`` (row-major per node). ``C`` holds
         the *lifted* check-point values of the state/control components that the path
@@ -561,7 +594,8 @@ class PseudospectralOCP:
         return self._emat @ np.hstack([x[:, self._used_x], u[:, self._used_u]])
 
     def pack(self, tf: float, x: ArrayLike, u: ArrayLike) -> FloatArray:
-        """Pack node states ``(n+1, n_x)``, controls ``(n+1, n_u)`` and ``tf`` into ``z``.
+        """
+        Pack node states ``(n+1, n_x)``, controls ``(n+1, n_u)`` and ``tf`` into ``z``.
 
         The lifted check-point variables are filled consistently by interpolation.
         """
@@ -632,7 +666,8 @@ class PseudospectralOCP:
         guess: Optional[OCPGuess] = None,
         warm_start: Optional[WarmStart] = None,
     ) -> OCPResult:
-        """Solve the NLP.
+        """
+        Solve the NLP.
 
         Parameters
         ----------
@@ -649,6 +684,7 @@ class PseudospectralOCP:
         -------
         OCPResult
             Never raises on solver failure: ``success`` and ``status`` say what happened.
+
         """
         pv = _vec(np.zeros(0) if p is None else p, self.problem.n_p, "p")
         lbx, ubx, lbg, ubg = self.bounds_vectors(bounds)
@@ -731,7 +767,8 @@ class PseudospectralOCP:
     def guess_from_result(
         self, result: OCPResult, dt: float = 0.0, tf: Optional[float] = None
     ) -> OCPGuess:
-        """Re-interpolate ``result`` onto this grid, starting ``dt`` later, lasting ``tf``.
+        """
+        Re-interpolate ``result`` onto this grid, starting ``dt`` later, lasting ``tf``.
 
         ``tf`` defaults to ``result.tf - dt`` (the remaining time of a free-final-time plan).
         Times past the end of ``result`` hold its final values.
@@ -748,7 +785,8 @@ class PseudospectralOCP:
         tf: Optional[float] = None,
         multipliers: str = "index",
     ) -> WarmStart:
-        """Return a primal-dual warm start from ``result`` shifted ``dt`` forward in time.
+        """
+        Return a primal-dual warm start from ``result`` shifted ``dt`` forward in time.
 
         Primal values are the re-interpolated polynomial (:meth:`guess_from_result`), so the
         start is continuous in time. Multipliers are mapped in one of two ways:
@@ -782,7 +820,8 @@ class PseudospectralOCP:
         return WarmStart(z, lam_x, lam_g)
 
     def _integrator(self, tau_eval: FloatArray) -> ca.Function:
-        """A CVODES integrator of ``dx/dtau = tf/2 f(x, u(tau), p)`` with outputs at ``tau_eval``.
+        """
+        Build a CVODES integrator of ``dx/dtau = tf/2 f(x, u(tau), p)``, outputs at ``tau_eval``.
 
         ``u(tau)`` is the Chebyshev series of the node controls (coefficients are parameters),
         evaluated by the three-term recurrence, so the integrator is built once per grid.
@@ -817,7 +856,8 @@ class PseudospectralOCP:
         return fn
 
     def reintegrate(self, result: OCPResult, tau_eval: ArrayLike) -> FloatArray:
-        """Integrate ``dx/dt = f(x, u(t), p)`` from ``x(0)`` with the interpolated controls.
+        """
+        Integrate ``dx/dt = f(x, u(t), p)`` from ``x(0)`` with the interpolated controls.
 
         Uses CVODES (adaptive order and step, tolerances 1e-9) on the computational grid
         ``tau_eval`` in ``[-1, 1]``. Returns the states there, shape ``(len, n_x)``; NaN if the

@@ -1,4 +1,19 @@
-"""Receding-horizon planner: repeated, warm-started PS solves with tracking, fallbacks and safety.
+# Copyright 2026 ugv_ps_planner developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+Receding-horizon planner: repeated, warm-started PS solves with tracking, fallbacks and safety.
 
 :class:`RecedingHorizonPlanner` is the one planner object that the ROS 2 node, the ROS-free
 simulator and the benchmarks all drive through the :class:`~ugv_ps_planner.interfaces.LocalPlanner`
@@ -6,9 +21,9 @@ protocol. It imports no ROS.
 
 Inputs: time-stamped state estimates of the planning reference point, a goal, and raw obstacle
 observations (identity, centre, radius, stamp). An
-:class:`~ugv_ps_planner.obstacles.ObstacleTracker`
-estimates obstacle velocities; predictions are constant-velocity circles whose radius grows with
-prediction time by a multiple of the velocity uncertainty.
+:class:`~ugv_ps_planner.obstacles.ObstacleTracker` estimates obstacle velocities; predictions
+are constant-velocity circles whose radius grows with prediction time by a multiple of the
+velocity uncertainty.
 
 Outputs: the current plan (a timed trajectory, evaluable at any time) and the command ``(v,
 omega)`` for any time: the plan's feed-forward plus a trajectory-tracking feedback term.
@@ -89,7 +104,8 @@ BRAKE_RESERVE = 1.5
 
 @dataclass
 class PlannerConfig:
-    """Settings of the receding-horizon planner (units: m, s, rad).
+    """
+    Settings of the receding-horizon planner (units: m, s, rad).
 
     Attributes
     ----------
@@ -149,6 +165,7 @@ class PlannerConfig:
         Also re-integrate each plan (adds a few ms per solve).
     tracker : TrackerConfig
         Obstacle tracker settings.
+
     """
 
     nodes: int = 20
@@ -261,11 +278,11 @@ class PlannerConfig:
 
     @classmethod
     def field_names(cls) -> List[str]:
-        """Configurable scalar fields (``tracker`` excluded)."""
+        """List the configurable scalar fields (``tracker`` excluded)."""
         return [f.name for f in fields(cls) if f.name != "tracker"]
 
     def problem_config(self) -> UGVProblemConfig:
-        """The optimiser settings these planner settings imply."""
+        """Return the optimiser settings these planner settings imply."""
         return UGVProblemConfig(
             nodes=self.nodes,
             objective=self.objective,
@@ -325,7 +342,8 @@ def brake_plan(
     obstacles: Sequence[CircleObstacle],
     step: float = 0.02,
 ) -> TimedPlan:
-    """Maximum-deceleration stop from ``x0``, turning the way that keeps the most clearance.
+    """
+    Maximum-deceleration stop from ``x0``, turning the way that keeps the most clearance.
 
     Candidate yaw rates are 0 and +-50 % / 100 % of the limit; each is held while braking
     (reached at the yaw-acceleration limit) and released once stopped. The candidate with the
@@ -371,7 +389,8 @@ def _brake_profile(
 
 # ---------------------------------------------------------------------------- the planner
 class RecedingHorizonPlanner:
-    """The receding-horizon PS planner (see the module docstring for the policy).
+    """
+    The receding-horizon PS planner (see the module docstring for the policy).
 
     Parameters
     ----------
@@ -381,6 +400,7 @@ class RecedingHorizonPlanner:
         Settings.
     workspace : Workspace
         Bounds of the reference point.
+
     """
 
     name = "ps"
@@ -417,7 +437,7 @@ class RecedingHorizonPlanner:
         self.late_solves = 0
 
     def _build_optimizer(self, config: PlannerConfig) -> UGVTrajectoryOptimizer:
-        """The NLP for ``config``, on the base's limits scaled by the control authority."""
+        """Build the NLP for ``config``, on the base's limits scaled by the control authority."""
         veh = self.vehicle
         limits = replace(
             veh,
@@ -469,7 +489,7 @@ class RecedingHorizonPlanner:
 
     @property
     def goal_reached(self) -> bool:
-        """True once the goal tolerances were met (until a new goal)."""
+        """Return True once the goal tolerances were met (until a new goal)."""
         return self._reached
 
     def update(
@@ -498,7 +518,7 @@ class RecedingHorizonPlanner:
 
     # ------------------------------------------------------------------ outputs
     def command(self, state: StateEstimate, now: float) -> Tuple[float, float]:
-        """The ``(v, omega)`` command at ``now``: plan feed-forward plus tracking feedback."""
+        """Return the ``(v, omega)`` command at ``now``: plan feed-forward + tracking feedback."""
         self._activate_pending(now)
         if self.goal is None or self._reached or self.plan is None:
             return 0.0, 0.0
@@ -515,7 +535,7 @@ class RecedingHorizonPlanner:
         return v, w
 
     def plan_samples(self, now: float, count: int = 40) -> Optional[FloatArray]:
-        """The active plan from ``now`` as rows ``(t, x, y, yaw, v, omega)``, or None."""
+        """Return the active plan from ``now`` as rows ``(t, x, y, yaw, v, omega)``, or None."""
         self._activate_pending(now)
         if self.plan is None:
             return None
@@ -582,7 +602,8 @@ class RecedingHorizonPlanner:
     def _first_collision(
         self, plan: TimedPlan, now: float, obstacles: Optional[List[CircleObstacle]] = None
     ) -> float:
-        """Absolute time at which ``plan`` first touches a predicted (inflated) obstacle, or inf.
+        """
+        Absolute time at which ``plan`` first touches a predicted (inflated) obstacle, or inf.
 
         ``obstacles`` are described at ``now`` (default: the tracker's prediction to ``now``).
         The plan is sampled at about 10 points per second of its remaining duration.
@@ -602,8 +623,7 @@ class RecedingHorizonPlanner:
         return float(times[hit[0]]) if hit.size else math.inf
 
     def _predict_start(self, t_apply: float) -> FloatArray:
-        """Propagate the latest estimate to ``t_apply`` through the commands the plan will
-        issue."""
+        """Propagate the latest estimate to ``t_apply`` through the commands the plan issues."""
         assert self.state is not None
         x = self.state.vector()
         t = self.state.t
@@ -626,7 +646,7 @@ class RecedingHorizonPlanner:
     def _current_route(
         self, start: FloatArray, statics: Sequence[CircleObstacle]
     ) -> Optional[Route]:
-        """The grid route to the goal, recomputed when the goal or the static obstacles change."""
+        """Return the grid route to the goal (recomputed when goal or static obstacles change)."""
         assert self.goal is not None
         key = (
             round(self.goal.x, 2),
@@ -652,7 +672,8 @@ class RecedingHorizonPlanner:
         return Route(tail, float(np.hypot(*np.diff(tail, axis=0).T).sum()), route.blocked)
 
     def _soften(self, obstacles: List[CircleObstacle], x0: FloatArray) -> List[CircleObstacle]:
-        """Shrink circles that already reach the start (within the margin) and let them regrow.
+        """
+        Shrink circles that already reach the start (within the margin) and let them regrow.
 
         A hard constraint violated at the first node makes the NLP infeasible; instead the
         radius starts just clear of the start and grows back to its value within one second.
@@ -749,7 +770,8 @@ class RecedingHorizonPlanner:
         predicted: List[CircleObstacle],
         route: Optional[Route],
     ) -> Tuple[str, Optional[float], Optional[Tuple[float, float]]]:
-        """Choose free final time to the goal, or a bounded horizon with a route target.
+        """
+        Choose free final time to the goal, or a bounded horizon with a route target.
 
         Free final time when the time to go along the route is within ``max_free_time`` and the
         obstacles near the expected path fit the slots. Otherwise a horizon of ``horizon``
@@ -807,7 +829,8 @@ class RecedingHorizonPlanner:
         )
 
     def _guess_route(self, x0: FloatArray, route: Optional[Route]) -> Optional[FloatArray]:
-        """The route polyline for a cold-start guess, when the straight line will not do.
+        """
+        Return the route polyline for a cold-start guess, when the straight line will not do.
 
         Bending the straight line around each obstacle is the better guess (fewer IPOPT
         iterations: its corners are round) unless the route is substantially longer, which means
@@ -822,7 +845,8 @@ class RecedingHorizonPlanner:
     def _expected_path(
         self, x0: FloatArray, t_apply: float, span: float, route: Optional[Route]
     ) -> Tuple[FloatArray, FloatArray]:
-        """Where the vehicle is expected to be over ``span`` seconds from ``t_apply``.
+        """
+        Where the vehicle is expected to be over ``span`` seconds from ``t_apply``.
 
         The current plan where there is one, otherwise the route (or the straight line to the
         goal) driven at 80 % of top speed.
@@ -847,14 +871,15 @@ class RecedingHorizonPlanner:
         span: float,
         route: Optional[Route],
     ) -> List[CircleObstacle]:
-        """The ``slots`` most relevant predictions along the expected path."""
+        """Return the ``slots`` most relevant predictions along the expected path."""
         if len(predicted) <= self.config.slots:
             return predicted
         times, path = self._expected_path(x0, t_apply, span, route)
         return select_relevant(predicted, times, path, self.config.slots, self.vehicle.radius)
 
     def _fallback(self, now: float, t_apply: float) -> None:
-        """Keep the old plan while it is safe for long enough, else brake now.
+        """
+        Keep the old plan while it is safe for long enough, else brake now.
 
         The old plan is kept if it is collision-free under the new prediction, or if its first
         predicted contact is further away than a stop takes plus ``BRAKE_RESERVE`` seconds: the

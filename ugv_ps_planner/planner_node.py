@@ -1,4 +1,19 @@
-"""The ROS 2 planning node: a thin rclpy wrapper around :class:`RecedingHorizonPlanner`.
+# Copyright 2026 ugv_ps_planner developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+The ROS 2 planning node: a thin rclpy wrapper around :class:`RecedingHorizonPlanner`.
 
 Run it with ``ros2 run ugv_ps_planner planner_node --ros-args --params-file
 <share>/config/planner.yaml``.
@@ -60,7 +75,8 @@ from .ugv_problem import Goal, Workspace
 
 @dataclass
 class NodeConfig:
-    """Node-level settings.
+    """
+    Node-level settings.
 
     Attributes
     ----------
@@ -80,6 +96,7 @@ class NodeConfig:
         How far ahead ~/predicted_obstacles shows each obstacle's predicted motion, s.
     warn_period : float
         Shortest interval between two warnings of the same kind, s.
+
     """
 
     control_rate: float = 20.0
@@ -135,7 +152,7 @@ def parameter_specs() -> List[ParamSpec]:
 def build_configs(
     values: Dict[str, Any], specs: Sequence[ParamSpec]
 ) -> Tuple[NodeConfig, PlannerConfig, VehicleParams, Workspace]:
-    """Settings objects from parameter values; raises ValueError naming the bad parameter."""
+    """Build the settings objects from parameter values; raise ValueError naming a bad one."""
     groups: Dict[str, Dict[str, Any]] = {
         "node": {},
         "planner": {},
@@ -257,7 +274,7 @@ class PlannerNode(Node):
         return self.get_clock().now().nanoseconds * 1e-9
 
     def _warn(self, key: str, text: str) -> None:
-        """A throttled warning (every occurrence is counted)."""
+        """Log a throttled warning (every occurrence is counted)."""
         if self._throttle.ready(key):
             self.get_logger().warning(f"{text} [{self._throttle.counts[key]} so far]")
 

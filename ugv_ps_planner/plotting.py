@@ -1,3 +1,17 @@
+# Copyright 2026 ugv_ps_planner developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """Matplotlib figures: open-loop solutions, closed-loop runs and their animation (Agg backend)."""
 
 from __future__ import annotations
@@ -24,7 +38,8 @@ if TYPE_CHECKING:  # pragma: no cover
 def draw_obstacles(
     ax: plt.Axes, obstacles: Sequence[CircleObstacle], times: np.ndarray, label_moving: bool = True
 ) -> None:
-    """Draw static obstacles solid and moving ones as a swept sequence of faded circles.
+    """
+    Draw static obstacles solid and moving ones as a swept sequence of faded circles.
 
     ``times`` are the instants at which moving obstacles are drawn; the last is drawn solid and
     an arrow shows the velocity.

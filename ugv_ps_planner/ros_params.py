@@ -1,4 +1,19 @@
-"""ROS parameters declared from the settings dataclasses, with descriptors, in one loop.
+# Copyright 2026 ugv_ps_planner developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+ROS parameters declared from the settings dataclasses, with descriptors, in one loop.
 
 Each parameter comes from a dataclass field (planner, tracker, vehicle, bounds, node). Its
 description is the field's entry in the class's numpydoc ``Attributes`` section and its range
@@ -136,7 +151,7 @@ def specs_for(
 
 
 def descriptor(spec: ParamSpec) -> ParameterDescriptor:
-    """The ROS descriptor of a spec: description, range, read-only flag."""
+    """Return the ROS descriptor of a spec: description, range, read-only flag."""
     d = ParameterDescriptor(description=spec.description, read_only=spec.read_only)
     bounds = RANGES.get(spec.name)
     if bounds is not None and not isinstance(spec.default, bool):

@@ -1,4 +1,19 @@
-"""Grid routes around static obstacles: a cost-to-go field and a shortest polyline to the goal.
+# Copyright 2026 ugv_ps_planner developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+Grid routes around static obstacles: a cost-to-go field and a shortest polyline to the goal.
 
 The receding-horizon planner needs two things the local NLP cannot give it: a homotopy class to
 start a cold solve in (a straight line through a cluttered field or along a corridor is a poor
@@ -35,7 +50,7 @@ class Route:
     blocked: bool
 
     def point_at(self, distance: float) -> FloatArray:
-        """The point ``distance`` metres along the route (clamped to its ends)."""
+        """Return the point ``distance`` metres along the route (clamped to its ends)."""
         seg = np.hypot(*np.diff(self.points, axis=0).T)
         arc = np.concatenate([[0.0], np.cumsum(seg)])
         d = float(np.clip(distance, 0.0, arc[-1]))
@@ -51,7 +66,7 @@ class Route:
 def segment_clear(
     p: FloatArray, q: FloatArray, obstacles: Sequence[CircleObstacle], clearance: float
 ) -> bool:
-    """True when the segment ``p -> q`` keeps ``clearance`` from every circle."""
+    """Return True when the segment ``p -> q`` keeps ``clearance`` from every circle."""
     if not obstacles:
         return True
     centres = np.array([[o.x, o.y] for o in obstacles])
@@ -68,7 +83,8 @@ def segment_clear(
 
 
 class GridRouter:
-    """Shortest routes on an occupancy grid of static circles.
+    """
+    Shortest routes on an occupancy grid of static circles.
 
     Parameters
     ----------
@@ -78,6 +94,7 @@ class GridRouter:
         Cell size, m.
     clearance : float
         Inflation of every circle (vehicle radius plus a margin), m.
+
     """
 
     def __init__(
@@ -134,7 +151,8 @@ class GridRouter:
     def route(
         self, start: Sequence[float], goal: Sequence[float], obstacles: Sequence[CircleObstacle]
     ) -> Optional[Route]:
-        """Shortest polyline from ``start`` to ``goal`` around ``obstacles`` (None if blocked).
+        """
+        Shortest polyline from ``start`` to ``goal`` around ``obstacles`` (None if blocked).
 
         When the straight segment is clear it is returned as is, without building the grid.
         """

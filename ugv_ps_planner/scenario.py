@@ -1,4 +1,19 @@
-"""Scenario files (YAML): loading and validation with errors that name the field.
+# Copyright 2026 ugv_ps_planner developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+Scenario files (YAML): loading and validation with errors that name the field.
 
 Version 1 (open-loop solve)::
 
@@ -108,7 +123,7 @@ class ObstacleSpec:
 
     @property
     def moving(self) -> bool:
-        """True when it ever moves."""
+        """Return True when it ever moves."""
         if self.waypoints is not None:
             pts = np.array(self.waypoints)[:, 1:]
             return bool(np.ptp(pts, axis=0).max() > 0)
@@ -136,12 +151,15 @@ class ObstacleSpec:
         return float((w[k, 1] - w[k - 1, 1]) / dt), float((w[k, 2] - w[k - 1, 2]) / dt)
 
     def exists(self, t: float) -> bool:
-        """True once the obstacle has appeared."""
+        """Return True once the obstacle has appeared."""
         return t >= self.appear_at
 
     def at_start(self) -> CircleObstacle:
-        """The obstacle as a constant-velocity circle described at ``t = 0`` (a waypoint track
-        is approximated by its first segment)."""
+        """
+        Return the obstacle as a constant-velocity circle described at ``t = 0``.
+
+        A waypoint track is approximated by its first segment.
+        """
         (x, y), (vx, vy) = self.position(0.0)[0], self.velocity(0.0)
         return CircleObstacle(float(x), float(y), self.radius, vx, vy, ident=self.name)
 
@@ -188,8 +206,12 @@ class Scenario:
     goal_changes: List[Tuple[float, Goal]] = field(default_factory=list)
 
     def planner_config(self, **overrides: Any) -> "PlannerConfig":
-        """Planner settings: defaults, the scenario's ``objective``, the ``planner:`` block, then
-        ``overrides``."""
+        """
+        Build the planner settings from the defaults, the scenario and ``overrides``.
+
+        Applied in order: defaults, the scenario's ``objective``, the ``planner:`` block, then
+        ``overrides``.
+        """
         values = {"objective": self.objective, **self.planner}
         return _planner_config({**values, **{k: v for k, v in overrides.items() if v is not None}})
 
@@ -199,7 +221,8 @@ class Scenario:
         return [o for o in self.obstacles if not o.moving]
 
     def problem_config(self, **overrides: Any) -> UGVProblemConfig:
-        """The NLP configuration: defaults, then the ``ocp:`` block, then ``overrides``.
+        """
+        Build the NLP configuration: defaults, then the ``ocp:`` block, then ``overrides``.
 
         Obstacle slots default to the number of obstacles (at least one).
         """
@@ -212,7 +235,11 @@ class Scenario:
         return UGVProblemConfig(**values)
 
     def circle_obstacles(self) -> List[CircleObstacle]:
-        """The obstacles present at ``t = 0`` as constant-velocity circles described then."""
+        """
+        Return the obstacles present at ``t = 0`` as constant-velocity circles.
+
+        The circles are described at ``t = 0``.
+        """
         return [ob.at_start() for ob in self.obstacles if ob.appear_at <= 0.0]
 
 
@@ -247,7 +274,7 @@ class _Checker:
     def number(
         self, value: Any, where: str, positive: bool = False, non_negative: bool = False
     ) -> float:
-        """Check a finite real number (booleans are not numbers here)."""
+        """Check a finite real number; booleans are not numbers here."""
         if isinstance(value, bool) or not isinstance(value, (int, float)):
             raise self.fail(where, f"must be a number, got {value!r}")
         if not math.isfinite(value):
@@ -454,7 +481,8 @@ def check_placement(
     goal: Dict[str, float],
     obstacles: Sequence[Tuple[str, CircleObstacle, bool]],
 ) -> None:
-    """Reject a start or goal outside the bounds, or inside an obstacle.
+    """
+    Reject a start or goal outside the bounds, or inside an obstacle.
 
     ``obstacles`` holds ``(name, circle at t = 0, present at t = 0)``; the start is checked against
     the obstacles present at ``t = 0``, the goal against the static ones.

@@ -1,4 +1,19 @@
-"""ROS-free closed-loop simulator: a differential-drive base, moving obstacles, noisy sensing.
+# Copyright 2026 ugv_ps_planner developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+ROS-free closed-loop simulator: a differential-drive base, moving obstacles, noisy sensing.
 
 The world (:class:`World`) holds the true obstacles of a scenario: constant-velocity or
 piecewise-linear waypoint tracks, optionally appearing late. The base integrates ``(v, omega)``
@@ -79,7 +94,7 @@ class World:
         self.names = [o.name or f"#{i}" for i, o in enumerate(self.obstacles)]
 
     def present(self, t: float) -> List[int]:
-        """Indices of the obstacles that exist at ``t``."""
+        """Return the indices of the obstacles that exist at ``t``."""
         return [i for i, o in enumerate(self.obstacles) if o.exists(t)]
 
     def centres(self, t: float) -> FloatArray:
@@ -170,7 +185,8 @@ def simulate(
     record_plans: bool = False,
     on_control: Optional[Callable[[float, LocalPlanner], None]] = None,
 ) -> SimResult:
-    """Run one closed-loop simulation of ``scenario`` and return its metrics and traces.
+    """
+    Run one closed-loop simulation of ``scenario`` and return its metrics and traces.
 
     ``on_control(t, planner)`` is called before every control step (e.g. to reconfigure the
     planner mid-run in a test).
@@ -229,8 +245,8 @@ def simulate(
 
 
 class RunRecorder:
-    """Accumulates a run and computes its metrics (shared by :func:`simulate` and the ROS sim
-    node).
+    """
+    Accumulates a run and computes its metrics (shared by :func:`simulate` and the ROS sim node).
 
     Call :meth:`physics` every physics step (collision check on the true state), :meth:`control`
     every control step (trace), :meth:`goal_changed` when the goal moves, :meth:`finished` to
@@ -262,7 +278,7 @@ class RunRecorder:
         self.goals.append((t, (goal.x, goal.y, goal.yaw)))
 
     def physics(self, t: float, x: FloatArray) -> float:
-        """Check contact at the true state; accumulate path length. Returns the clearance."""
+        """Check contact at the true state and accumulate path length; return the clearance."""
         self.t = t
         if self._last_xy is not None:
             self.path_length += float(np.hypot(*(x[:2] - self._last_xy)))
@@ -285,7 +301,7 @@ class RunRecorder:
         self.present.append([o.exists(t) for o in self.world.obstacles])
 
     def finished(self, t: float, x: FloatArray, reached: bool) -> bool:
-        """True once the final goal is reached and the vehicle has stopped (or 3 s after)."""
+        """Return True once the final goal is reached and the vehicle stopped (or 3 s after)."""
         if not reached:
             self.reached_at = None
             return False
@@ -294,7 +310,7 @@ class RunRecorder:
         return abs(float(x[3])) < 0.02 or t - self.reached_at > 3.0
 
     def result(self, planner_name: str, stats: Any, goal_tolerance: float) -> SimResult:
-        """The metrics and traces of the run."""
+        """Return the metrics and traces of the run."""
         scenario, world = self.scenario, self.world
         states = np.array(self.rows) if self.rows else np.zeros((0, 6))
         final = states[-1, 1:] if len(states) else scenario.start
@@ -378,7 +394,7 @@ def observe(
 
 
 def odometry(x: FloatArray, t: float, noise: Any, rng: np.random.Generator) -> StateEstimate:
-    """A noisy state estimate (position and yaw noise; speeds exact, as wheel odometry gives)."""
+    """Return a noisy state estimate (position and yaw noise; speeds exact, as from odometry)."""
     px, py, yaw = float(x[0]), float(x[1]), float(x[2])
     if noise.odom_pos > 0:
         px += rng.normal(0.0, noise.odom_pos)
@@ -391,7 +407,7 @@ def odometry(x: FloatArray, t: float, noise: Any, rng: np.random.Generator) -> S
 def _trajectory_dict(
     states: FloatArray, cmds: FloatArray, clearance: FloatArray, max_rows: int = 1500
 ) -> Dict[str, List[float]]:
-    """The executed trajectory as JSON lists (decimated to at most ``max_rows``)."""
+    """Return the executed trajectory as JSON lists (decimated to at most ``max_rows``)."""
     every = max(1, int(math.ceil(len(states) / max_rows)))
     sel = slice(None, None, every)
     names = ("t", "x", "y", "yaw", "v", "omega")
@@ -404,7 +420,7 @@ def _trajectory_dict(
 
 # ---------------------------------------------------------------------------- CLI
 def build_parser() -> argparse.ArgumentParser:
-    """The argument parser."""
+    """Build the argument parser."""
     parser = argparse.ArgumentParser(
         prog="python -m ugv_ps_planner.sim",
         description="Closed-loop simulation of a scenario with the receding-horizon PS planner "
@@ -429,8 +445,11 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def run(argv: Optional[List[str]] = None) -> int:
-    """Entry point; returns 0 when the goal is reached without collision, 1 otherwise, 2 on bad
-    input."""
+    """
+    Run the simulator from the command line (the entry point).
+
+    Returns 0 when the goal is reached without collision, 1 otherwise, 2 on bad input.
+    """
     args = build_parser().parse_args(argv)
     try:
         scenario = load_scenario(args.scenario)

@@ -1,4 +1,19 @@
-"""Simulated base and obstacles as a ROS 2 node, driven by a scenario file.
+# Copyright 2026 ugv_ps_planner developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+Simulated base and obstacles as a ROS 2 node, driven by a scenario file.
 
 It integrates ``cmd_vel`` (Twist, or TwistStamped with ``cmd_vel_stamped``) through the same base
 model as the ROS-free simulator (:class:`~ugv_ps_planner.sim.DiffDriveBase`, acceleration limits,
@@ -110,7 +125,7 @@ class SimNode(Node):
         return now - self._t0
 
     def stamp(self) -> Any:
-        """The message stamp of the current simulated instant."""
+        """Return the message stamp of the current simulated instant."""
         if self.publish_clock:
             return conv.seconds_to_stamp(self.t)
         return self.get_clock().now().to_msg()
@@ -201,8 +216,11 @@ class SimNode(Node):
         return self.recorder.finished(self.t, x, close)
 
     def result(self, planner_name: str, stats: Any) -> SimResult:
-        """Metrics and traces in the ROS-free simulator's schema (``reached`` uses half of
-        ``goal_tolerance`` as the planner's tolerance)."""
+        """
+        Return the metrics and traces in the ROS-free simulator's schema.
+
+        ``reached`` uses half of ``goal_tolerance`` as the planner's tolerance.
+        """
         return self.recorder.result(planner_name, stats, 0.5 * self.goal_tolerance)
 
 

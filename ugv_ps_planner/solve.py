@@ -1,4 +1,19 @@
-"""Command line: one open-loop solve of a scenario from start to goal.
+# Copyright 2026 ugv_ps_planner developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+Command line: one open-loop solve of a scenario from start to goal.
 
     python -m ugv_ps_planner.solve [SCENARIO.yaml] [--nodes N] [--objective O]
                                    [--json OUT] [--plot OUT.png]
@@ -36,7 +51,7 @@ def _finite_or_none(value: float) -> Optional[float]:
 def solution_to_dict(
     solution: UGVSolution, scenario: Scenario, samples: int = 200
 ) -> Dict[str, Any]:
-    """The CLI's JSON document for a solution."""
+    """Build the CLI's JSON document for a solution."""
     cfg_nodes = solution.n
     return {
         "scenario": scenario.name,
@@ -61,7 +76,7 @@ def solution_to_dict(
 
 
 def build_parser() -> argparse.ArgumentParser:
-    """The argument parser."""
+    """Build the argument parser."""
     parser = argparse.ArgumentParser(
         prog="python -m ugv_ps_planner.solve",
         description="Solve one Chebyshev pseudospectral minimum-time trajectory, open loop.",

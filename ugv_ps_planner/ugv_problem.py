@@ -1,4 +1,19 @@
-"""The UGV minimum-time trajectory problem on top of the generic PS transcription.
+# Copyright 2026 ugv_ps_planner developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+The UGV minimum-time trajectory problem on top of the generic PS transcription.
 
 :class:`UGVTrajectoryOptimizer` builds one NLP for a vehicle, a node count, a number of obstacle
 slots and a check-point density, and then solves it for any start, goal, obstacle set and box
@@ -80,7 +95,8 @@ PENALTY_EPS = 0.05
 
 @dataclass
 class UGVProblemConfig:
-    """Settings of the UGV trajectory NLP (structural ones need a rebuild; see ``STRUCTURAL``).
+    """
+    Settings of the UGV trajectory NLP (structural ones need a rebuild; see ``STRUCTURAL``).
 
     Attributes
     ----------
@@ -130,6 +146,7 @@ class UGVProblemConfig:
         constraint points; raising the margin is no remedy, so the solve fails at once.
     solver : SolverOptions
         IPOPT settings.
+
     """
 
     nodes: int = 20
@@ -222,7 +239,7 @@ class UGVProblemConfig:
 
     @property
     def effective_check_points(self) -> int:
-        """The check-point density actually used (resolves the ``None`` default)."""
+        """Return the check-point density actually used (resolves the ``None`` default)."""
         if self.check_points is not None:
             return int(self.check_points)
         return max(3, math.ceil(64 / self.nodes) - 1)
@@ -244,7 +261,7 @@ class Goal:
     omega: float = 0.0
 
     def state(self) -> FloatArray:
-        """The goal as a state vector ``(x, y, yaw, v, omega)``."""
+        """Return the goal as a state vector ``(x, y, yaw, v, omega)``."""
         return np.array([self.x, self.y, self.yaw, self.v, self.omega], dtype=float)
 
 
@@ -258,7 +275,7 @@ class Workspace:
     y_max: float = 50.0
 
     def contains(self, x: float, y: float, pad: float = 0.0) -> bool:
-        """True when ``(x, y)`` lies inside, at least ``pad`` from the edges."""
+        """Return True when ``(x, y)`` lies inside, at least ``pad`` from the edges."""
         return (
             self.x_min + pad <= x <= self.x_max - pad and self.y_min + pad <= y <= self.y_max - pad
         )
@@ -266,7 +283,8 @@ class Workspace:
 
 @dataclass
 class UGVSolution:
-    """A verified UGV trajectory.
+    """
+    A verified UGV trajectory.
 
     ``success`` requires IPOPT convergence *and* a passed dense check. ``verified`` is the dense
     check alone (clearance against the inflated circles at least ``verified_clearance``), and
@@ -299,7 +317,7 @@ class UGVSolution:
 
     @property
     def tf(self) -> float:
-        """Final time, s."""
+        """Return the final time, s."""
         return self.result.tf
 
     @property
@@ -336,11 +354,11 @@ class UGVSolution:
         return self.result.state(t)
 
     def control(self, t: ArrayLike) -> FloatArray:
-        """Controls at times ``t``."""
+        """Return the controls at times ``t``."""
         return self.result.control(t)
 
     def trajectory(self, count: int = 200) -> Dict[str, List[float]]:
-        """Sampled trajectory as lists: ``t, x, y, yaw, v, omega, u1, u2``."""
+        """Return the sampled trajectory as lists: ``t, x, y, yaw, v, omega, u1, u2``."""
         times, xs, us = self.result.sample(count)
         out: Dict[str, List[float]] = {"t": times.tolist()}
         for i, name in enumerate(STATE_NAMES):
@@ -358,7 +376,8 @@ def _clearance_penalty(gap: ca.SX) -> ca.SX:
 
 
 class UGVTrajectoryOptimizer:
-    """Build-once, solve-many minimum-time trajectory optimiser for a differential-drive UGV.
+    """
+    Build-once, solve-many minimum-time trajectory optimiser for a differential-drive UGV.
 
     Parameters
     ----------
@@ -366,6 +385,7 @@ class UGVTrajectoryOptimizer:
         Geometry and limits.
     config : UGVProblemConfig
         NLP settings.
+
     """
 
     def __init__(
@@ -390,7 +410,7 @@ class UGVTrajectoryOptimizer:
 
     # ------------------------------------------------------------------ NLP definition
     def _definition(self) -> OCPDefinition:
-        """The continuous problem handed to the transcription."""
+        """Return the continuous problem handed to the transcription."""
         cfg = self.config
         n_p = N_GLOBAL + SLOT_SIZE * cfg.slots
 
@@ -525,7 +545,8 @@ class UGVTrajectoryOptimizer:
         workspace: Optional[Workspace] = None,
         horizon: Optional[float] = None,
     ) -> OCPBounds:
-        """Bounds of one solve: fixed start, fixed goal (or free end with a horizon), yaw window.
+        """
+        Bounds of one solve: fixed start, fixed goal (or free end with a horizon), yaw window.
 
         The yaw window is ``[min(yaw0, yawf) - pi, max(yaw0, yawf) + pi]``: any turn of up to half
         a revolution beyond the end headings is allowed, and the seed's wrap at +-pi is not
@@ -567,7 +588,8 @@ class UGVTrajectoryOptimizer:
         w_terminal: float = 1.0,
         route: Optional[FloatArray] = None,
     ) -> UGVSolution:
-        """Solve for a trajectory from ``start`` to ``goal`` and verify it densely.
+        """
+        Solve for a trajectory from ``start`` to ``goal`` and verify it densely.
 
         Parameters
         ----------
@@ -596,6 +618,7 @@ class UGVTrajectoryOptimizer:
         Returns
         -------
         UGVSolution
+
         """
         x0 = np.asarray(start, dtype=float).ravel()
         if x0.size != N_STATE or not np.all(np.isfinite(x0)):
@@ -718,7 +741,8 @@ class UGVTrajectoryOptimizer:
 
     # ------------------------------------------------------------------ helpers
     def _blend_start(self, start_point: WarmStart, x0: FloatArray) -> WarmStart:
-        """Make a shifted warm start begin exactly at ``x0``, smoothly.
+        """
+        Make a shifted warm start begin exactly at ``x0``, smoothly.
 
         In closed loop the new start (a noisy, tracking-lagged estimate) is off the shifted plan
         by a few centimetres; pinning only the first node to it would make a kink that the
@@ -735,7 +759,8 @@ class UGVTrajectoryOptimizer:
 
     @staticmethod
     def unwrapped_goal(start: FloatArray, goal: Goal | ArrayLike) -> FloatArray:
-        """Goal state with its yaw unwrapped to the turn the vehicle would naturally make.
+        """
+        Goal state with its yaw unwrapped to the turn the vehicle would naturally make.
 
         The bearing to the goal is unwrapped near the start heading, and the goal yaw near that
         bearing, so a goal behind the vehicle is reached by the shorter turn.
@@ -761,8 +786,11 @@ class UGVTrajectoryOptimizer:
         horizon: Optional[float] = None,
         route: Optional[FloatArray] = None,
     ) -> OCPGuess:
-        """A cold-start guess: the straight line (or ``route``) bent around the obstacles, with a
-        speed profile."""
+        """
+        Build a cold-start guess: the straight line (or ``route``) bent around the obstacles.
+
+        The guess comes with a speed profile.
+        """
         clearance = self.vehicle.radius + self.config.margin + 0.3
         tf, xs, us = straight_guess(
             start, goal, self.ocp.tau, self.vehicle, obstacles, clearance, tf=horizon, route=route
@@ -773,8 +801,12 @@ class UGVTrajectoryOptimizer:
     def _dense_clearance(
         self, result: OCPResult, obstacles: Sequence[CircleObstacle]
     ) -> Tuple[float, float]:
-        """Return the minima on the dense grid of the surface clearance against the nominal and
-        against the inflated (growing) predicted circles."""
+        """
+        Return the minima of the surface clearance on the dense grid, nominal and inflated.
+
+        The clearance is taken against the nominal and against the inflated (growing) predicted
+        circles.
+        """
         if not obstacles:
             return float("inf"), float("inf")
         times = cheb.map_to_time(self._verify_tau, 0.0, result.tf)
@@ -784,8 +816,11 @@ class UGVTrajectoryOptimizer:
         return float(nominal.min()), float(inflated.min())
 
     def integration_error(self, result: OCPResult) -> float:
-        """Max position error of re-integrating the interpolated controls from ``x(0)``
-        (CVODES)."""
+        """
+        Return the max position error of re-integrating the interpolated controls (CVODES).
+
+        The controls are re-integrated from ``x(0)``.
+        """
         integrated = self.ocp.reintegrate(result, self._verify_tau)
         interpolated = self._verify_matrix @ result.x
         return float(np.max(np.hypot(*(integrated[:, :2] - interpolated[:, :2]).T)))
@@ -793,7 +828,7 @@ class UGVTrajectoryOptimizer:
     def clearance_profile(
         self, solution: UGVSolution, count: int = 400
     ) -> Tuple[FloatArray, FloatArray]:
-        """Times and minimum surface clearance over obstacles along ``solution`` (for plots)."""
+        """Return times and minimum surface clearance along ``solution`` (for plots)."""
         times = np.linspace(0.0, solution.tf, count)
         pos = solution.state(times)
         if not solution.obstacles:

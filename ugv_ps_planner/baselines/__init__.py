@@ -1,4 +1,19 @@
-"""Baseline local planners for the closed-loop benchmark.
+# Copyright 2026 ugv_ps_planner developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+Baseline local planners for the closed-loop benchmark.
 
 Both implement :class:`ugv_ps_planner.interfaces.LocalPlanner`, like the pseudospectral planner,
 so the simulator can drive any of them:
@@ -42,7 +57,8 @@ def make(
     workspace: Optional[Workspace] = None,
     config: Any = None,
 ) -> Union[YuanShimPlanner, DWAPlanner]:
-    """Build the baseline named ``kind`` (``yuan_shim`` or ``dwa``).
+    """
+    Build the baseline named ``kind`` (``yuan_shim`` or ``dwa``).
 
     Parameters
     ----------
@@ -60,6 +76,7 @@ def make(
     Returns
     -------
     YuanShimPlanner or DWAPlanner
+
     """
     if kind not in BASELINES:
         raise ValueError(f"unknown baseline {kind!r}: choose one of {', '.join(BASELINES)}")

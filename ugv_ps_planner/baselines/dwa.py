@@ -1,4 +1,19 @@
-"""Dynamic-window reactive planner (Fox, Burgard & Thrun 1997), in the manner of Nav2's DWB.
+# Copyright 2026 ugv_ps_planner developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+Dynamic-window reactive planner (Fox, Burgard & Thrun 1997), in the manner of Nav2's DWB.
 
 Every ``replan_period`` the planner samples ``(v, omega)`` pairs in the *dynamic window*: the
 velocities the base can reach within one period under ``accel_max`` / ``alpha_max``, intersected
@@ -69,7 +84,8 @@ _ESCAPE_SLACK = 0.02
 
 @dataclass
 class DWAConfig:
-    """Settings of :class:`DWAPlanner`.
+    """
+    Settings of :class:`DWAPlanner`.
 
     Attributes
     ----------
@@ -108,6 +124,7 @@ class DWAConfig:
         critic only, up to this prediction time and held beyond it, s (0 ignores it).
     tracker : TrackerConfig
         Settings of the obstacle tracker.
+
     """
 
     replan_period: float = 0.1
@@ -185,7 +202,8 @@ def _check_number(name: str, value: object, low: float, strict: bool = False) ->
 def dynamic_window(
     v0: float, w0: float, vehicle: VehicleParams, period: float, v_low: float, v_high: float
 ) -> Tuple[float, float, float, float]:
-    """Velocities reachable within ``period`` from ``(v0, w0)``, inside the speed bounds.
+    """
+    Velocities reachable within ``period`` from ``(v0, w0)``, inside the speed bounds.
 
     Returns ``(v_lo, v_hi, w_lo, w_hi)``. When the current speed lies outside ``[v_low, v_high]``
     by more than one period's change, the window collapses to the speed nearest the bounds.
@@ -203,7 +221,8 @@ def dynamic_window(
 def sample_window(
     window: Tuple[float, float, float, float], nv: int, nw: int, extra_w: Sequence[float]
 ) -> FloatArray:
-    """Grid of ``(v, omega)`` samples over the window, shape ``(k, 2)``.
+    """
+    Grid of ``(v, omega)`` samples over the window, shape ``(k, 2)``.
 
     ``extra_w`` values inside the window (e.g. 0 and the current yaw rate) are added to the
     ``omega`` grid.
@@ -225,7 +244,8 @@ def ramp_profiles(
     dt: float,
     brake_after: Optional[int] = None,
 ) -> FloatArray:
-    """Rate-limited velocity profiles toward per-sample targets, shape ``(k, steps)``.
+    """
+    Rate-limited velocity profiles toward per-sample targets, shape ``(k, steps)``.
 
     Entry ``j`` is the velocity over step ``j``. With ``brake_after`` the target becomes 0 from
     that step on (a full-deceleration stop).
@@ -242,11 +262,11 @@ def ramp_profiles(
 def integrate_rollouts(
     x0: float, y0: float, yaw0: float, v: FloatArray, w: FloatArray, dt: float, offset_d: float
 ) -> FloatArray:
-    """Integrate the reference-point kinematics for velocity profiles ``v, w`` of shape (k, n).
+    """
+    Integrate the reference-point kinematics for velocity profiles ``v, w`` of shape (k, n).
 
     Returns poses ``(k, n + 1, 3)`` of ``(x, y, yaw)`` at ``0, dt, ..., n dt`` (midpoint heading
-    per
-    step).
+    per step).
     """
     k, n = v.shape
     out = np.empty((k, n + 1, 3))
@@ -270,7 +290,8 @@ def rollout_clearance(
     vehicle_radius: float,
     growth_horizon: float,
 ) -> FloatArray:
-    """Surface clearance of every rollout pose from every obstacle at the same time.
+    """
+    Surface clearance of every rollout pose from every obstacle at the same time.
 
     Returns shape ``(k, n, m)``; obstacles are described at ``times = 0``.
     """
@@ -305,7 +326,8 @@ class Rollout:
 
 # --------------------------------------------------------------------------- the planner
 class DWAPlanner:
-    """Dynamic-window planner implementing ``LocalPlanner``.
+    """
+    Dynamic-window planner implementing ``LocalPlanner``.
 
     Parameters
     ----------
@@ -317,6 +339,7 @@ class DWAPlanner:
         Rollouts leaving it (``vehicle.radius`` from the edges) are rejected; None: unbounded.
     goal_tolerance, yaw_tolerance : float, optional
         Override the goal tolerances of ``config``.
+
     """
 
     name = "dwa"
@@ -357,7 +380,7 @@ class DWAPlanner:
     # ------------------------------------------------------------------ protocol
     @property
     def goal_reached(self) -> bool:
-        """True once the goal tolerances are met (the planner then commands a stop)."""
+        """Return True once the goal tolerances are met (the planner then commands a stop)."""
         return self._reached
 
     @property
@@ -396,7 +419,7 @@ class DWAPlanner:
             self._step(state, now)
 
     def command(self, state: StateEstimate, now: float) -> Tuple[float, float]:
-        """The ``(v, omega)`` command: the best sample of the last evaluation (always finite)."""
+        """Return the ``(v, omega)`` command: the last evaluation's best sample (always finite)."""
         if self._goal is None or not state.is_finite():
             return 0.0, 0.0
         self._step(state, now)
@@ -412,7 +435,7 @@ class DWAPlanner:
         return v, w
 
     def plan_samples(self, now: float, count: int = 40) -> Optional[FloatArray]:
-        """The chosen rollout from ``now`` on as rows ``(t, x, y)``, or None."""
+        """Return the chosen rollout from ``now`` on as rows ``(t, x, y)``, or None."""
         best = self._best
         if best is None or self._goal is None or self._reached or count < 1:
             return None
@@ -456,7 +479,8 @@ class DWAPlanner:
     def _arrival_point(
         self, x: FloatArray, y: FloatArray, yaw: FloatArray
     ) -> Tuple[FloatArray, FloatArray]:
-        """Where the reference point ends up after turning in place to the goal yaw.
+        """
+        Where the reference point ends up after turning in place to the goal yaw.
 
         The reference point lies ``d`` ahead of the axle, so a turn in place moves it; the
         progress critic and the switch to the final turn aim this point at the goal (for
@@ -470,7 +494,11 @@ class DWAPlanner:
         return x - d * np.cos(yaw) + d * gx, y - d * np.sin(yaw) + d * gy
 
     def _stops_inside(self, state: StateEstimate) -> bool:
-        """True when braking now at full deceleration ends within the goal's position tolerance."""
+        """
+        Return True when braking now ends within the goal's position tolerance.
+
+        The braking is at full deceleration.
+        """
         assert self._goal is not None
         run = state.v * abs(state.v) / (2.0 * self.vehicle.accel_max)
         x = state.x + run * math.cos(state.yaw)
@@ -560,9 +588,13 @@ class DWAPlanner:
         obstacles: Sequence[CircleObstacle],
         current: FloatArray,
     ) -> NDArray[np.bool_]:
-        """Which samples, executed for one period and then braked at full deceleration, come to
-        rest before touching an obstacle (contact after the vehicle has stopped is not counted:
-        a moving obstacle may still run into a vehicle at rest)."""
+        """
+        Flag the samples that come to rest before touching an obstacle.
+
+        Each sample is executed for one period and then braked at full deceleration. Contact
+        after the vehicle has stopped is not counted: a moving obstacle may still run into a
+        vehicle at rest.
+        """
         veh = self.vehicle
         after = max(int(round(self.config.replan_period / dt)), 1)
         vb = ramp_profiles(state.v, samples[:, 0], veh.accel_max, steps, dt, brake_after=after)

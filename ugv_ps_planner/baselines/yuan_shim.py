@@ -1,4 +1,19 @@
-"""Parametric polynomial replanner in the manner of Yuan & Shim (2013), for a differential drive.
+# Copyright 2026 ugv_ps_planner developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+Parametric polynomial replanner in the manner of Yuan & Shim (2013), for a differential drive.
 
 Yuan and Shim plan the flat outputs ``(x, y)`` of a car-like robot as polynomials in time whose
 boundary conditions fix all but one coefficient per axis, and choose that free pair ``(a, b)`` so
@@ -97,7 +112,8 @@ _V_EPS = 1e-3
 # --------------------------------------------------------------------------- configuration
 @dataclass
 class YuanShimConfig:
-    """Settings of :class:`YuanShimPlanner`.
+    """
+    Settings of :class:`YuanShimPlanner`.
 
     Attributes
     ----------
@@ -175,6 +191,7 @@ class YuanShimConfig:
         Gain of the in-place turns, 1/s.
     tracker : TrackerConfig
         Settings of the obstacle tracker.
+
     """
 
     replan_period: float = 0.2
@@ -285,7 +302,8 @@ def _check_number(name: str, value: object, low: float, strict: bool = False) ->
 def quintic_coefficients(
     p0: float, v0: float, a0: float, pf: float, vf: float, af: float, horizon: float
 ) -> FloatArray:
-    """Ascending coefficients of the quintic on ``[0, horizon]`` with the given end conditions.
+    """
+    Ascending coefficients of the quintic on ``[0, horizon]`` with the given end conditions.
 
     Parameters
     ----------
@@ -300,6 +318,7 @@ def quintic_coefficients(
     -------
     ndarray, shape (6,)
         ``c`` with ``p(tau) = sum c_k tau^k``.
+
     """
     h = float(horizon)
     c0, c1, c2 = p0, v0, 0.5 * a0
@@ -315,7 +334,8 @@ def quintic_coefficients(
 
 
 def bump_coefficients(horizon: float) -> FloatArray:
-    """Ascending coefficients of ``g(tau) = 64 tau^3 (horizon - tau)^3 / horizon^6``.
+    """
+    Ascending coefficients of ``g(tau) = 64 tau^3 (horizon - tau)^3 / horizon^6``.
 
     ``g`` and its first two derivatives vanish at both ends, and ``max g = g(horizon / 2) = 1``.
     """
@@ -326,8 +346,8 @@ def bump_coefficients(horizon: float) -> FloatArray:
 
 @dataclass
 class PolynomialPlan:
-    """A planned trajectory ``p(t) = nominal(tau) + (a, b) g(tau)``, ``tau = t - t0`` in [0,
-    horizon].
+    """
+    A planned trajectory ``p(t) = nominal(tau) + (a, b) g(tau)``, ``tau = t - t0`` in [0, horizon].
 
     Attributes
     ----------
@@ -341,6 +361,7 @@ class PolynomialPlan:
         Ascending coefficients of the bump ``g``.
     a, b : float
         Free coefficients.
+
     """
 
     t0: float
@@ -357,7 +378,7 @@ class PolynomialPlan:
         return self.t0 + self.horizon
 
     def with_free(self, a: float, b: float) -> "PolynomialPlan":
-        """The same nominal plan with other free coefficients."""
+        """Return the same nominal plan with other free coefficients."""
         return dataclasses.replace(self, a=float(a), b=float(b))
 
     def coefficients(self) -> Tuple[FloatArray, FloatArray]:
@@ -367,7 +388,8 @@ class PolynomialPlan:
         return cx, cy
 
     def evaluate(self, t: object) -> Tuple[FloatArray, FloatArray, FloatArray]:
-        """Position, velocity and acceleration at absolute times ``t`` (clamped to the plan).
+        """
+        Position, velocity and acceleration at absolute times ``t`` (clamped to the plan).
 
         Returns three arrays of shape ``(n, 2)``.
         """
@@ -390,12 +412,12 @@ class PolynomialPlan:
 def free_term_circles(
     nominal: FloatArray, bump: FloatArray, centres: FloatArray, radii: FloatArray
 ) -> Tuple[FloatArray, FloatArray]:
-    """The circles of the ``(a, b)`` plane that the collision-avoidance condition excludes.
+    """
+    Return the circles of the ``(a, b)`` plane that the collision-avoidance condition excludes.
 
-    ``|nominal_j + (a, b) g_j - o_ij| >= R_ij`` is ``|(a, b) - (o_ij - nominal_j) / g_j| >= R_ij /
-    g_j``: the outside of a circle. Samples with ``g_j = 0`` (the end points) are left out; the
-    free
-    term cannot act there.
+    ``|nominal_j + (a, b) g_j - o_ij| >= R_ij`` is
+    ``|(a, b) - (o_ij - nominal_j) / g_j| >= R_ij / g_j``: the outside of a circle. Samples with
+    ``g_j = 0`` (the end points) are left out; the free term cannot act there.
 
     Parameters
     ----------
@@ -412,6 +434,7 @@ def free_term_circles(
     -------
     tuple of ndarray
         Circle centres ``(k, 2)`` and radii ``(k,)`` in the ``(a, b)`` plane, obstacle by obstacle.
+
     """
     keep = bump > 0.0
     if not np.any(keep) or centres.shape[1] == 0:
@@ -424,7 +447,8 @@ def free_term_circles(
 
 
 def _outside_all(points: FloatArray, centres: FloatArray, radii: FloatArray) -> NDArray[np.bool_]:
-    """Which points lie outside (or on) every circle.
+    """
+    Which points lie outside (or on) every circle.
 
     The circles are tried in growing blocks, largest first, and only the points still admissible
     go on to the next block, so that a crowded plane costs little.
@@ -453,7 +477,8 @@ def _outside_all(points: FloatArray, centres: FloatArray, radii: FloatArray) -> 
 def _drop_contained(
     centres: FloatArray, radii: FloatArray, reach: int = 8
 ) -> Tuple[FloatArray, FloatArray]:
-    """Remove disks that lie inside one of their ``reach`` neighbours on either side.
+    """
+    Remove disks that lie inside one of their ``reach`` neighbours on either side.
 
     The union is unchanged. Consecutive disks (neighbouring sample times of one obstacle) are the
     ones that nest, so comparing neighbours only keeps the cost linear.
@@ -500,7 +525,8 @@ def admissible_candidates(
     max_norm: float = math.inf,
     max_exact: int = 60,
 ) -> FloatArray:
-    """Admissible ``(a, b)`` candidates (outside every circle), sorted by increasing norm.
+    """
+    Admissible ``(a, b)`` candidates (outside every circle), sorted by increasing norm.
 
     The candidates are the origin, the point of each circle nearest the origin, ``boundary_points``
     evenly spaced points on each circle and the pairwise intersections of the circles that can be
@@ -527,6 +553,7 @@ def admissible_candidates(
     -------
     ndarray, shape (p, 2)
         Admissible candidates, nearest the origin first; empty when there is none.
+
     """
     centres = np.asarray(centres, dtype=float).reshape(-1, 2)
     radii = np.asarray(radii, dtype=float).reshape(-1)
@@ -574,7 +601,8 @@ def select_free_coefficients(
     boundary_points: int = 16,
     max_norm: float = math.inf,
 ) -> Optional[FloatArray]:
-    """The admissible ``(a, b)`` minimising ``a^2 + b^2``: outside every circle, or None.
+    """
+    Return the admissible ``(a, b)`` minimising ``a^2 + b^2``: outside every circle, or None.
 
     Returns the origin when it lies outside every circle (no obstacle interferes with the
     nominal plan). See :func:`admissible_candidates`.
@@ -593,7 +621,8 @@ def reference_velocity(state: StateEstimate, offset_d: float) -> FloatArray:
 
 
 def flat_feedforward(vel: FloatArray, acc: FloatArray) -> Tuple[float, float, float]:
-    """Heading, speed and yaw rate of a unicycle following a flat-output reference.
+    """
+    Heading, speed and yaw rate of a unicycle following a flat-output reference.
 
     Returns ``(yaw, speed, omega)`` with ``yaw = atan2(y', x')``, ``speed = |(x', y')|`` and
     ``omega = (x' y'' - y' x'') / speed^2`` (0 below ``1e-3`` m/s; the heading then comes from
@@ -619,13 +648,13 @@ def tracking_command(
     gains: Tuple[float, float, float],
     allow_reverse: bool,
 ) -> Tuple[float, float]:
-    """Kanayama-type tracking law for the axle point (``d = 0``).
+    """
+    Kanayama-type tracking law for the axle point (``d = 0``).
 
     With the errors ``(e_x, e_y, e_th)`` of the reference in the vehicle frame,
     ``v = v_r cos e_th + k_x e_x`` and ``omega = omega_r + 2 zeta w_n sin e_th + w_n^2 e_y / v_r``:
     the linearised lateral error then obeys ``e_y'' + 2 zeta w_n e_y' + w_n^2 e_y = 0`` at any
-    speed
-    (``|v_r|`` is floored at 0.5 m/s in the lateral gain). ``gains = (k_x, w_n, zeta)``.
+    speed (``|v_r|`` is floored at 0.5 m/s in the lateral gain). ``gains = (k_x, w_n, zeta)``.
 
     The reference runs forward when its direction is within 90 degrees of the vehicle heading and
     in reverse otherwise (when allowed), so a cusp of the flat outputs is driven through by
@@ -653,7 +682,8 @@ def tracking_command(
 def offset_point_command(
     state: StateEstimate, pos: FloatArray, vel: FloatArray, k_position: float, offset_d: float
 ) -> Tuple[float, float]:
-    """Exact feedback linearisation of the offset reference point (``d > 0``).
+    """
+    Exact feedback linearisation of the offset reference point (``d > 0``).
 
     ``(x', y') = R(yaw) (v, d omega)``, so ``(v, omega)`` follows from the desired point velocity
     ``vel + k_position (pos - p)``.
@@ -672,8 +702,7 @@ def turn_command(error: float, gain: float, omega_max: float, alpha_max: float) 
 def brake_command(
     state: StateEstimate, vehicle: VehicleParams, period: float
 ) -> Tuple[float, float]:
-    """The command of an emergency stop: ``(v, omega)`` stepped toward 0 at the full
-    deceleration."""
+    """Return the emergency-stop command: ``(v, omega)`` stepped toward 0 at full deceleration."""
     dv = vehicle.accel_max * period
     dw = vehicle.alpha_max * period
     v = math.copysign(max(abs(state.v) - dv, 0.0), state.v) if math.isfinite(state.v) else 0.0
@@ -687,7 +716,8 @@ def brake_command(
 
 # --------------------------------------------------------------------------- the planner
 class YuanShimPlanner:
-    """Parametric polynomial replanner (Yuan & Shim 2013) implementing ``LocalPlanner``.
+    """
+    Parametric polynomial replanner (Yuan & Shim 2013) implementing ``LocalPlanner``.
 
     Parameters
     ----------
@@ -712,6 +742,7 @@ class YuanShimPlanner:
         The velocity estimator fed by :meth:`update`.
     limit_violations : int
         Plans used although they exceed the limits.
+
     """
 
     name = "yuan_shim"
@@ -749,12 +780,12 @@ class YuanShimPlanner:
     # ------------------------------------------------------------------ protocol
     @property
     def goal_reached(self) -> bool:
-        """True once the goal tolerances are met (the planner then commands a stop)."""
+        """Return True once the goal tolerances are met (the planner then commands a stop)."""
         return self._reached
 
     @property
     def plan(self) -> Optional[PolynomialPlan]:
-        """The current polynomial plan (None while turning in place, braking or idle)."""
+        """Return the current polynomial plan; None while turning in place, braking or idle."""
         return self._plan
 
     @property
@@ -786,8 +817,7 @@ class YuanShimPlanner:
     def update(
         self, state: StateEstimate, observations: Sequence[ObstacleObservation], now: float
     ) -> None:
-        """Track the obstacles and, at sampling times (or at once on a trigger), re-select the
-        plan."""
+        """Track the obstacles; at sampling times (or at once on a trigger) re-select the plan."""
         valid = [o for o in observations if o.is_valid()]
         created = self.tracker.update(valid, now)
         if not state.is_finite():
@@ -795,7 +825,7 @@ class YuanShimPlanner:
         self._step(state, now, "new_obstacle" if created else None)
 
     def command(self, state: StateEstimate, now: float) -> Tuple[float, float]:
-        """The ``(v, omega)`` command at ``now``: plan feed-forward plus tracking feedback."""
+        """Return the ``(v, omega)`` command at ``now``: plan feed-forward + tracking feedback."""
         if self._goal is None or not state.is_finite():
             return 0.0, 0.0
         if self._pending is not None:
@@ -822,7 +852,7 @@ class YuanShimPlanner:
         return self._clip(v, w)
 
     def plan_samples(self, now: float, count: int = 40) -> Optional[FloatArray]:
-        """The current plan from ``now`` to the arrival time as rows ``(t, x, y)``, or None."""
+        """Return the current plan from ``now`` to arrival as rows ``(t, x, y)``, or None."""
         if self._plan is None or self._goal is None or self._reached or count < 1:
             return None
         t_end = max(self._plan.t_end, now)
@@ -832,8 +862,7 @@ class YuanShimPlanner:
 
     # ------------------------------------------------------------------ sampling-time logic
     def _step(self, state: StateEstimate, now: float, trigger: Optional[str]) -> None:
-        """Decide, at a sampling time or on a trigger, whether to keep, recompute or suspend the
-        plan."""
+        """Decide to keep, recompute or suspend the plan (at a sampling time or on a trigger)."""
         if self._goal is None or self._reached:
             self._pending = None
             return
@@ -911,14 +940,15 @@ class YuanShimPlanner:
     def _search(
         self, state: StateEstimate, now: float, reset_arrival: bool
     ) -> Optional[PolynomialPlan]:
-        """Try the kept arrival time, then the horizon grid; return the first admissible plan.
+        """
+        Try the kept arrival time, then the horizon grid; return the first admissible plan.
 
-        The grid runs ``h_0 r^k`` from ``h_0 = max(horizon_min, distance / (limit_fraction
-        v_max))``
-        up to ``horizon_max``: the first horizon whose plan respects the limits and clears the
-        obstacles wins, i.e. the arrival time is stretched just as far as needed. A collision-free
-        plan that exceeds the limits on every horizon is returned as a last resort (the base
-        saturates and the feedback copes); None when nothing is collision-free.
+        The grid runs ``h_0 r^k`` from
+        ``h_0 = max(horizon_min, distance / (limit_fraction v_max))`` up to ``horizon_max``: the
+        first horizon whose plan respects the limits and clears the obstacles wins, i.e. the
+        arrival time is stretched just as far as needed. A collision-free plan that exceeds the
+        limits on every horizon is returned as a last resort (the base saturates and the feedback
+        copes); None when nothing is collision-free.
         """
         cfg, goal = self.config, self._goal
         assert goal is not None
@@ -972,7 +1002,8 @@ class YuanShimPlanner:
     def _obstacle_geometry(
         self, obstacles: Sequence[CircleObstacle], times: FloatArray, now: float, p0: FloatArray
     ) -> Tuple[FloatArray, FloatArray]:
-        """Predicted centres ``(n, m, 2)`` and required distances ``(n, m)`` at ``times``.
+        """
+        Predicted centres ``(n, m, 2)`` and required distances ``(n, m)`` at ``times``.
 
         The required distance is vehicle radius + (grown) obstacle radius + margin, relaxed for an
         obstacle already closer than that at ``now`` to its current distance (but never below the
@@ -994,8 +1025,8 @@ class YuanShimPlanner:
     def _choose_free(
         self, nominal: PolynomialPlan, obstacles: Sequence[CircleObstacle], p0: FloatArray
     ) -> Optional[PolynomialPlan]:
-        """The nominal plan with the min-norm admissible ``(a, b)`` (inside the workspace), or
-        None.
+        """
+        Return the nominal plan with the min-norm admissible ``(a, b)`` in the workspace, or None.
 
         Constraint generation: the circles of every ``select_dt`` start the search; the choice is
         then checked at every ``check_dt`` sample, the violated samples join the circle set and
@@ -1038,7 +1069,7 @@ class YuanShimPlanner:
     def _first_inside(
         self, nominal: PolynomialPlan, cands: FloatArray
     ) -> Optional[PolynomialPlan]:
-        """The nominal plan with the first candidate ``(a, b)`` that keeps it in the workspace."""
+        """Return the nominal plan with the first candidate ``(a, b)`` that fits the workspace."""
         if self.workspace is None:
             return nominal.with_free(*cands[0]) if len(cands) else None
         for ab in cands[:50]:
@@ -1048,7 +1079,7 @@ class YuanShimPlanner:
         return None
 
     def _inside_workspace(self, plan: PolynomialPlan) -> bool:
-        """True when the sampled plan stays inside the workspace."""
+        """Return True when the sampled plan stays inside the workspace."""
         if self.workspace is None:
             return True
         pos = plan.evaluate(self._sample_times(plan, plan.t0))[0]
@@ -1057,8 +1088,11 @@ class YuanShimPlanner:
         )
 
     def _within_limits(self, plan: PolynomialPlan) -> bool:
-        """True when speed, tangential acceleration and yaw rate stay within the allowed
-        fraction."""
+        """
+        Return True when speed, tangential acceleration and yaw rate keep within the limits.
+
+        Each must stay within the allowed fraction (``limit_fraction``) of its limit.
+        """
         f, veh = self.config.limit_fraction, self.vehicle
         _, vel, acc = plan.evaluate(self._sample_times(plan, plan.t0))
         speed = np.hypot(vel[:, 0], vel[:, 1])
@@ -1076,7 +1110,7 @@ class YuanShimPlanner:
         )
 
     def _plan_admissible(self, plan: PolynomialPlan, state: StateEstimate, now: float) -> bool:
-        """True when the rest of the plan clears every obstacle as predicted now."""
+        """Return True when the rest of the plan clears every obstacle as predicted now."""
         obstacles = self._predict(now)
         if not obstacles:
             return True
@@ -1093,7 +1127,8 @@ class YuanShimPlanner:
 
     # ------------------------------------------------------------------ helpers
     def _predict(self, now: float) -> List[CircleObstacle]:
-        """The tracked obstacles described at ``now``, insignificant velocities zeroed.
+        """
+        Return the tracked obstacles described at ``now``, insignificant velocities zeroed.
 
         A speed below ``min_obstacle_speed`` or below ``velocity_sigma`` standard deviations of
         its estimate (a track seen only a few times) is taken as zero: the plan reaches tens of
@@ -1118,7 +1153,8 @@ class YuanShimPlanner:
         return math.atan2(self._goal.y - state.y, self._goal.x - state.x)
 
     def _check_reached(self, state: StateEstimate, now: float) -> bool:
-        """Latch ``goal_reached`` when both tolerances are met.
+        """
+        Latch ``goal_reached`` when both tolerances are met.
 
         While a plan is being tracked, only in its last sampling period: the plan ends at the goal
         with the goal heading, so the vehicle is not stopped at the edge of the tolerance circle
