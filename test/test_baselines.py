@@ -1,4 +1,19 @@
-"""Baseline planners (Yuan-Shim polynomial replanner, DWA) in a small closed loop, plus unit tests.
+# Copyright 2026 ugv_ps_planner developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+Baseline planners (Yuan-Shim polynomial replanner, DWA) in a small closed loop, plus unit tests.
 
 The loop integrates the ``(v, omega)`` commands with the unicycle model at ``dt = 0.05`` s, the
 base rate-limiting them at ``accel_max`` / ``alpha_max``, and feeds the planner the exact state
@@ -62,9 +77,13 @@ def simulate(
     settle: float = 0.5,
     offset_d: float = 0.0,
 ) -> Run:
-    """Drive ``planner`` from ``start = (x, y, yaw, v, omega)`` until it has reached the goal and
-    stood still for ``settle`` seconds, or until ``t_max``. With ``offset_d`` the state is the
-    reference point ``d`` ahead of the axle (``x' = v cos yaw - d omega sin yaw``, ...)."""
+    """
+    Drive ``planner`` from ``start`` until it has reached the goal and stood still.
+
+    ``start`` is ``(x, y, yaw, v, omega)``; the run ends once the vehicle has reached the goal and
+    stood still for ``settle`` seconds, or at ``t_max``. With ``offset_d`` the state is the
+    reference point ``d`` ahead of the axle (``x' = v cos yaw - d omega sin yaw``, ...).
+    """
     x, y, yaw, v, w = map(float, start)
     planner.set_goal(goal, 0.0)
     run = Run()

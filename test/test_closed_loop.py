@@ -1,3 +1,17 @@
+# Copyright 2026 ugv_ps_planner developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """The receding-horizon planner in the ROS-free closed loop, and the simulator's contract."""
 
 from dataclasses import replace
@@ -76,9 +90,12 @@ def test_goal_change_mid_run_is_followed():
 
 
 def test_impossible_budget_falls_back_and_does_not_collide():
-    """At 2.5 s the solve budget becomes impossible. The old plan is kept while it stays safe;
-    when the pop-up obstacle appears on it at 3 s, every solve fails, so the planner brakes and
-    the vehicle stops short of the obstacle."""
+    """
+    At 2.5 s the solve budget becomes impossible.
+
+    The old plan is kept while it stays safe; when the pop-up obstacle appears on it at 3 s,
+    every solve fails, so the planner brakes and the vehicle stops short of the obstacle.
+    """
     scenario = load_scenario(str(CL / "late_obstacle.yaml"))
 
     def sabotage(t, planner):

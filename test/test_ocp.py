@@ -1,3 +1,17 @@
+# Copyright 2026 ugv_ps_planner developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """The generic PS transcription on reference problems with known answers."""
 
 import casadi as ca
@@ -47,7 +61,11 @@ def test_brachistochrone_final_time(n):
 
 
 def double_integrator(n: int, u_max: float = 100.0) -> PseudospectralOCP:
-    """min int u^2, x'' = u, rest to rest from 0 to 1 in tf = 1: u = 6 - 12 t, J = 12."""
+    """
+    Build a double-integrator OCP whose optimum is known: u = 6 - 12 t, J = 12.
+
+    min int u^2, x'' = u, rest to rest from 0 to 1 in tf = 1.
+    """
     problem = OCPDefinition(
         n_x=2,
         n_u=1,
@@ -88,8 +106,7 @@ def test_infeasible_problem_is_a_failed_result_not_an_exception():
 
 
 def test_boundary_function_and_path_constraint():
-    """Reach the line x + y = 15 from (0, 10) (brachistochrone dynamics) with |theta - pi/2| <=
-    1."""
+    """Reach the line x + y = 15 from (0, 10), brachistochrone dynamics, |theta - pi/2| <= 1."""
 
     def dynamics(x, u, p):
         return ca.vertcat(x[2] * ca.sin(u[0]), -x[2] * ca.cos(u[0]), G0 * ca.cos(u[0]))

@@ -1,3 +1,17 @@
+# Copyright 2026 ugv_ps_planner developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """The UGV problem: analytic optimum, kinematics, dense clearance, warm starts, options."""
 
 import math
@@ -79,8 +93,11 @@ def test_large_obstacle_dense_clearance_non_negative_at_low_node_counts(nodes):
 
 @pytest.mark.parametrize("nodes", [7, 9])
 def test_nodes_only_constraints_cut_the_obstacle_and_check_points_fix_it(nodes):
-    """With constraints at the nodes only (the seed's transcription) the path jumps across the
-    obstacle between two nodes; the dense check rejects it. Check points prevent it."""
+    """
+    With constraints at the nodes only, the path jumps across the obstacle between two nodes.
+
+    That is the seed's transcription; the dense check rejects it. Check points prevent it.
+    """
     obstacle = CircleObstacle(15.0, 15.0, 3.0)
     raw = optimizer(nodes=nodes, slots=1, check_points=0, margin=0.0).solve(
         START, GOAL, [obstacle]
@@ -95,9 +112,12 @@ def test_nodes_only_constraints_cut_the_obstacle_and_check_points_fix_it(nodes):
 
 
 def test_sag_between_check_points_is_removed_by_tightening():
-    """A minimum-time path wrapping round a circle sags inside it between check points; with no
-    margin to absorb it, the verifier's tightening re-solve pushes the arc out until the dense
-    check passes, at a negligible cost in time."""
+    """
+    A minimum-time path wrapping round a circle sags inside it between check points.
+
+    With no margin to absorb it, the verifier's tightening re-solve pushes the arc out until the
+    dense check passes, at a negligible cost in time.
+    """
     obstacle = CircleObstacle(10.0, 0.3, 4.0)
     start, goal = [0.0, 0.0, 0.0, 0.0, 0.0], Goal(20.0, 0.0, 0.0)
     settings = {"nodes": 30, "slots": 1, "check_points": 1, "margin": 0.0, "objective": "time"}
@@ -155,9 +175,13 @@ def test_time_effort_clearance_objective_keeps_farther_away():
 
 
 def test_horizon_mode_makes_minimum_time_progress_toward_the_goal():
-    """Fixed 5 s horizon toward a far goal: with the time objective the vehicle covers what the
-    bang-bang optimum covers from rest, 0.5 a (v/a)^2 + v (5 - v/a) = 14.1 m, and ends at top
-    speed (the cost-to-go values terminal speed)."""
+    """
+    Fixed 5 s horizon toward a far goal, with the time objective.
+
+    The vehicle covers what the bang-bang optimum covers from rest,
+    0.5 a (v/a)^2 + v (5 - v/a) = 14.1 m, and ends at top speed (the cost-to-go values terminal
+    speed).
+    """
     opt = optimizer(nodes=12, slots=1, objective="time")
     far_goal = Goal(45.0, 45.0, PI4)
     solution = opt.solve(START, far_goal, [CircleObstacle(8.0, 8.0, 1.5)], horizon=5.0)
