@@ -1,4 +1,19 @@
-"""Closed-loop benchmark: the PS planner against two baselines on random and named scenarios.
+# Copyright 2026 ugv_ps_planner developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+Closed-loop benchmark: the PS planner against two baselines on random and named scenarios.
 
 Random scenarios (seeded) put a start and a goal 25-40 m apart in a 60 x 40 m field with static
 posts (``--density`` per 100 m^2 of the corridor between them) and constant-velocity movers
@@ -33,7 +48,7 @@ PLANNERS = ("ps", "yuan_shim", "dwa")
 
 
 def random_scenario(seed: int, density: float, movers: int, max_speed: float) -> Dict[str, Any]:
-    """A seeded random scenario as a YAML-shaped dictionary (validated by the loader)."""
+    """Build a seeded random scenario as a YAML-shaped dictionary (validated by the loader)."""
     rng = np.random.default_rng(seed)
     v_max = 3.0
     length = rng.uniform(25.0, 40.0)
@@ -112,7 +127,8 @@ def random_scenario(seed: int, density: float, movers: int, max_speed: float) ->
 
 
 def oracle(scenario: Scenario, nodes: int = 30) -> Optional[float]:
-    """Open-loop optimum with the obstacles' true motion known (None if it does not exist).
+    """
+    Open-loop optimum with the obstacles' true motion known (None if it does not exist).
 
     Defined when every obstacle moves at constant velocity from t = 0 and the goal is fixed.
     """
@@ -210,7 +226,7 @@ def fmt(value: Optional[float], digits: int = 3) -> str:
 
 def main() -> None:
     """Generate, run and report."""
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser = argparse.ArgumentParser(description=__doc__.strip().splitlines()[0])
     parser.add_argument("--count", type=int, default=200, help="random scenarios to keep")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--density", type=float, default=1.2, help="static posts per 100 m^2")

@@ -1,3 +1,17 @@
+# Copyright 2026 ugv_ps_planner developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """Shared helpers for the benchmarks: machine description, statistics, result files."""
 
 from __future__ import annotations
@@ -43,14 +57,14 @@ def median(values: Iterable[float]) -> float:
 
 
 def percentile(values: Sequence[float], q: float) -> float:
-    """The q-th percentile (0..100), linear interpolation."""
+    """Return the q-th percentile, q in 0..100, with linear interpolation."""
     import numpy as np
 
     return float(np.percentile(np.asarray(values, dtype=float), q))
 
 
 def markdown_table(headers: List[str], rows: List[List[Any]]) -> str:
-    """A GitHub markdown table."""
+    """Format a GitHub markdown table."""
     lines = ["| " + " | ".join(headers) + " |", "|" + "|".join("---" for _ in headers) + "|"]
     for row in rows:
         lines.append("| " + " | ".join(str(c) for c in row) + " |")

@@ -1,4 +1,19 @@
-"""Spectral convergence of the minimum time on the obstacle-free 45/45 case toward 14.742 s.
+# Copyright 2026 ugv_ps_planner developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+Spectral convergence of the minimum time on the obstacle-free 45/45 case toward 14.742 s.
 
 Sweeps the polynomial degree N, solving objective ``time``; writes a table and a plot of the
 relative error against N. Target: within 0.5 % for every N >= 20.
@@ -20,7 +35,7 @@ T_STAR = math.hypot(30.0, 30.0) / 3.0 + 3.0 / 5.0
 
 def main() -> None:
     """Run the sweep and write bench/results/convergence.{md,json,png}."""
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser = argparse.ArgumentParser(description=__doc__.strip().splitlines()[0])
     parser.add_argument("--max-nodes", type=int, default=60)
     args = parser.parse_args()
     scenario = load_scenario(str(ROOT / "scenarios" / "thesis_free_45_45.yaml"))

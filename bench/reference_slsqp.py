@@ -1,4 +1,19 @@
-"""Reference solver: scipy SLSQP with finite-difference gradients on *our* transcription.
+# Copyright 2026 ugv_ps_planner developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+Reference solver: scipy SLSQP with finite-difference gradients on *our* transcription.
 
 This is what MATLAB's fmincon does by default (SQP with forward-difference gradients), which is
 how the thesis solved the problem. It evaluates exactly the same NLP (objective, defects,

@@ -1,4 +1,19 @@
-"""Solve speed at N = 20 with 8 obstacle slots and check points on, against the SLSQP reference.
+# Copyright 2026 ugv_ps_planner developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+Solve speed at N = 20 with 8 obstacle slots and check points on, against the SLSQP reference.
 
 For each scenario: the median of ``--repeats`` cold solves, the median of warm re-solves after a
 0.1 s shift of the start along the previous solution (obstacles re-based to the new time), and
@@ -68,7 +83,7 @@ def run_scenario(name: str, repeats: int, ref_repeats: int) -> dict:
 
 def main() -> None:
     """Run all scenarios and write bench/results/speed.{md,json}."""
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser = argparse.ArgumentParser(description=__doc__.strip().splitlines()[0])
     parser.add_argument("--repeats", type=int, default=21)
     parser.add_argument("--ref-repeats", type=int, default=3)
     args = parser.parse_args()

@@ -1,5 +1,19 @@
-"""Reproduce the thesis's Table 1 side by side with the fmincon-like reference, plus a no-cut
-sweep.
+# Copyright 2026 ugv_ps_planner developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+Reproduce the thesis's Table 1 side by side with the fmincon-like reference, plus a no-cut sweep.
 
 Table 1: node counts 6, 7, 8, 9, 10, 12, 25, objective ``time_effort``, the multi-obstacle seed
 case (``scenarios/thesis_multiple_obstacles.yaml``). Each row solves the *same* NLP cold with
@@ -113,7 +127,7 @@ def no_cut_sweep() -> Dict[str, Any]:
 
 def main() -> None:
     """Run both parts and write bench/results/table1.{md,json}."""
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser = argparse.ArgumentParser(description=__doc__.strip().splitlines()[0])
     parser.add_argument("--repeats", type=int, default=5, help="IPOPT solves per row (median)")
     parser.add_argument("--ref-repeats", type=int, default=2, help="SLSQP solves per row (median)")
     args = parser.parse_args()
