@@ -6,15 +6,17 @@ STAMP  := $(VENV)/.installed
 
 .PHONY: demo test bench clean
 
-$(STAMP): setup.py package.xml
+$(STAMP): setup.py setup.cfg package.xml
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
+	touch $(VENV)/COLCON_IGNORE
 	$(PY) -m pip install --quiet --upgrade pip
 	$(PY) -m pip install --quiet -e '.[test]'
 	touch $(STAMP)
 
-## demo: the main job on the embedded default scenario (writes out/demo.json and out/demo.png)
+## demo: the main job, planner_node + sim_node closing the loop over DDS on the embedded seed
+## moving-obstacle scenario (writes out/demo.json and out/demo.png)
 demo: $(STAMP)
-	$(PY) -m ugv_ps_planner.solve --json out/demo.json --plot out/demo.png
+	$(PY) -m ugv_ps_planner.demo --json out/demo.json --plot out/demo.png
 
 ## test: the whole test suite
 test: $(STAMP)
@@ -25,6 +27,9 @@ bench: $(STAMP)
 	$(PY) bench/table1.py
 	$(PY) bench/speed.py
 	$(PY) bench/convergence.py
+	$(PY) bench/closed_loop.py --named
+	$(PY) bench/ros_timing.py
+	$(PY) bench/fuzz_soak.py --minutes 10
 
 clean:
 	rm -rf $(VENV) out build install log

@@ -36,7 +36,7 @@ from __future__ import annotations
 import argparse
 import math
 import time
-from typing import Any, Dict, List, Optional
+from typing import Any, Dict, List, Optional, Tuple
 
 from common import machine, markdown_table, percentile, ROOT, write_results  # noqa: I100
 import numpy as np
@@ -126,25 +126,31 @@ def random_scenario(seed: int, density: float, movers: int, max_speed: float) ->
     }
 
 
+_ORACLES: Dict[Tuple[int, int, str], UGVTrajectoryOptimizer] = {}
+
+
 def oracle(scenario: Scenario, nodes: int = 30) -> Optional[float]:
     """
     Open-loop optimum with the obstacles' true motion known (None if it does not exist).
 
     Defined when every obstacle moves at constant velocity from t = 0 and the goal is fixed.
+    The NLPs are cached by slot count (rounded up to a multiple of 4).
     """
     if scenario.goal_changes or any(
         o.waypoints is not None or o.appear_at > 0 for o in scenario.obstacles
     ):
         return None
     obstacles = scenario.circle_obstacles()
-    config = UGVProblemConfig(
-        nodes=nodes,
-        objective=scenario.objective,
-        slots=max(len(obstacles), 1),
-        margin=0.0,
-        verify_integration=False,
-    )
-    opt = UGVTrajectoryOptimizer(scenario.vehicle, config)
+    slots = max(4, 4 * math.ceil(len(obstacles) / 4))
+    key = (nodes, slots, scenario.objective)
+    opt = _ORACLES.get(key)
+    if opt is None or opt.vehicle != scenario.vehicle:
+        config = UGVProblemConfig(
+            nodes=nodes, objective=scenario.objective, slots=slots, margin=0.0,
+            verify_integration=False,
+        )
+        opt = UGVTrajectoryOptimizer(scenario.vehicle, config)
+        _ORACLES[key] = opt
     sol = opt.solve(scenario.start, scenario.goal, obstacles, scenario.workspace)
     return sol.tf if sol.success else None
 
@@ -260,6 +266,8 @@ def main() -> None:
             continue
         scenarios.append(scenario)
         oracles[scenario.name] = ref
+        if len(scenarios) % 20 == 0:
+            print(f"generated {len(scenarios)} scenarios ({discarded} discarded)", flush=True)
     named: List[Scenario] = []
     if args.named:
         for path in sorted((ROOT / "scenarios" / "closed_loop").glob("*.yaml")):

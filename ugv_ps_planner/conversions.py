@@ -92,9 +92,17 @@ def quaternion_from_yaw(yaw: float) -> Quaternion:
     return Quaternion(x=0.0, y=0.0, z=math.sin(yaw / 2.0), w=math.cos(yaw / 2.0))
 
 
-def _finite(where: str, *values: float) -> None:
+#: Largest plausible coordinate (m) and speed (m/s or rad/s). Finite but absurd values (1e300)
+#: would overflow the optimiser's arithmetic, so they are rejected like NaN.
+MAX_COORDINATE = 1.0e6
+MAX_RATE = 1.0e3
+
+
+def _finite(where: str, *values: float, limit: float = MAX_COORDINATE) -> None:
     if not all(math.isfinite(v) for v in values):
         raise MessageError(f"{where} has non-finite values")
+    if any(abs(v) > limit for v in values):
+        raise MessageError(f"{where} has implausible values (beyond {limit:g})")
 
 
 def check_frame(frame_id: str, planning_frame: str, what: str) -> None:
@@ -117,7 +125,7 @@ def odometry_to_state(msg: Odometry, offset_d: float, fallback_time: float) -> S
     p = msg.pose.pose.position
     t = msg.twist.twist
     _finite("odometry pose", p.x, p.y)
-    _finite("odometry twist", t.linear.x, t.angular.z)
+    _finite("odometry twist", t.linear.x, t.angular.z, limit=MAX_RATE)
     yaw = yaw_from_quaternion(msg.pose.pose.orientation)
     stamp = stamp_to_seconds(msg.header.stamp)
     x, y = axle_to_reference(p.x, p.y, yaw, offset_d)

@@ -36,6 +36,9 @@ from .obstacles import CircleObstacle
 
 FloatArray = NDArray[np.float64]
 
+#: Shortest guess duration, s (keeps the time grid non-degenerate for a goal at the start).
+MIN_DURATION = 0.5
+
 
 def resample(polyline: FloatArray, samples: int) -> FloatArray:
     """Resample ``polyline`` (rows ``x, y``) to ``samples`` points equally spaced in arc length."""
@@ -188,8 +191,10 @@ def straight_guess(
         )
     arc = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(path, axis=0).T))])
     pt, ps, pv = speed_profile(arc[-1], start[3], v_cruise, accel)
-    natural = float(pt[-1])
-    duration = natural if tf is None else float(tf)
+    # Turning on the spot (a goal at the start with another heading) takes time too.
+    turn = abs(float(goal[2]) - float(start[2])) / (0.5 * vehicle.omega_max)
+    natural = max(float(pt[-1]), turn, MIN_DURATION)
+    duration = natural if tf is None else max(float(tf), MIN_DURATION)
     scale = max(natural / duration, 1e-6) if duration > natural else 1.0
     times = (tau + 1.0) * duration / 2.0
     s = np.interp(times * scale, pt, ps)

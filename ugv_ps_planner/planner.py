@@ -58,6 +58,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field, fields, replace
 import math
+import threading
 import time
 from typing import Callable, List, Optional, Sequence, Tuple
 
@@ -97,6 +98,8 @@ MIN_HORIZON = 2.0
 #: later ones are left to the next periodic replan (young tracks' velocity estimates swing, and
 #: replanning at every swing costs more than it buys).
 URGENT_LOOKAHEAD = 2.0
+#: Estimates stamped further than this from the planner's clock are ignored, s.
+MAX_STATE_AGE = 1.0
 #: A failed replan keeps the old plan if its first predicted contact is this much further away
 #: than a full stop takes, s.
 BRAKE_RESERVE = 1.5
@@ -424,6 +427,7 @@ class RecedingHorizonPlanner:
         )
         self.stats = PlannerStats()
         self.goal: Optional[Goal] = None
+        self._swap = threading.Lock()
         self.plan: Optional[TimedPlan] = None
         self.pending: Optional[TimedPlan] = None
         self.state: Optional[StateEstimate] = None
@@ -482,8 +486,7 @@ class RecedingHorizonPlanner:
     def clear_goal(self) -> None:
         """Forget the goal and the plan: the command becomes zero."""
         self.goal = None
-        self.plan = None
-        self.pending = None
+        self._set_plans(None, None)
         self.last_solution = None
         self._reached = False
 
@@ -495,8 +498,13 @@ class RecedingHorizonPlanner:
     def update(
         self, state: StateEstimate, observations: Sequence[ObstacleObservation], now: float
     ) -> None:
-        """Ingest the latest estimate and observations; replan when due or on an event."""
-        if not state.is_finite():
+        """
+        Ingest the latest estimate and observations; replan when due or on an event.
+
+        An estimate stamped more than ``MAX_STATE_AGE`` seconds away from ``now`` (a stale or a
+        future stamp, i.e. a clock mismatch) is ignored, as a non-finite one is.
+        """
+        if not state.is_finite() or abs(now - state.t) > MAX_STATE_AGE:
             return
         self.state = state
         seen = [o for o in observations if o.is_valid()]
@@ -509,7 +517,7 @@ class RecedingHorizonPlanner:
             return
         if self._at_goal(state):
             self._reached = True
-            self.plan = self.pending = None
+            self._set_plans(None, None)
             self.last_solution = None
             return
         reason = self._replan_reason(now, created)
@@ -519,11 +527,11 @@ class RecedingHorizonPlanner:
     # ------------------------------------------------------------------ outputs
     def command(self, state: StateEstimate, now: float) -> Tuple[float, float]:
         """Return the ``(v, omega)`` command at ``now``: plan feed-forward + tracking feedback."""
-        self._activate_pending(now)
-        if self.goal is None or self._reached or self.plan is None:
+        plan = self._activate_pending(now)
+        if self.goal is None or self._reached or plan is None:
             return 0.0, 0.0
-        ref = self.plan.state(now)
-        if self.plan.kind == "brake" or not state.is_finite():
+        ref = plan.state(now)
+        if plan.kind == "brake" or not state.is_finite():
             v, w = float(ref[3]), float(ref[4])
         else:
             v, w = self._track(ref, state)
@@ -536,18 +544,32 @@ class RecedingHorizonPlanner:
 
     def plan_samples(self, now: float, count: int = 40) -> Optional[FloatArray]:
         """Return the active plan from ``now`` as rows ``(t, x, y, yaw, v, omega)``, or None."""
-        self._activate_pending(now)
-        if self.plan is None:
+        plan = self._activate_pending(now)
+        if plan is None:
             return None
-        times, states = self.plan.samples(now, count)
+        times, states = plan.samples(now, count)
         return np.column_stack([times, states])
 
     # ------------------------------------------------------------------ internals
-    def _activate_pending(self, now: float) -> None:
-        """Switch to the pending plan once its start time has come."""
-        if self.pending is not None and now >= self.pending.t0 - 1e-9:
-            self.plan = self.pending
-            self.pending = None
+    def _activate_pending(self, now: float) -> Optional[TimedPlan]:
+        """
+        Switch to the pending plan once its start time has come; return the active plan.
+
+        The switch is under a lock because :meth:`command` may run in another thread than
+        :meth:`update` (the ROS node's control and planning callback groups).
+        """
+        with self._swap:
+            pending = self.pending
+            if pending is not None and now >= pending.t0 - 1e-9:
+                self.plan = pending
+                self.pending = None
+            return self.plan
+
+    def _set_plans(self, plan: Optional[TimedPlan], pending: Optional[TimedPlan]) -> None:
+        """Replace the active and the pending plan together (see :meth:`_activate_pending`)."""
+        with self._swap:
+            self.plan = plan
+            self.pending = pending
 
     def _at_goal(self, state: StateEstimate) -> bool:
         """Goal tolerances on position and heading."""
@@ -574,8 +596,9 @@ class RecedingHorizonPlanner:
                 return "predicted_collision"
             if math.isfinite(hit) and now - self.last_replan >= self.config.replan_period:
                 return "periodic"
-        if self.plan is not None and self.state is not None and self.plan.kind == "optimal":
-            ref = self.plan.state(now)
+        active = self.plan
+        if active is not None and self.state is not None and active.kind == "optimal":
+            ref = active.state(now)
             if (
                 math.hypot(ref[0] - self.state.x, ref[1] - self.state.y)
                 > self.config.deviation_threshold
@@ -629,7 +652,7 @@ class RecedingHorizonPlanner:
         t = self.state.t
         plan = self.pending or self.plan
         veh = self.vehicle
-        steps = max(int(math.ceil((t_apply - t) / 0.02)), 0)
+        steps = min(max(int(math.ceil((t_apply - t) / 0.02)), 0), int(2 * MAX_STATE_AGE / 0.02))
         if steps == 0:
             return x
         dt = (t_apply - t) / steps
@@ -723,15 +746,29 @@ class RecedingHorizonPlanner:
             and not self._goal_changed
             and warm.solution is not None
         )
-        solution = self._solve(
-            x0, obstacles, mode, horizon, target, route, warm if use_warm else None, t_apply
-        )
+        try:
+            solution = self._solve(
+                x0, obstacles, mode, horizon, target, route, warm if use_warm else None, t_apply
+            )
+        except (ValueError, ArithmeticError, RuntimeError) as exc:
+            # A solve must never take the planner down: count it as a failure and fall back.
+            self._goal_changed = False
+            self.last_replan = now
+            self.last_solution = None
+            self.stats.count_failure(f"error: {type(exc).__name__}: {exc}"[:120])
+            self._fallback(now, t_apply)
+            self.stats.solve_times.append(time.perf_counter() - wall)
+            self.stats.solver_times.append(0.0)
+            return
         if (
             not solution.usable
             and use_warm
             and time.perf_counter() - wall < 0.3 * cfg.solve_budget
         ):
-            solution = self._solve(x0, obstacles, mode, horizon, target, route, None, t_apply)
+            try:
+                solution = self._solve(x0, obstacles, mode, horizon, target, route, None, t_apply)
+            except (ValueError, ArithmeticError, RuntimeError):
+                pass
         self.last_result = solution
         self._goal_changed = False
         self.last_replan = now
@@ -745,7 +782,8 @@ class RecedingHorizonPlanner:
         ):
             usable, status = False, "collides_with_unselected"
         if usable:
-            self.pending = attempt
+            with self._swap:
+                self.pending = attempt
             self.last_solution = attempt
         else:
             self.stats.count_failure(status)
@@ -896,8 +934,7 @@ class RecedingHorizonPlanner:
                 return
         x_now = self._predict_start(now) if self.state.t < now else self.state.vector()
         obstacles = self.tracker.predict(now)
-        self.plan = brake_plan(x_now, now, self.vehicle, obstacles)
-        self.pending = None
+        self._set_plans(brake_plan(x_now, now, self.vehicle, obstacles), None)
         self.stats.brakes += 1
 
     def _track(self, ref: FloatArray, state: StateEstimate) -> Tuple[float, float]:

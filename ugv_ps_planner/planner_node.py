@@ -96,6 +96,9 @@ class NodeConfig:
         How far ahead ~/predicted_obstacles shows each obstacle's predicted motion, s.
     warn_period : float
         Shortest interval between two warnings of the same kind, s.
+    planning_frame : str
+        Frame of odometry, goals and obstacles; empty: the first odometry message's frame.
+        Odometry in any other frame is dropped.
 
     """
 
@@ -107,6 +110,7 @@ class NodeConfig:
     diagnostics_period: float = 1.0
     prediction_display: float = 3.0
     warn_period: float = 2.0
+    planning_frame: str = ""
 
     def __post_init__(self) -> None:
         for name in (
@@ -133,7 +137,7 @@ class NodeConfig:
 
 
 #: Parameters that only take effect at start-up.
-READ_ONLY_NODE = ("control_rate", "cmd_vel_stamped", "base_frame")
+READ_ONLY_NODE = ("control_rate", "cmd_vel_stamped", "base_frame", "planning_frame")
 
 
 def parameter_specs() -> List[ParamSpec]:
@@ -297,13 +301,19 @@ class PlannerNode(Node):
         except conv.MessageError as exc:
             self._warn("bad_odom", f"dropped odometry: {exc}")
             return
+        age = now - state.t
+        if abs(age) > self.node_config.odom_timeout:
+            self._warn("bad_odom_stamp", f"dropped odometry stamped {age:+.3g} s from the node "
+                       "clock (stale, or a clock mismatch: check use_sim_time)")
+            return
+        frame = msg.header.frame_id
         with self._lock:
-            if self._frame and msg.header.frame_id and msg.header.frame_id != self._frame:
-                self._warn(
-                    "odom_frame",
-                    f"odometry frame changed from '{self._frame}' to '{msg.header.frame_id}'",
-                )
-            self._frame = msg.header.frame_id or self._frame or "odom"
+            planning = self._frame or self.node_config.planning_frame
+            if planning and frame and frame != planning:
+                self._warn("bad_odom_frame", f"dropped odometry in frame '{frame[:40]}': the "
+                           f"planning frame is '{planning}'")
+                return
+            self._frame = planning or frame or "odom"
             self._state = state
             self._odom_rx = now
 
@@ -323,7 +333,10 @@ class PlannerNode(Node):
             return
         reason = self._goal_problem(goal)
         if reason:
-            self.get_logger().error(f"goal rejected: {reason}")
+            if self._throttle.ready("goal_rejected"):
+                self.get_logger().error(
+                    f"goal rejected: {reason} [{self._throttle.counts['goal_rejected']} so far]"
+                )
             return
         with self._lock:
             if self._goal is not None and _same_goal(goal, self._goal):
@@ -337,7 +350,7 @@ class PlannerNode(Node):
         if not self.bounds.contains(goal.x, goal.y):
             b = self.bounds
             return (
-                f"({goal.x:.2f}, {goal.y:.2f}) is outside the bounds x [{b.x_min}, {b.x_max}], "
+                f"({goal.x:.4g}, {goal.y:.4g}) is outside the bounds x [{b.x_min}, {b.x_max}], "
                 f"y [{b.y_min}, {b.y_max}]"
             )
         for ob in self.planner.tracker.predict(self.now(), inflate=False):
@@ -446,7 +459,13 @@ class PlannerNode(Node):
             )
 
     def _publish_plan(self, now: float) -> None:
-        """Publish the Path when the plan object changed (empty when cleared)."""
+        """
+        Publish the Path when the plan object changed (empty when cleared).
+
+        The header stamp is the stamp of the odometry the plan was computed from, so a
+        subscriber can measure the latency from odometry to plan; each pose is stamped with its
+        time along the trajectory.
+        """
         planner = self.planner
         current = planner.pending or planner.plan
         if planner.goal_reached or planner.goal is None:
@@ -455,13 +474,14 @@ class PlannerNode(Node):
             return
         self._published_plan = current
         samples = None
+        stamp = self.get_clock().now().to_msg()
         if current is not None:
             times, states = current.samples(now, self.node_config.plan_points)
             samples = np.column_stack([times, states])
+            if planner.state is not None:
+                stamp = conv.seconds_to_stamp(planner.state.t)
         self._path_pub.publish(
-            conv.path_message(
-                samples, self._frame, self.vehicle.offset_d, self.get_clock().now().to_msg()
-            )
+            conv.path_message(samples, self._frame, self.vehicle.offset_d, stamp)
         )
 
     def _on_control(self) -> None:
