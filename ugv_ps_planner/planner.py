@@ -152,7 +152,11 @@ class PlannerConfig:
         ``track_damping``. Capping the bandwidth keeps the yaw-rate demand within what the
         base's yaw acceleration can follow at speed.
     command_latency : float
-        Known delay between a command and its effect, added to the look-ahead.
+        Known delay between a command and its effect: added to the look-ahead, and the
+        command's reference is taken that much ahead on the plan.
+    feedforward_lead : float
+        Further lead of the command's reference, s: half a control period (a command holds
+        for a whole period, so on average it acts that much late).
     sensing_range : float
         Observations whose circle is farther than this are ignored.
     route_resolution : float
@@ -192,6 +196,7 @@ class PlannerConfig:
     track_bandwidth: float = 1.5
     track_damping: float = 0.8
     command_latency: float = 0.0
+    feedforward_lead: float = 0.025
     sensing_range: float = math.inf
     route_resolution: float = 0.5
     control_authority: float = 0.9
@@ -257,6 +262,7 @@ class PlannerConfig:
             "track_bandwidth",
             "track_damping",
             "command_latency",
+            "feedforward_lead",
         )
         for name in positive + non_negative:
             value = getattr(self, name)
@@ -530,7 +536,8 @@ class RecedingHorizonPlanner:
         plan = self._activate_pending(now)
         if self.goal is None or self._reached or plan is None:
             return 0.0, 0.0
-        ref = plan.state(now)
+        # Lead the reference by the actuation delay, so the base arrives where the plan is.
+        ref = plan.state(now + self.config.command_latency + self.config.feedforward_lead)
         if plan.kind == "brake" or not state.is_finite():
             v, w = float(ref[3]), float(ref[4])
         else:

@@ -163,6 +163,9 @@ class SimResult:
 def make_planner(kind: str, scenario: Scenario, **overrides: Any) -> LocalPlanner:
     """Build the named planner for a scenario (``ps``, ``yuan_shim`` or ``dwa``)."""
     config = scenario.planner_config(**overrides)
+    # The planner knows its sensors' noise and the base's latency, as a calibrated robot would.
+    if scenario.latency > 0 and "command_latency" not in scenario.planner:
+        config.command_latency = scenario.latency
     if scenario.noise.obstacle_pos > 0 and "tracker" not in scenario.planner:
         config.tracker = replace(
             config.tracker, position_noise=max(scenario.noise.obstacle_pos, 1e-3)
