@@ -140,11 +140,15 @@ def test_latency_compensation_plans_from_the_predicted_state():
     start = plan.state(plan.t0)
     assert start[0] == pytest.approx(0.175, abs=2e-3)
     assert start[3] == pytest.approx(1.5, abs=1e-3)
-    # Until then there is no plan to follow (zero command); from t0 on the plan's speed.
+    # Until then there is no plan to follow (zero command); from t0 on the plan's speed, taken
+    # feedforward_lead (half a control period) ahead, at the plan's own position.
     assert planner.command(moving, 0.0) == (0.0, 0.0)
-    there = StateEstimate(0.1, 0.175, 0.0, 0.0, 1.5, 0.0)
+    lead = planner.config.command_latency + planner.config.feedforward_lead
+    ref = plan.state(0.1 + lead)
+    there = StateEstimate(0.1, float(ref[0]), float(ref[1]), float(ref[2]), 1.5, 0.0)
     v, w = planner.command(there, 0.1)
-    assert v == pytest.approx(1.5, abs=0.05) and w == pytest.approx(0.0, abs=0.05)
+    assert v == pytest.approx(float(ref[3]), abs=1e-6) and w == pytest.approx(0.0, abs=0.05)
+    assert 1.5 < v < 1.5 + 5.0 * lead + 1e-6
 
 
 def test_router_finds_the_way_round_a_wall():
