@@ -22,19 +22,23 @@ vehicle is on it. The vehicle senses 15 m, with odometry and obstacle-position n
 command latency. A scenario is kept only if its *oracle* exists: the open-loop optimum (N = 30,
 same objective) solved with every obstacle's true future motion known; the discards are counted.
 
-Every planner drives every scenario in the same process: ``ps`` (ours), ``yuan_shim`` (the
-parametric polynomial replanner of the seed paper) and ``dwa`` (a dynamic window planner like
-Nav2's DWB). Reported per planner: success rate (goal reached, no contact), collisions,
+Every planner drives every scenario, one after the other in the same worker process: ``ps``
+(ours), ``yuan_shim`` (the parametric polynomial replanner of the seed paper) and ``dwa`` (a
+dynamic window planner like Nav2's DWB). ``--jobs`` worker processes (default: one per core)
+share the scenarios; oracles are computed the same way. Reported per planner: success rate (goal reached, no contact), collisions,
 time-to-goal / oracle (median over its successful runs), and the distribution of planning
 times.
 
     python bench/closed_loop.py [--count 200] [--seed 0] [--planners ps,yuan_shim,dwa] [--named]
+                                [--jobs 2]
 """
 
 from __future__ import annotations
 
 import argparse
 import math
+import multiprocessing
+import os
 import time
 from typing import Any, Dict, List, Optional, Tuple
 
@@ -155,48 +159,131 @@ def oracle(scenario: Scenario, nodes: int = 30) -> Optional[float]:
     return sol.tf if sol.success else None
 
 
-def run_all(
-    scenarios: List[Scenario], planners: List[str], oracles: Dict[str, Optional[float]]
+def run_scenario(
+    scenario: Scenario, planners: List[str], ref: Optional[float]
 ) -> List[Dict[str, Any]]:
-    """Drive every scenario with every planner; one row per (scenario, planner)."""
+    """Drive one scenario with every planner in turn; one row per planner."""
     rows = []
-    for i, scenario in enumerate(scenarios):
-        for kind in planners:
-            t0 = time.perf_counter()
-            result = simulate(scenario, planner_kind=kind)
-            m = result.metrics
-            ok = bool(m["reached"] and not m["collided"])
-            ref = oracles.get(scenario.name)
-            rows.append(
-                {
-                    "scenario": scenario.name,
-                    "planner": kind,
-                    "success": ok,
-                    "reached": m["reached"],
-                    "collisions": m["collisions"],
-                    "min_clearance": m["min_clearance"],
-                    "time_to_goal": m["time_to_goal"],
-                    "oracle": ref,
-                    "ratio": (m["time_to_goal"] / ref) if (ok and ref) else None,
-                    "solve_times_ms": [round(v * 1e3, 3) for v in result.solve_times],
-                    "replans": m["replans"],
-                    "failures": m["solver_failures"],
-                    "fallbacks": m["fallbacks"],
-                    "wall_s": time.perf_counter() - t0,
-                }
-            )
-        done = rows[-len(planners):]
-        print(
-            f"[{i + 1}/{len(scenarios)}] {scenario.name}: "
-            + ", ".join(
-                f"{r['planner']} {'ok' if r['success'] else 'FAIL'}"
-                + (f" x{r['ratio']:.3f}" if r["ratio"] else "")
-                + (f" C{r['collisions']}" if r["collisions"] else "")
-                for r in done
-            ),
-            flush=True,
+    for kind in planners:
+        t0 = time.perf_counter()
+        result = simulate(scenario, planner_kind=kind)
+        m = result.metrics
+        ok = bool(m["reached"] and not m["collided"])
+        rows.append(
+            {
+                "scenario": scenario.name,
+                "planner": kind,
+                "success": ok,
+                "reached": m["reached"],
+                "collisions": m["collisions"],
+                "min_clearance": m["min_clearance"],
+                "time_to_goal": m["time_to_goal"],
+                "oracle": ref,
+                "ratio": (m["time_to_goal"] / ref) if (ok and ref) else None,
+                "solve_times_ms": [round(v * 1e3, 3) for v in result.solve_times],
+                "replans": m["replans"],
+                "failures": m["solver_failures"],
+                "fallbacks": m["fallbacks"],
+                "wall_s": time.perf_counter() - t0,
+            }
         )
     return rows
+
+
+#: What forked workers read: (scenarios, planners, oracles), set before the pool starts.
+_SUITE: Tuple[List[Scenario], List[str], Dict[str, Optional[float]]] = ([], [], {})
+
+
+def _run_index(index: int) -> List[Dict[str, Any]]:
+    scenarios, planners, oracles = _SUITE
+    scenario = scenarios[index]
+    return run_scenario(scenario, planners, oracles.get(scenario.name))
+
+
+def _pool(jobs: int) -> Any:
+    """A pool of forked workers (they inherit ``_SUITE``); None for one job."""
+    return multiprocessing.get_context("fork").Pool(jobs) if jobs > 1 else None
+
+
+def run_all(
+    scenarios: List[Scenario],
+    planners: List[str],
+    oracles: Dict[str, Optional[float]],
+    jobs: int = 1,
+) -> List[Dict[str, Any]]:
+    """Drive every scenario with every planner on ``jobs`` processes; rows in scenario order."""
+    global _SUITE
+    _SUITE = (scenarios, planners, oracles)
+    pool = _pool(jobs)
+    results = pool.imap(_run_index, range(len(scenarios))) if pool else map(
+        _run_index, range(len(scenarios))
+    )
+    rows: List[Dict[str, Any]] = []
+    try:
+        for i, done in enumerate(results):
+            rows.extend(done)
+            print(
+                f"[{i + 1}/{len(scenarios)}] {scenarios[i].name}: "
+                + ", ".join(
+                    f"{r['planner']} {'ok' if r['success'] else 'FAIL'}"
+                    + (f" x{r['ratio']:.3f}" if r["ratio"] else "")
+                    + (f" C{r['collisions']}" if r["collisions"] else "")
+                    for r in done
+                ),
+                flush=True,
+            )
+    finally:
+        if pool:
+            pool.close()
+            pool.join()
+    return rows
+
+
+#: Generator settings the forked oracle workers read: (density, movers, max_speed).
+_GENERATOR: Tuple[float, int, float] = (1.2, 2, 0.6)
+
+
+def _candidate(seed: int) -> Tuple[Dict[str, Any], Optional[float]]:
+    """Generate the scenario of ``seed`` and its oracle (None: invalid, or no oracle)."""
+    data = random_scenario(seed, *_GENERATOR)
+    try:
+        scenario = parse_scenario(data, data["name"])
+    except ValueError:
+        return data, None
+    return data, oracle(scenario)
+
+
+def generate(
+    count: int, first_seed: int, settings: Tuple[float, int, float], jobs: int
+) -> Tuple[List[Scenario], Dict[str, Optional[float]], int]:
+    """Keep the first ``count`` seeds from ``first_seed`` whose oracle exists; count discards."""
+    global _GENERATOR
+    _GENERATOR = settings
+    scenarios: List[Scenario] = []
+    oracles: Dict[str, Optional[float]] = {}
+    discarded = 0
+    seed = first_seed
+    pool = _pool(jobs)
+    try:
+        while len(scenarios) < count:
+            batch = range(seed, seed + max(count - len(scenarios), jobs))
+            seed = batch.stop
+            found = pool.map(_candidate, batch) if pool else list(map(_candidate, batch))
+            for data, ref in found:
+                if len(scenarios) >= count:
+                    break
+                if ref is None:
+                    discarded += 1
+                    continue
+                scenario = parse_scenario(data, data["name"])
+                scenarios.append(scenario)
+                oracles[scenario.name] = ref
+            print(f"generated {len(scenarios)} scenarios ({discarded} discarded)", flush=True)
+    finally:
+        if pool:
+            pool.close()
+            pool.join()
+    return scenarios, oracles, discarded
 
 
 def summarise(rows: List[Dict[str, Any]], planners: List[str]) -> List[Dict[str, Any]]:
@@ -245,36 +332,22 @@ def main() -> None:
         "--named", action="store_true", help="also run every scenario in scenarios/closed_loop"
     )
     parser.add_argument("--name", default="closed_loop", help="results file stem")
+    parser.add_argument(
+        "--jobs", type=int, default=os.cpu_count() or 1, help="worker processes (default: cores)"
+    )
     args = parser.parse_args()
     planners = [p for p in args.planners.split(",") if p]
     info = machine()
-    scenarios: List[Scenario] = []
-    oracles: Dict[str, Optional[float]] = {}
-    discarded = 0
-    seed = args.seed
-    while len(scenarios) < args.count:
-        data = random_scenario(seed, args.density, args.movers, args.max_speed)
-        seed += 1
-        try:
-            scenario = parse_scenario(data, data["name"])
-        except ValueError:
-            discarded += 1
-            continue
-        ref = oracle(scenario)
-        if ref is None:
-            discarded += 1
-            continue
-        scenarios.append(scenario)
-        oracles[scenario.name] = ref
-        if len(scenarios) % 20 == 0:
-            print(f"generated {len(scenarios)} scenarios ({discarded} discarded)", flush=True)
+    scenarios, oracles, discarded = generate(
+        args.count, args.seed, (args.density, args.movers, args.max_speed), args.jobs
+    )
     named: List[Scenario] = []
     if args.named:
         for path in sorted((ROOT / "scenarios" / "closed_loop").glob("*.yaml")):
             sc = load_scenario(str(path))
             named.append(sc)
             oracles[sc.name] = oracle(sc)
-    rows = run_all(scenarios + named, planners, oracles)
+    rows = run_all(scenarios + named, planners, oracles, args.jobs)
     random_rows = [r for r in rows if r["scenario"].startswith("random_")]
     named_rows = [r for r in rows if not r["scenario"].startswith("random_")]
     summary_random = summarise(random_rows, planners)
@@ -311,7 +384,7 @@ def main() -> None:
     md = [
         "# Closed-loop benchmark",
         "",
-        f"Machine: {info}",
+        f"Machine: {info}; {args.jobs} worker processes",
         "",
         f"{len(scenarios)} random scenarios (seeds from {args.seed}, density {args.density} "
         "posts / 100 m^2, "
