@@ -25,9 +25,9 @@ same objective) solved with every obstacle's true future motion known; the disca
 Every planner drives every scenario, one after the other in the same worker process: ``ps``
 (ours), ``yuan_shim`` (the parametric polynomial replanner of the seed paper) and ``dwa`` (a
 dynamic window planner like Nav2's DWB). ``--jobs`` worker processes (default: one per core)
-share the scenarios; oracles are computed the same way. Reported per planner: success rate (goal reached, no contact), collisions,
-time-to-goal / oracle (median over its successful runs), and the distribution of planning
-times.
+share the scenarios; oracles are computed the same way. Reported per planner: success rate
+(goal reached, no contact), collisions, time-to-goal / oracle (median over its successful runs),
+and the distribution of planning times.
 
     python bench/closed_loop.py [--count 200] [--seed 0] [--planners ps,yuan_shim,dwa] [--named]
                                 [--jobs 2]
@@ -201,7 +201,7 @@ def _run_index(index: int) -> List[Dict[str, Any]]:
 
 
 def _pool(jobs: int) -> Any:
-    """A pool of forked workers (they inherit ``_SUITE``); None for one job."""
+    """Return a pool of forked workers (they inherit the globals), or None for one job."""
     return multiprocessing.get_context("fork").Pool(jobs) if jobs > 1 else None
 
 

@@ -36,6 +36,8 @@ import casadi as ca
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from .validation import check_number
+
 FloatArray = NDArray[np.float64]
 
 STATE_NAMES = ("x", "y", "yaw", "v", "omega")
@@ -85,24 +87,15 @@ class VehicleParams:
     def validate(self) -> None:
         """Raise ``ValueError`` naming the first invalid field."""
         for f in fields(self):
-            value = getattr(self, f.name)
-            if value is None:
-                continue
-            if (
-                not isinstance(value, (int, float))
-                or isinstance(value, bool)
-                or not math.isfinite(value)
-            ):
-                raise ValueError(f"vehicle.{f.name}: must be a finite number, got {value!r}")
+            if getattr(self, f.name) is not None:
+                check_number(f"vehicle.{f.name}", getattr(self, f.name))
         for name in ("radius", "v_max", "omega_max", "accel_max", "alpha_max"):
-            if getattr(self, name) <= 0:
-                raise ValueError(f"vehicle.{name}: must be > 0, got {getattr(self, name)}")
-        if self.offset_d < 0:
-            raise ValueError(f"vehicle.offset_d: must be >= 0, got {self.offset_d}")
-        if self.v_min is not None and self.v_min > 0:
-            raise ValueError(f"vehicle.v_min: must be <= 0, got {self.v_min}")
-        if self.a_lat is not None and self.a_lat <= 0:
-            raise ValueError(f"vehicle.a_lat: must be > 0 or null, got {self.a_lat}")
+            check_number(f"vehicle.{name}", getattr(self, name), 0.0, strict=True)
+        check_number("vehicle.offset_d", self.offset_d, 0.0)
+        if self.v_min is not None:
+            check_number("vehicle.v_min", self.v_min, high=0.0)
+        if self.a_lat is not None:
+            check_number("vehicle.a_lat", self.a_lat, 0.0, strict=True)
 
     @property
     def speed_min(self) -> float:

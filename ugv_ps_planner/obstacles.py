@@ -35,6 +35,8 @@ from typing import Iterable, List, Optional, Protocol, Sequence, Tuple
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from .validation import check_number
+
 FloatArray = NDArray[np.float64]
 
 
@@ -233,13 +235,9 @@ class TrackerConfig:
             "static_speed",
             "static_age",
         ):
-            value = getattr(self, name)
-            if not math.isfinite(value) or value < 0:
-                raise ValueError(f"tracker.{name}: must be a finite number >= 0, got {value!r}")
-        if self.timeout <= 0:
-            raise ValueError(f"tracker.timeout: must be > 0, got {self.timeout!r}")
-        if self.max_inflation <= 0:
-            raise ValueError(f"tracker.max_inflation: must be > 0, got {self.max_inflation!r}")
+            check_number(f"tracker.{name}", getattr(self, name), 0.0)
+        check_number("tracker.timeout", self.timeout, 0.0, strict=True)
+        check_number("tracker.max_inflation", self.max_inflation, 0.0, strict=True)
 
 
 @dataclass

@@ -86,6 +86,7 @@ from .ugv_problem import (
     UGVTrajectoryOptimizer,
     Workspace,
 )
+from .validation import check_integer, check_number
 
 FloatArray = NDArray[np.float64]
 
@@ -224,22 +225,10 @@ class PlannerConfig:
             raise ValueError(
                 f"objective: must be one of {', '.join(OBJECTIVES)}, got {self.objective!r}"
             )
-        for name in ("nodes", "slots"):
-            value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, int):
-                raise ValueError(f"{name}: must be an integer, got {value!r}")
-        if not 2 <= self.nodes <= 200:
-            raise ValueError(f"nodes: must be in [2, 200], got {self.nodes}")
-        if not 0 <= self.slots <= 64:
-            raise ValueError(f"slots: must be in [0, 64], got {self.slots}")
-        if self.check_points is not None and (
-            isinstance(self.check_points, bool)
-            or not isinstance(self.check_points, int)
-            or self.check_points < 0
-        ):
-            raise ValueError(
-                f"check_points: must be an integer >= 0 or null, got {self.check_points!r}"
-            )
+        check_integer("nodes", self.nodes, 2, 200)
+        check_integer("slots", self.slots, 0, 64)
+        if self.check_points is not None:
+            check_integer("check_points", self.check_points, 0)
         positive = (
             "replan_period",
             "solve_budget",
@@ -265,23 +254,14 @@ class PlannerConfig:
             "feedforward_lead",
         )
         for name in positive + non_negative:
-            value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, (int, float)) or math.isnan(value):
-                raise ValueError(f"{name}: must be a number, got {value!r}")
-            if name != "sensing_range" and not math.isfinite(value):
-                raise ValueError(f"{name}: must be finite, got {value!r}")
-            if name in positive and value <= 0:
-                raise ValueError(f"{name}: must be > 0, got {value!r}")
-            if name in non_negative and value < 0:
-                raise ValueError(f"{name}: must be >= 0, got {value!r}")
-        if (
-            isinstance(self.control_authority, bool)
-            or not isinstance(self.control_authority, (int, float))
-            or not 0.1 <= self.control_authority <= 1.0
-        ):
-            raise ValueError(
-                f"control_authority: must be in [0.1, 1], got {self.control_authority!r}"
+            check_number(
+                name,
+                getattr(self, name),
+                0.0,
+                strict=name in positive,
+                finite=name != "sensing_range",
             )
+        check_number("control_authority", self.control_authority, 0.1, 1.0)
         if not isinstance(self.tracker, TrackerConfig):
             raise ValueError("tracker: must be a TrackerConfig")
 

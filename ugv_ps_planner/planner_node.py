@@ -71,6 +71,7 @@ from .obstacles import surface_clearance, TrackerConfig
 from .planner import PlannerConfig, RecedingHorizonPlanner
 from .ros_params import descriptor, ParamSpec, specs_for, to_field
 from .ugv_problem import Goal, Workspace
+from .validation import check_integer, check_number
 
 
 @dataclass
@@ -120,20 +121,8 @@ class NodeConfig:
             "prediction_display",
             "warn_period",
         ):
-            value = getattr(self, name)
-            if (
-                isinstance(value, bool)
-                or not isinstance(value, (int, float))
-                or not math.isfinite(value)
-                or value <= 0
-            ):
-                raise ValueError(f"{name}: must be a finite number > 0, got {value!r}")
-        if (
-            isinstance(self.plan_points, bool)
-            or not isinstance(self.plan_points, int)
-            or self.plan_points < 2
-        ):
-            raise ValueError(f"plan_points: must be an integer >= 2, got {self.plan_points!r}")
+            check_number(name, getattr(self, name), 0.0, strict=True)
+        check_integer("plan_points", self.plan_points, 2)
 
 
 #: Parameters that only take effect at start-up.

@@ -70,6 +70,7 @@ from .ocp import (
     SolverOptions,
     WarmStart,
 )
+from .validation import check_integer, check_number
 
 FloatArray = NDArray[np.float64]
 
@@ -184,12 +185,7 @@ class UGVProblemConfig:
 
     def validate(self) -> None:
         """Raise ``ValueError`` naming the first invalid field."""
-        if (
-            not isinstance(self.nodes, int)
-            or isinstance(self.nodes, bool)
-            or not 2 <= self.nodes <= 200
-        ):
-            raise ValueError(f"nodes: must be an integer in [2, 200], got {self.nodes!r}")
+        check_integer("nodes", self.nodes, 2, 200)
         if self.objective not in OBJECTIVES:
             raise ValueError(
                 f"objective: must be one of {', '.join(OBJECTIVES)}, got {self.objective!r}"
@@ -203,25 +199,15 @@ class UGVProblemConfig:
             "tf_max",
             "tighten_limit",
         ):
-            value = getattr(self, name)
-            if (
-                isinstance(value, bool)
-                or not isinstance(value, (int, float))
-                or not math.isfinite(value)
-                or value < 0
-            ):
-                raise ValueError(f"{name}: must be a finite number >= 0, got {value!r}")
+            check_number(name, getattr(self, name), 0.0)
         for name, low in (
             ("slots", 0),
             ("check_points", 0),
             ("verify_samples", 2),
             ("tighten_attempts", 0),
         ):
-            value = getattr(self, name)
-            if name == "check_points" and value is None:
-                continue
-            if not isinstance(value, int) or isinstance(value, bool) or value < low:
-                raise ValueError(f"{name}: must be an integer >= {low}, got {value!r}")
+            if not (name == "check_points" and getattr(self, name) is None):
+                check_integer(name, getattr(self, name), low)
         if not 0 < self.tf_min < self.tf_max:
             raise ValueError(
                 f"tf_min, tf_max: need 0 < tf_min < tf_max, got {self.tf_min}, {self.tf_max}"

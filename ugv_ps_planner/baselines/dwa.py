@@ -73,6 +73,7 @@ from ..interfaces import ObstacleObservation, PlannerStats, StateEstimate
 from ..model import VehicleParams, wrap_angle
 from ..obstacles import CircleObstacle, ObstacleTracker, TrackerConfig
 from ..ugv_problem import Goal, Workspace
+from ..validation import check_integer, check_number
 
 FloatArray = NDArray[np.float64]
 
@@ -162,7 +163,7 @@ class DWAConfig:
             "approach_decel",
             "k_rotate",
         ):
-            _check_number(name, getattr(self, name), 0.0, strict=True)
+            check_number(name, getattr(self, name), 0.0, strict=True)
         for name in (
             "w_progress",
             "w_heading",
@@ -171,31 +172,17 @@ class DWAConfig:
             "margin",
             "growth_horizon",
         ):
-            _check_number(name, getattr(self, name), 0.0)
-        _check_number("min_speed", self.min_speed, -math.inf)
-        _check_number("arrive_ratio", self.arrive_ratio, 0.0, strict=True)
-        if self.arrive_ratio > 1.0:
-            raise ValueError(f"arrive_ratio: must be in (0, 1], got {self.arrive_ratio!r}")
+            check_number(name, getattr(self, name), 0.0)
+        check_number("min_speed", self.min_speed, -math.inf)
+        check_number("arrive_ratio", self.arrive_ratio, 0.0, 1.0, strict=True)
         if self.sim_dt > self.sim_time:
             raise ValueError(
                 f"sim_dt: must not exceed sim_time ({self.sim_time}), got {self.sim_dt!r}"
             )
         for name in ("v_samples", "omega_samples"):
-            value = getattr(self, name)
-            if not isinstance(value, int) or isinstance(value, bool) or value < 2:
-                raise ValueError(f"{name}: must be an integer >= 2, got {value!r}")
+            check_integer(name, getattr(self, name), 2)
         if not isinstance(self.tracker, TrackerConfig):
             raise ValueError(f"tracker: must be a TrackerConfig, got {self.tracker!r}")
-
-
-def _check_number(name: str, value: object, low: float, strict: bool = False) -> None:
-    """Raise ``ValueError`` unless ``value`` is a finite real number ``>= low`` (``> low``)."""
-    ok = isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
-    if ok:
-        ok = value > low if strict else value >= low
-    if not ok:
-        relation = ">" if strict else ">="
-        raise ValueError(f"{name}: must be a finite number {relation} {low:g}, got {value!r}")
 
 
 # --------------------------------------------------------------------------- window and rollouts

@@ -97,6 +97,7 @@ from ..interfaces import ObstacleObservation, PlannerStats, StateEstimate
 from ..model import VehicleParams, wrap_angle
 from ..obstacles import CircleObstacle, ObstacleTracker, TrackerConfig
 from ..ugv_problem import Goal, Workspace
+from ..validation import check_integer, check_number
 
 FloatArray = NDArray[np.float64]
 
@@ -249,7 +250,7 @@ class YuanShimConfig:
             "k_rotate",
         )
         for name in positive:
-            _check_number(name, getattr(self, name), low=0.0, strict=True)
+            check_number(name, getattr(self, name), low=0.0, strict=True)
         for name in (
             "margin",
             "approach_speed",
@@ -258,11 +259,9 @@ class YuanShimConfig:
             "velocity_sigma",
             "rotate_speed",
         ):
-            _check_number(name, getattr(self, name), low=0.0)
-        _check_number("limit_fraction", self.limit_fraction, low=0.0, strict=True)
-        if self.limit_fraction > 1.0:
-            raise ValueError(f"limit_fraction: must be in (0, 1], got {self.limit_fraction!r}")
-        _check_number("horizon_ratio", self.horizon_ratio, low=1.0, strict=True)
+            check_number(name, getattr(self, name), low=0.0)
+        check_number("limit_fraction", self.limit_fraction, 0.0, 1.0, strict=True)
+        check_number("horizon_ratio", self.horizon_ratio, low=1.0, strict=True)
         for name, low in (
             ("horizon_steps", 1),
             ("max_check_samples", 4),
@@ -270,9 +269,7 @@ class YuanShimConfig:
             ("exact_circles", 2),
             ("select_rounds", 1),
         ):
-            value = getattr(self, name)
-            if not isinstance(value, int) or isinstance(value, bool) or value < low:
-                raise ValueError(f"{name}: must be an integer >= {low}, got {value!r}")
+            check_integer(name, getattr(self, name), low)
         if self.horizon_max < self.horizon_min:
             raise ValueError(
                 f"horizon_max: must be >= horizon_min ({self.horizon_min}), got "
@@ -286,16 +283,6 @@ class YuanShimConfig:
             )
         if not isinstance(self.tracker, TrackerConfig):
             raise ValueError(f"tracker: must be a TrackerConfig, got {self.tracker!r}")
-
-
-def _check_number(name: str, value: object, low: float, strict: bool = False) -> None:
-    """Raise ``ValueError`` unless ``value`` is a finite real number ``>= low`` (``> low``)."""
-    ok = isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
-    if ok:
-        ok = value > low if strict else value >= low
-    if not ok:
-        relation = ">" if strict else ">="
-        raise ValueError(f"{name}: must be a finite number {relation} {low:g}, got {value!r}")
 
 
 # --------------------------------------------------------------------------- polynomials
