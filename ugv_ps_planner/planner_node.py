@@ -49,7 +49,7 @@ import signal
 import sys
 import threading
 import time
-from typing import Any, Dict, List, Optional, Sequence, Tuple
+from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from geometry_msgs.msg import PoseStamped, Twist, TwistStamped
@@ -58,7 +58,8 @@ import numpy as np
 from rcl_interfaces.msg import SetParametersResult
 import rclpy
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
-from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor
+from rclpy.exceptions import ParameterException
+from rclpy.executors import Executor, ExternalShutdownException, MultiThreadedExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import qos_profile_sensor_data
@@ -203,6 +204,7 @@ class PlannerNode(Node):
         for spec in self._specs:
             self.declare_parameter(spec.name, spec.default, descriptor(spec))
         values = {s.name: self.get_parameter(s.name).value for s in self._specs}
+        warn_unknown_overrides(self, [s.name for s in self._specs])
         try:
             self.node_config, planner_config, self.vehicle, self.bounds = build_configs(
                 values, self._specs
@@ -596,27 +598,66 @@ def raise_interrupt(signum: int, frame: Any) -> None:
     raise KeyboardInterrupt
 
 
-def main(args: Optional[List[str]] = None) -> None:
-    """Console entry point: spin the node with a multi-threaded executor; zero command on exit."""
-    rclpy.init(args=args, signal_handler_options=rclpy.signals.SignalHandlerOptions.NO)
+def warn_unknown_overrides(node: Node, declared: Sequence[str]) -> None:
+    """
+    Warn about parameters given on the command line or in a file that the node does not have.
+
+    ROS ignores them silently, so a typo in a parameter file would otherwise go unnoticed.
+    """
+    overrides = getattr(node, "_parameter_overrides", {}) or {}
+    known = set(declared) | {"use_sim_time", "qos_overrides", "start_type_description_service"}
+    unknown = sorted(
+        name for name in overrides if name not in known and not name.startswith("qos_overrides.")
+    )
+    if unknown:
+        node.get_logger().warning(f"unknown parameters ignored: {', '.join(unknown)}")
+
+
+def run_node(
+    make_node: Callable[[], Node],
+    make_executor: Callable[[], Executor],
+    args: Optional[List[str]] = None,
+    on_exit: Optional[Callable[[Any], None]] = None,
+) -> None:
+    """
+    Initialise rclpy, spin one node until Ctrl-C or SIGTERM, then clean up.
+
+    Bad command-line arguments, an unreadable parameter file, rejected parameter values and
+    invalid scenario files end the process with a one-line message and exit code 2 (no
+    traceback). ``on_exit`` runs before the node is destroyed (e.g. to send a zero command).
+    """
+    try:
+        rclpy.init(args=args, signal_handler_options=rclpy.signals.SignalHandlerOptions.NO)
+    except Exception as exc:  # noqa: B902 - rcl reports bad arguments as RCLError
+        print(f"error: {exc}", file=sys.stderr)
+        sys.exit(2)
     signal.signal(signal.SIGTERM, raise_interrupt)
     node = None
+    code = 0
     try:
-        node = PlannerNode()
-        executor = MultiThreadedExecutor(num_threads=2)
+        node = make_node()
+        executor = make_executor()
         executor.add_node(node)
         executor.spin()
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
-    except ValueError as exc:
+    except (ValueError, ParameterException) as exc:
         print(f"error: {exc}", file=sys.stderr)
-        sys.exit(2)
+        code = 2
     finally:
         if node is not None:
-            node.stop()
+            if on_exit is not None:
+                on_exit(node)
             node.destroy_node()
         if rclpy.ok():
             rclpy.shutdown()
+    if code:
+        sys.exit(code)
+
+
+def main(args: Optional[List[str]] = None) -> None:
+    """Console entry point: spin the node with a multi-threaded executor; zero command on exit."""
+    run_node(PlannerNode, lambda: MultiThreadedExecutor(num_threads=2), args, PlannerNode.stop)
 
 
 if __name__ == "__main__":

@@ -31,15 +31,12 @@ same schema.
 from __future__ import annotations
 
 import math
-import signal
-import sys
 from typing import Any, List, Optional
 
 from geometry_msgs.msg import PoseStamped, Twist, TwistStamped
 from nav_msgs.msg import Odometry
 import numpy as np
-import rclpy
-from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.qos import qos_profile_sensor_data
 from rosgraph_msgs.msg import Clock
@@ -47,8 +44,8 @@ from visualization_msgs.msg import MarkerArray
 
 from . import conversions as conv
 from .model import reference_to_axle
-from .planner_node import raise_interrupt
-from .scenario import load_scenario, Scenario, ScenarioError
+from .planner_node import run_node, warn_unknown_overrides
+from .scenario import load_scenario, Scenario
 from .sim import DiffDriveBase, observe, odometry, RunRecorder, SimResult, World
 from .ugv_problem import Goal
 
@@ -66,6 +63,7 @@ class SimNode(Node):
         self.declare_parameter("goal_repeat_period", 1.0)
         self.declare_parameter("goal_tolerance", 0.6)
         self.declare_parameter("result_file", "")
+        warn_unknown_overrides(self, list(self._parameters))
         if scenario is None:
             path = self.get_parameter("scenario").value or None
             scenario = load_scenario(path)
@@ -224,30 +222,17 @@ class SimNode(Node):
         return self.recorder.result(planner_name, stats, 0.5 * self.goal_tolerance)
 
 
+def save_result(node: SimNode) -> None:
+    """Write the run's metrics to ``result_file`` (when set) before the node goes."""
+    if node.result_file:
+        from .interfaces import PlannerStats
+
+        node.result("ps (ROS 2)", PlannerStats()).save(node.result_file)
+
+
 def main(args: Optional[List[str]] = None) -> None:
     """Console entry point."""
-    rclpy.init(args=args, signal_handler_options=rclpy.signals.SignalHandlerOptions.NO)
-    signal.signal(signal.SIGTERM, raise_interrupt)
-    node = None
-    try:
-        node = SimNode()
-        executor = SingleThreadedExecutor()
-        executor.add_node(node)
-        executor.spin()
-    except ScenarioError as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        sys.exit(2)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        if node is not None:
-            if node.result_file:
-                from .interfaces import PlannerStats
-
-                node.result("ps (ROS 2)", PlannerStats()).save(node.result_file)
-            node.destroy_node()
-        if rclpy.ok():
-            rclpy.shutdown()
+    run_node(SimNode, SingleThreadedExecutor, args, save_result)
 
 
 if __name__ == "__main__":

@@ -1,0 +1,78 @@
+# Copyright 2026 ugv_ps_planner developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+
+"""
+The node executables on bad start-up input: one line naming the problem, exit code 2.
+
+Each case starts the executable in its own process (localhost discovery and this run's domain
+come from conftest.py through the environment).
+"""
+
+import os
+from pathlib import Path
+import subprocess
+import sys
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def run(module, *ros_args, timeout=60):
+    env = dict(os.environ, PYTHONPATH=str(ROOT))
+    return subprocess.run(
+        [sys.executable, "-m", module, "--ros-args", *ros_args],
+        capture_output=True, text=True, timeout=timeout, env=env,
+    )
+
+
+def params_file(tmp_path, body):
+    path = tmp_path / "params.yaml"
+    path.write_text("/**:\n  ros__parameters:\n" + body)
+    return str(path)
+
+
+@pytest.mark.parametrize(
+    "body, needle",
+    [
+        ("    nodes: 1\n", "nodes"),
+        ("    margin: wide\n", "margin"),
+        ("    vehicle.radius: -1.0\n", "vehicle.radius"),
+        ("    objective: fastest\n", "objective"),
+        ("    nodes: [1, 2\n", "params file"),
+    ],
+)
+def test_planner_node_rejects_bad_parameter_files(tmp_path, body, needle):
+    proc = run("ugv_ps_planner.planner_node", "--params-file", params_file(tmp_path, body))
+    assert proc.returncode == 2, proc.stderr
+    assert needle in proc.stderr and "Traceback" not in proc.stderr, proc.stderr
+
+
+def test_planner_node_rejects_a_missing_parameter_file():
+    proc = run("ugv_ps_planner.planner_node", "--params-file", "/nonexistent/params.yaml")
+    assert proc.returncode == 2
+    assert "params.yaml" in proc.stderr and "Traceback" not in proc.stderr
+
+
+def test_sim_node_rejects_a_bad_scenario_naming_the_field(tmp_path):
+    path = tmp_path / "bad.yaml"
+    path.write_text(
+        "start: {x: 0, y: 0, yaw: 0}\ngoal: {x: 10, y: 0, yaw: 0}\n"
+        "planner: {tracker: {timeout: abc}}\n"
+    )
+    proc = run("ugv_ps_planner.sim_node", "-p", f"scenario:={path}")
+    assert proc.returncode == 2
+    assert "tracker.timeout: must be a number" in proc.stderr
+    assert "Traceback" not in proc.stderr
