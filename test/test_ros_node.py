@@ -279,6 +279,24 @@ def test_diagnostics_and_plan_are_published():
         assert status.name == "ugv_ps_planner: planner"
 
 
+def test_goal_inside_an_obstacle_is_rejected_and_the_next_good_goal_taken():
+    with RosHarness() as ros:
+        node = ros.add(PlannerNode(context=ros.context))
+        probe = ros.add(Probe(ros.context))
+        ros.start()
+        assert wait_for(lambda: node._frame == "odom", 5.0)
+        stamp = probe.get_clock().now().to_msg()
+        post = conv.obstacle_marker("posts", 7, 5.0, 0.0, 1.0, "odom", stamp)
+        probe.obs_pub.publish(MarkerArray(markers=[post]))
+        assert wait_for(lambda: len(node.planner.tracker.tracks) == 1, 5.0)
+        probe.goal_pub.publish(probe.goal(5.3, 0.2, 0.0))
+        assert wait_for(lambda: node._throttle.counts.get("goal_rejected", 0) >= 1, 5.0)
+        time.sleep(0.5)
+        assert node.planner.goal is None and not moving(probe)
+        probe.goal_pub.publish(probe.goal(5.0, 4.0, 0.0))
+        assert wait_for(lambda: moving(probe), 10.0)
+
+
 @pytest.mark.parametrize("bad", [{"nodes": 1}, {"vehicle.radius": -1.0}])
 def test_invalid_startup_parameters_are_refused(bad):
     with RosHarness() as ros:

@@ -231,6 +231,7 @@ class PlannerNode(Node):
         self._last_markers = 0.0
         self.commands_sent = 0
         self.nonfinite_commands = 0
+        self._closing = False
 
         control = MutuallyExclusiveCallbackGroup()
         planning = MutuallyExclusiveCallbackGroup()
@@ -278,6 +279,8 @@ class PlannerNode(Node):
         try:
             fn(*args)
         except Exception as exc:  # noqa: BLE001 - the node must keep running
+            if self._closing:
+                return  # a callback that outlived destroy_node(): its handles are gone
             if self._throttle.ready(f"exception:{name}"):
                 self.get_logger().error(f"{name} failed: {type(exc).__name__}: {exc}")
 
@@ -575,6 +578,11 @@ class PlannerNode(Node):
                 self.get_name(),
             )
         )
+
+    def destroy_node(self) -> None:
+        """Destroy the node; callbacks still running (a solve in progress) then end quietly."""
+        self._closing = True
+        super().destroy_node()
 
     def stop(self) -> None:
         """Publish zero commands (a few, for lossy links) before shutting down."""
