@@ -94,14 +94,24 @@ def moving(probe) -> bool:
     return any(twist_of(m).linear.x > 0.05 for _, m in probe.commands())
 
 
-def run_closed_loop(scenario, wall_limit: float):
-    """planner_node + sim_node in one process; return the sim's result and the planner node."""
+def run_closed_loop(scenario, wall_limit: float, sim_time: bool = False, probe=None):
+    """
+    planner_node + sim_node in one process; return the sim's result and the planner node.
+
+    With ``sim_time`` the sim node publishes /clock and the planner runs on it
+    (``use_sim_time``). ``probe(planner_node)`` is called while the loop runs.
+    """
     with RosHarness() as ros:
         planner = ros.add(PlannerNode(context=ros.context, parameter_overrides=[
-            Parameter("sensing_range", value=float(scenario.sensing_range))]))
-        sim = ros.add(SimNode(scenario, context=ros.context))
+            Parameter("sensing_range", value=float(scenario.sensing_range)),
+            Parameter("use_sim_time", value=sim_time)]))
+        sim = ros.add(SimNode(scenario, context=ros.context, parameter_overrides=[
+            Parameter("publish_clock", value=sim_time)]))
         ros.start()
-        wait_for(lambda: sim.done, wall_limit, period=0.1)
+        while not wait_for(lambda: sim.done, 1.0, period=0.1) and wall_limit > 0:
+            wall_limit -= 1.0
+            if probe is not None:
+                probe(planner)
         return sim.result("ps (ROS 2)", planner.planner.stats), planner
 
 
@@ -113,6 +123,19 @@ def test_closed_loop_reaches_goal_around_a_moving_obstacle():
     assert m["collisions"] == 0 and m["min_clearance"] > 0.0
     assert m["replans"] > 10
     assert node.nonfinite_commands == 0
+
+
+def test_closed_loop_on_simulated_time():
+    # The sim node owns time (/clock, starting at 0); the planner's clock must follow it.
+    scenario = load_scenario(str(ROOT / "scenarios" / "closed_loop" / "thesis_moving_case1.yaml"))
+    clocks = []
+    result, node = run_closed_loop(
+        scenario, wall_limit=60.0, sim_time=True,
+        probe=lambda planner: clocks.append(planner.now()))
+    m = result.metrics
+    assert m["reached"] and m["collisions"] == 0, m
+    assert clocks and max(clocks) < m["sim_time"] + 1.0, (clocks, m["sim_time"])
+    assert node.planner.stats.replans > 10 and node.nonfinite_commands == 0
 
 
 GOAL_CHANGE = """
