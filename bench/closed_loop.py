@@ -21,6 +21,8 @@ posts (``--density`` per 100 m^2 of the corridor between them) and constant-velo
 vehicle is on it. The vehicle senses 15 m, with odometry and obstacle-position noise and a 30 ms
 command latency. A scenario is kept only if its *oracle* exists: the open-loop optimum (N = 30,
 same objective) solved with every obstacle's true future motion known; the discards are counted.
+The oracle's time is when the optimum enters the goal tolerances for good, since that is when the
+closed loop counts the goal reached.
 
 Every planner drives every scenario, one after the other in the same worker process: ``ps``
 (ours), ``yuan_shim`` (the parametric polynomial replanner of the seed paper) and ``dwa`` (a
@@ -156,7 +158,27 @@ def oracle(scenario: Scenario, nodes: int = 30) -> Optional[float]:
         opt = UGVTrajectoryOptimizer(scenario.vehicle, config)
         _ORACLES[key] = opt
     sol = opt.solve(scenario.start, scenario.goal, obstacles, scenario.workspace)
-    return sol.tf if sol.success else None
+    if not sol.success:
+        return None
+    config = scenario.planner_config()
+    return reach_time(sol, scenario.goal, config.goal_tolerance, config.yaw_tolerance)
+
+
+def reach_time(sol: Any, goal: Any, tolerance: float, yaw_tolerance: float) -> float:
+    """
+    First time the open-loop optimum is within the goal tolerances, for good.
+
+    This is what the closed loop measures (the planner declares the goal reached on entering
+    the tolerances), so the ratio compares like with like; it is a little below ``tf``.
+    """
+    times = np.linspace(0.0, sol.tf, 2001)
+    states = sol.evaluate(times)[0]
+    dist = np.hypot(states[:, 0] - goal.x, states[:, 1] - goal.y)
+    yaw = np.abs((states[:, 2] - goal.yaw + math.pi) % (2 * math.pi) - math.pi)
+    inside = (dist <= tolerance) & (yaw <= yaw_tolerance)
+    outside = np.nonzero(~inside)[0]
+    first = 0 if outside.size == 0 else min(int(outside[-1]) + 1, times.size - 1)
+    return float(times[first])
 
 
 def run_scenario(
@@ -394,8 +416,9 @@ def main() -> None:
         + (f" plus {len(named)} named scenarios" if named else "")
         + ".",
         "Success = goal reached without contact. Time / oracle: executed time-to-goal over the "
-        "open-loop optimum",
-        "with the obstacles' future known (median over the planner's own successful runs).",
+        "time at which the open-loop optimum",
+        "(same objective, N = 30, obstacles' future known) enters the same goal tolerances "
+        "(median over the planner's own successful runs).",
         "",
         "## Random scenarios",
         "",

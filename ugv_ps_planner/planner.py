@@ -774,13 +774,11 @@ class RecedingHorizonPlanner:
             self.last_solution = attempt
         else:
             self.stats.count_failure(status)
-            # An iterate stopped by the time budget is still the best start for the next
-            # solve: continuing from it spreads a hard solve over several cycles.
-            stopped = solution.status in (
-                "Maximum_WallTime_Exceeded",
-                "Maximum_Iterations_Exceeded",
-            )
-            self.last_solution = attempt if stopped and np.all(np.isfinite(solution.x)) else None
+            # The next solve starts cold. Continuing from an iterate stopped by the time budget
+            # was measured worse: on 39 random scenarios it gave 4x the budget overruns (165 vs
+            # 41) and a longer total time to goal, because a stuck iterate tends to stay stuck.
+            # (Warm-starting from the plan still being executed was worse still: 273.)
+            self.last_solution = None
             self._fallback(now, t_apply)
         elapsed = time.perf_counter() - wall
         self.stats.solve_times.append(elapsed)
