@@ -19,10 +19,10 @@ Random scenarios (seeded) put a start and a goal 25-40 m apart in a 60 x 40 m fi
 posts (``--density`` per 100 m^2 of the corridor between them) and constant-velocity movers
 (``--movers``, speeds up to ``--max-speed`` x v_max) timed to cross the straight line while the
 vehicle is on it. The vehicle senses 15 m, with odometry and obstacle-position noise and a 30 ms
-command latency. A scenario is kept only if its *oracle* exists: the open-loop optimum (N = 30,
-same objective) solved with every obstacle's true future motion known; the discards are counted.
-The oracle's time is when the optimum enters the goal tolerances for good, since that is when the
-closed loop counts the goal reached.
+command latency. A scenario is kept only if its *oracle* exists: the minimum-time open-loop
+optimum (N = 30) solved with every obstacle's true future motion known; the discards are counted.
+The oracle's time is when that optimum enters the goal tolerances for good, since that is when
+the closed loop counts the goal reached.
 
 Every planner drives every scenario, one after the other in the same worker process: ``ps``
 (ours), ``yuan_shim`` (the parametric polynomial replanner of the seed paper) and ``dwa`` (a
@@ -135,12 +135,29 @@ def random_scenario(seed: int, density: float, movers: int, max_speed: float) ->
 _ORACLES: Dict[Tuple[int, int, str], UGVTrajectoryOptimizer] = {}
 
 
+def _optimizer(scenario: Scenario, nodes: int, slots: int, objective: str, w_effort: float):
+    """The oracle NLP for this size and objective (cached; margin 0, no re-integration)."""
+    key = (nodes, slots, objective)
+    opt = _ORACLES.get(key)
+    if opt is None or opt.vehicle != scenario.vehicle:
+        config = UGVProblemConfig(
+            nodes=nodes, objective=objective, slots=slots, margin=0.0, w_effort=w_effort,
+            verify_integration=False,
+        )
+        opt = UGVTrajectoryOptimizer(scenario.vehicle, config)
+        _ORACLES[key] = opt
+    opt.config.w_effort = w_effort
+    return opt
+
+
 def oracle(scenario: Scenario, nodes: int = 30) -> Optional[float]:
     """
-    Open-loop optimum with the obstacles' true motion known (None if it does not exist).
+    Minimum-time open-loop optimum with the obstacles' true motion known (None: none found).
 
     Defined when every obstacle moves at constant velocity from t = 0 and the goal is fixed.
-    The NLPs are cached by slot count (rounded up to a multiple of 4).
+    The minimum-time NLP (objective ``time``, N = 30, margin 0) is solved cold; if that fails,
+    again from the planner-objective optimum. Returned: the time at which it enters the goal
+    tolerances for good (see :func:`reach_time`).
     """
     if scenario.goal_changes or any(
         o.waypoints is not None or o.appear_at > 0 for o in scenario.obstacles
@@ -148,19 +165,16 @@ def oracle(scenario: Scenario, nodes: int = 30) -> Optional[float]:
         return None
     obstacles = scenario.circle_obstacles()
     slots = max(4, 4 * math.ceil(len(obstacles) / 4))
-    key = (nodes, slots, scenario.objective)
-    opt = _ORACLES.get(key)
-    if opt is None or opt.vehicle != scenario.vehicle:
-        config = UGVProblemConfig(
-            nodes=nodes, objective=scenario.objective, slots=slots, margin=0.0,
-            verify_integration=False,
-        )
-        opt = UGVTrajectoryOptimizer(scenario.vehicle, config)
-        _ORACLES[key] = opt
-    sol = opt.solve(scenario.start, scenario.goal, obstacles, scenario.workspace)
+    config = scenario.planner_config()
+    args = (scenario.start, scenario.goal, obstacles, scenario.workspace)
+    fastest = _optimizer(scenario, nodes, slots, "time", config.w_effort)
+    sol = fastest.solve(*args)
+    if not sol.success:
+        own = _optimizer(scenario, nodes, slots, config.objective, config.w_effort).solve(*args)
+        if own.success:
+            sol = fastest.solve(*args, warm=own, shift=0.0)
     if not sol.success:
         return None
-    config = scenario.planner_config()
     return reach_time(sol, scenario.goal, config.goal_tolerance, config.yaw_tolerance)
 
 
@@ -416,8 +430,8 @@ def main() -> None:
         + (f" plus {len(named)} named scenarios" if named else "")
         + ".",
         "Success = goal reached without contact. Time / oracle: executed time-to-goal over the "
-        "time at which the open-loop optimum",
-        "(same objective, N = 30, obstacles' future known) enters the same goal tolerances "
+        "time at which the minimum-time open-loop",
+        "optimum (N = 30, obstacles' future known) enters the same goal tolerances "
         "(median over the planner's own successful runs).",
         "",
         "## Random scenarios",

@@ -76,3 +76,23 @@ def test_sim_node_rejects_a_bad_scenario_naming_the_field(tmp_path):
     assert proc.returncode == 2
     assert "tracker.timeout: must be a number" in proc.stderr
     assert "Traceback" not in proc.stderr
+
+
+def test_installed_parameter_file_lists_every_parameter_with_its_default():
+    import yaml
+    from ugv_ps_planner.planner_node import parameter_file, parameter_specs
+
+    shipped = (ROOT / "config" / "planner.yaml").read_text()
+    values = yaml.safe_load(shipped)["/**"]["ros__parameters"]
+    specs = parameter_specs()
+    assert set(values) == {s.name for s in specs}
+    for spec in specs:
+        assert values[spec.name] == spec.default, spec.name
+    assert shipped == parameter_file(), "run planner_node --write-params config/planner.yaml"
+
+
+def test_write_params_needs_a_file_name():
+    env = dict(os.environ, PYTHONPATH=str(ROOT))
+    proc = subprocess.run([sys.executable, "-m", "ugv_ps_planner.planner_node", "--write-params"],
+                          capture_output=True, text=True, timeout=60, env=env)
+    assert proc.returncode == 2 and "usage" in proc.stderr
