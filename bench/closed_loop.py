@@ -136,7 +136,7 @@ _ORACLES: Dict[Tuple[int, int, str], UGVTrajectoryOptimizer] = {}
 
 
 def _optimizer(scenario: Scenario, nodes: int, slots: int, objective: str, w_effort: float):
-    """The oracle NLP for this size and objective (cached; margin 0, no re-integration)."""
+    """Return the oracle NLP for this size and objective (cached; margin 0, no re-integration)."""
     key = (nodes, slots, objective)
     opt = _ORACLES.get(key)
     if opt is None or opt.vehicle != scenario.vehicle:

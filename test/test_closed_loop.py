@@ -126,6 +126,28 @@ def test_brake_plan_stops_at_the_deceleration_limit_and_turns_away():
     assert end[1] < 0.0  # it turned away from the obstacle on its left
 
 
+def test_fallback_evades_a_mover_that_would_hit_the_stopped_vehicle():
+    vehicle = VehicleParams()
+    x0 = np.array([0.0, 0.0, 0.0, 0.0, 0.0])  # standing still, facing +x
+    # A mover 4 m to the left, coming straight at the vehicle at 2 m/s: contact in ~1.6 s.
+    mover = CircleObstacle(0.0, 4.0, 0.5, vx=0.0, vy=-2.0)
+    plan = brake_plan(x0, 0.0, vehicle, [mover], margin=0.15)
+    assert plan.mode == "evade"
+    times = np.linspace(0.0, 3.0, 301)
+    states = plan.states(times)
+    gaps = np.hypot(states[:, 0] - 0.0, states[:, 1] - (4.0 - 2.0 * times)) - 0.5 - 0.42
+    assert gaps.min() > 0.15
+    # Standing still would have been hit.
+    assert (np.hypot(0.0, 4.0 - 2.0 * times) - 0.92).min() < 0.0
+    # Speeds stay within the limits, and the move ends stopped.
+    assert np.all(np.abs(states[:, 3]) <= vehicle.v_max + 1e-9)
+    assert abs(plan.state(plan.t_end)[3]) < 1e-6
+    # With nothing coming, the fallback is a plain stop.
+    assert brake_plan(x0, 0.0, vehicle, [CircleObstacle(0.0, 4.0, 0.5)], margin=0.15).mode == (
+        "brake"
+    )
+
+
 def test_latency_compensation_plans_from_the_predicted_state():
     planner = RecedingHorizonPlanner(
         VehicleParams(), PlannerConfig(nodes=12, slots=2, solve_budget=0.1)

@@ -213,6 +213,7 @@ def run(argv: Optional[List[str]] = None) -> int:
             "solver_failures": int(stats.solver_failures),
             "fallbacks": int(stats.fallbacks),
             "brakes": int(stats.brakes),
+            "evasions": int(stats.evasions),
             "replan_reasons": dict(stats.reasons),
             "failure_statuses": dict(stats.failure_statuses),
         }

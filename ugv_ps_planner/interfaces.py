@@ -95,7 +95,9 @@ class PlannerStats:
     fallbacks : int
         Times the planner fell back (kept a still-safe old plan, or braked).
     brakes : int
-        Fallbacks that commanded an emergency stop.
+        Fallbacks that replaced the plan by an emergency manoeuvre (a stop or an evasion).
+    evasions : int
+        Of those, evasive moves (a stop would have been run into).
     reasons : dict
         Replans by trigger (``periodic``, ``goal``, ``new_obstacle``, ``predicted_collision``,
         ...).
@@ -110,6 +112,7 @@ class PlannerStats:
     solver_failures: int = 0
     fallbacks: int = 0
     brakes: int = 0
+    evasions: int = 0
     reasons: Dict[str, int] = field(default_factory=dict)
     failure_statuses: Dict[str, int] = field(default_factory=dict)
 

@@ -104,6 +104,12 @@ MAX_STATE_AGE = 1.0
 #: A failed replan keeps the old plan if its first predicted contact is this much further away
 #: than a full stop takes, s.
 BRAKE_RESERVE = 1.5
+#: A fallback manoeuvre is checked against the predicted obstacles this far ahead, s.
+FALLBACK_LOOKAHEAD = 3.0
+#: Speeds of the evasive fallback candidates, as fractions of ``v_max``.
+EVADE_SPEEDS = (1.0, 0.5, -0.5)
+#: How long an evasive candidate holds its speed and yaw rate before braking, s.
+EVADE_HOLD = 1.5
 
 
 @dataclass
@@ -335,30 +341,61 @@ def brake_plan(
     vehicle: VehicleParams,
     obstacles: Sequence[CircleObstacle],
     step: float = 0.02,
+    margin: float = 0.0,
+    workspace: Optional[Workspace] = None,
 ) -> TimedPlan:
     """
-    Maximum-deceleration stop from ``x0``, turning the way that keeps the most clearance.
+    Return the safest fallback from ``x0``: a maximum-deceleration stop, or an evasive move.
 
-    Candidate yaw rates are 0 and +-50 % / 100 % of the limit; each is held while braking
-    (reached at the yaw-acceleration limit) and released once stopped. The candidate with the
-    largest minimum clearance against ``obstacles`` (described at ``t0``) wins; ties keep straight.
+    Stops first: yaw rates 0 and +-50 % / 100 % of the limit, each held while braking (reached
+    at the yaw-acceleration limit) and released once stopped. Each is checked against
+    ``obstacles`` (described at ``t0``) until the stop and then ``FALLBACK_LOOKAHEAD`` seconds
+    standing still, since a stopped vehicle can still be run into. The stop with the largest
+    minimum clearance is taken when that clearance is at least ``margin``; ties keep straight.
+
+    Otherwise (a mover heading for where the vehicle would stand) evasive moves are tried too:
+    each speed of ``EVADE_SPEEDS`` (fractions of the limit; reverse only if the vehicle may)
+    with each yaw rate, held for ``EVADE_HOLD`` seconds and then braked to a stop, kept inside
+    ``workspace``. The candidate with the largest minimum clearance over the same look-ahead
+    wins; the plan's mode says which (``brake`` or ``evade``).
     """
-    best: Optional[Tuple[float, FloatArray, FloatArray]] = None
+    obstacles = list(obstacles)
+    lookahead = FALLBACK_LOOKAHEAD
+
+    def clearance(times: FloatArray, states: FloatArray) -> float:
+        if workspace is not None and not all(workspace.contains(x, y) for x, y in states[:, :2]):
+            return -math.inf
+        if not obstacles:
+            return math.inf
+        return float(surface_clearance(states, times, obstacles, vehicle.radius).min())
+
+    best: Optional[Tuple[float, FloatArray, FloatArray, str]] = None
     for fraction in (0.0, 0.5, -0.5, 1.0, -1.0):
         times, states = _brake_profile(x0, vehicle, fraction * vehicle.omega_max, step)
-        clear = (
-            surface_clearance(states, times, list(obstacles), vehicle.radius).min()
-            if obstacles
-            else math.inf
-        )
+        times, states = _hold_still(times, states, lookahead, 5 * step)
+        clear = clearance(times, states)
         if best is None or clear > best[0] + 1e-3:
-            best = (clear, times, states)
-    _, times, states = best
+            best = (clear, times, states, "brake")
+    assert best is not None
+    if best[0] < margin:
+        for speed in EVADE_SPEEDS:
+            v_target = float(np.clip(speed * vehicle.v_max, vehicle.speed_min, vehicle.v_max))
+            if speed < 0 and v_target >= 0.0:
+                continue
+            for fraction in (0.0, 0.5, -0.5, 1.0, -1.0):
+                times, states = _move_profile(
+                    x0, vehicle, v_target, fraction * vehicle.omega_max, EVADE_HOLD, 2.5 * step
+                )
+                times, states = _hold_still(times, states, lookahead, 5 * step)
+                clear = clearance(times, states)
+                if clear > best[0] + 1e-3:
+                    best = (clear, times, states, "evade")
+    _, times, states, mode = best
 
     def evaluate(rel: FloatArray) -> FloatArray:
         return np.stack([np.interp(rel, times, states[:, i]) for i in range(5)], axis=-1)
 
-    return TimedPlan(t0, "brake", float(times[-1]), evaluate, None, "brake")
+    return TimedPlan(t0, "brake", float(times[-1]), evaluate, None, mode)
 
 
 def _brake_profile(
@@ -379,6 +416,40 @@ def _brake_profile(
         if not moving and abs(x[4]) < 1e-3:
             break
     return np.array(times), np.array(rows)
+
+
+def _move_profile(
+    x0: FloatArray,
+    vehicle: VehicleParams,
+    v_target: float,
+    omega_target: float,
+    hold: float,
+    step: float,
+) -> Tuple[FloatArray, FloatArray]:
+    """Drive toward ``(v_target, omega_target)`` for ``hold`` seconds, then brake to a stop."""
+    x = np.asarray(x0, dtype=float).copy()
+    rows = [x.copy()]
+    t = 0.0
+    while t < hold - 1e-9:
+        x = step_toward(x, v_target, omega_target, step, vehicle)
+        t += step
+        rows.append(x.copy())
+    times, states = _brake_profile(x, vehicle, 0.0, step)
+    return np.concatenate([np.linspace(0.0, t, len(rows)), t + times[1:]]), np.vstack(
+        [np.array(rows), states[1:]]
+    )
+
+
+def _hold_still(
+    times: FloatArray, states: FloatArray, lookahead: float, step: float
+) -> Tuple[FloatArray, FloatArray]:
+    """Extend a profile that ends stopped with its last pose until ``lookahead`` seconds."""
+    if times[-1] >= lookahead:
+        return times, states
+    extra = np.arange(times[-1] + step, lookahead + 0.5 * step, step)
+    still = np.repeat(states[-1:], len(extra), axis=0)
+    still[:, 3:] = 0.0
+    return np.concatenate([times, extra]), np.vstack([states, still])
 
 
 # ---------------------------------------------------------------------------- the planner
@@ -924,8 +995,14 @@ class RecedingHorizonPlanner:
                 return
         x_now = self._predict_start(now) if self.state.t < now else self.state.vector()
         obstacles = self.tracker.predict(now)
-        self._set_plans(brake_plan(x_now, now, self.vehicle, obstacles), None)
+        plan = brake_plan(
+            x_now, now, self.vehicle, obstacles, margin=self.config.margin,
+            workspace=self.workspace,
+        )
+        self._set_plans(plan, None)
         self.stats.brakes += 1
+        if plan.mode == "evade":
+            self.stats.evasions += 1
 
     def _track(self, ref: FloatArray, state: StateEstimate) -> Tuple[float, float]:
         """Feedback on the tracking error (Kanayama for d = 0, output linearisation for d > 0)."""

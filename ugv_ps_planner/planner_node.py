@@ -587,7 +587,9 @@ class PlannerNode(Node):
         elif planner.goal_reached:
             message = "goal reached"
         elif current is not None and current.kind == "brake":
-            level, message = DiagnosticStatus.WARN, "braking (fallback)"
+            level, message = DiagnosticStatus.WARN, (
+                "evading (fallback)" if current.mode == "evade" else "braking (fallback)"
+            )
         elif last is not None and not last.usable:
             level, message = DiagnosticStatus.WARN, f"last solve failed: {last.status}"
         values = [
@@ -601,6 +603,7 @@ class PlannerNode(Node):
             ("solver_failures", stats.solver_failures),
             ("fallbacks", stats.fallbacks),
             ("brakes", stats.brakes),
+            ("evasions", stats.evasions),
             ("tracked_obstacles", len(planner.tracker.tracks)),
             ("odom_age_s", odom_age),
             ("plan_kind", current.kind if current is not None else "none"),

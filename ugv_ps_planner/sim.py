@@ -338,6 +338,7 @@ class RunRecorder:
             "solver_failures": int(stats.solver_failures),
             "fallbacks": int(stats.fallbacks),
             "brakes": int(stats.brakes),
+            "evasions": int(stats.evasions),
             "replan_reasons": dict(stats.reasons),
             "failure_statuses": dict(getattr(stats, "failure_statuses", {})),
             "sim_time": float(self.t),
