@@ -22,7 +22,9 @@ vehicle is on it. The vehicle senses 15 m, with odometry and obstacle-position n
 command latency. A scenario is kept only if its *oracle* exists: the minimum-time open-loop
 optimum (N = 30) solved with every obstacle's true future motion known; the discards are counted.
 The oracle's time is when that optimum enters the goal tolerances for good, since that is when
-the closed loop counts the goal reached.
+the closed loop counts the goal reached. After the runs, every executed path is tried as a further
+starting guess for the oracle (see ``refine_oracle``), so a slow local optimum does not flatter
+the planners.
 
 Every planner drives every scenario, one after the other in the same worker process: ``ps``
 (ours), ``yuan_shim`` (the parametric polynomial replanner of the seed paper) and ``dwa`` (a
@@ -46,6 +48,7 @@ from typing import Any, Dict, List, Optional, Tuple
 
 from common import machine, markdown_table, percentile, ROOT, write_results  # noqa: I100
 import numpy as np
+from ugv_ps_planner.route import GridRouter
 from ugv_ps_planner.scenario import load_scenario, parse_scenario, Scenario
 from ugv_ps_planner.sim import simulate
 from ugv_ps_planner.ugv_problem import UGVProblemConfig, UGVTrajectoryOptimizer
@@ -155,9 +158,11 @@ def oracle(scenario: Scenario, nodes: int = 30) -> Optional[float]:
     Minimum-time open-loop optimum with the obstacles' true motion known (None: none found).
 
     Defined when every obstacle moves at constant velocity from t = 0 and the goal is fixed.
-    The minimum-time NLP (objective ``time``, N = 30, margin 0) is solved cold; if that fails,
-    again from the planner-objective optimum. Returned: the time at which it enters the goal
-    tolerances for good (see :func:`reach_time`).
+    The minimum-time NLP (objective ``time``, N = 30, margin 0) is solved from two guesses (the
+    optimiser's default bent line, and the grid route round the static obstacles that the
+    planner also uses); a guess that fails is retried from the planner-objective optimum. The
+    best local optimum is the oracle. Returned: the time at which it enters the goal tolerances
+    for good (see :func:`reach_time`).
     """
     if scenario.goal_changes or any(
         o.waypoints is not None or o.appear_at > 0 for o in scenario.obstacles
@@ -168,14 +173,22 @@ def oracle(scenario: Scenario, nodes: int = 30) -> Optional[float]:
     config = scenario.planner_config()
     args = (scenario.start, scenario.goal, obstacles, scenario.workspace)
     fastest = _optimizer(scenario, nodes, slots, "time", config.w_effort)
-    sol = fastest.solve(*args)
-    if not sol.success:
-        own = _optimizer(scenario, nodes, slots, config.objective, config.w_effort).solve(*args)
-        if own.success:
-            sol = fastest.solve(*args, warm=own, shift=0.0)
-    if not sol.success:
-        return None
-    return reach_time(sol, scenario.goal, config.goal_tolerance, config.yaw_tolerance)
+    own = _optimizer(scenario, nodes, slots, config.objective, config.w_effort)
+    statics = [o for o in obstacles if not o.moving]
+    route = GridRouter(scenario.workspace, config.route_resolution).route(
+        scenario.start[:2], (scenario.goal.x, scenario.goal.y), statics
+    )
+    best: Optional[float] = None
+    for guess in (None, route.points if route is not None else None):
+        sol = fastest.solve(*args, route=guess)
+        if not sol.success:
+            first = own.solve(*args, route=guess)
+            if first.success:
+                sol = fastest.solve(*args, warm=first, shift=0.0)
+        if sol.success:
+            t = reach_time(sol, scenario.goal, config.goal_tolerance, config.yaw_tolerance)
+            best = t if best is None else min(best, t)
+    return best
 
 
 def reach_time(sol: Any, goal: Any, tolerance: float, yaw_tolerance: float) -> float:
@@ -200,11 +213,14 @@ def run_scenario(
 ) -> List[Dict[str, Any]]:
     """Drive one scenario with every planner in turn; one row per planner."""
     rows = []
+    paths = []
     for kind in planners:
         t0 = time.perf_counter()
         result = simulate(scenario, planner_kind=kind)
         m = result.metrics
         ok = bool(m["reached"] and not m["collided"])
+        if ok:
+            paths.append(result.states[:, :2])
         rows.append(
             {
                 "scenario": scenario.name,
@@ -214,16 +230,48 @@ def run_scenario(
                 "collisions": m["collisions"],
                 "min_clearance": m["min_clearance"],
                 "time_to_goal": m["time_to_goal"],
-                "oracle": ref,
-                "ratio": (m["time_to_goal"] / ref) if (ok and ref) else None,
                 "solve_times_ms": [round(v * 1e3, 3) for v in result.solve_times],
                 "replans": m["replans"],
                 "failures": m["solver_failures"],
                 "fallbacks": m["fallbacks"],
+                "evasions": m["evasions"],
                 "wall_s": time.perf_counter() - t0,
             }
         )
+    best = refine_oracle(scenario, ref, paths) if ref is not None else None
+    for row in rows:
+        row["oracle_first"] = ref
+        row["oracle"] = best
+        ok = row["success"] and best
+        row["ratio"] = (row["time_to_goal"] / best) if ok else None
     return rows
+
+
+def refine_oracle(scenario: Scenario, ref: float, paths: List[Any], nodes: int = 30) -> float:
+    """
+    Improve the oracle with the executed paths as further starting guesses.
+
+    A single polynomial solved from a straight or routed guess can settle in a slow local
+    optimum (passing a mover on the wrong side); every path a planner actually drove is a guess
+    in another homotopy class. The oracle is the best minimum-time optimum found from any of
+    them, so it never flatters the planners.
+    """
+    obstacles = scenario.circle_obstacles()
+    slots = max(4, 4 * math.ceil(len(obstacles) / 4))
+    config = scenario.planner_config()
+    fastest = _optimizer(scenario, nodes, slots, "time", config.w_effort)
+    best = ref
+    for path in paths:
+        step = max(len(path) // 60, 1)
+        guess = np.vstack([path[::step], path[-1:]])
+        sol = fastest.solve(
+            scenario.start, scenario.goal, obstacles, scenario.workspace, route=guess
+        )
+        if sol.success:
+            best = min(
+                best, reach_time(sol, scenario.goal, config.goal_tolerance, config.yaw_tolerance)
+            )
+    return best
 
 
 #: What forked workers read: (scenarios, planners, oracles), set before the pool starts.
@@ -431,7 +479,8 @@ def main() -> None:
         + ".",
         "Success = goal reached without contact. Time / oracle: executed time-to-goal over the "
         "time at which the minimum-time open-loop",
-        "optimum (N = 30, obstacles' future known) enters the same goal tolerances "
+        "optimum (N = 30, obstacles' future known; best of several starting guesses, the "
+        "executed paths included) enters the same goal tolerances "
         "(median over the planner's own successful runs).",
         "",
         "## Random scenarios",
