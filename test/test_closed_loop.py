@@ -26,7 +26,7 @@ import pytest
 from ugv_ps_planner.interfaces import ObstacleObservation, StateEstimate
 from ugv_ps_planner.model import VehicleParams
 from ugv_ps_planner.obstacles import CircleObstacle
-from ugv_ps_planner.planner import brake_plan, PlannerConfig, RecedingHorizonPlanner
+from ugv_ps_planner.planner import brake_plan, PlannerConfig, RecedingHorizonPlanner, TimedPlan
 from ugv_ps_planner.route import GridRouter
 from ugv_ps_planner.scenario import load_scenario, parse_scenario, ScenarioError
 from ugv_ps_planner.sim import simulate
@@ -146,6 +146,29 @@ def test_fallback_evades_a_mover_that_would_hit_the_stopped_vehicle():
     assert brake_plan(x0, 0.0, vehicle, [CircleObstacle(0.0, 4.0, 0.5)], margin=0.15).mode == (
         "brake"
     )
+
+
+def test_a_periodic_replan_that_arrives_much_later_is_not_taken_over_a_safe_plan():
+    planner = RecedingHorizonPlanner(VehicleParams(), PlannerConfig())
+    planner.set_goal(Goal(10.0, 0.0, 0.0), now=0.0)
+
+    def line(duration):
+        def evaluate(rel):
+            rel = np.atleast_1d(rel)
+            x = 10.0 * rel / duration
+            return np.stack([x, 0 * x, 0 * x, 0 * x + 10.0 / duration, 0 * x], axis=-1)
+        return evaluate
+
+    planner._set_plans(TimedPlan(0.0, "optimal", 6.0, line(6.0), None, "goal"), None)
+    later = TimedPlan(0.2, "optimal", 8.0, line(8.0), None, "goal")
+    close = TimedPlan(0.2, "optimal", 6.5, line(6.5), None, "goal")
+    assert planner._slips(later, 1.0)          # 2.2 s later: keep the current plan
+    assert not planner._slips(close, 1.0)      # 0.7 s later: take the new one
+    horizon = TimedPlan(0.2, "optimal", 8.0, line(8.0), None, "horizon")
+    assert not planner._slips(horizon, 1.0)    # not comparable arrivals
+    # If the plan in use now runs into an obstacle, the later plan is taken.
+    planner.tracker.update([ObstacleObservation("post", 6.0, 0.0, 0.5, 1.0)], 1.0)
+    assert not planner._slips(later, 1.0)
 
 
 def test_latency_compensation_plans_from_the_predicted_state():

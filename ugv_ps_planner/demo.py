@@ -214,6 +214,7 @@ def run(argv: Optional[List[str]] = None) -> int:
             "fallbacks": int(stats.fallbacks),
             "brakes": int(stats.brakes),
             "evasions": int(stats.evasions),
+            "kept_plans": int(stats.kept_plans),
             "replan_reasons": dict(stats.reasons),
             "failure_statuses": dict(stats.failure_statuses),
         }

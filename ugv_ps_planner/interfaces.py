@@ -98,6 +98,8 @@ class PlannerStats:
         Fallbacks that replaced the plan by an emergency manoeuvre (a stop or an evasion).
     evasions : int
         Of those, evasive moves (a stop would have been run into).
+    kept_plans : int
+        Periodic replans not taken because they arrived much later than the safe plan in use.
     reasons : dict
         Replans by trigger (``periodic``, ``goal``, ``new_obstacle``, ``predicted_collision``,
         ...).
@@ -113,6 +115,7 @@ class PlannerStats:
     fallbacks: int = 0
     brakes: int = 0
     evasions: int = 0
+    kept_plans: int = 0
     reasons: Dict[str, int] = field(default_factory=dict)
     failure_statuses: Dict[str, int] = field(default_factory=dict)
 

@@ -104,6 +104,9 @@ MAX_STATE_AGE = 1.0
 #: A failed replan keeps the old plan if its first predicted contact is this much further away
 #: than a full stop takes, s.
 BRAKE_RESERVE = 1.5
+#: A periodic replan that would reach the goal this much later than the (still safe) plan in
+#: use is not taken, s.
+ARRIVAL_SLIP = 1.0
 #: A fallback manoeuvre is checked against the predicted obstacles this far ahead, s.
 FALLBACK_LOOKAHEAD = 3.0
 #: Speeds of the evasive fallback candidates, as fractions of ``v_max``.
@@ -679,6 +682,26 @@ class RecedingHorizonPlanner:
                 return "periodic"
         return ""
 
+    def _slips(self, attempt: TimedPlan, now: float) -> bool:
+        """
+        Whether ``attempt`` would arrive at the goal ``ARRIVAL_SLIP`` later than the plan in use.
+
+        Only a free-final-time plan to the same goal that is still collision-free under the
+        current prediction is kept over a later-arriving new one.
+        """
+        current = self.pending or self.plan
+        if (
+            current is None
+            or current.kind != "optimal"
+            or current.mode != "goal"
+            or attempt.mode != "goal"
+            or now >= current.t_end
+        ):
+            return False
+        if attempt.t_end <= current.t_end + ARRIVAL_SLIP:
+            return False
+        return not self._plan_collides(current, now)
+
     def _plan_collides(
         self, plan: TimedPlan, now: float, obstacles: Optional[List[CircleObstacle]] = None
     ) -> bool:
@@ -844,7 +867,13 @@ class RecedingHorizonPlanner:
             and self._plan_collides(attempt, t_apply, predicted)
         ):
             usable, status = False, "collides_with_unselected"
-        if usable:
+        if usable and reason == "periodic" and self._slips(attempt, now):
+            # Keep the plan being tracked: it is still collision-free, and the new one would
+            # arrive much later (a small tracking lag near the end of a minimum-time plan at
+            # the limits makes the exact terminal state unreachable on time, and the re-solve
+            # answers with a loop). Warm starts go on from the kept plan.
+            self.stats.kept_plans += 1
+        elif usable:
             with self._swap:
                 self.pending = attempt
             self.last_solution = attempt

@@ -604,6 +604,7 @@ class PlannerNode(Node):
             ("fallbacks", stats.fallbacks),
             ("brakes", stats.brakes),
             ("evasions", stats.evasions),
+            ("kept_plans", stats.kept_plans),
             ("tracked_obstacles", len(planner.tracker.tracks)),
             ("odom_age_s", odom_age),
             ("plan_kind", current.kind if current is not None else "none"),

@@ -339,6 +339,7 @@ class RunRecorder:
             "fallbacks": int(stats.fallbacks),
             "brakes": int(stats.brakes),
             "evasions": int(stats.evasions),
+            "kept_plans": int(stats.kept_plans),
             "replan_reasons": dict(stats.reasons),
             "failure_statuses": dict(getattr(stats, "failure_statuses", {})),
             "sim_time": float(self.t),
