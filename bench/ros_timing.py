@@ -41,6 +41,7 @@ from common import machine, markdown_table, percentile, write_results
 os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
 os.environ.setdefault("ROS_DOMAIN_ID", str(random.randint(150, 220)))
 
+from diagnostic_msgs.msg import DiagnosticArray  # noqa: E402
 from geometry_msgs.msg import PoseStamped, Twist  # noqa: E402
 from nav_msgs.msg import Odometry, Path  # noqa: E402
 import numpy as np  # noqa: E402
@@ -74,6 +75,9 @@ class Base(Node):
         self.obs_pub = self.create_publisher(MarkerArray, "obstacles", 10)
         self.create_subscription(Twist, "cmd_vel", self._on_cmd, 10)
         self.create_subscription(Path, "plan", self._on_path, 10)
+        self.create_subscription(DiagnosticArray, "/diagnostics", self._on_diag, 10)
+        #: The planner's own view of its command periods, last report per phase.
+        self.sender = {}
         rng = np.random.default_rng(7)
         self.obstacles = [
             (rng.uniform(3, 17), rng.uniform(-6, 6), rng.uniform(0.3, 0.7), rng.uniform(-0.6, 0.6),
@@ -91,6 +95,13 @@ class Base(Node):
                 self.periods[self.phase].append(now - self._last_cmd)
             self._last_cmd = now
         self.base.send(msg.linear.x, msg.angular.z, now)
+
+    def _on_diag(self, msg: DiagnosticArray) -> None:
+        values = {kv.key: kv.value for st in msg.status for kv in st.values}
+        if "cmd_period_ms_p99" in values:
+            self.sender[self.phase] = {
+                k: float(values[f"cmd_period_ms_{k}"]) for k in ("median", "p99", "max")
+            }
 
     def _on_path(self, msg: Path) -> None:
         if not msg.poses:
@@ -167,6 +178,7 @@ def main() -> None:
             base.periods["idle"].clear()
             base._last_cmd = None
         time.sleep(args.idle)
+        idle_sender = dict(base.sender.get("idle", {}))
         with base.lock:
             base.phase = "busy"
             base._last_cmd = None
@@ -189,8 +201,18 @@ def main() -> None:
         return [label, s["n"], f"{s['median']:.1f}", f"{s['p99']:.1f}", f"{s['max']:.1f}",
                 f"{s['p99'] / (NOMINAL * 1e3):.2f}" if ratio else "-"]
 
-    rows = [row("cmd_vel period, idle (no solves)", idle),
-            row("cmd_vel period, busy (solving)", busy),
+    busy_sender = dict(base.sender.get("busy", {}))
+
+    def sender_row(label, s):
+        if not s:
+            return [label, "-", "-", "-", "-", "-"]
+        return [label, "last 400", f"{s['median']:.1f}", f"{s['p99']:.1f}", f"{s['max']:.1f}",
+                f"{s['p99'] / (NOMINAL * 1e3):.2f}"]
+
+    rows = [row("cmd_vel period received, idle (no solves)", idle),
+            row("cmd_vel period received, busy (solving)", busy),
+            sender_row("cmd_vel period sent (node's diagnostics), idle", idle_sender),
+            sender_row("cmd_vel period sent (node's diagnostics), busy", busy_sender),
             row("odometry -> Path latency", latency, ratio=False)]
     md = "\n".join([
         "# ROS timing: cmd_vel jitter and odometry-to-plan latency",
@@ -206,7 +228,8 @@ def main() -> None:
                        rows),
     ])
     path = write_results("ros_timing", md, {"machine": info, "idle": idle, "busy": busy,
-                                            "latency": latency})
+                                            "latency": latency, "sent_idle": idle_sender,
+                                            "sent_busy": busy_sender})
     print(path.read_text())
 
 

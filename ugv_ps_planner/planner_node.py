@@ -43,13 +43,14 @@ back as the planner does; a reached goal gives a zero command and an empty path;
 
 from __future__ import annotations
 
+import collections
 from dataclasses import dataclass, replace
 import math
 import signal
 import sys
 import threading
 import time
-from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple
+from typing import Any, Callable, Deque, Dict, List, Optional, Sequence, Tuple
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from geometry_msgs.msg import PoseStamped, Twist, TwistStamped
@@ -277,6 +278,8 @@ class PlannerNode(Node):
         self._last_markers = 0.0
         self.commands_sent = 0
         self.nonfinite_commands = 0
+        #: Wall times of the last published commands (for the jitter diagnostics).
+        self._cmd_times: Deque[float] = collections.deque(maxlen=400)
         self._closing = False
 
         control = MutuallyExclusiveCallbackGroup()
@@ -558,6 +561,19 @@ class PlannerNode(Node):
         )
         self._cmd_pub.publish(msg)
         self.commands_sent += 1
+        self._cmd_times.append(time.monotonic())
+
+    def command_periods_ms(self) -> Dict[str, float]:
+        """Median, p99 and max of the recent intervals between published commands (wall ms)."""
+        stamps = np.array(self._cmd_times)
+        if stamps.size < 3:
+            return {"median": math.nan, "p99": math.nan, "max": math.nan}
+        gaps = np.diff(stamps) * 1e3
+        return {
+            "median": float(np.median(gaps)),
+            "p99": float(np.percentile(gaps, 99)),
+            "max": float(gaps.max()),
+        }
 
     def _on_diagnostics(self) -> None:
         self._guard("diagnostics", self._diagnostics_step)
@@ -568,6 +584,7 @@ class PlannerNode(Node):
         stats = planner.stats
         last = planner.last_result
         solve = stats.solve_ms()
+        periods = self.command_periods_ms()
         clearance = math.nan
         current = planner.plan
         if current is not None and current.kind == "optimal" and planner.tracker.tracks:
@@ -605,6 +622,9 @@ class PlannerNode(Node):
             ("brakes", stats.brakes),
             ("evasions", stats.evasions),
             ("kept_plans", stats.kept_plans),
+            ("cmd_period_ms_median", periods["median"]),
+            ("cmd_period_ms_p99", periods["p99"]),
+            ("cmd_period_ms_max", periods["max"]),
             ("tracked_obstacles", len(planner.tracker.tracks)),
             ("odom_age_s", odom_age),
             ("plan_kind", current.kind if current is not None else "none"),
