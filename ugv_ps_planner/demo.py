@@ -125,7 +125,7 @@ def run(argv: Optional[List[str]] = None) -> int:
 
     import rclpy
     from rclpy.context import Context
-    from rclpy.executors import MultiThreadedExecutor
+    from rclpy.executors import SingleThreadedExecutor
 
     from .planner_node import PlannerNode
     from .sim import SimResult, summary_line
@@ -143,7 +143,7 @@ def run(argv: Optional[List[str]] = None) -> int:
         signal_handler_options=rclpy.signals.SignalHandlerOptions.NO,
     )
     planner_node = None
-    executor = MultiThreadedExecutor(num_threads=2, context=context)
+    executor = SingleThreadedExecutor(context=context)  # as planner_node runs it
     sim = None
     try:
         planner_node = PlannerNode(

@@ -28,11 +28,15 @@ Topics (relative names, so they follow the node's namespace):
   ``cmd_vel`` (geometry_msgs/Twist, or TwistStamped with ``cmd_vel_stamped: true``),
   ``~/predicted_obstacles`` (MarkerArray) and ``/diagnostics`` (diagnostic_msgs/DiagnosticArray).
 
-Threads: the planning loop (which may spend up to ``solve_budget`` in IPOPT, with the GIL
-released) runs in its own callback group; the subscriptions and the ``cmd_vel`` timer run in
-another, so commands keep flowing at ``control_rate`` during a solve. Only the planning thread
-changes the planner; the control thread only reads its current plan. All times come from the
-node clock (``use_sim_time`` works).
+Threads: solves (up to ``solve_budget`` in IPOPT, mostly with the GIL released) run in a
+planning thread of the node's own, woken by each accepted odometry message (so a plan starts
+from the freshest estimate) and by a planning timer in its own callback group; the executor's
+callbacks (subscriptions, the ``cmd_vel`` timer, diagnostics) never block, so commands keep
+flowing at ``control_rate`` during a solve under any executor. ``planner_node`` spins a
+SingleThreadedExecutor: rclpy 7.1's MultiThreadedExecutor busy-waits on queued callbacks
+(rclpy issue #1452) and made the ``cmd_vel`` period irregular (p99 2.6x nominal against 1.05x).
+Only the planning thread changes the planner; the other callbacks only read its current plan.
+All times come from the node clock (``use_sim_time`` works).
 
 Safety: stale odometry (older than ``odom_timeout``) gives a zero command and a diagnostic;
 messages with NaN/inf, zero quaternions or a foreign frame are dropped with a throttled warning
@@ -60,7 +64,7 @@ from rcl_interfaces.msg import SetParametersResult
 import rclpy
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
 from rclpy.exceptions import ParameterException
-from rclpy.executors import Executor, ExternalShutdownException, MultiThreadedExecutor
+from rclpy.executors import Executor, ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import qos_profile_sensor_data
@@ -307,6 +311,11 @@ class PlannerNode(Node):
             cfg.diagnostics_period, self._on_diagnostics, callback_group=control
         )
         self.add_on_set_parameters_callback(self._on_parameters)
+        self._plan_event = threading.Event()
+        self._plan_thread = threading.Thread(
+            target=self._planning_loop, name="ugv_ps_planner.planning", daemon=True
+        )
+        self._plan_thread.start()
         self.get_logger().info(
             f"ready: N={planner_config.nodes}, slots={planner_config.slots}, control "
             f"{cfg.control_rate:g} Hz, "
@@ -359,6 +368,7 @@ class PlannerNode(Node):
             self._frame = planning or frame or "odom"
             self._state = state
             self._odom_rx = now
+        self._plan_event.set()  # plan from the freshest estimate: latency starts here
 
     def _on_goal(self, msg: PoseStamped) -> None:
         self._guard("goal", self._handle_goal, msg)
@@ -458,7 +468,18 @@ class PlannerNode(Node):
         return now - self._odom_rx <= self.node_config.odom_timeout
 
     def _on_plan(self) -> None:
-        self._guard("planning", self._plan_step)
+        """Planning timer (its own callback group): wake the planning thread, never block."""
+        self._plan_event.set()
+
+    def _planning_loop(self) -> None:
+        """Run the planning thread: one planning step per wake-up (odometry, or the timer)."""
+        while not self._closing:
+            if not self._plan_event.wait(0.1):
+                continue
+            self._plan_event.clear()
+            if self._closing:
+                return
+            self._guard("planning", self._plan_step)
 
     def _plan_step(self) -> None:
         now = self.now()
@@ -652,6 +673,12 @@ class PlannerNode(Node):
     def destroy_node(self) -> None:
         """Destroy the node; callbacks still running (a solve in progress) then end quietly."""
         self._closing = True
+        event = getattr(self, "_plan_event", None)
+        thread = getattr(self, "_plan_thread", None)
+        if event is not None:
+            event.set()
+        if thread is not None and thread.is_alive() and threading.current_thread() is not thread:
+            thread.join(timeout=5.0)
         super().destroy_node()
 
     def stop(self) -> None:
@@ -747,7 +774,7 @@ def main(args: Optional[List[str]] = None) -> None:
         with open(argv[1], "w", encoding="utf-8") as out:
             out.write(parameter_file())
         return
-    run_node(PlannerNode, lambda: MultiThreadedExecutor(num_threads=2), args, PlannerNode.stop)
+    run_node(PlannerNode, SingleThreadedExecutor, args, PlannerNode.stop)
 
 
 if __name__ == "__main__":
