@@ -48,6 +48,7 @@ from typing import Any, Dict, List, Optional, Tuple
 
 from common import machine, markdown_table, percentile, ROOT, write_results  # noqa: I100
 import numpy as np
+from ugv_ps_planner.model import wrap_angle
 from ugv_ps_planner.route import GridRouter
 from ugv_ps_planner.scenario import load_scenario, parse_scenario, Scenario
 from ugv_ps_planner.sim import simulate
@@ -153,6 +154,15 @@ def _optimizer(scenario: Scenario, nodes: int, slots: int, objective: str, w_eff
     return opt
 
 
+def _oracle_problem(scenario: Scenario, nodes: int) -> Tuple[Any, List[Any], Any, int]:
+    """Return the minimum-time oracle NLP, its obstacles, the planner settings and slot count."""
+    obstacles = scenario.circle_obstacles()
+    slots = max(4, 4 * math.ceil(len(obstacles) / 4))
+    config = scenario.planner_config()
+    fastest = _optimizer(scenario, nodes, slots, "time", config.w_effort)
+    return fastest, obstacles, config, slots
+
+
 def oracle(scenario: Scenario, nodes: int = 30) -> Optional[float]:
     """
     Minimum-time open-loop optimum with the obstacles' true motion known (None: none found).
@@ -168,11 +178,8 @@ def oracle(scenario: Scenario, nodes: int = 30) -> Optional[float]:
         o.waypoints is not None or o.appear_at > 0 for o in scenario.obstacles
     ):
         return None
-    obstacles = scenario.circle_obstacles()
-    slots = max(4, 4 * math.ceil(len(obstacles) / 4))
-    config = scenario.planner_config()
+    fastest, obstacles, config, slots = _oracle_problem(scenario, nodes)
     args = (scenario.start, scenario.goal, obstacles, scenario.workspace)
-    fastest = _optimizer(scenario, nodes, slots, "time", config.w_effort)
     own = _optimizer(scenario, nodes, slots, config.objective, config.w_effort)
     statics = [o for o in obstacles if not o.moving]
     route = GridRouter(scenario.workspace, config.route_resolution).route(
@@ -201,7 +208,7 @@ def reach_time(sol: Any, goal: Any, tolerance: float, yaw_tolerance: float) -> f
     times = np.linspace(0.0, sol.tf, 2001)
     states = sol.evaluate(times)[0]
     dist = np.hypot(states[:, 0] - goal.x, states[:, 1] - goal.y)
-    yaw = np.abs((states[:, 2] - goal.yaw + math.pi) % (2 * math.pi) - math.pi)
+    yaw = np.abs(wrap_angle(states[:, 2] - goal.yaw))
     inside = (dist <= tolerance) & (yaw <= yaw_tolerance)
     outside = np.nonzero(~inside)[0]
     first = 0 if outside.size == 0 else min(int(outside[-1]) + 1, times.size - 1)
@@ -256,10 +263,7 @@ def refine_oracle(scenario: Scenario, ref: float, paths: List[Any], nodes: int =
     in another homotopy class. The oracle is the best minimum-time optimum found from any of
     them, so it never flatters the planners.
     """
-    obstacles = scenario.circle_obstacles()
-    slots = max(4, 4 * math.ceil(len(obstacles) / 4))
-    config = scenario.planner_config()
-    fastest = _optimizer(scenario, nodes, slots, "time", config.w_effort)
+    fastest, obstacles, config, _ = _oracle_problem(scenario, nodes)
     best = ref
     for path in paths:
         step = max(len(path) // 60, 1)

@@ -205,20 +205,7 @@ def run(argv: Optional[List[str]] = None) -> int:
         return 1
     recorded = SimResult.load(result_file)
     stats = planner_node.planner.stats
-    recorded.metrics.update(
-        {
-            "planner": "ps (ROS 2)",
-            "replans": int(stats.replans),
-            "solve_ms": stats.solve_ms(),
-            "solver_failures": int(stats.solver_failures),
-            "fallbacks": int(stats.fallbacks),
-            "brakes": int(stats.brakes),
-            "evasions": int(stats.evasions),
-            "kept_plans": int(stats.kept_plans),
-            "replan_reasons": dict(stats.reasons),
-            "failure_statuses": dict(stats.failure_statuses),
-        }
-    )
+    recorded.metrics.update({"planner": "ps (ROS 2)", **stats.metrics()})
     recorded.solve_times = list(stats.solve_times)
     metrics = recorded.metrics
     if args.json_out:

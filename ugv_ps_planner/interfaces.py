@@ -128,6 +128,20 @@ class PlannerStats:
         """Increment the counter of a replan trigger."""
         self.reasons[reason] = self.reasons.get(reason, 0) + 1
 
+    def metrics(self) -> Dict[str, object]:
+        """Return the counters under the run-metrics JSON keys (simulator and ROS demo)."""
+        return {
+            "replans": int(self.replans),
+            "solve_ms": self.solve_ms(),
+            "solver_failures": int(self.solver_failures),
+            "fallbacks": int(self.fallbacks),
+            "brakes": int(self.brakes),
+            "evasions": int(self.evasions),
+            "kept_plans": int(self.kept_plans),
+            "replan_reasons": dict(self.reasons),
+            "failure_statuses": dict(self.failure_statuses),
+        }
+
     def solve_ms(self) -> Dict[str, Optional[float]]:
         """Median, 95th percentile and maximum solve time in milliseconds (None if no solves)."""
         if not self.solve_times:
