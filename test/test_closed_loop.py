@@ -26,11 +26,12 @@ import pytest
 from ugv_ps_planner.interfaces import ObstacleObservation, StateEstimate
 from ugv_ps_planner.model import VehicleParams
 from ugv_ps_planner.obstacles import CircleObstacle
+from ugv_ps_planner.ocp import SolverOptions
 from ugv_ps_planner.planner import brake_plan, PlannerConfig, RecedingHorizonPlanner, TimedPlan
 from ugv_ps_planner.route import GridRouter
 from ugv_ps_planner.scenario import load_scenario, parse_scenario, ScenarioError
 from ugv_ps_planner.sim import simulate
-from ugv_ps_planner.ugv_problem import Goal, Workspace
+from ugv_ps_planner.ugv_problem import Goal, UGVTrajectoryOptimizer, Workspace
 import yaml
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -99,8 +100,11 @@ def test_impossible_budget_falls_back_and_does_not_collide():
     scenario = load_scenario(str(CL / "late_obstacle.yaml"))
 
     def sabotage(t, planner):
+        # A 1 us budget is outside solve_budget's range, so the solver itself is sabotaged.
         if abs(t - 2.5) < 1e-6:
-            planner.reconfigure(replace(planner.config, solve_budget=1e-6))
+            old = planner.optimizer
+            config = replace(old.config, solver=SolverOptions(max_wall_time=1e-6))
+            planner.optimizer = UGVTrajectoryOptimizer(old.vehicle, config)
 
     result = simulate(scenario, on_control=sabotage)
     m = result.metrics
@@ -113,17 +117,36 @@ def test_impossible_budget_falls_back_and_does_not_collide():
     assert final[0] < 13.0 - 1.0 - 0.42
 
 
-def test_brake_plan_stops_at_the_deceleration_limit_and_turns_away():
+def test_brake_is_a_straight_monotone_stop_and_turning_away_is_an_evasion():
     vehicle = VehicleParams()
-    x0 = np.array([0.0, 0.0, 0.0, 3.0, 0.0])
+    x0 = np.array([0.0, 0.0, 0.0, 3.0, 0.4])
     plan = brake_plan(x0, 10.0, vehicle, [CircleObstacle(1.2, 0.9, 0.3)])
+    assert plan.kind == "brake"
     end = plan.state(plan.t_end)
-    assert abs(end[3]) < 1e-6
+    assert abs(end[3]) < 1e-6 and abs(end[4]) < 1e-6
     # Stopping from 3 m/s at 5 m/s^2 takes 0.6 s and 0.9 m.
     stop_time = [t for t in np.linspace(10.0, plan.t_end, 400) if abs(plan.state(t)[3]) < 1e-3][0]
     assert stop_time - 10.0 == pytest.approx(0.6, abs=0.05)
     assert np.hypot(*end[:2]) == pytest.approx(0.9, abs=0.08)
-    assert end[1] < 0.0  # it turned away from the obstacle on its left
+    # A brake never speeds up: |v| and |omega| do not grow anywhere along it.
+    states = plan.states(np.linspace(10.0, plan.t_end, 400))
+    assert np.all(np.diff(np.abs(states[:, 3])) <= 1e-9)
+    assert np.all(np.diff(np.abs(states[:, 4])) <= 1e-9)
+    # Where the straight stop would end in the obstacle, the fallback turns away: an evasion.
+    ahead = CircleObstacle(1.3, 0.25, 0.3)
+    evade = brake_plan(x0, 10.0, vehicle, [ahead], margin=0.05)
+    assert evade.kind == "evade"
+    assert evade.clearance > plan_clearance(plan, [ahead], vehicle)
+    assert evade.state(evade.t_end)[1] < 0.0  # it turned away from the obstacle on its left
+
+
+def plan_clearance(plan, obstacles, vehicle):
+    times = np.linspace(plan.t0, plan.t_end, 200)
+    states = plan.states(times)
+    return min(
+        float((np.hypot(states[:, 0] - o.x, states[:, 1] - o.y) - o.radius - vehicle.radius).min())
+        for o in obstacles
+    )
 
 
 def test_fallback_evades_a_mover_that_would_hit_the_stopped_vehicle():
@@ -132,7 +155,7 @@ def test_fallback_evades_a_mover_that_would_hit_the_stopped_vehicle():
     # A mover 4 m to the left, coming straight at the vehicle at 2 m/s: contact in ~1.6 s.
     mover = CircleObstacle(0.0, 4.0, 0.5, vx=0.0, vy=-2.0)
     plan = brake_plan(x0, 0.0, vehicle, [mover], margin=0.15)
-    assert plan.mode == "evade"
+    assert plan.kind == "evade"
     times = np.linspace(0.0, 3.0, 301)
     states = plan.states(times)
     gaps = np.hypot(states[:, 0] - 0.0, states[:, 1] - (4.0 - 2.0 * times)) - 0.5 - 0.42
@@ -143,7 +166,7 @@ def test_fallback_evades_a_mover_that_would_hit_the_stopped_vehicle():
     assert np.all(np.abs(states[:, 3]) <= vehicle.v_max + 1e-9)
     assert abs(plan.state(plan.t_end)[3]) < 1e-6
     # With nothing coming, the fallback is a plain stop.
-    assert brake_plan(x0, 0.0, vehicle, [CircleObstacle(0.0, 4.0, 0.5)], margin=0.15).mode == (
+    assert brake_plan(x0, 0.0, vehicle, [CircleObstacle(0.0, 4.0, 0.5)], margin=0.15).kind == (
         "brake"
     )
 
@@ -231,9 +254,17 @@ def test_v2_scenario_errors_name_the_field(tmp_path):
             r"obstacles\[1\]\.waypoints\[1\]\[0\]: times must increase",
         ),
         (("obstacles", 1, "x"), 3.0, r"obstacles\[1\]\.x: not allowed with waypoints"),
-        (("planner",), {"replan_period": -1}, r"planner: replan_period: must be > 0"),
+        (
+            ("planner",),
+            {"replan_period": -1},
+            r"planner: replan_period: must be in \[0.02, 5\], got -1",
+        ),
         (("planner",), {"speed": 1}, r"planner\.speed: unknown key"),
-        (("planner",), {"tracker": {"timeout": 0}}, r"planner: tracker\.timeout: must be > 0"),
+        (
+            ("planner",),
+            {"tracker": {"timeout": 0}},
+            r"planner: tracker\.timeout: must be in \[0.05, 60\], got 0",
+        ),
         (("noise",), {"odom_pos": -0.1}, r"noise\.odom_pos: must be >= 0"),
         (("sensing_range",), 0, r"sensing_range: must be > 0"),
         (("seed",), 1.5, r"seed: must be an integer"),

@@ -34,7 +34,7 @@ def test_fuzzed_messages_raise_nothing_and_never_yield_a_nonfinite_command():
         counts = dict(node._throttle.counts)
         assert sent > 200
         assert not [k for k in counts if k.startswith("exception:")], counts
-        assert sum(v for k, v in counts.items() if k.startswith("bad_")) > 50
+        assert node.dropped_messages > 50
         assert node.nonfinite_commands == 0
         commands = peer.commands
         assert commands and all(math.isfinite(v) and math.isfinite(w) for v, w in commands)

@@ -224,8 +224,9 @@ def test_malformed_messages_neither_crash_nor_move_the_robot():
         assert all(twist_of(m).linear.x == 0.0 for _, m in cmds), "a bad goal moved the robot"
         assert node.planner.goal is None and not node.planner.tracker.tracks
         drops = node._throttle.counts
-        assert drops.get("bad_odom", 0) >= 2 and drops.get("bad_goal", 0) >= 2
-        assert drops.get("bad_marker", 0) >= 4
+        assert drops.get("drop:bad_odom", 0) >= 2 and drops.get("drop:bad_goal", 0) >= 2
+        assert drops.get("drop:bad_marker", 0) >= 4
+        assert node.dropped_messages >= 2 + 2 + 4
         assert not any(k.startswith("exception:") for k in drops)
         # Still alive and useful: a good goal now moves the robot.
         probe.goal_pub.publish(probe.goal(5.0, 0.0, 0.0))
@@ -313,7 +314,7 @@ def test_goal_inside_an_obstacle_is_rejected_and_the_next_good_goal_taken():
         probe.obs_pub.publish(MarkerArray(markers=[post]))
         assert wait_for(lambda: len(node.planner.tracker.tracks) == 1, 5.0)
         probe.goal_pub.publish(probe.goal(5.3, 0.2, 0.0))
-        assert wait_for(lambda: node._throttle.counts.get("goal_rejected", 0) >= 1, 5.0)
+        assert wait_for(lambda: node._throttle.counts.get("drop:goal_rejected", 0) >= 1, 5.0)
         time.sleep(0.5)
         assert node.planner.goal is None and not moving(probe)
         probe.goal_pub.publish(probe.goal(5.0, 4.0, 0.0))

@@ -68,12 +68,12 @@ def test_check_integer(value, low, high, message):
 @pytest.mark.parametrize(
     "build, message",
     [
-        (lambda: VehicleParams(radius=0.0), r"vehicle\.radius: must be > 0"),
-        (lambda: VehicleParams(v_min=0.5), r"vehicle\.v_min: must be <= 0"),
+        (lambda: VehicleParams(radius=0.0), r"vehicle\.radius: must be in \[0.01, 20\]"),
+        (lambda: VehicleParams(v_min=0.5), r"vehicle\.v_min: must be in \[-100, 0\]"),
         (lambda: VehicleParams(v_max="fast"), r"vehicle\.v_max: must be a number"),
         (lambda: TrackerConfig(timeout="abc"), r"tracker\.timeout: must be a number"),
-        (lambda: TrackerConfig(max_inflation=0.0), r"tracker\.max_inflation: must be > 0"),
-        (lambda: PlannerConfig(nodes=1), r"nodes: must be an integer in \[2, 200\]"),
+        (lambda: TrackerConfig(max_inflation=0.0), r"tracker\.max_inflation: must be in \(0, 10"),
+        (lambda: PlannerConfig(nodes=1), r"nodes: must be an integer in \[2, 100\]"),
         (lambda: PlannerConfig(control_authority=0.0), r"control_authority: must be in"),
         (lambda: PlannerConfig(sensing_range=math.nan), r"sensing_range: must be a number"),
     ],

@@ -24,9 +24,10 @@ observations (identity, position, radius, time stamp: never velocities), and ret
 
 from __future__ import annotations
 
+from collections import deque
 from dataclasses import dataclass, field
 import math
-from typing import Dict, List, Optional, Protocol, Sequence, Tuple
+from typing import Deque, Dict, Optional, Protocol, Sequence, Tuple
 
 import numpy as np
 from numpy.typing import NDArray
@@ -34,6 +35,9 @@ from numpy.typing import NDArray
 from .ugv_problem import Goal
 
 FloatArray = NDArray[np.float64]
+
+#: Replan timings kept for the statistics (the most recent ones).
+SOLVE_WINDOW = 4096
 
 
 @dataclass(frozen=True)
@@ -85,10 +89,11 @@ class PlannerStats:
     ----------
     replans : int
         Trajectory computations attempted.
-    solve_times : list of float
-        Wall-clock seconds of each computation (the whole replan: prediction, selection,
-        solve, verification).
-    solver_times : list of float
+    solve_times : collections.deque of float
+        Wall-clock seconds of the last ``SOLVE_WINDOW`` computations (the whole replan:
+        prediction, selection, solve, verification); a bounded window, so a node that runs for
+        days does not grow.
+    solver_times : collections.deque of float
         Of those, the seconds spent inside the NLP solver.
     solver_failures : int
         Computations that did not produce a usable (verified) plan.
@@ -109,8 +114,8 @@ class PlannerStats:
     """
 
     replans: int = 0
-    solve_times: List[float] = field(default_factory=list)
-    solver_times: List[float] = field(default_factory=list)
+    solve_times: Deque[float] = field(default_factory=lambda: deque(maxlen=SOLVE_WINDOW))
+    solver_times: Deque[float] = field(default_factory=lambda: deque(maxlen=SOLVE_WINDOW))
     solver_failures: int = 0
     fallbacks: int = 0
     brakes: int = 0

@@ -28,7 +28,7 @@ and :func:`reference_to_axle`.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, fields
+from dataclasses import dataclass
 import math
 from typing import Optional, Tuple
 
@@ -36,7 +36,7 @@ import casadi as ca
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .validation import check_number
+from .settings import setting, validate_settings
 
 FloatArray = NDArray[np.float64]
 
@@ -48,54 +48,56 @@ N_CONTROL = 2
 
 @dataclass
 class VehicleParams:
-    """
-    Vehicle geometry and limits (seed thesis defaults).
+    """Vehicle geometry and limits (seed thesis defaults; see the field metadata)."""
 
-    Attributes
-    ----------
-    radius : float
-        Radius of the circle that covers the vehicle, in m (seed: 0.42).
-    offset_d : float
-        Distance of the reference point ahead of the axle midpoint, in m (default 0).
-    v_max : float
-        Speed limit, m/s. Reverse is limited to ``v_min``.
-    omega_max : float
-        Yaw-rate limit, rad/s.
-    accel_max : float
-        Limit on ``|dv/dt|``, m/s^2.
-    alpha_max : float
-        Limit on ``|domega/dt|``, rad/s^2.
-    v_min : float, optional
-        Lowest (most negative) speed; defaults to ``-v_max`` as in the seed.
-    a_lat : float, optional
-        Lateral-acceleration limit ``|v omega| <= a_lat`` (Choi); ``None`` disables it.
-
-    """
-
-    radius: float = 0.42
-    offset_d: float = 0.0
-    v_max: float = 3.0
-    omega_max: float = 10.0
-    accel_max: float = 5.0
-    alpha_max: float = 5.0
-    v_min: Optional[float] = None
-    a_lat: Optional[float] = None
+    radius: float = setting(
+        0.42, "Radius of the circle that covers the vehicle, m.", low=0.01, high=20.0
+    )
+    offset_d: float = setting(
+        0.0,
+        "Distance of the reference point ahead of the wheel-axle midpoint, m.",
+        low=0.0,
+        high=10.0,
+    )
+    v_max: float = setting(3.0, "Speed limit, m/s.", low=0.01, high=100.0)
+    omega_max: float = setting(10.0, "Yaw-rate limit, rad/s.", low=0.01, high=100.0)
+    accel_max: float = setting(5.0, "Limit on |dv/dt|, m/s^2.", low=0.01, high=100.0)
+    alpha_max: float = setting(5.0, "Limit on |domega/dt|, rad/s^2.", low=0.01, high=100.0)
+    v_min: Optional[float] = setting(
+        None,
+        "Lowest (most negative) speed, m/s (default -v_max).",
+        kind="float",
+        low=-100.0,
+        high=0.0,
+        optional=True,
+    )
+    a_lat: Optional[float] = setting(
+        None,
+        "Lateral-acceleration limit |v omega| <= a_lat, m/s^2 (0 or null: none).",
+        kind="float",
+        low=0.0,
+        high=100.0,
+        strict=True,
+        optional=True,
+        none_as=0.0,
+    )
 
     def __post_init__(self) -> None:
         self.validate()
 
     def validate(self) -> None:
         """Raise ``ValueError`` naming the first invalid field."""
-        for f in fields(self):
-            if getattr(self, f.name) is not None:
-                check_number(f"vehicle.{f.name}", getattr(self, f.name))
-        for name in ("radius", "v_max", "omega_max", "accel_max", "alpha_max"):
-            check_number(f"vehicle.{name}", getattr(self, name), 0.0, strict=True)
-        check_number("vehicle.offset_d", self.offset_d, 0.0)
-        if self.v_min is not None:
-            check_number("vehicle.v_min", self.v_min, high=0.0)
-        if self.a_lat is not None:
-            check_number("vehicle.a_lat", self.a_lat, 0.0, strict=True)
+        validate_settings(self, "vehicle.")
+
+    def plausible(self, v: float, omega: float, factor: float) -> bool:
+        """
+        Whether a measured ``(v, omega)`` is physically possible for this vehicle.
+
+        Anything faster than ``factor`` times the limits plus 0.1 (m/s, rad/s) is a sensor or
+        driver fault, not a state to plan from.
+        """
+        top = max(self.v_max, abs(self.speed_min))
+        return abs(v) <= factor * top + 0.1 and abs(omega) <= factor * self.omega_max + 0.1
 
     @property
     def speed_min(self) -> float:

@@ -28,14 +28,14 @@ constant-velocity Kalman filter per identity; :func:`in_sensing_range` and
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 import math
-from typing import Iterable, List, Optional, Protocol, Sequence, Tuple
+from typing import Dict, Iterable, List, Optional, Protocol, Sequence, Tuple
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .validation import check_number
+from .settings import setting, validate_settings
 
 FloatArray = NDArray[np.float64]
 
@@ -185,64 +185,114 @@ def point_in_obstacle(
 # ---------------------------------------------------------------------------- tracking
 @dataclass
 class TrackerConfig:
+    """Settings of the per-identity constant-velocity Kalman filter (see the field metadata)."""
+
+    position_noise: float = setting(
+        0.05, "Standard deviation of an observed centre, m.", low=0.001, high=5.0
+    )
+    accel_noise: float = setting(
+        0.1,
+        "Standard deviation of the white acceleration that drives a track's velocity, m/s^2.",
+        low=0.001,
+        high=50.0,
+    )
+    initial_speed_std: float = setting(
+        3.0, "Velocity standard deviation of a new track, m/s.", low=0.01, high=50.0
+    )
+    timeout: float = setting(
+        1.0,
+        "A track that receives no observation for this long (by arrival time) is dropped, s.",
+        low=0.05,
+        high=60.0,
+    )
+    inflation_sigma: float = setting(
+        2.0,
+        "Predicted radii grow at this multiple of the velocity standard deviation.",
+        low=0.0,
+        high=10.0,
+    )
+    max_growth: float = setting(
+        0.5, "Cap on the growth rate of predicted radii, m/s.", low=0.0, high=10.0
+    )
+    max_inflation: float = setting(
+        1.0,
+        "Cap on the inflation of predicted radii (the growth saturates there), m.",
+        low=0.0,
+        high=10.0,
+        strict=True,
+    )
+    static_speed: float = setting(
+        0.1,
+        "A track slower than this, once static_age old, is static: zero velocity, no "
+        "inflation, m/s.",
+        low=0.0,
+        high=5.0,
+    )
+    static_age: float = setting(
+        1.0, "Age a track needs before it can be classified static, s.", low=0.0, high=60.0
+    )
+    max_future: float = setting(
+        0.05,
+        "Observation stamps ahead of the clock are clamped to the clock; beyond this lead they "
+        "are also counted as clock faults, s.",
+        low=0.0,
+        high=10.0,
+    )
+    max_lag: float = setting(
+        3.0,
+        "Observations stamped older than this are dropped and counted; younger lagging ones "
+        "are predicted forward from their stamp, s.",
+        low=0.1,
+        high=60.0,
+    )
+    max_tracks: int = setting(
+        256,
+        "Most tracks kept; beyond it the farthest from the vehicle are dropped and counted.",
+        low=1,
+        high=4096,
+    )
+
+    def __post_init__(self) -> None:
+        validate_settings(self, "tracker.")
+
+
+@dataclass
+class TrackerCounters:
     """
-    Settings of the per-identity constant-velocity Kalman filter.
+    What the tracker refused or repaired, by cause (never silently).
 
     Attributes
     ----------
-    position_noise : float
-        Standard deviation of an observed centre, m.
-    accel_noise : float
-        Standard deviation of the white acceleration that drives the velocity, m/s^2.
-    initial_speed_std : float
-        Velocity standard deviation of a new track, m/s.
-    timeout : float
-        A track not observed for this long is dropped, s.
-    inflation_sigma : float
-        Predicted radii grow at ``inflation_sigma`` times the velocity standard deviation.
-    max_growth : float
-        Cap on that growth rate, m/s.
-    max_inflation : float
-        Cap on the inflation itself, m (the growth saturates there).
-    static_speed : float
-        A track whose estimated speed stays below this is treated as static (zero velocity, no
-        inflation) once it is ``static_age`` old, m/s. A constant-velocity filter never becomes
-        certain that a pillar will not move; without this, every static obstacle would swell.
-    static_age : float
-        Age a track needs before it can be classified static, s.
+    future_clamped : int
+        Observations stamped further than ``max_future`` ahead of the clock (clamped to it).
+    too_old : int
+        Observations older than ``max_lag`` (dropped).
+    duplicates : int
+        Extra observations of one identity at one instant at another place (kept as tracks of
+        their own, ``ident~k``, instead of being fused into one estimate between them).
+    over_capacity : int
+        Tracks dropped because there were more than ``max_tracks`` (the farthest go).
 
     """
 
-    position_noise: float = 0.05
-    accel_noise: float = 0.1
-    initial_speed_std: float = 3.0
-    timeout: float = 1.0
-    inflation_sigma: float = 2.0
-    max_growth: float = 0.5
-    max_inflation: float = 1.0
-    static_speed: float = 0.1
-    static_age: float = 1.0
+    future_clamped: int = 0
+    too_old: int = 0
+    duplicates: int = 0
+    over_capacity: int = 0
 
-    def __post_init__(self) -> None:
-        for name in (
-            "position_noise",
-            "accel_noise",
-            "initial_speed_std",
-            "timeout",
-            "inflation_sigma",
-            "max_growth",
-            "max_inflation",
-            "static_speed",
-            "static_age",
-        ):
-            check_number(f"tracker.{name}", getattr(self, name), 0.0)
-        check_number("tracker.timeout", self.timeout, 0.0, strict=True)
-        check_number("tracker.max_inflation", self.max_inflation, 0.0, strict=True)
+    def as_dict(self) -> Dict[str, int]:
+        """Return the counters by name."""
+        return {f.name: int(getattr(self, f.name)) for f in fields(self)}
 
 
 @dataclass
 class Track:
-    """Filter state of one obstacle: ``s = [x, y, vx, vy]`` with covariance ``P`` at ``stamp``."""
+    """
+    Filter state of one obstacle: ``s = [x, y, vx, vy]`` with covariance ``P`` at ``stamp``.
+
+    ``stamp`` is the measurement time of the last fused observation; ``last_seen`` is the clock
+    time at which an observation of it last arrived (what keeps a lagging sensor's track alive).
+    """
 
     ident: str
     s: FloatArray
@@ -250,6 +300,7 @@ class Track:
     radius: float
     stamp: float
     first_seen: float
+    last_seen: float = -math.inf
     updates: int = 1
 
     def is_static(self, speed: float, age: float) -> bool:
@@ -259,6 +310,10 @@ class Track:
     def speed_std(self) -> float:
         """Largest standard deviation of the velocity estimate, m/s."""
         return float(math.sqrt(max(np.linalg.eigvalsh(self.P[2:, 2:]).max(), 0.0)))
+
+    def position_at(self, t: float) -> FloatArray:
+        """Predicted centre at time ``t`` (constant velocity)."""
+        return self.s[:2] + self.s[2:] * max(t - self.stamp, 0.0)
 
 
 def _transition(dt: float, accel_noise: float) -> Tuple[FloatArray, FloatArray]:
@@ -272,39 +327,64 @@ def _transition(dt: float, accel_noise: float) -> Tuple[FloatArray, FloatArray]:
     return f, q
 
 
+#: Observations of one identity stamped within this many seconds are simultaneous.
+SIMULTANEOUS = 1e-3
+#: Two simultaneous observations of one identity closer than this are one object, m.
+SAME_PLACE = 1e-3
+#: Separator of the suffix that duplicate identities get (``ident~1``, ``ident~2``, ...).
+DUPLICATE_MARK = "~"
+
+
 class ObstacleTracker:
     """
     Tracks circular obstacles by identity and estimates their velocities.
 
     Observations carry positions only; each identity gets a constant-velocity Kalman filter.
-    Observations older than their track are ignored, and tracks expire after ``timeout``.
+    Stamps are judged against the clock passed to :meth:`update`: ahead of it they are clamped
+    to it (counted beyond ``max_future``), older than ``max_lag`` they are dropped (counted),
+    and in between a lagging observation is fused at its stamp and predicted forward. Tracks
+    expire ``timeout`` after their last observation *arrived*, so a sensor with a constant lag
+    keeps its tracks. Observations older than their track are ignored (but keep it alive).
+    Simultaneous observations of one identity at different places become separate tracks.
     """
 
     def __init__(self, config: Optional[TrackerConfig] = None) -> None:
         self.config = config or TrackerConfig()
-        self.tracks: dict = {}
+        self.tracks: Dict[str, Track] = {}
+        self.counters = TrackerCounters()
 
     def reset(self) -> None:
         """Forget every track."""
         self.tracks.clear()
 
-    def update(self, observations: Iterable["ObstacleObservationLike"], now: float) -> List[str]:
-        """Fuse observations; drop expired tracks; return the identities of new tracks."""
+    def update(
+        self,
+        observations: Iterable["ObstacleObservationLike"],
+        now: float,
+        origin: Optional[Tuple[float, float]] = None,
+    ) -> List[str]:
+        """
+        Fuse observations; drop expired tracks; return the identities of new tracks.
+
+        ``origin`` (the vehicle position) decides which tracks go first when there are more
+        than ``max_tracks``.
+        """
         created: List[str] = []
         cfg = self.config
         r = np.eye(2) * cfg.position_noise**2
         h = np.zeros((2, 4))
         h[0, 0] = h[1, 1] = 1.0
-        for ob in sorted(observations, key=lambda o: o.stamp):
-            track = self.tracks.get(ob.ident)
+        for stamp, ident, ob in self._admit(observations, now):
+            track = self.tracks.get(ident)
             if track is None:
                 p0 = np.diag([cfg.position_noise**2] * 2 + [cfg.initial_speed_std**2] * 2)
-                self.tracks[ob.ident] = Track(
-                    ob.ident, np.array([ob.x, ob.y, 0.0, 0.0]), p0, ob.radius, ob.stamp, ob.stamp
+                self.tracks[ident] = Track(
+                    ident, np.array([ob.x, ob.y, 0.0, 0.0]), p0, ob.radius, stamp, stamp, now
                 )
-                created.append(ob.ident)
+                created.append(ident)
                 continue
-            dt = ob.stamp - track.stamp
+            track.last_seen = now
+            dt = stamp - track.stamp
             if dt < 0:
                 continue
             f, q = _transition(dt, cfg.accel_noise)
@@ -316,21 +396,123 @@ class ObstacleTracker:
             track.P = (np.eye(4) - gain @ h) @ p
             track.P = 0.5 * (track.P + track.P.T)
             track.radius = ob.radius
-            track.stamp = ob.stamp
+            track.stamp = stamp
             track.updates += 1
         self.prune(now)
-        return created
+        self._limit(now, origin)
+        return [ident for ident in created if ident in self.tracks]
+
+    def _admit(
+        self, observations: Iterable["ObstacleObservationLike"], now: float
+    ) -> List[Tuple[float, str, "ObstacleObservationLike"]]:
+        """
+        Judge the stamps and split duplicate identities: ``(stamp, identity, observation)``.
+
+        The result is sorted by stamp, ready to be fused in order.
+        """
+        cfg = self.config
+        by_ident: Dict[str, List[Tuple[float, "ObstacleObservationLike"]]] = {}
+        for ob in observations:
+            stamp = float(ob.stamp)
+            if stamp > now:
+                if stamp > now + cfg.max_future:
+                    self.counters.future_clamped += 1
+                stamp = now
+            elif now - stamp > cfg.max_lag:
+                self.counters.too_old += 1
+                continue
+            by_ident.setdefault(ob.ident, []).append((stamp, ob))
+        out: List[Tuple[float, str, "ObstacleObservationLike"]] = []
+        for ident, items in by_ident.items():
+            items.sort(key=lambda item: item[0])
+            k = 0
+            while k < len(items):
+                group = [items[k]]
+                k += 1
+                while k < len(items) and items[k][0] - group[0][0] <= SIMULTANEOUS:
+                    group.append(items[k])
+                    k += 1
+                out.extend(self._split_group(ident, group))
+        out.sort(key=lambda item: item[0])
+        return out
+
+    def _split_group(
+        self, ident: str, group: List[Tuple[float, "ObstacleObservationLike"]]
+    ) -> List[Tuple[float, str, "ObstacleObservationLike"]]:
+        """
+        Give simultaneous observations of ``ident`` at different places identities of their own.
+
+        Exact repeats collapse into one. The distinct ones are matched greedily, nearest first,
+        to the existing tracks of ``ident`` and its ``ident~k`` twins; the rest get new suffixes.
+        """
+        distinct: List[Tuple[float, "ObstacleObservationLike"]] = []
+        for stamp, ob in group:
+            if all(math.hypot(ob.x - o.x, ob.y - o.y) > SAME_PLACE for _, o in distinct):
+                distinct.append((stamp, ob))
+        if len(distinct) == 1:
+            return [(distinct[0][0], ident, distinct[0][1])]
+        self.counters.duplicates += len(distinct) - 1
+        stamp = distinct[0][0]
+        prefix = ident + DUPLICATE_MARK
+        names = [n for n in self.tracks if n == ident or n.startswith(prefix)]
+        pairs = sorted(
+            (
+                (float(np.hypot(*(self.tracks[n].position_at(stamp) - (ob.x, ob.y)))), i, n)
+                for i, (_, ob) in enumerate(distinct)
+                for n in names
+            ),
+        )
+        assigned: Dict[int, str] = {}
+        taken = set()
+        for _, i, name in pairs:
+            if i not in assigned and name not in taken:
+                assigned[i] = name
+                taken.add(name)
+        suffix = 0
+        for i in range(len(distinct)):
+            if i in assigned:
+                continue
+            candidate = ident
+            while candidate in taken:
+                suffix += 1
+                candidate = f"{prefix}{suffix}"
+            assigned[i] = candidate
+            taken.add(candidate)
+        return [(st, assigned[i], ob) for i, (st, ob) in enumerate(distinct)]
+
+    def _limit(self, now: float, origin: Optional[Tuple[float, float]]) -> None:
+        """Keep at most ``max_tracks``: the nearest to ``origin`` (or the freshest)."""
+        excess = len(self.tracks) - self.config.max_tracks
+        if excess <= 0:
+            return
+        if origin is not None:
+            ox, oy = origin
+
+            def rank(t: Track) -> float:
+                x, y = t.position_at(now)
+                return -math.hypot(x - ox, y - oy)
+
+        else:
+
+            def rank(t: Track) -> float:
+                return t.last_seen
+
+        for track in sorted(self.tracks.values(), key=rank)[:excess]:
+            del self.tracks[track.ident]
+        self.counters.over_capacity += excess
 
     def prune(self, now: float) -> List[str]:
-        """Drop tracks not observed within the timeout; return their identities."""
-        stale = [k for k, t in self.tracks.items() if now - t.stamp > self.config.timeout]
+        """Drop tracks whose last observation arrived more than ``timeout`` ago."""
+        stale = [k for k, t in self.tracks.items() if now - t.last_seen > self.config.timeout]
         for key in stale:
             del self.tracks[key]
         return stale
 
     def remove(self, ident: str) -> None:
-        """Forget one track (e.g. a DELETE marker)."""
-        self.tracks.pop(ident, None)
+        """Forget one track and its duplicate twins (e.g. a DELETE marker)."""
+        prefix = ident + DUPLICATE_MARK
+        for name in [n for n in self.tracks if n == ident or n.startswith(prefix)]:
+            del self.tracks[name]
 
     def predict(self, t: float, inflate: bool = True) -> List[CircleObstacle]:
         """

@@ -60,7 +60,7 @@ from dataclasses import dataclass, field, fields, replace
 import math
 import threading
 import time
-from typing import Callable, List, Optional, Sequence, Tuple
+from typing import Callable, Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 from numpy.typing import NDArray
@@ -78,7 +78,9 @@ from .obstacles import (
 )
 from .ocp import SolverOptions
 from .route import GridRouter, Route
+from .settings import setting, spec_of, validate_settings
 from .ugv_problem import (
+    check_nlp_size,
     Goal,
     OBJECTIVES,
     UGVProblemConfig,
@@ -86,7 +88,6 @@ from .ugv_problem import (
     UGVTrajectoryOptimizer,
     Workspace,
 )
-from .validation import check_integer, check_number
 
 FloatArray = NDArray[np.float64]
 
@@ -118,116 +119,156 @@ EVADE_HOLD = 1.5
 @dataclass
 class PlannerConfig:
     """
-    Settings of the receding-horizon planner (units: m, s, rad).
+    Settings of the receding-horizon planner (units: m, s, rad; see the field metadata).
 
-    Attributes
-    ----------
-    nodes : int
-        Polynomial degree N of each solve.
-    slots : int
-        Obstacle slots of the NLP (the most relevant tracks fill them).
-    check_points : int, optional
-        Clearance check points per node interval (None: the optimiser's default, 3 at N = 20).
-        The planner uses 1: the dense check and the margin still guarantee the clearance, and
-        on 40 random scenarios it halved the median replan time against 3 with the same
-        success.
-    objective : str
-        ``time``, ``time_effort`` or ``time_effort_clearance``.
-    w_effort : float
-        Weight of the control effort in ``time_effort`` objectives (the seed's single solves
-        use 1). The planner's 0.1 keeps plans near minimum time: on 37 random scenarios the
-        executed time to goal was 1.06x the minimum-time optimum (1.24x with 1, 1.02x with
-        0.02 or with ``objective: time``, at 25-80 % more solve time).
-    w_clearance : float
-        Weight of the clearance term of ``time_effort_clearance``.
-    margin : float
-        Clearance the plans keep from the predicted circles.
-    replan_period : float
-        Period of the periodic replans.
-    solve_budget : float
-        Wall-time cap of one solve, and the look-ahead of the latency compensation.
-    horizon : float
-        Length of the bounded horizon used when the goal is far.
-    max_free_time : float
-        Largest estimated time-to-go for which the goal is planned with a free final time.
-    w_terminal : float
-        Weight of the time-to-go cost in bounded-horizon mode.
-    goal_tolerance, yaw_tolerance : float
-        Goal-reached tolerances.
-    deviation_threshold : float
-        Position error from the plan that triggers a replan.
-    final_approach : float
-        Remaining plan time below which periodic replans stop (the plan is then tracked to its
-        end unless an event forces a replan).
-    k_along : float
-        Along-track feedback gain, 1/s.
-    track_gain, track_bandwidth, track_damping : float
-        Cross-track feedback: the lateral error behaves as a second-order system with natural
-        frequency ``min(track_gain |v|, track_bandwidth)`` (rad/s) and damping
-        ``track_damping``. Capping the bandwidth keeps the yaw-rate demand within what the
-        base's yaw acceleration can follow at speed.
-    command_latency : float
-        Known delay between a command and its effect: added to the look-ahead, and the
-        command's reference is taken that much ahead on the plan.
-    feedforward_lead : float
-        Further lead of the command's reference, s: half a control period (a command holds
-        for a whole period, so on average it acts that much late).
-    sensing_range : float
-        Observations whose circle is farther than this are ignored.
-    route_resolution : float
-        Cell size of the route grid.
-    control_authority : float
-        Fraction of the base's acceleration limits the plans may use (0 < f <= 1). A plan that
-        brakes exactly at the limit leaves the tracking feedback nothing to correct a lag with,
-        and the vehicle overshoots; the rest is kept for feedback.
-    limits_between_nodes : bool
-        Enforce the acceleration limits at the check points too (see
-        :class:`~ugv_ps_planner.ugv_problem.UGVProblemConfig`), so plans stay trackable.
-    verify_integration : bool
-        Also re-integrate each plan (adds a few ms per solve).
-    tracker : TrackerConfig
-        Obstacle tracker settings.
-
+    ``check_points`` 1: the dense check and the margin still guarantee the clearance, and on 40
+    random scenarios it halved the median replan time against 3 with the same success.
+    ``w_effort`` 0.1 keeps plans near minimum time: on 37 random scenarios the executed time to
+    goal was 1.06x the minimum-time optimum (1.24x with 1, 1.02x with 0.02 or with ``objective:
+    time``, at 25-80 % more solve time).
     """
 
-    nodes: int = 20
-    slots: int = 8
-    check_points: Optional[int] = 1
-    objective: str = "time_effort"
-    w_effort: float = 0.1
-    w_clearance: float = 1.0
-    margin: float = 0.15
-    replan_period: float = 0.2
-    solve_budget: float = 0.1
-    horizon: float = 8.0
-    max_free_time: float = 20.0
-    w_terminal: float = 2.0
-    goal_tolerance: float = 0.3
-    yaw_tolerance: float = 0.35
-    deviation_threshold: float = 0.6
-    final_approach: float = 0.8
-    k_along: float = 1.0
-    track_gain: float = 1.0
-    track_bandwidth: float = 1.5
-    track_damping: float = 0.8
-    command_latency: float = 0.0
-    feedforward_lead: float = 0.025
-    sensing_range: float = math.inf
-    route_resolution: float = 0.5
-    control_authority: float = 0.9
-    limits_between_nodes: bool = True
-    verify_integration: bool = False
-    tracker: TrackerConfig = field(default_factory=TrackerConfig)
-
-    #: Fields whose change needs the NLP rebuilt.
-    STRUCTURAL = (
-        "nodes",
-        "slots",
-        "check_points",
-        "objective",
-        "solve_budget",
-        "control_authority",
-        "limits_between_nodes",
+    nodes: int = setting(
+        20, "Polynomial degree N of each solve.", low=2, high=100, rebuild=True
+    )
+    slots: int = setting(
+        8, "Obstacle slots of the NLP (the most relevant tracks fill them).", low=0, high=64,
+        rebuild=True,
+    )
+    check_points: Optional[int] = setting(
+        1,
+        "Clearance check points per node interval (-1: the optimiser's automatic choice).",
+        kind="int",
+        low=0,
+        high=20,
+        optional=True,
+        none_as=-1,
+        rebuild=True,
+    )
+    objective: str = setting(
+        "time_effort", "Objective of each solve.", choices=OBJECTIVES, rebuild=True
+    )
+    w_effort: float = setting(
+        0.1, "Weight of the control effort in the time_effort objectives.", low=0.0, high=100.0
+    )
+    w_clearance: float = setting(
+        1.0, "Weight of the clearance term of time_effort_clearance.", low=0.0, high=100.0
+    )
+    margin: float = setting(
+        0.15, "Clearance the plans keep from the predicted circles, m.", low=0.0, high=2.0
+    )
+    replan_period: float = setting(0.2, "Period of the periodic replans, s.", low=0.02, high=5.0)
+    solve_budget: float = setting(
+        0.1,
+        "Wall-time cap of one solve, and the look-ahead of the latency compensation, s.",
+        low=0.005,
+        high=2.0,
+        rebuild=True,
+    )
+    horizon: float = setting(
+        8.0, "Length of the bounded horizon used when the goal is far, s.", low=1.0, high=60.0
+    )
+    max_free_time: float = setting(
+        20.0,
+        "Largest estimated time to go for which the goal is planned with a free final time, s.",
+        low=1.0,
+        high=120.0,
+    )
+    w_terminal: float = setting(
+        2.0, "Weight of the time-to-go cost in bounded-horizon mode.", low=0.0, high=100.0
+    )
+    goal_tolerance: float = setting(
+        0.3, "Goal reached within this distance, m.", low=0.01, high=5.0
+    )
+    yaw_tolerance: float = setting(
+        0.35, "Goal reached within this heading error, rad.", low=0.01, high=math.pi
+    )
+    rest_speed: float = setting(
+        0.1,
+        "Goal reached only when slower than this: at rest, not flying through, m/s.",
+        low=0.001,
+        high=5.0,
+    )
+    rest_yaw_rate: float = setting(
+        0.3,
+        "Goal reached only when turning slower than this, rad/s.",
+        low=0.001,
+        high=10.0,
+    )
+    deviation_threshold: float = setting(
+        0.6, "Position error from the plan that triggers a replan, m.", low=0.05, high=10.0
+    )
+    final_approach: float = setting(
+        0.8,
+        "Remaining plan time below which periodic replans stop (events still replan), s.",
+        low=0.0,
+        high=10.0,
+    )
+    k_along: float = setting(1.0, "Along-track feedback gain, 1/s.", low=0.0, high=10.0)
+    track_gain: float = setting(
+        1.0,
+        "Cross-track natural frequency per unit speed, rad/m (capped by track_bandwidth).",
+        low=0.0,
+        high=20.0,
+    )
+    track_bandwidth: float = setting(
+        1.5, "Cap on the cross-track natural frequency, rad/s.", low=0.0, high=20.0
+    )
+    track_damping: float = setting(
+        0.8, "Damping ratio of the cross-track error dynamics.", low=0.0, high=5.0
+    )
+    command_latency: float = setting(
+        0.0,
+        "Known delay between a command and its effect: added to the look-ahead, and the "
+        "command leads the plan by it, s.",
+        low=0.0,
+        high=1.0,
+    )
+    feedforward_lead: float = setting(
+        0.025,
+        "Further lead of the command's reference, s (half a control period: a command holds "
+        "for a whole period).",
+        low=0.0,
+        high=1.0,
+    )
+    sensing_range: float = setting(
+        math.inf,
+        "Observations whose circle is farther than this are ignored, m (inf: no limit).",
+        low=0.0,
+        strict=True,
+        finite=False,
+    )
+    route_resolution: float = setting(
+        0.5,
+        "Cell size of the route grid, m (the grid is bounded: see MAX_ROUTE_CELLS).",
+        low=0.05,
+        high=10.0,
+    )
+    control_authority: float = setting(
+        0.9,
+        "Fraction of the base's acceleration limits the plans may use (the rest is left to "
+        "the feedback).",
+        low=0.1,
+        high=1.0,
+        rebuild=True,
+    )
+    limits_between_nodes: bool = setting(
+        True,
+        "Enforce the acceleration limits at the check points too, so plans stay trackable.",
+        rebuild=True,
+    )
+    verify_integration: bool = setting(
+        False, "Also re-integrate each plan with CVODES (adds a few ms per solve)."
+    )
+    state_limit_factor: float = setting(
+        1.5,
+        "A state estimate faster than this multiple of the vehicle's speed or yaw-rate limit "
+        "(plus 0.1) is a fault and ignored, like stale odometry.",
+        low=1.0,
+        high=10.0,
+    )
+    tracker: TrackerConfig = setting(
+        description="Obstacle tracker settings.", factory=TrackerConfig
     )
 
     def __post_init__(self) -> None:
@@ -235,54 +276,21 @@ class PlannerConfig:
 
     def validate(self) -> None:
         """Raise ``ValueError`` naming the first invalid field."""
-        if self.objective not in OBJECTIVES:
-            raise ValueError(
-                f"objective: must be one of {', '.join(OBJECTIVES)}, got {self.objective!r}"
-            )
-        check_integer("nodes", self.nodes, 2, 200)
-        check_integer("slots", self.slots, 0, 64)
-        if self.check_points is not None:
-            check_integer("check_points", self.check_points, 0)
-        positive = (
-            "replan_period",
-            "solve_budget",
-            "horizon",
-            "max_free_time",
-            "goal_tolerance",
-            "yaw_tolerance",
-            "deviation_threshold",
-            "route_resolution",
-            "sensing_range",
-        )
-        non_negative = (
-            "w_effort",
-            "w_clearance",
-            "margin",
-            "w_terminal",
-            "final_approach",
-            "k_along",
-            "track_gain",
-            "track_bandwidth",
-            "track_damping",
-            "command_latency",
-            "feedforward_lead",
-        )
-        for name in positive + non_negative:
-            check_number(
-                name,
-                getattr(self, name),
-                0.0,
-                strict=name in positive,
-                finite=name != "sensing_range",
-            )
-        check_number("control_authority", self.control_authority, 0.1, 1.0)
-        if not isinstance(self.tracker, TrackerConfig):
-            raise ValueError("tracker: must be a TrackerConfig")
+        validate_settings(self)
 
     @classmethod
     def field_names(cls) -> List[str]:
         """List the configurable scalar fields (``tracker`` excluded)."""
         return [f.name for f in fields(cls) if f.name != "tracker"]
+
+    @classmethod
+    def rebuild_fields(cls) -> List[str]:
+        """Fields whose change needs the NLP rebuilt."""
+        return [f.name for f in fields(cls) if spec_of(f) is not None and spec_of(f).rebuild]
+
+    def rebuild_key(self) -> Tuple[object, ...]:
+        """Return the values of the fields that shape the NLP (equal keys share one NLP)."""
+        return tuple(getattr(self, name) for name in self.rebuild_fields())
 
     def problem_config(self) -> UGVProblemConfig:
         """Return the optimiser settings these planner settings imply."""
@@ -303,7 +311,13 @@ class PlannerConfig:
 # ---------------------------------------------------------------------------- plans
 @dataclass
 class TimedPlan:
-    """A trajectory that starts at absolute time ``t0``: an optimal solution or a brake profile."""
+    """
+    A trajectory that starts at absolute time ``t0``.
+
+    ``kind`` is ``optimal`` (a verified solution; ``mode`` ``goal`` or ``horizon``), ``brake``
+    (a straight stop) or ``evade`` (an evasive manoeuvre). ``clearance`` is the predicted
+    minimum clearance of a fallback over its look-ahead (nan for optimal plans).
+    """
 
     t0: float
     kind: str
@@ -311,6 +325,12 @@ class TimedPlan:
     evaluate_fn: Callable[[FloatArray], FloatArray]
     solution: Optional[UGVSolution] = None
     mode: str = ""
+    clearance: float = math.nan
+
+    @property
+    def is_fallback(self) -> bool:
+        """Return True for a stop or an evasion."""
+        return self.kind in ("brake", "evade")
 
     @property
     def t_end(self) -> float:
@@ -348,19 +368,20 @@ def brake_plan(
     workspace: Optional[Workspace] = None,
 ) -> TimedPlan:
     """
-    Return the safest fallback from ``x0``: a maximum-deceleration stop, or an evasive move.
+    Return the safest fallback from ``x0``: a straight stop, or an evasive manoeuvre.
 
-    Stops first: yaw rates 0 and +-50 % / 100 % of the limit, each held while braking (reached
-    at the yaw-acceleration limit) and released once stopped. Each is checked against
-    ``obstacles`` (described at ``t0``) until the stop and then ``FALLBACK_LOOKAHEAD`` seconds
-    standing still, since a stopped vehicle can still be run into. The stop with the largest
-    minimum clearance is taken when that clearance is at least ``margin``; ties keep straight.
+    The brake is a straight stop: speed and yaw rate both ramp to zero at the acceleration
+    limits, so neither ever grows. It is checked against ``obstacles`` (described at ``t0``)
+    until the stop and then ``FALLBACK_LOOKAHEAD`` seconds standing still, since a stopped
+    vehicle can still be run into. When it keeps ``margin``, it is the plan (kind ``brake``).
 
-    Otherwise (a mover heading for where the vehicle would stand) evasive moves are tried too:
-    each speed of ``EVADE_SPEEDS`` (fractions of the limit; reverse only if the vehicle may)
-    with each yaw rate, held for ``EVADE_HOLD`` seconds and then braked to a stop, kept inside
-    ``workspace``. The candidate with the largest minimum clearance over the same look-ahead
-    wins; the plan's mode says which (``brake`` or ``evade``).
+    Otherwise (a mover heading for where the vehicle would stand, or a stop that ends in an
+    obstacle) evasive manoeuvres are tried: stops turning at +-50 % / 100 % of the yaw-rate
+    limit, and each speed of ``EVADE_SPEEDS`` (fractions of the limit; reverse only if the
+    vehicle may) with each yaw rate, held for ``EVADE_HOLD`` seconds and then braked to a stop,
+    kept inside ``workspace``. The one with the largest minimum clearance over the same
+    look-ahead is taken (kind ``evade``) when it beats the straight stop; otherwise the straight
+    stop is the least-bad manoeuvre.
     """
     obstacles = list(obstacles)
     lookahead = FALLBACK_LOOKAHEAD
@@ -372,15 +393,18 @@ def brake_plan(
             return math.inf
         return float(surface_clearance(states, times, obstacles, vehicle.radius).min())
 
-    best: Optional[Tuple[float, FloatArray, FloatArray, str]] = None
-    for fraction in (0.0, 0.5, -0.5, 1.0, -1.0):
-        times, states = _brake_profile(x0, vehicle, fraction * vehicle.omega_max, step)
-        times, states = _hold_still(times, states, lookahead, 5 * step)
-        clear = clearance(times, states)
-        if best is None or clear > best[0] + 1e-3:
-            best = (clear, times, states, "brake")
-    assert best is not None
+    times, states = _brake_profile(x0, vehicle, 0.0, step)
+    times, states = _hold_still(times, states, lookahead, 5 * step)
+    best: Tuple[float, FloatArray, FloatArray, str] = (
+        clearance(times, states), times, states, "brake"
+    )
     if best[0] < margin:
+        for fraction in (0.5, -0.5, 1.0, -1.0):
+            times, states = _brake_profile(x0, vehicle, fraction * vehicle.omega_max, step)
+            times, states = _hold_still(times, states, lookahead, 5 * step)
+            clear = clearance(times, states)
+            if clear > best[0] + 1e-3:
+                best = (clear, times, states, "evade")
         for speed in EVADE_SPEEDS:
             v_target = float(np.clip(speed * vehicle.v_max, vehicle.speed_min, vehicle.v_max))
             if speed < 0 and v_target >= 0.0:
@@ -393,12 +417,12 @@ def brake_plan(
                 clear = clearance(times, states)
                 if clear > best[0] + 1e-3:
                     best = (clear, times, states, "evade")
-    _, times, states, mode = best
+    clear, times, states, kind = best
 
     def evaluate(rel: FloatArray) -> FloatArray:
         return np.stack([np.interp(rel, times, states[:, i]) for i in range(5)], axis=-1)
 
-    return TimedPlan(t0, "brake", float(times[-1]), evaluate, None, mode)
+    return TimedPlan(t0, kind, float(times[-1]), evaluate, None, "", clear)
 
 
 def _brake_profile(
@@ -455,7 +479,112 @@ def _hold_still(
     return np.concatenate([times, extra]), np.vstack([states, still])
 
 
-# ---------------------------------------------------------------------------- the planner
+def build_optimizer(vehicle: VehicleParams, config: PlannerConfig) -> UGVTrajectoryOptimizer:
+    """
+    Build the NLP for ``config``, on the base's limits scaled by the control authority.
+
+    Pure: it touches no planner, so it can run in a background thread while the current
+    optimizer keeps planning (:meth:`RecedingHorizonPlanner.reconfigure` then adopts it).
+    """
+    limits = replace(
+        vehicle,
+        accel_max=vehicle.accel_max * config.control_authority,
+        alpha_max=vehicle.alpha_max * config.control_authority,
+    )
+    optimizer = UGVTrajectoryOptimizer(limits, config.problem_config())
+    optimizer.ocp.prepare()
+    return optimizer
+
+
+def _no_faster(value: float, last: float) -> float:
+    """``value`` limited to the magnitude (and sign) of ``last``: a stop never speeds up."""
+    if value * last <= 0.0:
+        return 0.0
+    return math.copysign(min(abs(value), abs(last)), value)
+
+
+# ---------------------------------------------------------------------------- snapshots
+@dataclass(frozen=True)
+class PlannerSnapshot:
+    """
+    What the planner knows after an update, frozen, for readers in other threads.
+
+    The planning thread owns the planner; the ROS node's executor callbacks (goal checks,
+    diagnostics, markers) read only the latest snapshot, which is replaced as a whole.
+
+    Attributes
+    ----------
+    t : float
+        Clock time of the update.
+    goal : Goal, optional
+        The goal.
+    reached : bool
+        Goal reached (within the tolerances, at rest).
+    plan : TimedPlan, optional
+        The plan in use (or about to take over), None when standing still.
+    obstacles : tuple of CircleObstacle
+        Every track predicted at ``t`` (inflated).
+    min_predicted_clearance : float
+        Smallest predicted clearance of ``plan`` from ``t`` on (nan without plan or tracks).
+    tracker : dict
+        The tracker's counters (clamped, dropped, duplicate, over-capacity observations).
+    rejected_states : dict
+        State estimates ignored, by cause (non-finite, stale, implausible, backwards).
+    stats : dict
+        :meth:`PlannerStats.metrics` plus the last solve (``solve_ms_last``,
+        ``iterations``, ``solver_status``, ``last_usable``).
+    tracks : int
+        Number of tracks.
+
+    """
+
+    t: float = -math.inf
+    goal: Optional[Goal] = None
+    reached: bool = False
+    plan: Optional[TimedPlan] = None
+    obstacles: Tuple[CircleObstacle, ...] = ()
+    min_predicted_clearance: float = math.nan
+    tracker: Dict[str, int] = field(default_factory=dict)
+    rejected_states: Dict[str, int] = field(default_factory=dict)
+    stats: Dict[str, object] = field(default_factory=dict)
+    tracks: int = 0
+
+    @property
+    def static_obstacles(self) -> Tuple[CircleObstacle, ...]:
+        """Return the obstacles that do not move."""
+        return tuple(o for o in self.obstacles if not o.moving)
+
+
+#: Bound on the route grid of the planner (cells): about 50 MB while it is built.
+MAX_ROUTE_CELLS = 250_000
+#: Leaving the goal by this multiple of the tolerances un-latches "reached".
+REACHED_HYSTERESIS = 2.0
+
+
+def check_planner_setup(
+    config: PlannerConfig, vehicle: VehicleParams, workspace: Workspace
+) -> None:
+    """
+    Reject settings whose memory or build cost would exceed the stated bounds.
+
+    The route grid must have at most ``MAX_ROUTE_CELLS`` cells over the workspace, and the NLP
+    must stay within :data:`~ugv_ps_planner.ugv_problem.MAX_NLP_VARIABLES` variables and
+    :data:`~ugv_ps_planner.ugv_problem.MAX_NLP_CONSTRAINTS` constraints. Raises ``ValueError``
+    with the numbers and what to change.
+    """
+    cells = GridRouter.cell_count(workspace, config.route_resolution)
+    if cells > MAX_ROUTE_CELLS:
+        width = workspace.x_max - workspace.x_min
+        height = workspace.y_max - workspace.y_min
+        finest = math.sqrt(width * height / MAX_ROUTE_CELLS)
+        raise ValueError(
+            f"route_resolution: {config.route_resolution:g} m gives {cells:,} route cells over "
+            f"the {width:g} x {height:g} m workspace, above the bound of {MAX_ROUTE_CELLS:,} "
+            f"(about 50 MB); use route_resolution >= {finest:.2f} or a smaller workspace"
+        )
+    check_nlp_size(config.problem_config())
+
+
 class RecedingHorizonPlanner:
     """
     The receding-horizon PS planner (see the module docstring for the policy).
@@ -483,13 +612,10 @@ class RecedingHorizonPlanner:
         self.config = config or PlannerConfig()
         self.config.validate()
         self.workspace = workspace or Workspace()
-        self.optimizer = self._build_optimizer(self.config)
+        check_planner_setup(self.config, self.vehicle, self.workspace)
+        self.optimizer = build_optimizer(self.vehicle, self.config)
         self.tracker = ObstacleTracker(self.config.tracker)
-        self.router = GridRouter(
-            self.workspace,
-            self.config.route_resolution,
-            self.vehicle.radius + self.config.margin + 0.1,
-        )
+        self.router = self._make_router(self.config)
         self.stats = PlannerStats()
         self.goal: Optional[Goal] = None
         self._swap = threading.Lock()
@@ -503,40 +629,47 @@ class RecedingHorizonPlanner:
         self._reached = False
         self._route: Optional[Route] = None
         self._route_key: Optional[Tuple] = None
+        self._last_command = (0.0, 0.0)
+        self._predicted: Tuple[float, List[CircleObstacle]] = (math.nan, [])
+        self.rejected_states: Dict[str, int] = {}
+        self.snapshot = PlannerSnapshot()
         self.late_solves = 0
 
-    def _build_optimizer(self, config: PlannerConfig) -> UGVTrajectoryOptimizer:
-        """Build the NLP for ``config``, on the base's limits scaled by the control authority."""
-        veh = self.vehicle
-        limits = replace(
-            veh,
-            accel_max=veh.accel_max * config.control_authority,
-            alpha_max=veh.alpha_max * config.control_authority,
-        )
-        optimizer = UGVTrajectoryOptimizer(limits, config.problem_config())
-        optimizer.ocp.prepare()
-        return optimizer
-
-    # ------------------------------------------------------------------ inputs
-    def reconfigure(self, config: PlannerConfig) -> None:
-        """Apply new settings; rebuilds the NLP when a structural field changed."""
-        config.validate()
-        rebuild = any(
-            getattr(config, f) != getattr(self.config, f) for f in PlannerConfig.STRUCTURAL
-        )
-        self.config = config
-        self.tracker.config = config.tracker
-        self.router = GridRouter(
+    def _make_router(self, config: PlannerConfig) -> GridRouter:
+        """Return the grid router for ``config`` (clearance: radius + margin + 0.1 m)."""
+        return GridRouter(
             self.workspace, config.route_resolution, self.vehicle.radius + config.margin + 0.1
         )
+
+    # ------------------------------------------------------------------ inputs
+    def needs_rebuild(self, config: PlannerConfig) -> bool:
+        """Whether applying ``config`` needs a new NLP (see :func:`build_optimizer`)."""
+        return config.rebuild_key() != self.config.rebuild_key()
+
+    def reconfigure(
+        self, config: PlannerConfig, optimizer: Optional[UGVTrajectoryOptimizer] = None
+    ) -> None:
+        """
+        Apply new settings; every field takes effect.
+
+        A change of a ``rebuild`` field needs a new NLP: pass one built beforehand with
+        :func:`build_optimizer` (the ROS node builds it in a background thread while this
+        planner keeps planning), or it is built here.
+        """
+        config.validate()
+        check_planner_setup(config, self.vehicle, self.workspace)
+        rebuild = self.needs_rebuild(config)
+        self.config = config
+        self.tracker.config = config.tracker
+        self.router = self._make_router(config)
         self._route_key = None
         if rebuild:
-            self.optimizer = self._build_optimizer(config)
+            self.optimizer = optimizer or build_optimizer(self.vehicle, config)
             self.last_solution = None
         else:
-            self.optimizer.config.margin = config.margin
-            self.optimizer.config.w_effort = config.w_effort
-            self.optimizer.config.w_clearance = config.w_clearance
+            problem = config.problem_config()
+            for name in ("margin", "w_effort", "w_clearance", "verify_integration"):
+                setattr(self.optimizer.config, name, getattr(problem, name))
 
     def set_goal(self, goal: Goal, now: float) -> None:
         """Set or change the goal; the next :meth:`update` replans at once."""
@@ -555,10 +688,38 @@ class RecedingHorizonPlanner:
         self.last_solution = None
         self._reached = False
 
+    def forget(self, ident: str) -> None:
+        """Forget one obstacle track (and its duplicate twins), e.g. on a DELETE marker."""
+        self.tracker.remove(ident)
+
+    def forget_all(self) -> None:
+        """Forget every obstacle track (a DELETEALL marker)."""
+        self.tracker.reset()
+
     @property
     def goal_reached(self) -> bool:
-        """Return True once the goal tolerances were met (until a new goal)."""
+        """Return True once inside the goal tolerances at rest (until a new goal or a push)."""
         return self._reached
+
+    def observe(self, observations: Sequence[ObstacleObservation], now: float) -> List[str]:
+        """
+        Ingest obstacle observations without a state estimate (e.g. while odometry is stale).
+
+        Returns the identities of new tracks; the snapshot is renewed.
+        """
+        created = self._ingest(observations, now)
+        self._take_snapshot(now)
+        return created
+
+    def _ingest(self, observations: Sequence[ObstacleObservation], now: float) -> List[str]:
+        """Feed valid observations within the sensing range to the tracker; new identities."""
+        origin = (self.state.x, self.state.y) if self.state is not None else None
+        seen = [o for o in observations if o.is_valid()]
+        if math.isfinite(self.config.sensing_range) and origin is not None:
+            seen = in_sensing_range(seen, origin[0], origin[1], self.config.sensing_range)
+        created = self.tracker.update(seen, now, origin)
+        self._predicted = (math.nan, [])
+        return created
 
     def update(
         self, state: StateEstimate, observations: Sequence[ObstacleObservation], now: float
@@ -566,46 +727,71 @@ class RecedingHorizonPlanner:
         """
         Ingest the latest estimate and observations; replan when due or on an event.
 
-        An estimate stamped more than ``MAX_STATE_AGE`` seconds away from ``now`` (a stale or a
-        future stamp, i.e. a clock mismatch) is ignored, as a non-finite one is.
+        An estimate is ignored (and counted in :attr:`rejected_states`) when it is non-finite,
+        stamped more than ``MAX_STATE_AGE`` seconds from ``now``, older than the last one, or
+        faster than the vehicle can be (``state_limit_factor``). Observations are still
+        ingested. A vehicle without a goal, or parked at it, is still protected: if standing
+        still would be run into, it evades.
         """
-        if not state.is_finite() or abs(now - state.t) > MAX_STATE_AGE:
-            return
-        self.state = state
-        seen = [o for o in observations if o.is_valid()]
-        if math.isfinite(self.config.sensing_range):
-            seen = in_sensing_range(seen, state.x, state.y, self.config.sensing_range)
-        created = self.tracker.update(seen, now)
-        self.tracker.prune(now)
-        self._activate_pending(now)
-        if self.goal is None or self._reached:
-            return
-        if self._at_goal(state):
-            self._reached = True
-            self._set_plans(None, None)
-            self.last_solution = None
-            return
-        reason = self._replan_reason(now, created)
+        reason = self._state_fault(state, now)
         if reason:
-            self._replan(now, reason)
+            self.rejected_states[reason] = self.rejected_states.get(reason, 0) + 1
+        else:
+            self.state = state
+        created = self._ingest(observations, now)
+        self._activate_pending(now)
+        if self.state is None or reason:
+            self._take_snapshot(now)
+            return
+        if self.goal is not None:
+            self._update_reached(state)
+        if self.goal is None or self._reached:
+            self._protect_parked(now)
+        else:
+            why = self._replan_reason(now, created)
+            if why:
+                self._replan(now, why)
+        self._take_snapshot(now)
+
+    def _state_fault(self, state: StateEstimate, now: float) -> str:
+        """Why a state estimate cannot be used, or an empty string."""
+        if not state.is_finite():
+            return "non_finite"
+        if abs(now - state.t) > MAX_STATE_AGE:
+            return "stale_or_future"
+        if self.state is not None and state.t < self.state.t:
+            return "backwards"
+        if not self.vehicle.plausible(state.v, state.omega, self.config.state_limit_factor):
+            return "implausible"
+        return ""
 
     # ------------------------------------------------------------------ outputs
     def command(self, state: StateEstimate, now: float) -> Tuple[float, float]:
-        """Return the ``(v, omega)`` command at ``now``: plan feed-forward + tracking feedback."""
+        """
+        Return the ``(v, omega)`` command at ``now``: plan feed-forward + tracking feedback.
+
+        Zero without a plan. A stop (kind ``brake``) never commands more speed or yaw rate than
+        the last command did, whatever the estimate says.
+        """
         plan = self._activate_pending(now)
-        if self.goal is None or self._reached or plan is None:
+        if plan is None:
+            self._last_command = (0.0, 0.0)
             return 0.0, 0.0
         # Lead the reference by the actuation delay, so the base arrives where the plan is.
         ref = plan.state(now + self.config.command_latency + self.config.feedforward_lead)
-        if plan.kind == "brake" or not state.is_finite():
+        if plan.is_fallback or not state.is_finite():
             v, w = float(ref[3]), float(ref[4])
         else:
             v, w = self._track(ref, state)
         veh = self.vehicle
         v = float(np.clip(v, veh.speed_min, veh.v_max))
         w = float(np.clip(w, -veh.omega_max, veh.omega_max))
+        if plan.kind == "brake":
+            v = _no_faster(v, self._last_command[0])
+            w = _no_faster(w, self._last_command[1])
         if not (math.isfinite(v) and math.isfinite(w)):
-            return 0.0, 0.0
+            v, w = 0.0, 0.0
+        self._last_command = (v, w)
         return v, w
 
     def plan_samples(self, now: float, count: int = 40) -> Optional[FloatArray]:
@@ -622,7 +808,7 @@ class RecedingHorizonPlanner:
         Switch to the pending plan once its start time has come; return the active plan.
 
         The switch is under a lock because :meth:`command` may run in another thread than
-        :meth:`update` (the ROS node's control and planning callback groups).
+        :meth:`update` (the ROS node's control callbacks and its planning thread).
         """
         with self._swap:
             pending = self.pending
@@ -637,14 +823,107 @@ class RecedingHorizonPlanner:
             self.plan = plan
             self.pending = pending
 
-    def _at_goal(self, state: StateEstimate) -> bool:
-        """Goal tolerances on position and heading."""
-        assert self.goal is not None
-        close = (
-            math.hypot(state.x - self.goal.x, state.y - self.goal.y) <= self.config.goal_tolerance
+    def _predict_now(self, now: float) -> List[CircleObstacle]:
+        """Every track predicted at ``now`` (inflated), computed once per clock value."""
+        if self._predicted[0] != now:
+            self._predicted = (now, self.tracker.predict(now))
+        return self._predicted[1]
+
+    def _take_snapshot(self, now: float) -> None:
+        """Publish what the planner knows now as one frozen object (see PlannerSnapshot)."""
+        plan = self.pending or self.plan
+        obstacles = self._predict_now(now)
+        clearance = math.nan
+        if plan is not None and obstacles:
+            times, states = plan.samples(now, 50)
+            clearance = float(
+                surface_clearance(states, times - now, obstacles, self.vehicle.radius).min()
+            )
+        stats: Dict[str, object] = self.stats.metrics()
+        last = self.last_result
+        stats.update(
+            solve_ms_last=self.stats.solve_times[-1] * 1e3 if self.stats.solve_times else math.nan,
+            iterations=last.iterations if last is not None else 0,
+            solver_status=last.status if last is not None else "none",
+            last_usable=last.usable if last is not None else True,
         )
-        aligned = abs(float(wrap_angle(state.yaw - self.goal.yaw))) <= self.config.yaw_tolerance
-        return close and aligned
+        self.snapshot = PlannerSnapshot(
+            now,
+            self.goal,
+            self._reached,
+            plan,
+            tuple(obstacles),
+            clearance,
+            self.tracker.counters.as_dict(),
+            dict(self.rejected_states),
+            stats,
+            len(self.tracker.tracks),
+        )
+
+    def _at_goal(self, state: StateEstimate, scale: float = 1.0) -> bool:
+        """Goal tolerances (times ``scale``) on position and heading."""
+        assert self.goal is not None
+        cfg = self.config
+        close = math.hypot(state.x - self.goal.x, state.y - self.goal.y) <= scale * (
+            cfg.goal_tolerance
+        )
+        error = abs(float(wrap_angle(state.yaw - self.goal.yaw)))
+        return close and error <= scale * cfg.yaw_tolerance
+
+    def _update_reached(self, state: StateEstimate) -> None:
+        """
+        Latch "reached" inside the tolerances at rest; un-latch when pushed well off the goal.
+
+        Passing through the tolerances at speed is not arriving: the plan goes on (and the
+        vehicle comes back). A vehicle that reached the goal and was then moved off it (an
+        evasion, a push) by more than ``REACHED_HYSTERESIS`` times the tolerances goes back.
+        """
+        cfg = self.config
+        if not self._reached:
+            at_rest = abs(state.v) <= cfg.rest_speed and abs(state.omega) <= cfg.rest_yaw_rate
+            if self._at_goal(state) and at_rest:
+                self._reached = True
+                self._set_plans(None, None)
+                self.last_solution = None
+        elif not self._at_goal(state, REACHED_HYSTERESIS) and not self._plan_is_fallback():
+            self._reached = False
+            self.stats.count_reason("left_goal")
+
+    def _plan_is_fallback(self) -> bool:
+        """Whether a stop or an evasion is in progress."""
+        current = self.pending or self.plan
+        return current is not None and current.is_fallback
+
+    def _protect_parked(self, now: float) -> None:
+        """
+        Keep a stopped vehicle (no goal, or at the goal) from being run into.
+
+        While it stands still (no manoeuvre in progress), standing for ``FALLBACK_LOOKAHEAD``
+        seconds is checked against the predicted obstacles; when that would come within the
+        margin, the fallback manoeuvre is started (an evasion when it beats staying put).
+        """
+        assert self.state is not None
+        current = self.pending or self.plan
+        if current is not None and now < current.t_end:
+            return
+        if current is not None:
+            self._set_plans(None, None)
+        obstacles = self._predict_now(now)
+        if not obstacles:
+            return
+        x = self.state.vector()
+        times = np.linspace(0.0, FALLBACK_LOOKAHEAD, 31)
+        still = np.repeat(x[None, :], times.size, axis=0)
+        clearance = float(surface_clearance(still, times, obstacles, self.vehicle.radius).min())
+        if clearance >= self.config.margin:
+            return
+        plan = brake_plan(
+            x, now, self.vehicle, obstacles, margin=self.config.margin, workspace=self.workspace
+        )
+        if plan.kind == "evade":
+            self.stats.count_reason("parked_threat")
+            self.stats.evasions += 1
+            self._set_plans(plan, None)
 
     def _replan_reason(self, now: float, created: List[str]) -> str:
         """Why a replan is due now, or an empty string."""
@@ -675,7 +954,7 @@ class RecedingHorizonPlanner:
         if now - self.last_replan >= self.config.replan_period:
             remaining = current.t_end - now
             if (
-                current.kind == "brake"
+                current.is_fallback
                 or current.mode == "horizon"
                 or remaining > self.config.final_approach
             ):
@@ -720,7 +999,7 @@ class RecedingHorizonPlanner:
         if obstacles is None:
             if not self.tracker.tracks:
                 return math.inf
-            obstacles = self.tracker.predict(now)
+            obstacles = self._predict_now(now)
         if not obstacles:
             return math.inf
         count = int(min(max(10.0 * (plan.t_end - now), 20), 400))
@@ -1023,14 +1302,17 @@ class RecedingHorizonPlanner:
             if hit - now > stop_time + BRAKE_RESERVE:
                 return
         x_now = self._predict_start(now) if self.state.t < now else self.state.vector()
-        obstacles = self.tracker.predict(now)
         plan = brake_plan(
-            x_now, now, self.vehicle, obstacles, margin=self.config.margin,
+            x_now,
+            now,
+            self.vehicle,
+            self._predict_now(now),
+            margin=self.config.margin,
             workspace=self.workspace,
         )
         self._set_plans(plan, None)
         self.stats.brakes += 1
-        if plan.mode == "evade":
+        if plan.kind == "evade":
             self.stats.evasions += 1
 
     def _track(self, ref: FloatArray, state: StateEstimate) -> Tuple[float, float]:

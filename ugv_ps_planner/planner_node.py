@@ -28,21 +28,25 @@ Topics (relative names, so they follow the node's namespace):
   ``cmd_vel`` (geometry_msgs/Twist, or TwistStamped with ``cmd_vel_stamped: true``),
   ``~/predicted_obstacles`` (MarkerArray) and ``/diagnostics`` (diagnostic_msgs/DiagnosticArray).
 
-Threads: solves (up to ``solve_budget`` in IPOPT, mostly with the GIL released) run in a
-planning thread of the node's own, woken by each accepted odometry message (so a plan starts
-from the freshest estimate) and by a planning timer in its own callback group; the executor's
-callbacks (subscriptions, the ``cmd_vel`` timer, diagnostics) never block, so commands keep
-flowing at ``control_rate`` during a solve under any executor. ``planner_node`` spins a
+Threads: the planner belongs to a planning thread of the node's own, woken by each accepted
+odometry message and by a planning timer. The executor's callbacks never touch planner state:
+they put inputs into the obstacle inbox or under the node's lock, ask the planner for the
+command (which only reads the current plan, under its lock), and read the planner's latest
+frozen :class:`~ugv_ps_planner.planner.PlannerSnapshot` for goal checks, markers and
+diagnostics. A parameter change that needs a new NLP is built in a builder thread while the
+current planner keeps planning, and adopted when ready. ``planner_node`` spins a
 SingleThreadedExecutor: rclpy 7.1's MultiThreadedExecutor busy-waits on queued callbacks
-(rclpy issue #1452) and made the ``cmd_vel`` period irregular (p99 2.7x nominal against 1.07x).
-Only the planning thread changes the planner; the other callbacks only read its current plan.
-All times come from the node clock (``use_sim_time`` works).
+(rclpy issue #1452) and made the ``cmd_vel`` period irregular.
 
-Safety: stale odometry (older than ``odom_timeout``) gives a zero command and a diagnostic;
-messages with NaN/inf, zero quaternions or a foreign frame are dropped with a throttled warning
-and counted; a goal outside the bounds or inside an obstacle is rejected; solver failures fall
-back as the planner does; a reached goal gives a zero command and an empty path; shutdown
-(Ctrl-C, SIGTERM) publishes a zero command before exiting. No callback lets an exception out.
+Time: all times come from the node clock (``use_sim_time`` works; it is read-only after
+start-up). A watchdog on the steady clock publishes zero commands whenever the node clock stops
+driving the control timer (simulated time without a ``/clock``), so the base is never left
+with its last command.
+
+Safety: every input fault (stale, future, backwards or physically impossible odometry; an
+obstacle array too large to decode; NaN/inf, zero quaternions or a foreign frame) is dropped,
+counted in ``dropped_messages`` and warned about (throttled); the inputs it leaves the planner
+without stop the vehicle. No callback lets an exception out.
 """
 
 from __future__ import annotations
@@ -50,111 +54,131 @@ from __future__ import annotations
 import collections
 from dataclasses import dataclass, replace
 import math
-import signal
 import sys
 import threading
 import time
-from typing import Any, Callable, Deque, Dict, List, Optional, Sequence, Tuple
+from typing import Any, Deque, Dict, List, Optional, Sequence, Tuple
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from geometry_msgs.msg import PoseStamped, Twist, TwistStamped
 from nav_msgs.msg import Odometry, Path
 import numpy as np
-from rcl_interfaces.msg import SetParametersResult
-import rclpy
+from rcl_interfaces.msg import ParameterDescriptor, ParameterType, SetParametersResult
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
-from rclpy.exceptions import ParameterException
-from rclpy.executors import Executor, ExternalShutdownException, SingleThreadedExecutor
+from rclpy.clock import Clock, ClockType
+from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import qos_profile_sensor_data
 from visualization_msgs.msg import MarkerArray
 
 from . import conversions as conv
-from .interfaces import ObstacleObservation, StateEstimate
+from .interfaces import StateEstimate
 from .model import VehicleParams
-from .obstacles import surface_clearance, TrackerConfig
-from .planner import PlannerConfig, RecedingHorizonPlanner
-from .ros_params import descriptor, ParamSpec, specs_for, to_field
-from .ugv_problem import Goal, Workspace
-from .validation import check_integer, check_number
+from .node_runtime import run_node, Throttle, warn_unknown_overrides
+from .obstacle_inbox import ObstacleInbox
+from .obstacles import TrackerConfig
+from .planner import (
+    build_optimizer,
+    check_planner_setup,
+    PlannerConfig,
+    PlannerSnapshot,
+    RecedingHorizonPlanner,
+)
+from .ros_params import descriptor, group_values, ParamSpec, render_parameter_file, specs_for
+from .settings import setting, validate_settings
+from .ugv_problem import Goal, UGVTrajectoryOptimizer, Workspace
 
 
 @dataclass
 class NodeConfig:
-    """
-    Node-level settings.
+    """Node-level settings (see the field metadata)."""
 
-    Attributes
-    ----------
-    control_rate : float
-        Rate of ``cmd_vel`` and of the planning loop, Hz.
-    odom_timeout : float
-        Odometry older than this stops the vehicle, s.
-    cmd_vel_stamped : bool
-        Publish geometry_msgs/TwistStamped instead of Twist.
-    base_frame : str
-        frame_id of TwistStamped commands.
-    plan_points : int
-        Poses in each published Path.
-    diagnostics_period : float
-        Period of /diagnostics, s.
-    prediction_display : float
-        How far ahead ~/predicted_obstacles shows each obstacle's predicted motion, s.
-    warn_period : float
-        Shortest interval between two warnings of the same kind, s.
-    planning_frame : str
-        Frame of odometry, goals and obstacles; empty: the first odometry message's frame.
-        Odometry in any other frame is dropped.
-
-    """
-
-    control_rate: float = 20.0
-    odom_timeout: float = 0.5
-    cmd_vel_stamped: bool = False
-    base_frame: str = "base_link"
-    plan_points: int = 60
-    diagnostics_period: float = 1.0
-    prediction_display: float = 3.0
-    warn_period: float = 2.0
-    planning_frame: str = ""
+    control_rate: float = setting(
+        20.0, "Rate of cmd_vel and of the planning loop, Hz.", low=1.0, high=200.0,
+        read_only=True,
+    )
+    odom_timeout: float = setting(
+        0.5,
+        "Odometry older than this (node clock) stops the vehicle; stamps further from the "
+        "clock are dropped, s.",
+        low=0.01,
+        high=10.0,
+    )
+    cmd_vel_stamped: bool = setting(
+        False, "Publish geometry_msgs/TwistStamped instead of Twist.", read_only=True
+    )
+    base_frame: str = setting("base_link", "frame_id of TwistStamped commands.", read_only=True)
+    plan_points: int = setting(60, "Poses in each published Path.", low=2, high=1000)
+    diagnostics_period: float = setting(
+        1.0, "Period of /diagnostics, s.", low=0.05, high=60.0
+    )
+    prediction_display: float = setting(
+        3.0,
+        "How far ahead ~/predicted_obstacles shows each obstacle's predicted motion, s.",
+        low=0.0,
+        high=60.0,
+    )
+    warn_period: float = setting(
+        2.0, "Shortest interval between two warnings of the same kind, s.", low=0.01, high=600.0
+    )
+    planning_frame: str = setting(
+        "",
+        "Frame of odometry, goals and obstacles; empty: the first odometry message's frame.",
+        read_only=True,
+    )
+    max_markers: int = setting(
+        200,
+        "Obstacle markers kept per array (the nearest to the vehicle); the rest are dropped "
+        "and counted.",
+        low=1,
+        high=4096,
+    )
+    max_array_markers: int = setting(
+        400,
+        "Obstacle arrays with more markers are refused before decoding (about 48 us of "
+        "blocked executor per marker); the vehicle then stops for tracker.timeout.",
+        low=1,
+        high=100000,
+    )
 
     def __post_init__(self) -> None:
-        for name in (
-            "control_rate",
-            "odom_timeout",
-            "diagnostics_period",
-            "prediction_display",
-            "warn_period",
-        ):
-            check_number(name, getattr(self, name), 0.0, strict=True)
-        check_integer("plan_points", self.plan_points, 2)
-
-
-#: Parameters that only take effect at start-up.
-READ_ONLY_NODE = ("control_rate", "cmd_vel_stamped", "base_frame", "planning_frame")
+        validate_settings(self)
+        if self.max_markers > self.max_array_markers:
+            raise ValueError(
+                f"max_markers: must not exceed max_array_markers ({self.max_array_markers}), "
+                f"got {self.max_markers}"
+            )
 
 
 def parameter_specs() -> List[ParamSpec]:
     """Every parameter of the node, in declaration order."""
     specs = specs_for(NodeConfig, "node")
-    specs = [replace(s, read_only=s.name in READ_ONLY_NODE) for s in specs]
-    specs += specs_for(PlannerConfig, "planner", skip=("tracker",))
+    specs += specs_for(PlannerConfig, "planner")
     specs += specs_for(TrackerConfig, "tracker", prefix="tracker.")
     vehicle = VehicleParams()
     vspecs = specs_for(VehicleParams, "vehicle", prefix="vehicle.", read_only=True)
-    specs += [replace(s, default=-vehicle.v_max) if s.field == "v_min" else s for s in vspecs]
+    vspecs += [
+        ParamSpec("vehicle.v_min", -vehicle.v_max, "vehicle", "v_min", s.spec, s.kind, True)
+        for s in specs_for(VehicleParams, "vehicle", instance=replace(vehicle, v_min=-1.0))
+        if s.field == "v_min"
+    ]
+    order = [s.name for s in specs_for(VehicleParams, "vehicle", prefix="vehicle.")]
+    order.insert(6, "vehicle.v_min")
+    vspecs.sort(key=lambda s: order.index(s.name))
+    specs += vspecs
     specs += specs_for(Workspace, "bounds", prefix="bounds.", read_only=True)
     return specs
 
 
 PARAMETER_FILE_HEADER = """\
-# Parameters of ugv_ps_planner's planner_node (every declared parameter, with its default).
+# Parameters of ugv_ps_planner's planner_node (every declared parameter, with its default,
+# description and accepted range).
 # Load with:
 #   ros2 run ugv_ps_planner planner_node --ros-args --params-file <share>/config/planner.yaml
 # Read-only parameters (vehicle.*, bounds.*, control_rate, cmd_vel_stamped, base_frame,
-# planning_frame) take effect at start-up; the others can also be changed at runtime (invalid
-# values are rejected).
+# planning_frame, use_sim_time) take effect at start-up; the others can also be changed at
+# runtime (invalid values are rejected with the reason).
 # Generated by `python -m ugv_ps_planner.planner_node --write-params config/planner.yaml`.
 """
 
@@ -170,73 +194,32 @@ GROUP_TITLES = {
 
 def parameter_file() -> str:
     """Render every declared parameter with its default and description as a params file."""
-    lines = [PARAMETER_FILE_HEADER.rstrip("\n"), "/**:", "  ros__parameters:"]
-    group = None
     specs = parameter_specs()
     # The planning frame first: it is the one a user most often has to set.
     specs.sort(key=lambda s: s.name != "planning_frame")
-    for spec in specs:
-        if spec.group != group:
-            group = spec.group
-            lines.append(f"    # --- {GROUP_TITLES[group]}")
-        value = spec.default
-        if isinstance(value, bool):
-            text = "true" if value else "false"
-        elif isinstance(value, str):
-            text = f'"{value}"'
-        elif isinstance(value, float) and math.isinf(value):
-            text = ".inf" if value > 0 else "-.inf"
-        else:
-            text = repr(value)
-        comment = spec.description
-        if len(comment) > 70:
-            comment = comment[:67] + "..."
-        lines.append(f"    {spec.name}: {text}  # {comment}")
-    return "\n".join(lines) + "\n"
+    return render_parameter_file(PARAMETER_FILE_HEADER, specs, GROUP_TITLES)
 
 
 def build_configs(
     values: Dict[str, Any], specs: Sequence[ParamSpec]
 ) -> Tuple[NodeConfig, PlannerConfig, VehicleParams, Workspace]:
-    """Build the settings objects from parameter values; raise ValueError naming a bad one."""
-    groups: Dict[str, Dict[str, Any]] = {
-        "node": {},
-        "planner": {},
-        "tracker": {},
-        "vehicle": {},
-        "bounds": {},
-    }
-    for spec in specs:
-        groups[spec.group][spec.field] = to_field(spec, values[spec.name])
+    """
+    Build the settings objects from parameter values; raise ValueError naming a bad one.
+
+    Besides each field's range, the combinations are checked: the route grid and the NLP must
+    stay within their stated memory and build-time bounds.
+    """
+    groups = group_values(values, specs)
     try:
         node = NodeConfig(**groups["node"])
         tracker = TrackerConfig(**groups["tracker"])
         planner = PlannerConfig(**groups["planner"], tracker=tracker)
         vehicle = VehicleParams(**groups["vehicle"])
         bounds = Workspace(**groups["bounds"])
+        check_planner_setup(planner, vehicle, bounds)
     except (TypeError, ValueError) as exc:
         raise ValueError(str(exc)) from None
-    if not (bounds.x_min < bounds.x_max and bounds.y_min < bounds.y_max):
-        raise ValueError("bounds: x_min < x_max and y_min < y_max are required")
     return node, planner, vehicle, bounds
-
-
-class Throttle:
-    """At most one message per key every ``period`` seconds (wall clock); counts the rest."""
-
-    def __init__(self, period: float) -> None:
-        self.period = period
-        self._last: Dict[str, float] = {}
-        self.counts: Dict[str, int] = {}
-
-    def ready(self, key: str) -> bool:
-        """Count an event of ``key``; True when it may be logged now."""
-        self.counts[key] = self.counts.get(key, 0) + 1
-        now = time.monotonic()
-        if now - self._last.get(key, -math.inf) >= self.period:
-            self._last[key] = now
-            return True
-        return False
 
 
 #: Python thread switch interval in the node's process, s. CasADi takes the GIL back briefly at
@@ -244,6 +227,31 @@ class Throttle:
 #: can wait behind the executor's threads; measured on the seed demo, the solver's median time
 #: in the node dropped from 37 ms to 27 ms with 0.5 ms (15-20 ms without ROS threads at all).
 SWITCH_INTERVAL = 5e-4
+#: The watchdog commands zero when the control timer has not run for this many periods.
+WATCHDOG_PERIODS = 3.0
+
+
+class BackgroundBuild:
+    """One NLP build in a daemon thread; ``result`` is the optimizer, or the exception."""
+
+    def __init__(self, vehicle: VehicleParams, config: PlannerConfig) -> None:
+        self.config = config
+        self.result: Any = None
+        self._thread = threading.Thread(
+            target=self._work, args=(vehicle,), name="ugv_ps_planner.nlp_build", daemon=True
+        )
+        self._thread.start()
+
+    def _work(self, vehicle: VehicleParams) -> None:
+        try:
+            self.result = build_optimizer(vehicle, self.config)
+        except Exception as exc:  # noqa: BLE001 - reported by the node; the old NLP stays
+            self.result = exc
+
+    @property
+    def done(self) -> bool:
+        """Return True once the build has finished (successfully or not)."""
+        return not self._thread.is_alive()
 
 
 class PlannerNode(Node):
@@ -255,6 +263,7 @@ class PlannerNode(Node):
         self._specs = parameter_specs()
         for spec in self._specs:
             self.declare_parameter(spec.name, spec.default, descriptor(spec))
+        self._lock_use_sim_time()
         values = {s.name: self.get_parameter(s.name).value for s in self._specs}
         warn_unknown_overrides(self, [s.name for s in self._specs])
         try:
@@ -265,31 +274,35 @@ class PlannerNode(Node):
             self.get_logger().fatal(f"invalid parameters: {exc}")
             raise
         self.planner = RecedingHorizonPlanner(self.vehicle, planner_config, self.bounds)
+        self.snapshot: PlannerSnapshot = self.planner.snapshot
         self._lock = threading.Lock()
-        self._throttle = Throttle(self.node_config.warn_period)
+        cfg = self.node_config
+        self._throttle = Throttle(cfg.warn_period)
+        self.inbox = ObstacleInbox(
+            self._drop, cfg.max_markers, cfg.max_array_markers, planner_config.tracker.timeout
+        )
         self._state: Optional[StateEstimate] = None
         self._odom_rx = -math.inf
         self._frame = ""
-        self._observations: List[ObstacleObservation] = []
-        self._expiry: Dict[str, float] = {}
-        self._deletes: List[str] = []
-        self._delete_all = False
         self._goal_request: Optional[Goal] = None
         self._goal: Optional[Goal] = None
         self._pending_config: Optional[PlannerConfig] = None
+        self._wanted: Optional[PlannerConfig] = None
+        self._build: Optional[BackgroundBuild] = None
         self._published_plan: Any = None
         self._stale = True
-        self._zero_sent = False
-        self._last_markers = 0.0
+        self._last_markers = -math.inf
+        self._tracker_seen: Dict[str, int] = {}
         self.commands_sent = 0
         self.nonfinite_commands = 0
+        self.watchdog_zeros = 0
         #: Wall times of the last published commands (for the jitter diagnostics).
         self._cmd_times: Deque[float] = collections.deque(maxlen=400)
+        self._last_control_wall = time.monotonic()
         self._closing = False
 
         control = MutuallyExclusiveCallbackGroup()
         planning = MutuallyExclusiveCallbackGroup()
-        cfg = self.node_config
         self.create_subscription(
             Odometry, "odom", self._on_odom, qos_profile_sensor_data, callback_group=control
         )
@@ -297,7 +310,7 @@ class PlannerNode(Node):
             PoseStamped, "goal_pose", self._on_goal, 10, callback_group=control
         )
         self.create_subscription(
-            MarkerArray, "obstacles", self._on_obstacles, 10, callback_group=control
+            MarkerArray, "obstacles", self._on_obstacles, 10, callback_group=control, raw=True
         )
         self._cmd_pub = self.create_publisher(
             TwistStamped if cfg.cmd_vel_stamped else Twist, "cmd_vel", 10
@@ -305,9 +318,16 @@ class PlannerNode(Node):
         self._path_pub = self.create_publisher(Path, "plan", 10)
         self._marker_pub = self.create_publisher(MarkerArray, "~/predicted_obstacles", 10)
         self._diag_pub = self.create_publisher(DiagnosticArray, "/diagnostics", 10)
-        period = 1.0 / cfg.control_rate
-        self.create_timer(period, self._on_control, callback_group=control)
-        self.create_timer(period, self._on_plan, callback_group=planning)
+        self._period = 1.0 / cfg.control_rate
+        self.create_timer(self._period, self._on_control, callback_group=control)
+        self.create_timer(self._period, self._on_plan, callback_group=planning)
+        self.create_timer(
+            self._period,
+            self._on_watchdog,
+            callback_group=control,
+            clock=Clock(clock_type=ClockType.STEADY_TIME),
+        )
+        self._diag_group = control
         self._diag_timer = self.create_timer(
             cfg.diagnostics_period, self._on_diagnostics, callback_group=control
         )
@@ -323,15 +343,35 @@ class PlannerNode(Node):
             f"cmd_vel {'TwistStamped' if cfg.cmd_vel_stamped else 'Twist'}"
         )
 
+    def _lock_use_sim_time(self) -> None:
+        """
+        Make ``use_sim_time`` read-only after start-up.
+
+        Switching the clock at runtime would move every time the planner holds into another
+        time base (and, without a /clock, stop the node clock); set it at start-up instead.
+        """
+        self.set_descriptor(
+            "use_sim_time",
+            ParameterDescriptor(
+                description="Use /clock (set at start-up only).",
+                read_only=True,
+                type=ParameterType.PARAMETER_BOOL,
+            ),
+        )
+
     # ------------------------------------------------------------------ helpers
     def now(self) -> float:
         """Node-clock time in seconds."""
         return self.get_clock().now().nanoseconds * 1e-9
 
-    def _warn(self, key: str, text: str) -> None:
+    def _warn(self, key: str, text: str, count: int = 1) -> None:
         """Log a throttled warning (every occurrence is counted)."""
-        if self._throttle.ready(key):
+        if self._throttle.ready(key, count):
             self.get_logger().warning(f"{text} [{self._throttle.counts[key]} so far]")
+
+    def _drop(self, kind: str, text: str, count: int = 1) -> None:
+        """Count a dropped input (``dropped_messages``) and warn, throttled."""
+        self._warn(f"drop:{kind}", text, count)
 
     def _guard(self, name: str, fn: Any, *args: Any) -> None:
         """Run a callback body; log and count any exception instead of letting it out."""
@@ -343,6 +383,23 @@ class PlannerNode(Node):
             if self._throttle.ready(f"exception:{name}"):
                 self.get_logger().error(f"{name} failed: {type(exc).__name__}: {exc}")
 
+    @property
+    def dropped_messages(self) -> int:
+        """Every input dropped so far: by the node, the tracker and the planner."""
+        snap = self.snapshot
+        tracker = snap.tracker
+        return (
+            self._throttle.total("drop:")
+            + tracker.get("too_old", 0)
+            + tracker.get("over_capacity", 0)
+            + sum(snap.rejected_states.values())
+        )
+
+    @property
+    def callback_exceptions(self) -> int:
+        """Exceptions caught in callbacks so far."""
+        return self._throttle.total("exception:")
+
     # ------------------------------------------------------------------ subscriptions
     def _on_odom(self, msg: Odometry) -> None:
         self._guard("odom", self._handle_odom, msg)
@@ -352,23 +409,38 @@ class PlannerNode(Node):
         try:
             state = conv.odometry_to_state(msg, self.vehicle.offset_d, now)
         except conv.MessageError as exc:
-            self._warn("bad_odom", f"dropped odometry: {exc}")
+            self._drop("bad_odom", f"dropped odometry: {exc}")
             return
         age = now - state.t
         if abs(age) > self.node_config.odom_timeout:
-            self._warn("bad_odom_stamp", f"dropped odometry stamped {age:+.3g} s from the node "
+            self._drop("odom_stamp", f"dropped odometry stamped {age:+.3g} s from the node "
                        "clock (stale, or a clock mismatch: check use_sim_time)")
+            return
+        limit = self.planner.config.state_limit_factor
+        if not self.vehicle.plausible(state.v, state.omega, limit):
+            self._drop("odom_implausible", f"dropped odometry with v {state.v:.3g} m/s, omega "
+                       f"{state.omega:.3g} rad/s: beyond {limit:g}x the vehicle's limits (a "
+                       "sensor fault); the vehicle stops while odometry is bad")
             return
         frame = msg.header.frame_id
         with self._lock:
-            planning = self._frame or self.node_config.planning_frame
-            if planning and frame and frame != planning:
-                self._warn("bad_odom_frame", f"dropped odometry in frame '{frame[:40]}': the "
-                           f"planning frame is '{planning}'")
-                return
-            self._frame = planning or frame or "odom"
-            self._state = state
-            self._odom_rx = now
+            last = self._state
+            if last is not None and state.t <= last.t:
+                backwards = True
+            else:
+                backwards = False
+                planning = self._frame or self.node_config.planning_frame
+                if planning and frame and frame != planning:
+                    self._drop("odom_frame", f"dropped odometry in frame '{frame[:40]}': the "
+                               f"planning frame is '{planning}'")
+                    return
+                self._frame = planning or frame or "odom"
+                self._state = state
+                self._odom_rx = now
+        if backwards:
+            self._drop("odom_backwards", f"dropped odometry stamped {last.t - state.t:.3g} s "
+                       "before the previous one")
+            return
         self._plan_event.set()  # plan from the freshest estimate: latency starts here
 
     def _on_goal(self, msg: PoseStamped) -> None:
@@ -378,67 +450,50 @@ class PlannerNode(Node):
         with self._lock:
             frame = self._frame
         if not frame:
-            self._warn("goal_no_odom", "goal ignored: no odometry yet, so no planning frame")
+            self._drop("goal_no_odom", "goal ignored: no odometry yet, so no planning frame")
             return
         try:
             goal = conv.pose_to_goal(msg, frame, self.vehicle.offset_d)
         except conv.MessageError as exc:
-            self._warn("bad_goal", f"goal rejected: {exc}")
+            self._drop("bad_goal", f"goal rejected: {exc}")
             return
         reason = self._goal_problem(goal)
         if reason:
-            if self._throttle.ready("goal_rejected"):
-                self.get_logger().error(
-                    f"goal rejected: {reason} [{self._throttle.counts['goal_rejected']} so far]"
-                )
+            self._drop("goal_rejected", f"goal rejected: {reason}")
             return
         with self._lock:
             if self._goal is not None and _same_goal(goal, self._goal):
                 return
             self._goal = goal
             self._goal_request = goal
-        self.get_logger().info(f"new goal ({goal.x:.2f}, {goal.y:.2f}, yaw {goal.yaw:.2f})")
+        if self._throttle.ready("goal_accepted"):
+            count = self._throttle.counts["goal_accepted"]
+            self.get_logger().info(
+                f"new goal ({goal.x:.2f}, {goal.y:.2f}, yaw {goal.yaw:.2f}) [{count} so far]"
+            )
 
     def _goal_problem(self, goal: Goal) -> str:
-        """Why a goal cannot be accepted, or an empty string."""
+        """Why a goal cannot be accepted, or an empty string (reads the planner's snapshot)."""
         if not self.bounds.contains(goal.x, goal.y):
             b = self.bounds
             return (
                 f"({goal.x:.4g}, {goal.y:.4g}) is outside the bounds x [{b.x_min}, {b.x_max}], "
                 f"y [{b.y_min}, {b.y_max}]"
             )
-        for ob in self.planner.tracker.predict(self.now(), inflate=False):
-            if (
-                not ob.moving
-                and math.hypot(goal.x - ob.x, goal.y - ob.y) < ob.radius + self.vehicle.radius
-            ):
+        for ob in self.snapshot.static_obstacles:
+            if math.hypot(goal.x - ob.x, goal.y - ob.y) < ob.radius + self.vehicle.radius:
                 return f"inside obstacle {ob.ident}"
         return ""
 
-    def _on_obstacles(self, msg: MarkerArray) -> None:
-        self._guard("obstacles", self._handle_obstacles, msg)
+    def _on_obstacles(self, data: bytes) -> None:
+        self._guard("obstacles", self._handle_obstacles, data)
 
-    def _handle_obstacles(self, msg: MarkerArray) -> None:
+    def _handle_obstacles(self, data: bytes) -> None:
         with self._lock:
             frame = self._frame
-        now = self.now()
-        observations, deleted, delete_all, rejected = conv.markers_to_observations(msg, frame, now)
-        for reason in rejected:
-            self._warn("bad_marker", f"dropped obstacle marker: {reason}")
-        with self._lock:
-            if delete_all:
-                self._observations.clear()
-                self._expiry.clear()
-                self._delete_all = True
-            self._deletes.extend(deleted)
-            for ident in deleted:
-                self._expiry.pop(ident, None)
-            for ob, lifetime in observations:
-                self._observations.append(ob)
-                if lifetime > 0:
-                    self._expiry[ob.ident] = now + lifetime
-                else:
-                    self._expiry.pop(ob.ident, None)
+            state = self._state
+        origin = (state.x, state.y) if state is not None else None
+        self.inbox.offer(data, frame, self.now(), origin)
 
     # ------------------------------------------------------------------ parameters
     def _on_parameters(self, params: List[Parameter]) -> SetParametersResult:
@@ -447,23 +502,71 @@ class PlannerNode(Node):
             if p.name in values:
                 values[p.name] = p.value
         try:
-            node, planner, vehicle, bounds = build_configs(values, self._specs)
+            node, planner, _, _ = build_configs(values, self._specs)
         except ValueError as exc:
             return SetParametersResult(successful=False, reason=str(exc))
         with self._lock:
+            period_changed = node.diagnostics_period != self.node_config.diagnostics_period
             self.node_config = replace(
                 self.node_config,
-                odom_timeout=node.odom_timeout,
-                plan_points=node.plan_points,
-                prediction_display=node.prediction_display,
-                warn_period=node.warn_period,
-                diagnostics_period=node.diagnostics_period,
+                **{
+                    name: getattr(node, name)
+                    for name in (
+                        "odom_timeout",
+                        "plan_points",
+                        "prediction_display",
+                        "warn_period",
+                        "diagnostics_period",
+                        "max_markers",
+                        "max_array_markers",
+                    )
+                },
             )
             self._throttle.period = node.warn_period
+            self.inbox.max_markers = node.max_markers
+            self.inbox.max_array_markers = node.max_array_markers
+            self.inbox.blind_time = planner.tracker.timeout
             self._pending_config = planner
+        if period_changed:
+            self.destroy_timer(self._diag_timer)
+            self._diag_timer = self.create_timer(
+                node.diagnostics_period, self._on_diagnostics, callback_group=self._diag_group
+            )
         return SetParametersResult(successful=True)
 
-    # ------------------------------------------------------------------ timers
+    def effective_settings(self) -> Dict[str, Any]:
+        """
+        Read every runtime parameter back from the objects that use it (for checks and tests).
+
+        Planner fields that feed the NLP are read from the optimizer itself, the diagnostics
+        period from its timer, the marker caps from the inbox.
+        """
+        planner = self.planner
+        problem = planner.optimizer.config
+        out: Dict[str, Any] = {}
+        for spec in self._specs:
+            if spec.read_only:
+                continue
+            if spec.group == "node":
+                value = getattr(self.node_config, spec.field)
+            elif spec.group == "tracker":
+                value = getattr(planner.tracker.config, spec.field)
+            else:
+                value = getattr(planner.config, spec.field)
+                if spec.field in ("nodes", "slots", "objective", "margin", "w_effort",
+                                  "w_clearance", "limits_between_nodes", "verify_integration"):
+                    value = getattr(problem, spec.field)
+                elif spec.field == "check_points":
+                    value = problem.check_points
+                elif spec.field == "solve_budget":
+                    value = problem.solver.max_wall_time
+            out[spec.name] = value
+        out["diagnostics_period"] = self._diag_timer.timer_period_ns * 1e-9
+        out["max_markers"] = self.inbox.max_markers
+        out["max_array_markers"] = self.inbox.max_array_markers
+        return out
+
+    # ------------------------------------------------------------------ planning thread
     def _odom_fresh(self, now: float) -> bool:
         """Odometry received within ``odom_timeout`` (by the node clock)."""
         return now - self._odom_rx <= self.node_config.odom_timeout
@@ -484,44 +587,91 @@ class PlannerNode(Node):
 
     def _plan_step(self) -> None:
         now = self.now()
+        batch = self.inbox.drain(now)
         with self._lock:
             state = self._state
             fresh = self._odom_fresh(now)
-            observations, self._observations = self._observations, []
-            deletes, self._deletes = self._deletes, []
-            delete_all, self._delete_all = self._delete_all, False
-            expired = [k for k, t in self._expiry.items() if t < now]
-            for key in expired:
-                del self._expiry[key]
             goal, self._goal_request = self._goal_request, None
             config, self._pending_config = self._pending_config, None
         planner = self.planner
-        if config is not None:
-            planner.reconfigure(config)
-            self.get_logger().info("planner reconfigured")
-        if delete_all:
-            planner.tracker.reset()
-        for ident in deletes + expired:
-            planner.tracker.remove(ident)
+        self._apply_config(config)
+        if batch.delete_all:
+            planner.forget_all()
+        for ident in batch.deleted + batch.expired:
+            planner.forget(ident)
         if goal is not None:
             planner.set_goal(goal, now)
-        if state is None or not fresh:
-            if observations:
-                planner.tracker.update(observations, now)
+        if state is None or not fresh or self.inbox.blind(now):
+            planner.observe(batch.observations, now)
+            self.snapshot = planner.snapshot
+            self._report_tracker()
             return
-        planner.update(state, observations, now)
+        planner.update(state, batch.observations, now)
+        self.snapshot = planner.snapshot
+        self._report_tracker()
         self._publish_plan(now)
         if now - self._last_markers > 0.2:
             self._last_markers = now
-            stamp = self.get_clock().now().to_msg()
             self._marker_pub.publish(
                 conv.obstacle_markers(
-                    planner.tracker.predict(now),
+                    self.snapshot.obstacles,
                     self._frame,
-                    stamp,
+                    self.get_clock().now().to_msg(),
                     self.node_config.prediction_display,
                 )
             )
+
+    def _apply_config(self, config: Optional[PlannerConfig]) -> None:
+        """
+        Apply new planner settings; a change that needs a new NLP is built off this thread.
+
+        While the builder thread works, the current planner keeps planning with its old NLP;
+        the newest settings win when several changes arrive during one build.
+        """
+        if config is not None:
+            self._wanted = config
+        wanted = self._wanted
+        if wanted is None:
+            return
+        planner = self.planner
+        if not planner.needs_rebuild(wanted):
+            planner.reconfigure(wanted)
+            self._wanted = None
+            self.get_logger().info("planner reconfigured")
+            return
+        build = self._build
+        if build is None or build.config.rebuild_key() != wanted.rebuild_key():
+            if build is None or build.done:
+                self._build = BackgroundBuild(self.vehicle, wanted)
+                self.get_logger().info(
+                    "building a new NLP in the background; the current one keeps planning"
+                )
+            return
+        if not build.done:
+            return
+        self._build = None
+        self._wanted = None
+        if isinstance(build.result, UGVTrajectoryOptimizer):
+            planner.reconfigure(wanted, build.result)
+            self.get_logger().info("planner reconfigured with the new NLP")
+        else:
+            self.get_logger().error(f"NLP build failed, the old one stays: {build.result}")
+
+    def _report_tracker(self) -> None:
+        """Warn (throttled) about what the tracker clamped, dropped or split since last time."""
+        texts = {
+            "future_clamped": "obstacle observations stamped ahead of the clock: clamped to it",
+            "too_old": "obstacle observations older than tracker.max_lag: dropped",
+            "duplicates": "one obstacle identity seen at several places at once: tracked "
+            "separately",
+            "over_capacity": "more tracks than tracker.max_tracks: the farthest dropped",
+        }
+        counters = self.snapshot.tracker
+        for key, text in texts.items():
+            new = counters.get(key, 0) - self._tracker_seen.get(key, 0)
+            if new > 0:
+                self._warn(f"tracker:{key}", text, new)
+        self._tracker_seen = dict(counters)
 
     def _publish_plan(self, now: float) -> None:
         """
@@ -533,8 +683,6 @@ class PlannerNode(Node):
         """
         planner = self.planner
         current = planner.pending or planner.plan
-        if planner.goal_reached or planner.goal is None:
-            current = None
         if current is self._published_plan:
             return
         self._published_plan = current
@@ -549,25 +697,44 @@ class PlannerNode(Node):
             conv.path_message(samples, self._frame, self.vehicle.offset_d, stamp)
         )
 
+    # ------------------------------------------------------------------ control
     def _on_control(self) -> None:
         self._guard("control", self._control_step)
 
     def _control_step(self) -> None:
         now = self.now()
+        self._last_control_wall = time.monotonic()
         with self._lock:
             state = self._state
             fresh = self._odom_fresh(now)
-        if state is None or not fresh:
+        blind = self.inbox.blind(now)
+        if state is None or not fresh or blind:
             if not self._stale and state is not None:
-                self.get_logger().warning("odometry is stale: stopping")
+                why = "obstacle input refused" if blind else "odometry is stale"
+                self.get_logger().warning(f"{why}: stopping")
             self._stale = True
             self.publish_command(0.0, 0.0)
             return
         if self._stale and state is not None:
-            self.get_logger().info("odometry received: control running")
+            self.get_logger().info("inputs good: control running")
         self._stale = False
         v, w = self.planner.command(state, now)
         self.publish_command(v, w)
+
+    def _on_watchdog(self) -> None:
+        self._guard("watchdog", self._watchdog_step)
+
+    def _watchdog_step(self) -> None:
+        """Steady clock: command zero while the node clock does not drive the control timer."""
+        if time.monotonic() - self._last_control_wall < WATCHDOG_PERIODS * self._period:
+            return
+        self.watchdog_zeros += 1
+        if self._throttle.ready("watchdog"):
+            self.get_logger().warning(
+                "the node clock is not advancing (use_sim_time without /clock?): commanding "
+                f"zero [{self._throttle.counts['watchdog']} so far]"
+            )
+        self.publish_command(0.0, 0.0)
 
     def publish_command(self, v: float, w: float) -> None:
         """Publish a command; a non-finite one is replaced by zero and counted."""
@@ -597,68 +764,72 @@ class PlannerNode(Node):
             "max": float(gaps.max()),
         }
 
+    # ------------------------------------------------------------------ diagnostics
     def _on_diagnostics(self) -> None:
         self._guard("diagnostics", self._diagnostics_step)
 
     def _diagnostics_step(self) -> None:
         now = self.now()
-        planner = self.planner
-        stats = planner.stats
-        last = planner.last_result
-        solve = stats.solve_ms()
+        snap = self.snapshot
+        stats = snap.stats
         periods = self.command_periods_ms()
-        clearance = math.nan
-        current = planner.plan
-        if current is not None and current.kind == "optimal" and planner.tracker.tracks:
-            times, states = current.samples(now, 50)
-            obs = planner.tracker.predict(now)
-            clearance = float(
-                surface_clearance(states, times - now, obs, self.vehicle.radius).min()
-            )
         with self._lock:
             stale = not self._odom_fresh(now)
             odom_age = now - self._odom_rx
+        blind = self.inbox.blind(now)
+        current = snap.plan
         level, message = DiagnosticStatus.OK, "planning"
         if stale:
             level, message = DiagnosticStatus.ERROR, "odometry stale: vehicle stopped"
-        elif planner.goal is None:
-            message = "idle: no goal"
-        elif planner.goal_reached:
-            message = "goal reached"
-        elif current is not None and current.kind == "brake":
-            level, message = DiagnosticStatus.WARN, (
-                "evading (fallback)" if current.mode == "evade" else "braking (fallback)"
+        elif blind:
+            level, message = DiagnosticStatus.ERROR, (
+                "obstacle input refused (array too large): vehicle stopped"
             )
-        elif last is not None and not last.usable:
-            level, message = DiagnosticStatus.WARN, f"last solve failed: {last.status}"
+        elif current is not None and current.kind == "evade":
+            level, message = DiagnosticStatus.WARN, "evading (fallback)"
+        elif current is not None and current.kind == "brake":
+            level, message = DiagnosticStatus.WARN, "braking (fallback)"
+        elif snap.goal is None:
+            message = "idle: no goal"
+        elif snap.reached:
+            message = "goal reached"
+        elif not stats.get("last_usable", True):
+            level, message = DiagnosticStatus.WARN, f"last solve failed: {stats['solver_status']}"
+        solve = stats.get("solve_ms", {})
+        tracker = snap.tracker
+
+        def number(value: Any) -> float:
+            return math.nan if value is None else float(value)
+
         values = [
-            ("solve_ms_last", (stats.solve_times[-1] * 1e3) if stats.solve_times else math.nan),
-            ("solve_ms_median", solve["median"] if solve["median"] is not None else math.nan),
-            ("solve_ms_p95", solve["p95"] if solve["p95"] is not None else math.nan),
-            ("iterations", last.iterations if last is not None else 0),
-            ("solver_status", last.status if last is not None else "none"),
-            ("min_predicted_clearance", clearance),
-            ("replans", stats.replans),
-            ("solver_failures", stats.solver_failures),
-            ("fallbacks", stats.fallbacks),
-            ("brakes", stats.brakes),
-            ("evasions", stats.evasions),
-            ("kept_plans", stats.kept_plans),
+            ("solve_ms_last", number(stats.get("solve_ms_last"))),
+            ("solve_ms_median", number(solve.get("median"))),
+            ("solve_ms_p95", number(solve.get("p95"))),
+            ("iterations", stats.get("iterations", 0)),
+            ("solver_status", stats.get("solver_status", "none")),
+            ("min_predicted_clearance", snap.min_predicted_clearance),
+            ("replans", stats.get("replans", 0)),
+            ("solver_failures", stats.get("solver_failures", 0)),
+            ("fallbacks", stats.get("fallbacks", 0)),
+            ("brakes", stats.get("brakes", 0)),
+            ("evasions", stats.get("evasions", 0)),
+            ("kept_plans", stats.get("kept_plans", 0)),
             ("cmd_period_ms_median", periods["median"]),
             ("cmd_period_ms_p99", periods["p99"]),
             ("cmd_period_ms_max", periods["max"]),
-            ("tracked_obstacles", len(planner.tracker.tracks)),
+            ("tracked_obstacles", snap.tracks),
             ("odom_age_s", odom_age),
             ("plan_kind", current.kind if current is not None else "none"),
-            ("plan_mode", current.mode if current is not None else "none"),
-            (
-                "dropped_messages",
-                sum(v for k, v in self._throttle.counts.items() if k.startswith("bad_")),
-            ),
-            (
-                "callback_exceptions",
-                sum(v for k, v in self._throttle.counts.items() if k.startswith("exception:")),
-            ),
+            ("plan_mode", (current.mode or "none") if current is not None else "none"),
+            ("dropped_messages", self.dropped_messages),
+            ("refused_arrays", self.inbox.refused_arrays),
+            ("stamps_clamped", tracker.get("future_clamped", 0)),
+            ("observations_too_old", tracker.get("too_old", 0)),
+            ("duplicate_identities", tracker.get("duplicates", 0)),
+            ("tracks_over_capacity", tracker.get("over_capacity", 0)),
+            ("rejected_states", sum(snap.rejected_states.values())),
+            ("watchdog_zeros", self.watchdog_zeros),
+            ("callback_exceptions", self.callback_exceptions),
         ]
         self._diag_pub.publish(
             conv.diagnostics_message(
@@ -671,6 +842,7 @@ class PlannerNode(Node):
             )
         )
 
+    # ------------------------------------------------------------------ shutdown
     def destroy_node(self) -> None:
         """Destroy the node; callbacks still running (a solve in progress) then end quietly."""
         self._closing = True
@@ -699,68 +871,6 @@ def _same_goal(a: Goal, b: Goal) -> bool:
     )
 
 
-def raise_interrupt(signum: int, frame: Any) -> None:
-    """SIGTERM handler: unwind like Ctrl-C so the zero command still goes out."""
-    raise KeyboardInterrupt
-
-
-def warn_unknown_overrides(node: Node, declared: Sequence[str]) -> None:
-    """
-    Warn about parameters given on the command line or in a file that the node does not have.
-
-    ROS ignores them silently, so a typo in a parameter file would otherwise go unnoticed.
-    """
-    overrides = getattr(node, "_parameter_overrides", {}) or {}
-    known = set(declared) | {"use_sim_time", "qos_overrides", "start_type_description_service"}
-    unknown = sorted(
-        name for name in overrides if name not in known and not name.startswith("qos_overrides.")
-    )
-    if unknown:
-        node.get_logger().warning(f"unknown parameters ignored: {', '.join(unknown)}")
-
-
-def run_node(
-    make_node: Callable[[], Node],
-    make_executor: Callable[[], Executor],
-    args: Optional[List[str]] = None,
-    on_exit: Optional[Callable[[Any], None]] = None,
-) -> None:
-    """
-    Initialise rclpy, spin one node until Ctrl-C or SIGTERM, then clean up.
-
-    Bad command-line arguments, an unreadable parameter file, rejected parameter values and
-    invalid scenario files end the process with a one-line message and exit code 2 (no
-    traceback). ``on_exit`` runs before the node is destroyed (e.g. to send a zero command).
-    """
-    try:
-        rclpy.init(args=args, signal_handler_options=rclpy.signals.SignalHandlerOptions.NO)
-    except Exception as exc:  # noqa: B902 - rcl reports bad arguments as RCLError
-        print(f"error: {exc}", file=sys.stderr)
-        sys.exit(2)
-    signal.signal(signal.SIGTERM, raise_interrupt)
-    node = None
-    code = 0
-    try:
-        node = make_node()
-        executor = make_executor()
-        executor.add_node(node)
-        executor.spin()
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    except (ValueError, ParameterException) as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        code = 2
-    finally:
-        if node is not None:
-            if on_exit is not None:
-                on_exit(node)
-            node.destroy_node()
-        if rclpy.ok():
-            rclpy.shutdown()
-    if code:
-        sys.exit(code)
-
-
 def main(args: Optional[List[str]] = None) -> None:
     """
     Console entry point: spin the node (single-threaded executor); zero command on exit.
@@ -775,7 +885,7 @@ def main(args: Optional[List[str]] = None) -> None:
         with open(argv[1], "w", encoding="utf-8") as out:
             out.write(parameter_file())
         return
-    run_node(PlannerNode, SingleThreadedExecutor, args, PlannerNode.stop)
+    run_node(PlannerNode, SingleThreadedExecutor, argv, PlannerNode.stop)
 
 
 if __name__ == "__main__":

@@ -13,138 +13,67 @@
 # limitations under the License.
 
 """
-ROS parameters declared from the settings dataclasses, with descriptors, in one loop.
+ROS parameters declared from the settings dataclasses' field metadata, in one loop.
 
-Each parameter comes from a dataclass field (planner, tracker, vehicle, bounds, node). Its
-description is the field's entry in the class's numpydoc ``Attributes`` section and its range
-comes from :data:`RANGES`; validation is the dataclass's own, so a rejected value comes back
-with the dataclass's reason. Optional fields are mapped to plain ROS types: ``check_points`` -1
-means automatic, ``vehicle.a_lat`` 0 means no lateral-acceleration limit.
+Each parameter is one :func:`~ugv_ps_planner.settings.setting` field of a settings dataclass
+(node, planner, tracker, vehicle, bounds): its description, range and read-only flag come from
+the field's :class:`~ugv_ps_planner.settings.Spec`, and validation is the dataclass's own, so a
+rejected value comes back with the dataclass's reason. Optional fields are mapped to plain ROS
+values by their ``none_as`` stand-in: ``check_points`` -1 means automatic, ``vehicle.a_lat`` 0
+means no lateral-acceleration limit; ``vehicle.v_min`` is declared as ``-vehicle.v_max``.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass, fields, MISSING
+from dataclasses import dataclass
 import math
-import re
-from typing import Any, Dict, List, Tuple, Type
+from typing import Any, Dict, List, Sequence, Tuple, Type
 
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
 
-#: (low, high) of numeric parameters; others are only checked by their dataclass.
-RANGES: Dict[str, Tuple[float, float]] = {
-    "nodes": (2, 200),
-    "slots": (0, 64),
-    "check_points": (-1, 50),
-    "replan_period": (0.01, 10.0),
-    "solve_budget": (1e-4, 5.0),
-    "horizon": (0.5, 120.0),
-    "max_free_time": (0.5, 600.0),
-    "margin": (0.0, 5.0),
-    "goal_tolerance": (0.01, 10.0),
-    "yaw_tolerance": (0.01, 3.15),
-    "control_authority": (0.1, 1.0),
-    "command_latency": (0.0, 2.0),
-    "control_rate": (1.0, 200.0),
-    "odom_timeout": (0.01, 10.0),
-    "diagnostics_period": (0.05, 60.0),
-    "plan_points": (2, 1000),
-    "vehicle.radius": (0.01, 20.0),
-    "vehicle.v_max": (0.01, 100.0),
-    "vehicle.omega_max": (0.01, 100.0),
-    "vehicle.accel_max": (0.01, 100.0),
-    "vehicle.alpha_max": (0.01, 100.0),
-    "vehicle.offset_d": (0.0, 10.0),
-    "vehicle.a_lat": (0.0, 100.0),
-    "vehicle.v_min": (-100.0, 0.0),
-}
+from .settings import iter_settings, range_text, Spec
 
 
 @dataclass(frozen=True)
 class ParamSpec:
-    """One ROS parameter: its name, default, description, and the dataclass field it sets."""
+    """One ROS parameter: its name, default, the dataclass field it sets and that field's spec."""
 
     name: str
     default: Any
-    description: str
     group: str
     field: str
+    spec: Spec
+    kind: str
     read_only: bool = False
 
-
-def field_docs(cls: Type) -> Dict[str, str]:
-    """Descriptions of a dataclass's fields from its numpydoc ``Attributes`` section."""
-    doc = cls.__doc__ or ""
-    docs: Dict[str, str] = {}
-    in_attrs = False
-    names: List[str] = []
-    for line in doc.splitlines():
-        stripped = line.strip()
-        if stripped == "Attributes":
-            in_attrs = True
-            continue
-        if not in_attrs or set(stripped) <= {"-"} and stripped:
-            continue
-        match = re.match(r"^(\s*)([A-Za-z_][\w, ]*?)\s*:\s*\S.*$", line)
-        if match and len(match.group(1)) <= 4:
-            names = [n.strip() for n in match.group(2).split(",")]
-            for n in names:
-                docs[n] = ""
-            continue
-        if stripped and names:
-            for n in names:
-                docs[n] = (docs[n] + " " + stripped).strip()
-    return docs
-
-
-def _ros_default(group: str, name: str, value: Any) -> Any:
-    """Map an Optional/None default to its ROS stand-in."""
-    if name == "check_points" and value is None:
-        return -1
-    if group == "vehicle" and name == "a_lat" and value is None:
-        return 0.0
-    if group == "vehicle" and name == "v_min" and value is None:
-        return -1.0  # placeholder: replaced by -v_max in vehicle_specs
-    if (
-        isinstance(value, int)
-        and not isinstance(value, bool)
-        and group != "planner"
-        and name not in ("slots", "nodes")
-    ):
-        return float(value) if name not in ("plan_points",) else value
-    return value
+    @property
+    def description(self) -> str:
+        """Return the description with the accepted range."""
+        return self.spec.description + range_text(self.spec)
 
 
 def specs_for(
-    cls: Type,
-    group: str,
-    prefix: str = "",
-    read_only: bool = False,
-    skip: Tuple[str, ...] = (),
-    instance: Any = None,
+    cls: Type, group: str, prefix: str = "", read_only: bool = False, instance: Any = None
 ) -> List[ParamSpec]:
-    """Parameter specs for every scalar field of ``cls`` (defaults from ``instance`` if given)."""
-    docs = field_docs(cls)
+    """
+    Parameter specs for every scalar setting of ``cls`` (nested settings skipped).
+
+    Defaults come from ``instance`` when given; ``None`` defaults become their stand-in.
+    """
     out = []
-    for f in fields(cls):
-        if f.name in skip or f.name.isupper():
+    for name, f, spec, kind in iter_settings(cls):
+        if "." in name:
+            continue  # nested settings are declared as their own group
+        value = getattr(instance, f.name) if instance is not None else f.default
+        if value is None:
+            value = spec.none_as
+        if value is None:
             continue
-        if instance is not None:
-            value = getattr(instance, f.name)
-        elif f.default is not MISSING:
-            value = f.default
-        else:
-            continue
-        if not isinstance(value, (bool, int, float, str)) and value is not None:
-            continue
+        if kind == "float":
+            value = float(value)
         out.append(
             ParamSpec(
-                prefix + f.name,
-                _ros_default(group, f.name, value),
-                docs.get(f.name, f.name),
-                group,
-                f.name,
-                read_only,
+                prefix + name, value, group, f.name, spec, kind, read_only or spec.read_only
             )
         )
     return out
@@ -153,27 +82,71 @@ def specs_for(
 def descriptor(spec: ParamSpec) -> ParameterDescriptor:
     """Return the ROS descriptor of a spec: description, range, read-only flag."""
     d = ParameterDescriptor(description=spec.description, read_only=spec.read_only)
-    bounds = RANGES.get(spec.name)
-    if bounds is not None and not isinstance(spec.default, bool):
-        if isinstance(spec.default, int):
-            d.integer_range = [
-                IntegerRange(from_value=int(bounds[0]), to_value=int(bounds[1]), step=1)
-            ]
-        elif isinstance(spec.default, float) and math.isfinite(spec.default):
+    low, high = spec.spec.low, spec.spec.high
+    if spec.kind == "int" and low is not None and high is not None:
+        floor = int(low)
+        if spec.spec.none_as is not None:
+            floor = min(floor, int(spec.spec.none_as))
+        d.integer_range = [IntegerRange(from_value=floor, to_value=int(high), step=1)]
+    elif spec.kind == "float" and low is not None and high is not None:
+        floor = float(low)
+        if spec.spec.none_as is not None:
+            floor = min(floor, float(spec.spec.none_as))
+        if math.isfinite(floor) and math.isfinite(high):
             d.floating_point_range = [
-                FloatingPointRange(
-                    from_value=float(bounds[0]), to_value=float(bounds[1]), step=0.0
-                )
+                FloatingPointRange(from_value=floor, to_value=float(high), step=0.0)
             ]
     return d
 
 
 def to_field(spec: ParamSpec, value: Any) -> Any:
-    """Convert a ROS value back to the dataclass field value (undoing the Optional stand-ins)."""
-    if spec.field == "check_points":
-        return None if int(value) < 0 else int(value)
-    if spec.group == "vehicle" and spec.field == "a_lat":
-        return None if float(value) <= 0.0 else float(value)
-    if isinstance(spec.default, float) and isinstance(value, int) and not isinstance(value, bool):
+    """Convert a ROS value back to the dataclass field value (undoing the ``None`` stand-ins)."""
+    none_as = spec.spec.none_as
+    if none_as is not None and spec.spec.optional:
+        if spec.kind == "int" and isinstance(value, int) and value <= none_as:
+            return None
+        if spec.kind == "float" and isinstance(value, (int, float)) and value <= none_as:
+            return None
+    if spec.kind == "float" and isinstance(value, int) and not isinstance(value, bool):
         return float(value)
     return value
+
+
+def group_values(
+    values: Dict[str, Any], specs: Sequence[ParamSpec]
+) -> Dict[str, Dict[str, Any]]:
+    """Sort parameter values into ``{group: {field: value}}`` (stand-ins undone)."""
+    groups: Dict[str, Dict[str, Any]] = {}
+    for spec in specs:
+        groups.setdefault(spec.group, {})[spec.field] = to_field(spec, values[spec.name])
+    return groups
+
+
+def render_parameter_file(
+    header: str, specs: Sequence[ParamSpec], titles: Dict[str, str]
+) -> str:
+    """Render parameters with their defaults and descriptions as a ROS 2 params file."""
+    lines = [header.rstrip("\n"), "/**:", "  ros__parameters:"]
+    group = None
+    for spec in specs:
+        if spec.group != group:
+            group = spec.group
+            lines.append(f"    # --- {titles.get(group, group)}")
+        lines.append(f"    {spec.name}: {_yaml_value(spec.default)}  # {spec.description}")
+    return "\n".join(lines) + "\n"
+
+
+def _yaml_value(value: Any) -> str:
+    """One YAML scalar."""
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, str):
+        return f'"{value}"'
+    if isinstance(value, float) and math.isinf(value):
+        return ".inf" if value > 0 else "-.inf"
+    return repr(value)
+
+
+def declared_names(specs: Sequence[ParamSpec]) -> Tuple[str, ...]:
+    """Return the names of the declared parameters."""
+    return tuple(s.name for s in specs)

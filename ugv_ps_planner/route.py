@@ -105,11 +105,23 @@ class GridRouter:
         self.workspace = workspace
         self.resolution = float(resolution)
         self.clearance = float(clearance)
-        self.nx = max(int(math.ceil((workspace.x_max - workspace.x_min) / resolution)) + 1, 2)
-        self.ny = max(int(math.ceil((workspace.y_max - workspace.y_min) / resolution)) + 1, 2)
+        self.nx, self.ny = self.grid_shape(workspace, resolution)
         xs = workspace.x_min + np.arange(self.nx) * resolution
         ys = workspace.y_min + np.arange(self.ny) * resolution
         self._gx, self._gy = np.meshgrid(xs, ys, indexing="ij")
+
+    @staticmethod
+    def grid_shape(workspace: Workspace, resolution: float) -> Tuple[int, int]:
+        """Return the number of grid points along x and y for a workspace and cell size."""
+        nx = max(int(math.ceil((workspace.x_max - workspace.x_min) / resolution)) + 1, 2)
+        ny = max(int(math.ceil((workspace.y_max - workspace.y_min) / resolution)) + 1, 2)
+        return nx, ny
+
+    @classmethod
+    def cell_count(cls, workspace: Workspace, resolution: float) -> int:
+        """Return how many cells the grid of a workspace has (its memory and time cost)."""
+        nx, ny = cls.grid_shape(workspace, resolution)
+        return nx * ny
 
     def _cell(self, point: Sequence[float]) -> Tuple[int, int]:
         i = int(round((point[0] - self.workspace.x_min) / self.resolution))

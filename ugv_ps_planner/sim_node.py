@@ -44,7 +44,7 @@ from visualization_msgs.msg import MarkerArray
 
 from . import conversions as conv
 from .model import reference_to_axle
-from .planner_node import run_node, warn_unknown_overrides
+from .node_runtime import run_node, warn_unknown_overrides
 from .scenario import load_scenario, Scenario
 from .sim import DiffDriveBase, observe, odometry, RunRecorder, SimResult, World
 from .ugv_problem import Goal

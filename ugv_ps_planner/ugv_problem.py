@@ -70,6 +70,7 @@ from .ocp import (
     SolverOptions,
     WarmStart,
 )
+from .settings import setting, validate_settings
 from .validation import check_integer, check_number
 
 FloatArray = NDArray[np.float64]
@@ -92,6 +93,10 @@ PARK_DISTANCE = 1.0e4
 #: is continued by its quadratic Taylor expansion so that intermediate infeasible iterates are
 #: pushed outwards instead of rewarded.
 PENALTY_EPS = 0.05
+#: Bounds on the NLP size. Measured on this project's 2-core machine, an NLP at the bound takes
+#: about 10-15 s and 250 MB to build; beyond it the build cost grows quadratically.
+MAX_NLP_VARIABLES = 800
+MAX_NLP_CONSTRAINTS = 6000
 
 
 @dataclass
@@ -253,12 +258,20 @@ class Goal:
 
 @dataclass
 class Workspace:
-    """Axis-aligned bounds of the reference point, m."""
+    """Axis-aligned bounds of the reference point, m (see the field metadata)."""
 
-    x_min: float = -50.0
-    x_max: float = 50.0
-    y_min: float = -50.0
-    y_max: float = 50.0
+    x_min: float = setting(-50.0, "Lower x bound of the reference point, m.", low=-1e6, high=1e6)
+    x_max: float = setting(50.0, "Upper x bound of the reference point, m.", low=-1e6, high=1e6)
+    y_min: float = setting(-50.0, "Lower y bound of the reference point, m.", low=-1e6, high=1e6)
+    y_max: float = setting(50.0, "Upper y bound of the reference point, m.", low=-1e6, high=1e6)
+
+    def __post_init__(self) -> None:
+        validate_settings(self, "bounds.")
+        if not (self.x_min < self.x_max and self.y_min < self.y_max):
+            raise ValueError(
+                "bounds: x_min < x_max and y_min < y_max are required, got "
+                f"x [{self.x_min}, {self.x_max}], y [{self.y_min}, {self.y_max}]"
+            )
 
     def contains(self, x: float, y: float, pad: float = 0.0) -> bool:
         """Return True when ``(x, y)`` lies inside, at least ``pad`` from the edges."""
@@ -354,6 +367,37 @@ class UGVSolution:
         return out
 
 
+def nlp_size(config: UGVProblemConfig) -> Tuple[int, int]:
+    """
+    Return ``(variables, constraints)`` of the NLP that ``config`` builds, without building it.
+
+    Node states and controls, the lifted check-point values (positions, plus the controls when
+    ``limits_between_nodes``, plus speeds with ``lateral_accel_limit``) and ``tf``; defects,
+    lifting equalities, and one clearance row per slot at every node and check point.
+    """
+    n1 = config.nodes + 1
+    lateral = 1 if config.lateral_accel_limit else 0
+    n_path = config.slots + lateral
+    lifted = (2 if config.slots else 0) + 2 * lateral
+    lifted += N_CONTROL if config.limits_between_nodes else 0
+    n_check = config.nodes * config.effective_check_points if lifted else 0
+    variables = n1 * (N_STATE + N_CONTROL) + n_check * lifted + 1
+    constraints = n1 * N_STATE + n_check * lifted + ((n1 + n_check) * n_path if n_path else 0)
+    return variables, constraints
+
+
+def check_nlp_size(config: UGVProblemConfig) -> None:
+    """Raise ``ValueError`` when the NLP of ``config`` is beyond the stated size bounds."""
+    variables, constraints = nlp_size(config)
+    if variables > MAX_NLP_VARIABLES or constraints > MAX_NLP_CONSTRAINTS:
+        raise ValueError(
+            f"nodes, slots, check_points: N = {config.nodes}, {config.slots} slots and "
+            f"{config.effective_check_points} check points give an NLP of {variables} variables "
+            f"and {constraints} constraints, beyond the bounds of {MAX_NLP_VARIABLES} and "
+            f"{MAX_NLP_CONSTRAINTS} (about 10-15 s and 250 MB to build); lower one of them"
+        )
+
+
 def _clearance_penalty(gap: ca.SX) -> ca.SX:
     """``1 / gap`` for ``gap >= PENALTY_EPS``, continued by its C2 quadratic Taylor expansion."""
     e = PENALTY_EPS
@@ -382,6 +426,7 @@ class UGVTrajectoryOptimizer:
         self.config.validate()
         if self.config.lateral_accel_limit and self.vehicle.a_lat is None:
             raise ValueError("lateral_accel_limit: needs vehicle.a_lat to be set")
+        check_nlp_size(self.config)
         self.ocp = PseudospectralOCP(
             self._definition(),
             self.config.nodes,

@@ -1,0 +1,210 @@
+# Copyright 2026 ugv_ps_planner developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+The node's obstacle inbox: raw MarkerArrays in, bounded batches of observations out.
+
+The executor hands each ``obstacles`` message over *serialized*; the inbox reads the marker
+count from the CDR length prefix and refuses an array with more than ``max_array_markers``
+before decoding it (rclpy needs about 48 us and the GIL per marker to decode, so a 5,000-marker
+array would stall every other callback for a quarter of a second). A refused array makes the
+node blind for ``blind_time`` seconds: it cannot know what the array held, so it stops. An
+accepted array is decoded and parsed; of its circles only the ``max_markers`` nearest to the
+vehicle are kept. Everything refused or cut is counted. The planning thread drains the inbox
+once per step; until then at most ``max_pending`` observations wait (the oldest go first).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+import math
+import struct
+import threading
+from typing import Callable, Dict, List, Optional, Tuple
+
+from rclpy.serialization import deserialize_message
+from visualization_msgs.msg import MarkerArray
+
+from . import conversions as conv
+from .interfaces import ObstacleObservation
+
+#: Report a drop: ``(kind, text, count)``; the node counts it and warns, throttled.
+DropFn = Callable[[str, str, int], None]
+
+
+@dataclass
+class InboxBatch:
+    """What arrived since the last drain: observations, deletions, expiries."""
+
+    observations: List[ObstacleObservation] = field(default_factory=list)
+    deleted: List[str] = field(default_factory=list)
+    delete_all: bool = False
+    expired: List[str] = field(default_factory=list)
+
+
+def cdr_sequence_length(data: bytes) -> Optional[int]:
+    """
+    Return the length of the sequence that starts a CDR-encoded message, or None.
+
+    A MarkerArray is one sequence of markers, so this is its marker count, read without
+    decoding anything: a 4-byte encapsulation header (representation id ``00 00`` big or
+    ``00 01`` little endian, two option bytes) and then the ``uint32`` length.
+    """
+    if len(data) < 8 or data[0] != 0:
+        return None
+    if data[1] == 1:
+        return int(struct.unpack_from("<I", data, 4)[0])
+    if data[1] == 0:
+        return int(struct.unpack_from(">I", data, 4)[0])
+    return None
+
+
+class ObstacleInbox:
+    """
+    Bounded buffer between the ``obstacles`` subscription and the planning thread.
+
+    Parameters
+    ----------
+    drop : callable
+        ``drop(kind, text)`` counts a refused input and warns (throttled).
+    max_markers : int
+        Circles kept per array (the nearest to the vehicle).
+    max_array_markers : int
+        Arrays announcing more markers are refused undecoded.
+    blind_time : float
+        How long a refused array leaves the node blind, s.
+    max_pending : int
+        Most observations waiting for the planning thread.
+
+    """
+
+    def __init__(
+        self,
+        drop: DropFn,
+        max_markers: int,
+        max_array_markers: int,
+        blind_time: float,
+        max_pending: int = 4096,
+    ) -> None:
+        self._drop = drop
+        self.max_markers = max_markers
+        self.max_array_markers = max_array_markers
+        self.blind_time = blind_time
+        self.max_pending = max_pending
+        self._lock = threading.Lock()
+        self._batch = InboxBatch()
+        self._expiry: Dict[str, float] = {}
+        self._blind_until = -math.inf
+        self.refused_arrays = 0
+
+    def blind(self, now: float) -> bool:
+        """Whether a refused array left the node without a trustworthy obstacle picture."""
+        return now < self._blind_until
+
+    def offer(
+        self,
+        data: bytes,
+        frame: str,
+        now: float,
+        origin: Optional[Tuple[float, float]],
+    ) -> None:
+        """
+        Take one serialized MarkerArray (``frame``: the planning frame; ``origin``: vehicle xy).
+
+        Never raises on bad input: a bad array or marker is dropped and counted.
+        """
+        count = cdr_sequence_length(data)
+        if count is None:
+            self._drop("obstacles_undecodable", "dropped an obstacles message: not CDR", 1)
+            return
+        if count > self.max_array_markers:
+            self.refused_arrays += 1
+            with self._lock:
+                self._blind_until = max(self._blind_until, now + self.blind_time)
+            self._drop(
+                "obstacles_oversize",
+                f"refused an obstacles array of {count} markers (max_array_markers "
+                f"{self.max_array_markers}) before decoding it: the vehicle stops for "
+                f"{self.blind_time:g} s, since it cannot see what the array holds",
+                1,
+            )
+            return
+        try:
+            msg = deserialize_message(data, MarkerArray)
+        except Exception as exc:  # noqa: BLE001 - rclpy raises several types on bad CDR
+            self._drop("obstacles_undecodable", f"dropped an obstacles message: {exc}", 1)
+            return
+        observations, deleted, delete_all, rejected = conv.markers_to_observations(
+            msg, frame, now
+        )
+        for reason in rejected:
+            self._drop("bad_marker", f"dropped obstacle marker: {reason}", 1)
+        observations = self._nearest(observations, origin)
+        with self._lock:
+            batch = self._batch
+            if delete_all:
+                batch.observations.clear()
+                batch.deleted.clear()
+                self._expiry.clear()
+                batch.delete_all = True
+            batch.deleted.extend(deleted)
+            for ident in deleted:
+                self._expiry.pop(ident, None)
+            for ob, lifetime in observations:
+                batch.observations.append(ob)
+                if lifetime > 0:
+                    self._expiry[ob.ident] = now + lifetime
+                else:
+                    self._expiry.pop(ob.ident, None)
+            excess = len(batch.observations) - self.max_pending
+            if excess > 0:
+                del batch.observations[:excess]
+        if excess > 0:
+            self._drop(
+                "obstacles_backlog",
+                f"dropped {excess} old obstacle observations: the planner is not keeping up",
+                excess,
+            )
+
+    def _nearest(
+        self,
+        observations: List[Tuple[ObstacleObservation, float]],
+        origin: Optional[Tuple[float, float]],
+    ) -> List[Tuple[ObstacleObservation, float]]:
+        """Keep the ``max_markers`` circles nearest to ``origin`` (surface distance)."""
+        excess = len(observations) - self.max_markers
+        if excess <= 0:
+            return observations
+        ox, oy = origin if origin is not None else (0.0, 0.0)
+        observations = sorted(
+            observations, key=lambda item: math.hypot(item[0].x - ox, item[0].y - oy)
+            - item[0].radius
+        )
+        self._drop(
+            "markers_capped",
+            f"kept the {self.max_markers} nearest of {len(observations)} obstacle markers "
+            f"(max_markers), dropped {excess}",
+            excess,
+        )
+        return observations[: self.max_markers]
+
+    def drain(self, now: float) -> InboxBatch:
+        """Hand everything over to the planning thread (and expire markers past lifetime)."""
+        with self._lock:
+            batch, self._batch = self._batch, InboxBatch()
+            expired = [k for k, t in self._expiry.items() if t < now]
+            for key in expired:
+                del self._expiry[key]
+        batch.expired = expired
+        return batch

@@ -1,0 +1,219 @@
+# Copyright 2026 ugv_ps_planner developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+Settings fields with their description, unit and range in the field metadata.
+
+Every configuration dataclass (vehicle, planner, tracker, node, ...) declares its fields with
+:func:`setting`. The metadata is the single source of what a knob means and which values it
+takes: :func:`validate_settings` checks an instance against it (the message names the field),
+the ROS layer declares parameters with the same description and range, and the parameter file
+is generated from it. Nothing is parsed from docstrings.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, Field, field, fields, is_dataclass, MISSING
+import math
+from typing import Any, Callable, Dict, Iterator, Optional, Tuple
+
+from .validation import check_integer, check_number
+
+#: Metadata key of a field's :class:`Spec`.
+SPEC = "ugv_ps_planner.spec"
+
+
+@dataclass(frozen=True)
+class Spec:
+    """
+    What a settings field means and which values it accepts.
+
+    Attributes
+    ----------
+    description : str
+        One sentence, with the unit, as it appears in ROS descriptors and the parameter file.
+    low, high : float, optional
+        Inclusive range of a number (``low`` is exclusive with ``strict``).
+    strict : bool
+        Exclude ``low`` itself.
+    finite : bool
+        Reject infinities (NaN is always rejected).
+    kind : str, optional
+        ``"int"``, ``"float"``, ``"bool"`` or ``"str"``; inferred from the default when omitted
+        (needed when the default is ``None``).
+    optional : bool
+        ``None`` is a valid value (e.g. "automatic" or "no limit").
+    none_as : object
+        The stand-in of ``None`` where a plain value is needed (a ROS parameter).
+    choices : tuple
+        The accepted values of a string setting.
+    read_only : bool
+        Only taken at start-up by the ROS node.
+    rebuild : bool
+        A change needs the NLP rebuilt.
+
+    """
+
+    description: str
+    low: Optional[float] = None
+    high: Optional[float] = None
+    strict: bool = False
+    finite: bool = True
+    kind: Optional[str] = None
+    optional: bool = False
+    none_as: Any = None
+    choices: Tuple[str, ...] = ()
+    read_only: bool = False
+    rebuild: bool = False
+
+
+def setting(
+    default: Any = MISSING,
+    description: str = "",
+    *,
+    factory: Optional[Callable[[], Any]] = None,
+    **spec: Any,
+) -> Any:
+    """
+    Declare a dataclass field with its :class:`Spec` (see the module docstring).
+
+    ``factory`` gives a ``default_factory`` (nested settings); ``spec`` holds the
+    :class:`Spec` fields other than the description.
+    """
+    metadata = {SPEC: Spec(description, **spec)}
+    if factory is not None:
+        return field(default_factory=factory, metadata=metadata)
+    return field(default=default, metadata=metadata)
+
+
+def spec_of(f: Field) -> Optional[Spec]:
+    """Return the :class:`Spec` of a dataclass field, or None when it has none."""
+    return f.metadata.get(SPEC)
+
+
+def default_of(f: Field) -> Any:
+    """Return the default value of a field (calling its factory), or MISSING."""
+    if f.default is not MISSING:
+        return f.default
+    if f.default_factory is not MISSING:  # type: ignore[misc]
+        return f.default_factory()  # type: ignore[misc]
+    return MISSING
+
+
+def kind_of(f: Field, spec: Spec) -> str:
+    """Return the value kind of a field: ``int``, ``float``, ``bool``, ``str`` or ``nested``."""
+    if spec.kind is not None:
+        return spec.kind
+    default = default_of(f)
+    if is_dataclass(default):
+        return "nested"
+    if isinstance(default, bool):
+        return "bool"
+    if isinstance(default, int):
+        return "int"
+    if isinstance(default, float):
+        return "float"
+    if isinstance(default, str):
+        return "str"
+    raise TypeError(f"setting {f.name}: give kind= for a default of {default!r}")
+
+
+def check_value(name: str, value: Any, spec: Spec, kind: str) -> Any:
+    """
+    Check one value against its spec; return it normalised (ints accepted for floats).
+
+    Raises ``ValueError`` naming ``name``.
+    """
+    if value is None:
+        if spec.optional:
+            return None
+        raise ValueError(f"{name}: a value is required, got None")
+    if kind == "bool":
+        if not isinstance(value, bool):
+            raise ValueError(f"{name}: must be true or false, got {value!r}")
+        return value
+    if kind == "str":
+        if not isinstance(value, str):
+            raise ValueError(f"{name}: must be a string, got {value!r}")
+        if spec.choices and value not in spec.choices:
+            raise ValueError(f"{name}: must be one of {', '.join(spec.choices)}, got {value!r}")
+        return value
+    low = None if spec.low is None else spec.low
+    high = None if spec.high is None else spec.high
+    if kind == "int":
+        check_integer(
+            name,
+            value,
+            None if low is None else int(math.ceil(low + (1 if spec.strict else 0))),
+            None if high is None else int(high),
+        )
+        return value
+    check_number(name, value, low, high, strict=spec.strict, finite=spec.finite)
+    return float(value)
+
+
+def validate_settings(obj: Any, prefix: str = "") -> None:
+    """
+    Check every field of a settings dataclass that has a :class:`Spec`.
+
+    Values are normalised in place (an int given for a float becomes a float). Nested settings
+    are validated with their own prefix. Raises ``ValueError`` naming the first bad field.
+    """
+    for f in fields(obj):
+        spec = spec_of(f)
+        if spec is None:
+            continue
+        name = prefix + f.name
+        value = getattr(obj, f.name)
+        kind = kind_of(f, spec)
+        if kind == "nested":
+            if not is_dataclass(value) or type(value) is not type(default_of(f)):
+                raise ValueError(f"{name}: must be a {type(default_of(f)).__name__}")
+            validate_settings(value, name + ".")
+            continue
+        normalised = check_value(name, value, spec, kind)
+        if type(normalised) is not type(value):
+            object.__setattr__(obj, f.name, normalised)
+
+
+def iter_settings(cls: type, prefix: str = "") -> Iterator[Tuple[str, Field, Spec, str]]:
+    """Yield ``(dotted name, field, spec, kind)`` of every scalar setting (nested: flattened)."""
+    for f in fields(cls):
+        spec = spec_of(f)
+        if spec is None:
+            continue
+        kind = kind_of(f, spec)
+        if kind == "nested":
+            yield from iter_settings(type(default_of(f)), prefix + f.name + ".")
+        else:
+            yield prefix + f.name, f, spec, kind
+
+
+def describe(cls: type) -> Dict[str, str]:
+    """Return ``{name: description with range}`` for every setting of ``cls`` (for docs)."""
+    out = {}
+    for name, _, spec, _ in iter_settings(cls):
+        out[name] = spec.description + range_text(spec)
+    return out
+
+
+def range_text(spec: Spec) -> str:
+    """Return the range of a spec as text, e.g. ``" [0, 5]"`` (empty when unbounded)."""
+    if spec.choices:
+        return f" ({' | '.join(spec.choices)})"
+    if spec.low is None and spec.high is None:
+        return ""
+    low = "-inf" if spec.low is None else f"{spec.low:g}"
+    high = "inf" if spec.high is None else f"{spec.high:g}"
+    return f" {'(' if spec.strict else '['}{low}, {high}]"
