@@ -112,3 +112,57 @@ def test_relevance_prefers_imminent_and_close_obstacles():
     chosen = [o.ident for o in select_relevant(obstacles, times, path, 3, 0.42)]
     assert "far_off" not in chosen
     assert set(chosen) == {"late_on_path", "soon_close", "crossing_mover"}
+
+
+# ---------------------------------------------------------------------------- stamp and identity faults
+def test_a_future_stamp_is_clamped_and_later_observations_still_count():
+    tracker = ObstacleTracker(TrackerConfig(position_noise=0.05))
+    tracker.update([ObstacleObservation("m", 0.0, 0.0, 0.5, 60.0)], 0.0)  # stamped 60 s ahead
+    assert tracker.counters.future_clamped == 1
+    for k in range(1, 21):  # then correctly stamped: walking +x at 1 m/s
+        t = 0.1 * k
+        tracker.update([ObstacleObservation("m", t, 0.0, 0.5, t)], t)
+    track = tracker.tracks["m"]
+    assert track.stamp == pytest.approx(2.0)
+    assert track.s[0] == pytest.approx(2.0, abs=0.1) and track.s[2] == pytest.approx(1.0, abs=0.2)
+
+
+def test_a_lagging_sensor_keeps_its_tracks_and_they_are_predicted_forward():
+    tracker = ObstacleTracker(TrackerConfig(timeout=1.0))
+    for k in range(40):  # every observation arrives 1.5 s after it was taken
+        now = 0.1 * k
+        tracker.update([ObstacleObservation("post", 5.0, 0.0, 0.3, now - 1.5),
+                        ObstacleObservation("walker", 0.8 * (now - 1.5), 3.0, 0.3, now - 1.5)],
+                       now)
+        assert set(tracker.tracks) == {"post", "walker"}, now
+    walker = {o.ident: o for o in tracker.predict(3.9)}["walker"]
+    assert walker.x == pytest.approx(0.8 * 3.9, abs=0.25)  # predicted to now, not to the stamp
+    assert tracker.counters.too_old == 0
+    tracker.update([ObstacleObservation("ghost", 1.0, 1.0, 0.3, 3.9 - 10.0)], 3.9)
+    assert "ghost" not in tracker.tracks and tracker.counters.too_old == 1
+    assert tracker.prune(5.0) == ["post", "walker"]  # silent for > timeout: gone
+
+
+def test_duplicate_identities_become_separate_tracks_and_stay_apart():
+    tracker = ObstacleTracker()
+    for k in range(10):
+        t = 0.1 * k
+        tracker.update([ObstacleObservation("ns/1", 10.0, 0.0, 0.5, t),
+                        ObstacleObservation("ns/1", 0.0, 6.0, 0.5, t)], t)
+    positions = sorted((round(float(tr.s[0]), 1), round(float(tr.s[1]), 1))
+                       for tr in tracker.tracks.values())
+    assert positions == [(0.0, 6.0), (10.0, 0.0)]  # not one estimate between them
+    assert tracker.counters.duplicates == 10
+    # A repeat of the same observation is not a duplicate; DELETE removes the twins too.
+    tracker.update([ObstacleObservation("ns/1", 10.0, 0.0, 0.5, 1.0)] * 2, 1.0)
+    assert tracker.counters.duplicates == 10
+    tracker.remove("ns/1")
+    assert not tracker.tracks
+
+
+def test_track_capacity_keeps_the_nearest():
+    tracker = ObstacleTracker(TrackerConfig(max_tracks=5))
+    obs = [ObstacleObservation(f"p{i}", float(i), 0.0, 0.1, 0.0) for i in range(20)]
+    tracker.update(obs, 0.0, origin=(0.0, 0.0))
+    assert sorted(tracker.tracks) == ["p0", "p1", "p2", "p3", "p4"]
+    assert tracker.counters.over_capacity == 15

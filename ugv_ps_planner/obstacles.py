@@ -130,6 +130,27 @@ def inflation(times: FloatArray, growth: float, cap: float) -> FloatArray:
     return cap * np.tanh(growth * times / cap)
 
 
+def circle_arrays(obstacles: Sequence[CircleObstacle]) -> FloatArray:
+    """
+    The circles as one array, rows ``(x, y, vx, vy, radius, growth, cap)`` (for vector maths).
+
+    An infinite cap is kept as ``inf``.
+    """
+    return np.array(
+        [(o.x, o.y, o.vx, o.vy, o.radius, o.growth, o.growth_cap) for o in obstacles],
+        dtype=float,
+    ).reshape(-1, 7)
+
+
+def inflation_matrix(times: FloatArray, growth: FloatArray, cap: FloatArray) -> FloatArray:
+    """:func:`inflation` for many circles at once: shape ``(len(times), len(growth))``."""
+    t = np.asarray(times, dtype=float)[:, None]
+    finite = np.isfinite(cap)
+    safe_cap = np.where(finite, cap, 1.0)
+    saturating = safe_cap * np.tanh(growth * t / safe_cap)
+    return np.where(finite, saturating, growth * t)
+
+
 def surface_clearance(
     positions: FloatArray,
     times: FloatArray,
@@ -141,16 +162,17 @@ def surface_clearance(
     Surface-to-surface clearance of the vehicle at ``positions`` (at ``times``) per obstacle.
 
     Returns shape ``(len(times), len(obstacles))``: centre distance minus both radii. With
-    ``inflated`` the predicted radius includes ``growth``.
+    ``inflated`` the predicted radius includes ``growth``. Vectorised over the obstacles.
     """
-    if not obstacles:
+    times = np.atleast_1d(np.asarray(times, dtype=float))
+    if not len(obstacles):
         return np.full((len(times), 0), np.inf)
-    cols = []
-    for ob in obstacles:
-        centre = ob.position(times)
-        radius = ob.radius_at(times) if inflated else np.full(len(times), ob.radius)
-        cols.append(np.hypot(*(positions[:, :2] - centre).T) - radius - vehicle_radius)
-    return np.stack(cols, axis=1)
+    c = circle_arrays(obstacles)
+    t = times[:, None]
+    dx = positions[:, 0:1] - (c[:, 0] + c[:, 2] * t)
+    dy = positions[:, 1:2] - (c[:, 1] + c[:, 3] * t)
+    radius = c[:, 4] + (inflation_matrix(times, c[:, 5], c[:, 6]) if inflated else 0.0)
+    return np.hypot(dx, dy) - radius - vehicle_radius
 
 
 def min_clearance(
@@ -308,23 +330,37 @@ class Track:
         return self.stamp - self.first_seen >= age and math.hypot(self.s[2], self.s[3]) < speed
 
     def speed_std(self) -> float:
-        """Largest standard deviation of the velocity estimate, m/s."""
-        return float(math.sqrt(max(np.linalg.eigvalsh(self.P[2:, 2:]).max(), 0.0)))
+        """Largest standard deviation of the velocity estimate, m/s (the axes are uncoupled)."""
+        return math.sqrt(max(self.P[2, 2], self.P[3, 3], 0.0))
 
     def position_at(self, t: float) -> FloatArray:
         """Predicted centre at time ``t`` (constant velocity)."""
         return self.s[:2] + self.s[2:] * max(t - self.stamp, 0.0)
 
 
-def _transition(dt: float, accel_noise: float) -> Tuple[FloatArray, FloatArray]:
-    """Constant-velocity transition matrix and process noise over ``dt``."""
-    f = np.eye(4)
-    f[0, 2] = f[1, 3] = dt
-    q1 = np.array([[dt**3 / 3.0, dt**2 / 2.0], [dt**2 / 2.0, dt]]) * accel_noise**2
-    q = np.zeros((4, 4))
-    q[np.ix_([0, 2], [0, 2])] = q1
-    q[np.ix_([1, 3], [1, 3])] = q1
-    return f, q
+def _fuse(track: Track, zx: float, zy: float, dt: float, accel_noise: float, r: float) -> None:
+    """
+    One constant-velocity Kalman predict-and-update step of ``track`` with the centre (zx, zy).
+
+    With white-acceleration noise, a position-only measurement and a diagonal initial
+    covariance, the x and y axes never couple, so the filter runs as two 2-state filters in
+    scalar arithmetic (the same numbers as the 4-state matrix form, several times faster).
+    """
+    q = accel_noise * accel_noise
+    q11, q12, q22 = q * dt**3 / 3.0, q * dt**2 / 2.0, q * dt
+    s, cov = track.s, track.P
+    for pos, vel, z in ((0, 2, zx), (1, 3, zy)):
+        pxx = cov[pos, pos] + 2.0 * dt * cov[pos, vel] + dt * dt * cov[vel, vel] + q11
+        pxv = cov[pos, vel] + dt * cov[vel, vel] + q12
+        pvv = cov[vel, vel] + q22
+        predicted = s[pos] + dt * s[vel]
+        k0, k1 = pxx / (pxx + r), pxv / (pxx + r)
+        innovation = z - predicted
+        s[pos] = predicted + k0 * innovation
+        s[vel] = s[vel] + k1 * innovation
+        cov[pos, pos] = (1.0 - k0) * pxx
+        cov[pos, vel] = cov[vel, pos] = (1.0 - k0) * pxv
+        cov[vel, vel] = pvv - k1 * pxv
 
 
 #: Observations of one identity stamped within this many seconds are simultaneous.
@@ -371,9 +407,7 @@ class ObstacleTracker:
         """
         created: List[str] = []
         cfg = self.config
-        r = np.eye(2) * cfg.position_noise**2
-        h = np.zeros((2, 4))
-        h[0, 0] = h[1, 1] = 1.0
+        r = cfg.position_noise**2
         for stamp, ident, ob in self._admit(observations, now):
             track = self.tracks.get(ident)
             if track is None:
@@ -387,14 +421,7 @@ class ObstacleTracker:
             dt = stamp - track.stamp
             if dt < 0:
                 continue
-            f, q = _transition(dt, cfg.accel_noise)
-            s = f @ track.s
-            p = f @ track.P @ f.T + q
-            innovation = np.array([ob.x, ob.y]) - h @ s
-            gain = p @ h.T @ np.linalg.inv(h @ p @ h.T + r)
-            track.s = s + gain @ innovation
-            track.P = (np.eye(4) - gain @ h) @ p
-            track.P = 0.5 * (track.P + track.P.T)
+            _fuse(track, float(ob.x), float(ob.y), dt, cfg.accel_noise, r)
             track.radius = ob.radius
             track.stamp = stamp
             track.updates += 1
@@ -577,17 +604,11 @@ def closest_approach(
     vehicle_radius: float,
 ) -> Tuple[FloatArray, FloatArray]:
     """Per obstacle, the smallest surface gap to a path sampled at ``path_times`` and its time."""
-    gaps = np.full(len(obstacles), np.inf)
-    when = np.zeros(len(obstacles))
-    for i, ob in enumerate(obstacles):
-        g = (
-            np.hypot(*(path_xy - ob.position(path_times)).T)
-            - ob.radius_at(path_times)
-            - vehicle_radius
-        )
-        k = int(np.argmin(g))
-        gaps[i], when[i] = g[k], path_times[k]
-    return gaps, when
+    if not len(obstacles):
+        return np.zeros(0), np.zeros(0)
+    gaps = surface_clearance(path_xy, path_times, obstacles, vehicle_radius, inflated=True)
+    k = np.argmin(gaps, axis=0)
+    return gaps[k, np.arange(gaps.shape[1])], np.asarray(path_times, dtype=float)[k]
 
 
 def select_relevant(

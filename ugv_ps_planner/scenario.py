@@ -175,11 +175,17 @@ class NoiseSpec:
 
 @dataclass
 class SimSpec:
-    """Simulator rates: physics step, control rate and obstacle sensing rate."""
+    """
+    Simulator rates (physics step, control rate, obstacle sensing rate) and run end.
+
+    ``stop_at_goal`` ends the run once the goal is reached; without it the run lasts the whole
+    ``time_limit`` (to see what happens to a parked vehicle).
+    """
 
     dt: float = 0.01
     control_rate: float = 20.0
     sensing_rate: float = 10.0
+    stop_at_goal: bool = True
 
 
 @dataclass
@@ -395,6 +401,13 @@ def _waypoints(chk: _Checker, value: Any, where: str) -> List[Tuple[float, float
     return out
 
 
+def _boolean(chk: _Checker, value: Any, where: str) -> bool:
+    """Check a boolean."""
+    if not isinstance(value, bool):
+        raise chk.fail(where, f"must be true or false, got {value!r}")
+    return value
+
+
 def _planner_config(data: Dict[str, Any]) -> "PlannerConfig":
     """Build a PlannerConfig from a (validated-shape) mapping; ``tracker`` may be a mapping."""
     from .obstacles import TrackerConfig
@@ -561,7 +574,13 @@ def parse_scenario(data: Any, source: str = "<scenario>") -> Scenario:
         **{k: chk.number(v, f"noise.{k}", non_negative=True) for k, v in noise_raw.items()}
     )
     sim_raw = chk.mapping(top.get("sim", {}) or {}, "sim", SIM_KEYS)
-    sim = SimSpec(**{k: chk.number(v, f"sim.{k}", positive=True) for k, v in sim_raw.items()})
+    sim = SimSpec(
+        **{
+            k: (_boolean(chk, v, f"sim.{k}") if k == "stop_at_goal"
+                else chk.number(v, f"sim.{k}", positive=True))
+            for k, v in sim_raw.items()
+        }
+    )
     if sim.dt > 1.0 / sim.control_rate:
         raise chk.fail(
             "sim.dt",

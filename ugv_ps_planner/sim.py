@@ -87,30 +87,36 @@ class DiffDriveBase:
 
 
 class World:
-    """The true obstacles of a scenario."""
+    """The true obstacles of a scenario (positions vectorised over the constant-velocity ones)."""
 
     def __init__(self, obstacles: Sequence[ObstacleSpec]) -> None:
         self.obstacles = list(obstacles)
         self.names = [o.name or f"#{i}" for i, o in enumerate(self.obstacles)]
+        self._tracks = [i for i, o in enumerate(self.obstacles) if o.waypoints is not None]
+        self._linear = np.array([o.waypoints is None for o in self.obstacles], dtype=bool)
+        self._base = np.array([[o.x, o.y, o.vx, o.vy] for o in self.obstacles]).reshape(-1, 4)
+        self._radii = np.array([o.radius for o in self.obstacles], dtype=float)
+        self._appear = np.array([o.appear_at for o in self.obstacles], dtype=float)
 
     def present(self, t: float) -> List[int]:
         """Return the indices of the obstacles that exist at ``t``."""
-        return [i for i, o in enumerate(self.obstacles) if o.exists(t)]
+        return np.flatnonzero(self._appear <= t).tolist()
 
     def centres(self, t: float) -> FloatArray:
         """Centres of all obstacles at ``t`` (rows in obstacle order)."""
-        if not self.obstacles:
-            return np.zeros((0, 2))
-        return np.array([o.position(t)[0] for o in self.obstacles])
+        out = self._base[:, :2] + self._base[:, 2:] * t
+        for i in self._tracks:
+            out[i] = self.obstacles[i].position(t)[0]
+        return out
 
     def clearance(self, position: FloatArray, t: float, vehicle_radius: float) -> float:
         """Minimum surface clearance of the vehicle at ``position`` to the present obstacles."""
-        idx = self.present(t)
-        if not idx:
+        present = self._appear <= t
+        if not present.any():
             return math.inf
-        centres = self.centres(t)[idx]
-        radii = np.array([self.obstacles[i].radius for i in idx])
-        return float((np.hypot(*(centres - position[:2]).T) - radii - vehicle_radius).min())
+        centres = self.centres(t)[present]
+        gaps = np.hypot(*(centres - position[:2]).T) - self._radii[present] - vehicle_radius
+        return float(gaps.min())
 
 
 @dataclass
@@ -203,7 +209,13 @@ def simulate(
     ctrl_period = 1.0 / spec.control_rate
     sense_period = 1.0 / spec.sensing_rate
     goal_queue = list(scenario.goal_changes)
-    recorder = RunRecorder(scenario, world)
+    config = getattr(planner, "config", None)
+    recorder = RunRecorder(
+        scenario,
+        world,
+        float(getattr(config, "goal_tolerance", 0.3)),
+        float(getattr(config, "yaw_tolerance", math.inf)),
+    )
     planner.set_goal(scenario.goal, 0.0)
     steps = int(math.ceil(scenario.time_limit / dt))
     ctrl_every = max(int(round(ctrl_period / dt)), 1)
@@ -236,13 +248,13 @@ def simulate(
                 if samples is not None:
                     plans.append((t, samples[:, :3].copy()))
                 last_plan_record = t
-            if recorder.finished(t, base.x, planner.goal_reached and not goal_queue):
+            finished = recorder.finished(t, base.x, planner.goal_reached and not goal_queue)
+            if finished and spec.stop_at_goal:
                 break
         if k == steps:
             break
         base.step(t, dt)
-    tolerance = float(getattr(getattr(planner, "config", None), "goal_tolerance", 0.3))
-    result = recorder.result(planner.name, planner.stats, tolerance)
+    result = recorder.result(planner.name, planner.stats, recorder.goal_tolerance)
     result.plans = plans
     return result
 
@@ -256,9 +268,18 @@ class RunRecorder:
     learn whether the run is over, and :meth:`result` at the end.
     """
 
-    def __init__(self, scenario: Scenario, world: World) -> None:
+    def __init__(
+        self,
+        scenario: Scenario,
+        world: World,
+        goal_tolerance: float = 0.3,
+        yaw_tolerance: float = math.inf,
+    ) -> None:
         self.scenario = scenario
         self.world = world
+        self.goal_tolerance = goal_tolerance
+        self.yaw_tolerance = yaw_tolerance
+        self.entered_at: Optional[float] = None
         self.goals: List[Tuple[float, Tuple[float, float, float]]] = [
             (0.0, (scenario.goal.x, scenario.goal.y, scenario.goal.yaw))
         ]
@@ -296,7 +317,15 @@ class RunRecorder:
         return clearance
 
     def control(self, t: float, x: FloatArray, cmd: Tuple[float, float]) -> None:
-        """Append one trace row."""
+        """Append one trace row; note when the true state entered the goal tolerances."""
+        gx, gy, gyaw = self.goals[-1][1]
+        inside = math.hypot(x[0] - gx, x[1] - gy) <= self.goal_tolerance and abs(
+            math.remainder(float(x[2]) - gyaw, 2.0 * math.pi)
+        ) <= self.yaw_tolerance
+        if not inside:
+            self.entered_at = None
+        elif self.entered_at is None:
+            self.entered_at = t
         self.rows.append(np.r_[t, x])
         self.cmds.append((float(cmd[0]), float(cmd[1])))
         self.clear_rows.append(self._clearance)
@@ -331,7 +360,14 @@ class RunRecorder:
             "collided": self.contacts > 0,
             "collisions": int(self.contacts),
             "min_clearance": float(self.min_clear) if math.isfinite(self.min_clear) else None,
-            "time_to_goal": float(self.reached_at) if reached else None,
+            # Entering the tolerances for good, as the benchmark's oracle is timed; "reached"
+            # itself needs the planner to report arrival at rest (``time_at_rest``).
+            "time_to_goal": (
+                float(self.entered_at if self.entered_at is not None else self.reached_at)
+                if reached
+                else None
+            ),
+            "time_at_rest": float(self.reached_at) if reached else None,
             "path_length": self.path_length,
             **stats.metrics(),
             "sim_time": float(self.t),

@@ -30,8 +30,10 @@ same schema.
 
 from __future__ import annotations
 
+import collections
 import math
-from typing import Any, List, Optional
+import time
+from typing import Any, Deque, List, Optional
 
 from geometry_msgs.msg import PoseStamped, Twist, TwistStamped
 from nav_msgs.msg import Odometry
@@ -50,11 +52,40 @@ from .sim import DiffDriveBase, observe, odometry, RunRecorder, SimResult, World
 from .ugv_problem import Goal
 
 
+class WorldHooks:
+    """
+    Where a test or a fault injector can change what the simulated world sends.
+
+    The default passes everything through unchanged. ``odometry`` may return None to send
+    nothing; ``markers`` returns the messages (or serialized bytes) to publish instead of one
+    array; ``tick`` runs every simulation step (extra traffic, parameter changes).
+    """
+
+    def odometry(self, msg: Odometry, t: float) -> Optional[Odometry]:
+        """Return the odometry message to publish at simulated time ``t`` (or None)."""
+        return msg
+
+    def markers(self, msg: MarkerArray, t: float) -> List[Any]:
+        """Return the obstacle messages to publish at ``t`` instead of ``msg``."""
+        return [msg]
+
+    def tick(self, node: "SimNode", t: float) -> None:
+        """Run once per simulation step."""
+
+
 class SimNode(Node):
     """The simulated world of one scenario (see the module docstring)."""
 
-    def __init__(self, scenario: Optional[Scenario] = None, **kwargs: Any) -> None:
+    def __init__(
+        self,
+        scenario: Optional[Scenario] = None,
+        hooks: Optional[WorldHooks] = None,
+        **kwargs: Any,
+    ) -> None:
         super().__init__("ugv_sim", **kwargs)
+        self.hooks = hooks or WorldHooks()
+        #: Wall (monotonic) arrival times of the commands, for the command period statistics.
+        self.cmd_times: Deque[float] = collections.deque(maxlen=20000)
         self.declare_parameter("scenario", "")
         self.declare_parameter("publish_clock", False)
         self.declare_parameter("cmd_vel_stamped", False)
@@ -77,7 +108,7 @@ class SimNode(Node):
         self.rng = np.random.default_rng(scenario.seed)
         self.base = DiffDriveBase(scenario.start, scenario.vehicle, scenario.latency)
         self.world = World(scenario.obstacles)
-        self.recorder = RunRecorder(scenario, self.world)
+        self.recorder = RunRecorder(scenario, self.world, 0.5 * self.goal_tolerance)
         self.goal: Goal = scenario.goal
         self._goal_queue = list(scenario.goal_changes)
         self.t = 0.0
@@ -86,6 +117,7 @@ class SimNode(Node):
         self._last_goal_pub = -math.inf
         self._cmd = (0.0, 0.0)
         self.commands_received = 0
+        self.max_abs_command = 0.0
         self.done = False
         spec = scenario.sim
         self.dt = spec.dt
@@ -111,6 +143,8 @@ class SimNode(Node):
             return
         self._cmd = (v, w)
         self.commands_received += 1
+        self.max_abs_command = max(self.max_abs_command, abs(v), abs(w))
+        self.cmd_times.append(time.monotonic())
         self.base.send(v, w, self.t)
 
     def _sim_time(self) -> float:
@@ -151,15 +185,18 @@ class SimNode(Node):
             self._clock_pub.publish(Clock(clock=conv.seconds_to_stamp(t)))
         if k % self._odom_every == 0:
             est = odometry(self.base.x, t, self.scenario.noise, self.rng)
-            self._odom_pub.publish(
+            msg = self.hooks.odometry(
                 conv.odometry_message(
                     est.vector(),
                     self.scenario.vehicle.offset_d,
                     self.frame,
                     self.child,
                     self.stamp(),
-                )
+                ),
+                t,
             )
+            if msg is not None:
+                self._odom_pub.publish(msg)
         if k % self._sense_every == 0:
             self._publish_obstacles(t)
         if t - self._last_goal_pub >= self.goal_repeat:
@@ -168,6 +205,7 @@ class SimNode(Node):
         if k % self._record_every == 0:
             self.recorder.control(t, self.base.x, self._cmd)
             self.done = self._check_reached()
+        self.hooks.tick(self, t)
         self.base.step(t, self.dt)
         self._steps += 1
         self.t = self._steps * self.dt
@@ -190,17 +228,20 @@ class SimNode(Node):
                     "sim", index, ob.x, ob.y, ob.radius, self.frame, stamp, lifetime=1.0
                 )
             )
-        self._obs_pub.publish(msg)
+        for out in self.hooks.markers(msg, t):
+            self._obs_pub.publish(out)
 
     def _publish_goal(self) -> None:
-        g = self.goal
-        # The goal is for the reference point; publish the base_link pose that puts it there.
-        ax, ay = reference_to_axle(g.x, g.y, g.yaw, self.scenario.vehicle.offset_d)
+        self.publish_goal_pose(self.goal.x, self.goal.y, self.goal.yaw)
+
+    def publish_goal_pose(self, x: float, y: float, yaw: float) -> None:
+        """Publish a goal for the reference point (as the base_link pose that puts it there)."""
+        ax, ay = reference_to_axle(x, y, yaw, self.scenario.vehicle.offset_d)
         msg = PoseStamped()
         msg.header.frame_id = self.frame
         msg.header.stamp = self.stamp()
         msg.pose.position.x, msg.pose.position.y = ax, ay
-        msg.pose.orientation = conv.quaternion_from_yaw(g.yaw)
+        msg.pose.orientation = conv.quaternion_from_yaw(yaw)
         self._goal_pub.publish(msg)
 
     # ------------------------------------------------------------------ results

@@ -1,0 +1,177 @@
+# Copyright 2026 ugv_ps_planner developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""The receding-horizon policy under faults: parked safety, arrival, bad estimates, bounds."""
+
+from dataclasses import replace
+import math
+
+import numpy as np
+import pytest
+from ugv_ps_planner.interfaces import ObstacleObservation, PlannerStats, SOLVE_WINDOW, StateEstimate
+from ugv_ps_planner.model import VehicleParams
+from ugv_ps_planner.planner import (
+    brake_plan,
+    check_planner_setup,
+    PlannerConfig,
+    RecedingHorizonPlanner,
+)
+from ugv_ps_planner.scenario import parse_scenario
+from ugv_ps_planner.sim import simulate
+from ugv_ps_planner.ugv_problem import Goal, Workspace
+import yaml
+
+PARKED = """
+name: parked_mover
+start: {x: 0.0, y: 0.0, yaw: 0.0}
+goal: {x: 2.0, y: 0.0, yaw: 0.0}
+bounds: {x: [-20, 20], y: [-20, 30]}
+obstacles:
+  # Waits far away, then runs at the parked vehicle at 5 m/s: 3 s from sensing to contact.
+  - {name: runner, radius: 0.5, waypoints: [[0, 2.0, 25.0], [6, 2.0, 25.0], [11.0, 2.0, 0.0],
+                                            [14.0, 2.0, -15.0]]}
+sensing_range: 15.0
+time_limit: 24.0
+sim: {stop_at_goal: false}
+"""
+
+
+def test_a_parked_vehicle_evades_a_mover_heading_for_it():
+    scenario = parse_scenario(yaml.safe_load(PARKED), "parked")
+    result = simulate(scenario)
+    m = result.metrics
+    assert m["collisions"] == 0 and m["min_clearance"] > 0.0, m["min_clearance"]
+    assert m["evasions"] >= 1 and m["replan_reasons"].get("parked_threat", 0) >= 1
+    # It had arrived and stood before the runner came, and it went back to the goal after.
+    before = result.states[(result.times > 4.0) & (result.times < 7.0)]
+    assert np.all(np.hypot(before[:, 0] - 2.0, before[:, 1]) < 0.3)
+    final = result.states[-1]
+    assert math.hypot(final[0] - 2.0, final[1]) < 0.6
+
+
+FAST = """
+name: fly_through
+vehicle: {radius: 0.42, v_max: 10.0, omega_max: 1.0, accel_max: 5.0, alpha_max: 2.0}
+bounds: {x: [-20, 60], y: [-30, 30]}
+start: {x: 0.0, y: 0.0, yaw: 0.0}
+goal: {x: 30.0, y: 2.0, yaw: 0.0}
+time_limit: 30.0
+"""
+
+
+def test_reached_means_inside_the_tolerances_at_rest():
+    planner = RecedingHorizonPlanner(VehicleParams(v_max=10.0), PlannerConfig())
+    planner.set_goal(Goal(5.0, 0.0, 0.0), 0.0)
+    planner.update(StateEstimate(0.0, 5.0, 0.05, 0.0, 6.0, 0.0), [], 0.0)  # through, at speed
+    assert not planner.goal_reached
+    planner.update(StateEstimate(0.1, 5.0, 0.05, 0.0, 0.05, 0.0), [], 0.1)  # there, at rest
+    assert planner.goal_reached
+    # A fast vehicle does not latch "reached" on the way through and stop beyond the goal.
+    scenario = parse_scenario(yaml.safe_load(FAST), "fast")
+    m = simulate(scenario).metrics
+    assert m["reached"] and m["collisions"] == 0
+    assert m["final_position_error"] < PlannerConfig().goal_tolerance + 0.05
+
+
+def test_impossible_stale_and_backwards_estimates_are_ignored_and_counted():
+    planner = RecedingHorizonPlanner(VehicleParams(), PlannerConfig())
+    planner.set_goal(Goal(10.0, 0.0, 0.0), 0.0)
+    planner.update(StateEstimate(1.0, 0.0, 0.0, 0.0, 1.0, 0.0), [], 1.0)
+    for bad, now in ((StateEstimate(1.1, 0.1, 0.0, 0.0, 50.0, 0.0), 1.1),  # 50 m/s
+                     (StateEstimate(1.2, 0.1, 0.0, 0.0, 1.0, 20.0), 1.2),  # 20 rad/s
+                     (StateEstimate(0.7, 0.1, 0.0, 0.0, 1.0, 0.0), 1.3),  # behind the last one
+                     (StateEstimate(9.0, 0.1, 0.0, 0.0, 1.0, 0.0), 1.3)):  # 7.7 s ahead
+        planner.update(bad, [], now)
+        assert planner.state.t == 1.0 and planner.state.v == 1.0
+    assert planner.rejected_states == {"implausible": 2, "backwards": 1, "stale_or_future": 1}
+    assert planner.snapshot.rejected_states == planner.rejected_states
+
+
+def test_a_stop_never_commands_more_than_the_last_command():
+    vehicle = VehicleParams()
+    planner = RecedingHorizonPlanner(vehicle, PlannerConfig())
+    state = StateEstimate(0.0, 0.0, 0.0, 0.0, 1.0, 0.5)
+    planner.state = state
+    planner._last_command = (1.0, 0.5)
+    # A brake plan computed from an estimate far faster than what was commanded.
+    plan = brake_plan(np.array([0.0, 0.0, 0.0, 2.9, 4.0]), 0.0, vehicle, [])
+    assert plan.kind == "brake"
+    planner._set_plans(plan, None)
+    commands = [planner.command(state, t) for t in np.arange(0.0, 1.5, 0.05)]
+    v = np.array([c[0] for c in commands])
+    w = np.array([c[1] for c in commands])
+    assert v.max() <= 1.0 and w.max() <= 0.5
+    assert np.all(np.diff(np.abs(v)) <= 1e-12) and np.all(np.diff(np.abs(w)) <= 1e-12)
+    assert abs(v[-1]) < 1e-9 and abs(w[-1]) < 1e-9
+
+
+@pytest.mark.parametrize(
+    "change, needle",
+    [
+        ({"route_resolution": 0.1}, "route_resolution: 0.1 m gives 1,002,001 route cells"),
+        ({"nodes": 100, "slots": 64, "check_points": 20}, "nodes, slots, check_points: N = 100"),
+        ({"nodes": 60, "slots": 16, "check_points": 3}, "beyond the bounds of 800"),
+    ],
+)
+def test_settings_beyond_the_memory_and_build_bounds_are_refused(change, needle):
+    config = replace(PlannerConfig(), **change)
+    with pytest.raises(ValueError, match=needle):
+        check_planner_setup(config, VehicleParams(), Workspace())
+    with pytest.raises(ValueError, match=needle):
+        RecedingHorizonPlanner(VehicleParams(), config)
+
+
+def test_values_outside_the_ranges_are_refused_naming_the_field():
+    for change, needle in (({"route_resolution": 0.02}, "route_resolution: must be in"),
+                           ({"k_along": 1e9}, "k_along: must be in"),
+                           ({"feedforward_lead": 1e6}, "feedforward_lead: must be in")):
+        with pytest.raises(ValueError, match=needle):
+            replace(PlannerConfig(), **change)
+    for change, needle in (({"timeout": 1e12}, "tracker.timeout: must be in"),
+                           ({"position_noise": 0.0}, "tracker.position_noise: must be in")):
+        with pytest.raises(ValueError, match=needle):
+            replace(PlannerConfig().tracker, **change)
+
+
+def test_every_setting_takes_effect_on_reconfigure():
+    planner = RecedingHorizonPlanner(VehicleParams(), PlannerConfig())
+    optimizer = planner.optimizer
+    new = replace(PlannerConfig(), verify_integration=True, margin=0.3, w_effort=0.5,
+                  w_clearance=2.0, tracker=replace(PlannerConfig().tracker, timeout=2.5))
+    assert not planner.needs_rebuild(new)
+    planner.reconfigure(new)
+    assert planner.optimizer is optimizer  # no rebuild was needed
+    for name in ("verify_integration", "margin", "w_effort", "w_clearance"):
+        assert getattr(planner.optimizer.config, name) == getattr(new, name), name
+    assert planner.tracker.config.timeout == 2.5
+    rebuilt = replace(new, nodes=12)
+    assert planner.needs_rebuild(rebuilt)
+    planner.reconfigure(rebuilt)
+    assert planner.optimizer.config.nodes == 12 and planner.optimizer.config.verify_integration
+
+
+def test_timing_statistics_keep_a_bounded_window():
+    stats = PlannerStats()
+    for k in range(SOLVE_WINDOW + 500):
+        stats.solve_times.append(k * 1e-3)
+    assert len(stats.solve_times) == SOLVE_WINDOW
+    assert stats.solve_ms()["max"] == pytest.approx((SOLVE_WINDOW + 499) * 1.0)
+
+
+def test_observations_without_a_state_still_update_the_tracks():
+    planner = RecedingHorizonPlanner(VehicleParams(), PlannerConfig())
+    planner.observe([ObstacleObservation("post", 3.0, 0.0, 0.5, 0.0)], 0.0)
+    assert planner.snapshot.tracks == 1 and planner.snapshot.obstacles[0].ident == "post"
+    planner.forget("post")
+    assert not planner.tracker.tracks

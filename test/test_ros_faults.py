@@ -1,0 +1,57 @@
+# Copyright 2026 ugv_ps_planner developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+Every fault class of the fault-injection catalogue, launch-free, over DDS on loopback.
+
+Each test runs one :class:`~ugv_ps_planner.fault_injection.Fault`: the simulated world
+tampers with its messages (or abuses the node) while planner_node drives the vehicle, and the
+outcome must be the fault's expected safe one: no contact, no callback exception, and the
+fault's own check (a counted drop, a refused parameter, an evasion, a kept command period...).
+``bench/fault_injection.py`` runs the same catalogue against planner_node in its own process.
+"""
+
+from rclpy.parameter import Parameter
+import pytest
+from ros_helpers import RosHarness
+from ugv_ps_planner.fault_injection import CATALOGUE, FaultRun
+from ugv_ps_planner.planner_node import PlannerNode
+
+
+def run_in_process(fault):
+    run = FaultRun(fault)
+    overrides = [Parameter("sensing_range", value=float(run.scenario.sensing_range))]
+    overrides += [Parameter(k, value=v) for k, v in fault.planner_parameters.items()]
+    for name in ("v_max", "omega_max", "accel_max", "alpha_max", "radius"):
+        overrides.append(Parameter(f"vehicle.{name}",
+                                   value=float(getattr(run.scenario.vehicle, name))))
+    overrides.append(Parameter("vehicle.v_min", value=-float(run.scenario.vehicle.v_max)))
+    with RosHarness() as ros:
+        planner = ros.add(PlannerNode(context=ros.context, parameter_overrides=overrides))
+        ros.add(run.make_world(ros.context))
+        ros.start()
+        run.wait()
+        outcome = run.outcome(timing=False)  # timing: bench/fault_injection.py
+        outcome.observed["nonfinite_commands"] = planner.nonfinite_commands
+    return outcome
+
+
+@pytest.mark.parametrize("make", CATALOGUE, ids=[make().name for make in CATALOGUE])
+def test_fault_has_its_safe_outcome(make):
+    fault = make()
+    outcome = run_in_process(fault)
+    assert outcome.observed["nonfinite_commands"] == 0
+    assert not outcome.contact, (fault.name, outcome.min_clearance, outcome.notes)
+    assert outcome.exceptions == 0, outcome.diagnostics
+    assert outcome.verdict, (fault.name, outcome.notes, outcome.diagnostics, outcome.observed)
