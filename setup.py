@@ -39,6 +39,8 @@ setup(
         "casadi>=3.6",
         "pyyaml>=6",
         "matplotlib>=3.6",
+        # Pure-Python CDR decoding of large obstacle arrays (and, later, bag files).
+        "rosbags>=0.10",
         "ros-jazzy-rclpy",
         "ros-jazzy-common-interfaces",
         "ros-jazzy-rmw-fastrtps-cpp",

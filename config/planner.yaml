@@ -18,8 +18,9 @@
     diagnostics_period: 1.0  # Period of /diagnostics, s. [0.05, 60]
     prediction_display: 3.0  # How far ahead ~/predicted_obstacles shows each obstacle's predicted motion, s. [0, 60]
     warn_period: 2.0  # Shortest interval between two warnings of the same kind, s. [0.01, 600]
+    display_tracks: 32  # Tracks shown on ~/predicted_obstacles (the nearest; building markers costs the planning thread time). [0, 1024]
     max_markers: 200  # Obstacle markers kept per array (the nearest to the vehicle); the rest are dropped and counted. [1, 4096]
-    max_array_markers: 400  # Obstacle arrays with more markers are refused before decoding (about 48 us of blocked executor per marker); the vehicle then stops for tracker.timeout. [1, 100000]
+    max_array_markers: 1000  # Obstacle arrays with more markers are refused undecoded (decoding costs the planning thread about 20 us per marker); the vehicle then stops for tracker.timeout. [1, 100000]
     # --- receding-horizon planner
     nodes: 20  # Polynomial degree N of each solve. [2, 100]
     slots: 8  # Obstacle slots of the NLP (the most relevant tracks fill them). [0, 64]

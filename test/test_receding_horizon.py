@@ -175,3 +175,35 @@ def test_observations_without_a_state_still_update_the_tracks():
     assert planner.snapshot.tracks == 1 and planner.snapshot.obstacles[0].ident == "post"
     planner.forget("post")
     assert not planner.tracker.tracks
+
+
+def test_hold_stops_along_a_verified_manoeuvre_from_the_dead_reckoned_state():
+    # Driving at full speed around a post; then the estimates stop (stale or faulted odometry).
+    planner = RecedingHorizonPlanner(VehicleParams(), PlannerConfig())
+    planner.set_goal(Goal(16.0, 0.0, 0.0), 0.0)
+    post = ObstacleObservation("post", 8.0, 0.0, 0.5, 0.0)
+    state = StateEstimate(0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+    t = 0.0
+    while state.x < 5.5:  # follow the plan perfectly, feeding the planner its own states
+        planner.update(state, [replace(post, stamp=t)], t)
+        t += 0.05
+        ref = (planner.pending or planner.plan).state(t)
+        state = StateEstimate(t, *ref)
+    assert state.v > 2.0
+    hold_at = t + 0.3  # the last estimate is 0.3 s old
+    planner.hold(hold_at, "stale_odometry")
+    plan = planner.plan
+    assert plan.kind in ("brake", "evade") and planner.stats.reasons["hold_stale_odometry"] == 1
+    # The stop starts where the vehicle is by now (dead-reckoned), not where it was last seen.
+    start = plan.state(hold_at)
+    assert start[0] > state.x + 0.5
+    times = np.linspace(hold_at, plan.t_end, 200)
+    states = plan.states(times)
+    gaps = np.hypot(states[:, 0] - 8.0, states[:, 1]) - 0.5 - 0.42
+    assert gaps.min() > 0.0
+    assert abs(states[-1, 3]) < 1e-6
+    # Commands without a state are the plan's feed-forward, down to zero.
+    v_end, w_end = planner.command(None, plan.t_end + 0.1)
+    assert v_end == 0.0 and w_end == 0.0
+    planner.hold(hold_at + 0.1, "stale_odometry")  # a stop under way is kept
+    assert planner.plan is plan

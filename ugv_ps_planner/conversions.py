@@ -254,7 +254,7 @@ def obstacle_markers(
     clear.header.frame_id = frame
     out.markers.append(clear)
     for i, ob in enumerate(obstacles):
-        for k in range(steps + 1):
+        for k in range(steps + 1 if ob.moving else 1):  # a static obstacle needs one
             t = horizon * k / steps
             centre = ob.position(t)[0]
             m = Marker()

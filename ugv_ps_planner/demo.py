@@ -18,7 +18,7 @@ The main job: planner_node and sim_node closing the loop over DDS on a seed scen
     python -m ugv_ps_planner.demo [SCENARIO.yaml] [--json OUT.json] [--plot OUT.png]
         [--wall-limit S]
 
-planner_node runs in this process under a multi-threaded executor and sim_node in a second
+planner_node runs in this process under a single-threaded executor and sim_node in a second
 process (so the simulator's 100 Hz loop does not compete with the planner for the GIL), both
 with localhost-only discovery and a domain of their own (set here, before rclpy is imported,
 unless the caller set the domain). Without a scenario it runs the embedded seed moving-obstacle
@@ -89,6 +89,34 @@ def planner_overrides(scenario) -> List:
     return [Parameter(name, value=value) for name, value in values.items()]
 
 
+#: How long the simulator may take to start (first odometry at the planner), wall seconds.
+START_TIMEOUT = 120.0
+
+
+def _wait_for_run(planner_node, sim, scenario, wall_limit: Optional[float]) -> str:
+    """
+    Wait for the simulator to start, run and exit by itself; return what went wrong, if any.
+
+    The simulator ends itself when the goal is reached or its time limit is over (it writes its
+    result first), so no signal has to interrupt it at an unknown point. The run's wall-clock
+    limit counts from the first odometry, not from the process start.
+    """
+    started = time.monotonic()
+    while planner_node.planner.state is None:
+        if sim.poll() is not None:
+            return "the simulator exited before sending odometry"
+        if time.monotonic() - started > START_TIMEOUT:
+            return f"no odometry from the simulator within {START_TIMEOUT:g} s"
+        time.sleep(0.05)
+    limit = wall_limit if wall_limit is not None else scenario.time_limit + 30.0
+    running = time.monotonic()
+    while sim.poll() is None:
+        if time.monotonic() - running > limit:
+            return f"the run did not end within {limit:g} s of wall time"
+        time.sleep(0.05)
+    return ""
+
+
 def run(argv: Optional[List[str]] = None) -> int:
     """Entry point; 0 when the goal is reached without collision."""
     parser = argparse.ArgumentParser(
@@ -105,7 +133,7 @@ def run(argv: Optional[List[str]] = None) -> int:
         "--wall-limit",
         type=float,
         default=None,
-        help="stop after this many seconds (default: time_limit + 10)",
+        help="wall seconds allowed after the first odometry (default: time_limit + 30)",
     )
     args = parser.parse_args(argv)
     try:
@@ -135,6 +163,7 @@ def run(argv: Optional[List[str]] = None) -> int:
         scenario_path = os.path.join(workdir, "scenario.yaml")
         Path(scenario_path).write_text(DEFAULT_CLOSED_LOOP_SCENARIO, encoding="utf-8")
     result_file = os.path.join(workdir, "run.npz")
+    sim_log = os.path.join(workdir, "sim_node.log")
     domain = int(os.environ["ROS_DOMAIN_ID"])
     context = Context()
     rclpy.init(
@@ -145,28 +174,35 @@ def run(argv: Optional[List[str]] = None) -> int:
     planner_node = None
     executor = SingleThreadedExecutor(context=context)  # as planner_node runs it
     sim = None
+    problem = ""
     try:
         planner_node = PlannerNode(
             context=context, parameter_overrides=planner_overrides(scenario)
         )
         executor.add_node(planner_node)
         tolerance = planner_node.planner.config.goal_tolerance
-        sim = subprocess.Popen(
-            [
-                sys.executable,
-                "-m",
-                "ugv_ps_planner.sim_node",
-                "--ros-args",
-                "-p",
-                f"scenario:={scenario_path}",
-                "-p",
-                f"result_file:={result_file}",
-                "-p",
-                f"goal_tolerance:={2.0 * tolerance}",
-            ],
-            env=dict(os.environ),
-            stdout=subprocess.DEVNULL,
-        )
+        with open(sim_log, "w", encoding="utf-8") as log:
+            sim = subprocess.Popen(
+                [
+                    sys.executable,
+                    "-m",
+                    "ugv_ps_planner.sim_node",
+                    "--ros-args",
+                    "-p",
+                    f"scenario:={scenario_path}",
+                    "-p",
+                    f"result_file:={result_file}",
+                    "-p",
+                    f"goal_tolerance:={2.0 * tolerance}",
+                    "-p",
+                    "exit_when_done:=true",
+                    "-p",
+                    "wait_for_subscribers:=true",
+                ],
+                env=dict(os.environ),
+                stdout=subprocess.DEVNULL,
+                stderr=log,
+            )
         print(
             f"{scenario.name}: planner_node (this process) + sim_node (pid {sim.pid}) over DDS, "
             f"domain {domain}, localhost only",
@@ -174,16 +210,7 @@ def run(argv: Optional[List[str]] = None) -> int:
         )
         spinner = threading.Thread(target=executor.spin, daemon=True)
         spinner.start()
-        limit = args.wall_limit if args.wall_limit is not None else scenario.time_limit + 10.0
-        start = time.monotonic()
-        settled = None
-        while time.monotonic() - start < limit and sim.poll() is None:
-            time.sleep(0.05)
-            state = planner_node.planner.state
-            if planner_node.planner.goal_reached and state is not None and abs(state.v) < 0.02:
-                settled = settled or time.monotonic()
-                if time.monotonic() - settled > 0.5:
-                    break
+        problem = _wait_for_run(planner_node, sim, scenario, args.wall_limit)
     except KeyboardInterrupt:
         print("interrupted", file=sys.stderr)
         return 130
@@ -201,7 +228,14 @@ def run(argv: Optional[List[str]] = None) -> int:
             planner_node.destroy_node()
         rclpy.shutdown(context=context)
     if not os.path.exists(result_file):
-        print("error: the simulator wrote no result", file=sys.stderr)
+        tail = Path(sim_log).read_text(encoding="utf-8", errors="replace").strip().splitlines()
+        print(
+            f"error: the simulator wrote no result ({problem or 'no reason known'}; exit code "
+            f"{sim.returncode if sim is not None else None}); its log ends:",
+            file=sys.stderr,
+        )
+        for line in tail[-10:]:
+            print(f"  {line}", file=sys.stderr)
         return 1
     recorded = SimResult.load(result_file)
     stats = planner_node.planner.stats

@@ -345,17 +345,21 @@ class ParkedTarget(Fault):
 
 
 class FlyThrough(Fault):
-    """A fast vehicle (10 m/s, 1 rad/s) whose plan tempts it through the goal at speed."""
+    """
+    A fast vehicle (10 m/s, 1 rad/s) with 0.3 s of actuation delay the node is not told about.
+
+    It lags its plan and runs through the goal tolerance at speed.
+    """
 
     name = "fly_through"
-    what = "fast vehicle (10 m/s, 1 rad/s) through the goal tolerance"
+    what = "fast vehicle (10 m/s, 1 rad/s, 0.3 s unknown delay) through the goal tolerance"
     expected = "reached only at rest, inside the tolerance"
     scenario = world(
         goal=(24.0, 2.0),
         extra="vehicle: {radius: 0.42, v_max: 10.0, omega_max: 1.0, accel_max: 5.0, "
-        "alpha_max: 2.0}",
+        "alpha_max: 2.0}\nlatency: 0.3",
     )
-    duration = 14.0
+    duration = 20.0
 
     def check(self, outcome: Outcome) -> Tuple[bool, str]:
         return outcome.final_error < 0.35, f"final error {outcome.final_error:.2f} m"
@@ -513,7 +517,9 @@ class GoalOutside(Fault):
     expected = "rejected and counted in dropped_messages; real goal kept"
 
     def tick(self, node: SimNode, t: float) -> None:
-        if 1.0 <= t <= 6.0 and int(t * 100) % 50 == 0:
+        slot = int(t / 0.5)
+        if 1.0 <= t <= 6.0 and slot != self.seen.get("slot"):
+            self.seen["slot"] = slot
             node.publish_goal_pose(80.0, 0.0, 0.0)
 
     def check(self, outcome: Outcome) -> Tuple[bool, str]:
@@ -575,7 +581,12 @@ class FaultRun:
 
     def make_world(self, context: Any) -> SimNode:
         """Create the world node (with the fault's hooks and the probes) in ``context``."""
-        node = SimNode(self.scenario, hooks=self.fault, context=context)
+        node = SimNode(
+            self.scenario,
+            hooks=self.fault,
+            context=context,
+            parameter_overrides=[Parameter("wait_for_subscribers", value=True)],
+        )
         node.create_subscription(DiagnosticArray, "/diagnostics", self._on_diagnostics, 10)
         node.create_subscription(Log, "/rosout", self._on_log, 100)
         self._client = AsyncParameterClient(node, PLANNER_NODE)

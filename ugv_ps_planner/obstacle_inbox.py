@@ -15,32 +15,38 @@
 """
 The node's obstacle inbox: raw MarkerArrays in, bounded batches of observations out.
 
-The executor hands each ``obstacles`` message over *serialized*; the inbox reads the marker
-count from the CDR length prefix and refuses an array with more than ``max_array_markers``
-before decoding it (rclpy needs about 48 us and the GIL per marker to decode, so a 5,000-marker
-array would stall every other callback for a quarter of a second). A refused array makes the
-node blind for ``blind_time`` seconds: it cannot know what the array held, so it stops. An
-accepted array is decoded and parsed; of its circles only the ``max_markers`` nearest to the
-vehicle are kept. Everything refused or cut is counted. The planning thread drains the inbox
-once per step; until then at most ``max_pending`` observations wait (the oldest go first).
+The executor hands each ``obstacles`` message over *serialized*, and the subscription callback
+does almost nothing with it: it reads the marker count from the CDR length prefix, refuses an
+array with more than ``max_array_markers`` (counted; the node then stops for ``blind_time``
+seconds, since it cannot know what the array held), and queues the rest as bytes. The planning
+thread decodes them when it drains the inbox, with rosbags' pure-Python CDR decoder: rclpy's
+own decoder holds the GIL for about 48 us per marker (a quarter of a second for 5,000 markers),
+which would stall every other callback; the pure-Python one yields the GIL every few hundred
+microseconds, so the ``cmd_vel`` timer keeps its period while a large array is decoded. Of an
+array's circles only the ``max_markers`` nearest to the vehicle are kept. Everything refused or
+cut is counted.
 """
 
 from __future__ import annotations
 
+from collections import deque
 from dataclasses import dataclass, field
 import math
 import struct
 import threading
-from typing import Callable, Dict, List, Optional, Tuple
-
-from rclpy.serialization import deserialize_message
-from visualization_msgs.msg import MarkerArray
+from typing import Any, Callable, Deque, Dict, List, Optional, Tuple
 
 from . import conversions as conv
 from .interfaces import ObstacleObservation
 
 #: Report a drop: ``(kind, text, count)``; the node counts it and warns, throttled.
 DropFn = Callable[[str, str, int], None]
+#: Serialized arrays waiting for the planning thread; older ones are dropped (counted).
+MAX_QUEUED_ARRAYS = 8
+#: The message type of the ``obstacles`` topic.
+MARKER_ARRAY = "visualization_msgs/msg/MarkerArray"
+#: An empty MarkerArray, little-endian CDR.
+EMPTY_ARRAY = bytes([0, 1, 0, 0, 0, 0, 0, 0])
 
 
 @dataclass
@@ -68,6 +74,19 @@ def cdr_sequence_length(data: bytes) -> Optional[int]:
     if data[1] == 0:
         return int(struct.unpack_from(">I", data, 4)[0])
     return None
+
+
+_TYPESTORE: Any = None
+
+
+def decode_marker_array(data: bytes) -> Any:
+    """Decode a serialized MarkerArray with rosbags (pure Python: it yields the GIL)."""
+    global _TYPESTORE
+    if _TYPESTORE is None:
+        from rosbags.typesys import get_typestore, Stores
+
+        _TYPESTORE = get_typestore(Stores.ROS2_JAZZY)
+    return _TYPESTORE.deserialize_cdr(data, MARKER_ARRAY)
 
 
 class ObstacleInbox:
@@ -103,26 +122,21 @@ class ObstacleInbox:
         self.blind_time = blind_time
         self.max_pending = max_pending
         self._lock = threading.Lock()
-        self._batch = InboxBatch()
+        self._queue: Deque[Tuple[bytes, str, float]] = deque()
         self._expiry: Dict[str, float] = {}
         self._blind_until = -math.inf
         self.refused_arrays = 0
+        decode_marker_array(EMPTY_ARRAY)  # the decoder generates its code on first use
 
     def blind(self, now: float) -> bool:
         """Whether a refused array left the node without a trustworthy obstacle picture."""
         return now < self._blind_until
 
-    def offer(
-        self,
-        data: bytes,
-        frame: str,
-        now: float,
-        origin: Optional[Tuple[float, float]],
-    ) -> None:
+    def offer(self, data: bytes, frame: str, now: float) -> None:
         """
-        Take one serialized MarkerArray (``frame``: the planning frame; ``origin``: vehicle xy).
+        Take one serialized MarkerArray (``frame``: the planning frame) in the executor thread.
 
-        Never raises on bad input: a bad array or marker is dropped and counted.
+        Only the marker count is read here; decoding waits for :meth:`drain`.
         """
         count = cdr_sequence_length(data)
         if count is None:
@@ -140,42 +154,73 @@ class ObstacleInbox:
                 1,
             )
             return
+        with self._lock:
+            self._queue.append((data, frame, now))
+            late = len(self._queue) > MAX_QUEUED_ARRAYS
+            if late:
+                self._queue.popleft()
+        if late:
+            self._drop(
+                "obstacles_backlog",
+                "dropped an old obstacles array: the planning thread is not keeping up",
+                1,
+            )
+
+    def drain(self, now: float, origin: Optional[Tuple[float, float]]) -> InboxBatch:
+        """
+        Decode what arrived (planning thread) and hand it over; expire markers past lifetime.
+
+        ``origin`` (the vehicle position) decides which circles are the nearest.
+        """
+        with self._lock:
+            queued = list(self._queue)
+            self._queue.clear()
+        batch = InboxBatch()
+        for data, frame, arrival in queued:
+            self._decode(data, frame, arrival, origin, batch)
+        expired = [k for k, t in self._expiry.items() if t < now]
+        for key in expired:
+            del self._expiry[key]
+        batch.expired = expired
+        excess = len(batch.observations) - self.max_pending
+        if excess > 0:
+            del batch.observations[:excess]
+            self._drop("obstacles_backlog", f"dropped {excess} old obstacle observations", excess)
+        return batch
+
+    def _decode(
+        self,
+        data: bytes,
+        frame: str,
+        arrival: float,
+        origin: Optional[Tuple[float, float]],
+        batch: InboxBatch,
+    ) -> None:
+        """Decode one array into ``batch`` (a bad array or marker is dropped and counted)."""
         try:
-            msg = deserialize_message(data, MarkerArray)
-        except Exception as exc:  # noqa: BLE001 - rclpy raises several types on bad CDR
+            msg = decode_marker_array(data)
+        except Exception as exc:  # noqa: BLE001 - the decoder raises several types on bad CDR
             self._drop("obstacles_undecodable", f"dropped an obstacles message: {exc}", 1)
             return
         observations, deleted, delete_all, rejected = conv.markers_to_observations(
-            msg, frame, now
+            msg, frame, arrival
         )
         for reason in rejected:
             self._drop("bad_marker", f"dropped obstacle marker: {reason}", 1)
-        observations = self._nearest(observations, origin)
-        with self._lock:
-            batch = self._batch
-            if delete_all:
-                batch.observations.clear()
-                batch.deleted.clear()
-                self._expiry.clear()
-                batch.delete_all = True
-            batch.deleted.extend(deleted)
-            for ident in deleted:
-                self._expiry.pop(ident, None)
-            for ob, lifetime in observations:
-                batch.observations.append(ob)
-                if lifetime > 0:
-                    self._expiry[ob.ident] = now + lifetime
-                else:
-                    self._expiry.pop(ob.ident, None)
-            excess = len(batch.observations) - self.max_pending
-            if excess > 0:
-                del batch.observations[:excess]
-        if excess > 0:
-            self._drop(
-                "obstacles_backlog",
-                f"dropped {excess} old obstacle observations: the planner is not keeping up",
-                excess,
-            )
+        if delete_all:
+            batch.observations.clear()
+            batch.deleted.clear()
+            self._expiry.clear()
+            batch.delete_all = True
+        batch.deleted.extend(deleted)
+        for ident in deleted:
+            self._expiry.pop(ident, None)
+        for ob, lifetime in self._nearest(observations, origin):
+            batch.observations.append(ob)
+            if lifetime > 0:
+                self._expiry[ob.ident] = arrival + lifetime
+            else:
+                self._expiry.pop(ob.ident, None)
 
     def _nearest(
         self,
@@ -198,13 +243,3 @@ class ObstacleInbox:
             excess,
         )
         return observations[: self.max_markers]
-
-    def drain(self, now: float) -> InboxBatch:
-        """Hand everything over to the planning thread (and expire markers past lifetime)."""
-        with self._lock:
-            batch, self._batch = self._batch, InboxBatch()
-            expired = [k for k, t in self._expiry.items() if t < now]
-            for key in expired:
-                del self._expiry[key]
-        batch.expired = expired
-        return batch

@@ -765,13 +765,45 @@ class RecedingHorizonPlanner:
             return "implausible"
         return ""
 
+    def hold(self, now: float, reason: str) -> None:
+        """
+        Stop along a verified manoeuvre because an input is faulted (stale or bad odometry).
+
+        The vehicle is dead-reckoned from the last good estimate through the commands of the
+        plan in use, and the safest stop from there is started: the straight brake, or an
+        evasion when the brake would be run into or end in an obstacle (:func:`brake_plan`).
+        A stop already under way is kept. Without any estimate the command is zero.
+        """
+        current = self.pending or self.plan
+        if current is not None and current.is_fallback:
+            return
+        self.last_solution = None
+        if self.state is None:
+            self._set_plans(None, None)
+            return
+        plan = brake_plan(
+            self._predict_start(now),
+            now,
+            self.vehicle,
+            self._predict_now(now),
+            margin=self.config.margin,
+            workspace=self.workspace,
+        )
+        self._set_plans(plan, None)
+        self.stats.count_reason(f"hold_{reason}")
+        self.stats.brakes += 1
+        if plan.kind == "evade":
+            self.stats.evasions += 1
+        self._take_snapshot(now)
+
     # ------------------------------------------------------------------ outputs
-    def command(self, state: StateEstimate, now: float) -> Tuple[float, float]:
+    def command(self, state: Optional[StateEstimate], now: float) -> Tuple[float, float]:
         """
         Return the ``(v, omega)`` command at ``now``: plan feed-forward + tracking feedback.
 
-        Zero without a plan. A stop (kind ``brake``) never commands more speed or yaw rate than
-        the last command did, whatever the estimate says.
+        Zero without a plan; feed-forward only without a usable ``state`` (e.g. stale
+        odometry during :meth:`hold`). A stop (kind ``brake``) never commands more speed or yaw
+        rate than the last command did, whatever the estimate says.
         """
         plan = self._activate_pending(now)
         if plan is None:
@@ -779,7 +811,7 @@ class RecedingHorizonPlanner:
             return 0.0, 0.0
         # Lead the reference by the actuation delay, so the base arrives where the plan is.
         ref = plan.state(now + self.config.command_latency + self.config.feedforward_lead)
-        if plan.is_fallback or not state.is_finite():
+        if plan.is_fallback or state is None or not state.is_finite():
             v, w = float(ref[3]), float(ref[4])
         else:
             v, w = self._track(ref, state)

@@ -53,6 +53,7 @@ from __future__ import annotations
 
 import collections
 from dataclasses import dataclass, replace
+import gc
 import math
 import sys
 import threading
@@ -127,6 +128,13 @@ class NodeConfig:
         "Frame of odometry, goals and obstacles; empty: the first odometry message's frame.",
         read_only=True,
     )
+    display_tracks: int = setting(
+        32,
+        "Tracks shown on ~/predicted_obstacles (the nearest; building markers costs the "
+        "planning thread time).",
+        low=0,
+        high=1024,
+    )
     max_markers: int = setting(
         200,
         "Obstacle markers kept per array (the nearest to the vehicle); the rest are dropped "
@@ -135,9 +143,9 @@ class NodeConfig:
         high=4096,
     )
     max_array_markers: int = setting(
-        400,
-        "Obstacle arrays with more markers are refused before decoding (about 48 us of "
-        "blocked executor per marker); the vehicle then stops for tracker.timeout.",
+        1000,
+        "Obstacle arrays with more markers are refused undecoded (decoding costs the planning "
+        "thread about 20 us per marker); the vehicle then stops for tracker.timeout.",
         low=1,
         high=100000,
     )
@@ -227,6 +235,18 @@ def build_configs(
 #: can wait behind the executor's threads; measured on the seed demo, the solver's median time
 #: in the node dropped from 37 ms to 27 ms with 0.5 ms (15-20 ms without ROS threads at all).
 SWITCH_INTERVAL = 5e-4
+def settle_memory() -> None:
+    """
+    Collect garbage once, then exclude everything alive from later collections (gc.freeze).
+
+    The NLP, CasADi, numpy and rclpy leave about a million long-lived objects, and a full
+    collection over them took 25-70 ms with the GIL held: every 1.6 s under a 350-marker flood
+    the cmd_vel timer missed a period (p99 90 ms against 53 ms with the heap frozen).
+    """
+    gc.collect()
+    gc.freeze()
+
+
 #: The watchdog commands zero when the control timer has not run for this many periods.
 WATCHDOG_PERIODS = 3.0
 
@@ -337,6 +357,7 @@ class PlannerNode(Node):
             target=self._planning_loop, name="ugv_ps_planner.planning", daemon=True
         )
         self._plan_thread.start()
+        settle_memory()
         self.get_logger().info(
             f"ready: N={planner_config.nodes}, slots={planner_config.slots}, control "
             f"{cfg.control_rate:g} Hz, "
@@ -491,9 +512,7 @@ class PlannerNode(Node):
     def _handle_obstacles(self, data: bytes) -> None:
         with self._lock:
             frame = self._frame
-            state = self._state
-        origin = (state.x, state.y) if state is not None else None
-        self.inbox.offer(data, frame, self.now(), origin)
+        self.inbox.offer(data, frame, self.now())
 
     # ------------------------------------------------------------------ parameters
     def _on_parameters(self, params: List[Parameter]) -> SetParametersResult:
@@ -517,6 +536,7 @@ class PlannerNode(Node):
                         "prediction_display",
                         "warn_period",
                         "diagnostics_period",
+                        "display_tracks",
                         "max_markers",
                         "max_array_markers",
                     )
@@ -587,12 +607,12 @@ class PlannerNode(Node):
 
     def _plan_step(self) -> None:
         now = self.now()
-        batch = self.inbox.drain(now)
         with self._lock:
             state = self._state
             fresh = self._odom_fresh(now)
             goal, self._goal_request = self._goal_request, None
             config, self._pending_config = self._pending_config, None
+        batch = self.inbox.drain(now, (state.x, state.y) if state is not None else None)
         planner = self.planner
         self._apply_config(config)
         if batch.delete_all:
@@ -603,8 +623,10 @@ class PlannerNode(Node):
             planner.set_goal(goal, now)
         if state is None or not fresh or self.inbox.blind(now):
             planner.observe(batch.observations, now)
+            planner.hold(now, "blind" if self.inbox.blind(now) else "stale_odometry")
             self.snapshot = planner.snapshot
             self._report_tracker()
+            self._publish_plan(now)
             return
         planner.update(state, batch.observations, now)
         self.snapshot = planner.snapshot
@@ -612,14 +634,7 @@ class PlannerNode(Node):
         self._publish_plan(now)
         if now - self._last_markers > 0.2:
             self._last_markers = now
-            self._marker_pub.publish(
-                conv.obstacle_markers(
-                    self.snapshot.obstacles,
-                    self._frame,
-                    self.get_clock().now().to_msg(),
-                    self.node_config.prediction_display,
-                )
-            )
+            self._publish_predictions(state)
 
     def _apply_config(self, config: Optional[PlannerConfig]) -> None:
         """
@@ -653,9 +668,25 @@ class PlannerNode(Node):
         self._wanted = None
         if isinstance(build.result, UGVTrajectoryOptimizer):
             planner.reconfigure(wanted, build.result)
+            settle_memory()
             self.get_logger().info("planner reconfigured with the new NLP")
         else:
             self.get_logger().error(f"NLP build failed, the old one stays: {build.result}")
+
+    def _publish_predictions(self, state: StateEstimate) -> None:
+        """Show the ``display_tracks`` nearest tracks and their predictions (bounded work)."""
+        shown = sorted(
+            self.snapshot.obstacles,
+            key=lambda o: math.hypot(o.x - state.x, o.y - state.y) - o.radius,
+        )[: self.node_config.display_tracks]
+        self._marker_pub.publish(
+            conv.obstacle_markers(
+                shown,
+                self._frame,
+                self.get_clock().now().to_msg(),
+                self.node_config.prediction_display,
+            )
+        )
 
     def _report_tracker(self) -> None:
         """Warn (throttled) about what the tracker clamped, dropped or split since last time."""
@@ -711,9 +742,12 @@ class PlannerNode(Node):
         if state is None or not fresh or blind:
             if not self._stale and state is not None:
                 why = "obstacle input refused" if blind else "odometry is stale"
-                self.get_logger().warning(f"{why}: stopping")
+                self.get_logger().warning(f"{why}: stopping along the planner's verified stop")
             self._stale = True
-            self.publish_command(0.0, 0.0)
+            # The planning thread replaces the plan by a verified stop (planner.hold); until it
+            # does, and after, the command is that plan's feed-forward, ending at zero.
+            v, w = self.planner.command(None, now) if state is not None else (0.0, 0.0)
+            self.publish_command(v, w)
             return
         if self._stale and state is not None:
             self.get_logger().info("inputs good: control running")
@@ -829,6 +863,7 @@ class PlannerNode(Node):
             ("tracks_over_capacity", tracker.get("over_capacity", 0)),
             ("rejected_states", sum(snap.rejected_states.values())),
             ("watchdog_zeros", self.watchdog_zeros),
+            ("nonfinite_commands", self.nonfinite_commands),
             ("callback_exceptions", self.callback_exceptions),
         ]
         self._diag_pub.publish(

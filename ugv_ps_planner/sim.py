@@ -43,6 +43,7 @@ import collections
 from dataclasses import dataclass, field, replace
 import json
 import math
+import os
 from pathlib import Path
 import sys
 from typing import Any, Callable, Deque, Dict, List, Optional, Sequence, Tuple
@@ -135,9 +136,14 @@ class SimResult:
     solve_times: List[float] = field(default_factory=list)
 
     def save(self, path: str) -> None:
-        """Write the run to an ``.npz`` file (metrics as JSON inside)."""
+        """
+        Write the run to an ``.npz`` file (metrics as JSON inside).
+
+        Atomically: written beside the target and renamed, so a reader never sees half a file.
+        """
+        partial = f"{path}.partial.npz"
         np.savez_compressed(
-            path,
+            partial,
             metrics=json.dumps(self.metrics),
             times=self.times,
             states=self.states,
@@ -148,6 +154,7 @@ class SimResult:
             goals=json.dumps(self.goals),
             solve_times=np.asarray(self.solve_times, dtype=float),
         )
+        os.replace(partial, path)
 
     @classmethod
     def load(cls, path: str) -> "SimResult":

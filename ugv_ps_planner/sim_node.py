@@ -94,6 +94,8 @@ class SimNode(Node):
         self.declare_parameter("goal_repeat_period", 1.0)
         self.declare_parameter("goal_tolerance", 0.6)
         self.declare_parameter("result_file", "")
+        self.declare_parameter("exit_when_done", False)
+        self.declare_parameter("wait_for_subscribers", False)
         warn_unknown_overrides(self, list(self._parameters))
         if scenario is None:
             path = self.get_parameter("scenario").value or None
@@ -105,6 +107,8 @@ class SimNode(Node):
         self.goal_repeat = float(self.get_parameter("goal_repeat_period").value)
         self.goal_tolerance = float(self.get_parameter("goal_tolerance").value)
         self.result_file = str(self.get_parameter("result_file").value)
+        self.exit_when_done = bool(self.get_parameter("exit_when_done").value)
+        self._waiting = bool(self.get_parameter("wait_for_subscribers").value)
         self.rng = np.random.default_rng(scenario.seed)
         self.base = DiffDriveBase(scenario.start, scenario.vehicle, scenario.latency)
         self.world = World(scenario.obstacles)
@@ -162,7 +166,16 @@ class SimNode(Node):
             return conv.seconds_to_stamp(self.t)
         return self.get_clock().now().to_msg()
 
+    def _subscribed(self) -> bool:
+        """Whether odometry, obstacles and goals all have a subscriber (discovery is done)."""
+        pubs = (self._odom_pub, self._obs_pub, self._goal_pub)
+        return all(p.get_subscription_count() > 0 for p in pubs)
+
     def _on_step(self) -> None:
+        if self._waiting:
+            if not self._subscribed():
+                return  # the world starts once the planner listens (``wait_for_subscribers``)
+            self._waiting = False
         if self.publish_clock:
             self._advance()
             return
@@ -205,6 +218,9 @@ class SimNode(Node):
         if k % self._record_every == 0:
             self.recorder.control(t, self.base.x, self._cmd)
             self.done = self._check_reached()
+            if self.exit_when_done and (self.done or t >= self.scenario.time_limit):
+                self._finish()
+                return
         self.hooks.tick(self, t)
         self.base.step(t, self.dt)
         self._steps += 1
@@ -243,6 +259,12 @@ class SimNode(Node):
         msg.pose.position.x, msg.pose.position.y = ax, ay
         msg.pose.orientation = conv.quaternion_from_yaw(yaw)
         self._goal_pub.publish(msg)
+
+    def _finish(self) -> None:
+        """Save the run and end the process's spin (``exit_when_done``): no signal race."""
+        save_result(self)
+        self.exit_when_done = False
+        self.context.try_shutdown()
 
     # ------------------------------------------------------------------ results
     def _check_reached(self) -> bool:
