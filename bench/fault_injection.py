@@ -130,13 +130,13 @@ def run_fault(fault: Fault) -> Dict[str, Any]:
     return {
         "row": row,
         "verdict": outcome.verdict,
-        "outcome": {k: v for k, v in vars(outcome).items()},
+        "outcome": dict(vars(outcome)),
         "node_log_tail": err.strip().splitlines()[-5:],
     }
 
 
 def cli_typo_row() -> Dict[str, Any]:
-    """A mistyped option: one line that says what is wrong, exit code 2, no traceback."""
+    """Run a mistyped option: one line saying what is wrong, exit code 2, no traceback."""
     env = dict(os.environ, PYTHONPATH=str(ROOT))
     proc = subprocess.run(
         [sys.executable, "-m", "ugv_ps_planner.planner_node", "--ros-args", "--params-fil", "x"],

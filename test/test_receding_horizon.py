@@ -19,7 +19,12 @@ import math
 
 import numpy as np
 import pytest
-from ugv_ps_planner.interfaces import ObstacleObservation, PlannerStats, SOLVE_WINDOW, StateEstimate
+from ugv_ps_planner.interfaces import (
+    ObstacleObservation,
+    PlannerStats,
+    SOLVE_WINDOW,
+    StateEstimate,
+)
 from ugv_ps_planner.model import VehicleParams
 from ugv_ps_planner.planner import (
     brake_plan,

@@ -22,8 +22,8 @@ fault's own check (a counted drop, a refused parameter, an evasion, a kept comma
 ``bench/fault_injection.py`` runs the same catalogue against planner_node in its own process.
 """
 
-from rclpy.parameter import Parameter
 import pytest
+from rclpy.parameter import Parameter
 from ros_helpers import RosHarness
 from ugv_ps_planner.fault_injection import CATALOGUE, FaultRun
 from ugv_ps_planner.planner_node import PlannerNode

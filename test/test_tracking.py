@@ -114,7 +114,7 @@ def test_relevance_prefers_imminent_and_close_obstacles():
     assert set(chosen) == {"late_on_path", "soon_close", "crossing_mover"}
 
 
-# ---------------------------------------------------------------------------- stamp and identity faults
+# ---------------------------------------------------------------- stamp and identity faults
 def test_a_future_stamp_is_clamped_and_later_observations_still_count():
     tracker = ObstacleTracker(TrackerConfig(position_noise=0.05))
     tracker.update([ObstacleObservation("m", 0.0, 0.0, 0.5, 60.0)], 0.0)  # stamped 60 s ahead

@@ -37,7 +37,6 @@ from typing import Any, Callable, Dict, List, Optional, Tuple
 
 from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticArray
-from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import Odometry
 import numpy as np
 from rcl_interfaces.msg import Log
@@ -58,12 +57,12 @@ CMD_P99_LIMIT_MS = 75.0
 
 
 def stamp_shifted(stamp: Time, seconds: float) -> Time:
-    """A stamp moved by ``seconds`` (clamped at zero)."""
+    """Return a stamp moved by ``seconds`` (clamped at zero)."""
     return conv.seconds_to_stamp(conv.stamp_to_seconds(stamp) + seconds)
 
 
 def world(obstacles: str = "", goal: Tuple[float, float] = (16.0, 0.0), extra: str = "") -> str:
-    """The faults' common scenario: 16 m along x in a 40 x 30 m yard, 15 m sensing."""
+    """Return the faults' common scenario: 16 m along x in a 40 x 30 m yard, 15 m sensing."""
     return f"""
 start: {{x: 0.0, y: 0.0, yaw: 0.0}}
 goal: {{x: {goal[0]}, y: {goal[1]}, yaw: 0.0}}
@@ -451,7 +450,8 @@ class CostlySettings(Fault):
     what = "route_resolution 0.02; N 100 x 64 slots x 20 checks; then N 30 rebuilt live"
     expected = "first two refused with the reason; rebuild in background; no contact"
     scenario = world(
-        "{name: walker, radius: 0.5, waypoints: [[0, 9.0, 6.0], [2.0, 9.0, 6.0], [6.0, 9.0, -6.0]]}"
+        "{name: walker, radius: 0.5, waypoints: [[0, 9.0, 6.0], [2.0, 9.0, 6.0],"
+        " [6.0, 9.0, -6.0]]}"
     )
 
     def tick(self, node: SimNode, t: float) -> None:
@@ -615,7 +615,7 @@ class FaultRun:
 
     @staticmethod
     def result_of(future: Any) -> Optional[List[Any]]:
-        """The SetParametersResult list of a finished parameter request, else None."""
+        """Return the SetParametersResult list of a finished parameter request, else None."""
         if future is None or not future.done() or future.result() is None:
             return None
         return [future.result().result]
@@ -650,7 +650,7 @@ class FaultRun:
         outcome = Outcome(
             fault=self.fault.name,
             contact=bool(m["collided"]),
-            min_clearance=float(m["min_clearance"]) if m["min_clearance"] is not None else math.inf,
+            min_clearance=math.inf if m["min_clearance"] is None else float(m["min_clearance"]),
             cmd_p99_ms=float(np.percentile(gaps, 99)),
             cmd_max_ms=float(np.max(gaps)),
             commands=int(node.commands_received),

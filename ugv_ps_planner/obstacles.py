@@ -132,7 +132,7 @@ def inflation(times: FloatArray, growth: float, cap: float) -> FloatArray:
 
 def circle_arrays(obstacles: Sequence[CircleObstacle]) -> FloatArray:
     """
-    The circles as one array, rows ``(x, y, vx, vy, radius, growth, cap)`` (for vector maths).
+    Return the circles as one array, rows ``(x, y, vx, vy, radius, growth, cap)``.
 
     An infinite cap is kept as ``inf``.
     """

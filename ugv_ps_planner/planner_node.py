@@ -235,6 +235,8 @@ def build_configs(
 #: can wait behind the executor's threads; measured on the seed demo, the solver's median time
 #: in the node dropped from 37 ms to 27 ms with 0.5 ms (15-20 ms without ROS threads at all).
 SWITCH_INTERVAL = 5e-4
+
+
 def settle_memory() -> None:
     """
     Collect garbage once, then exclude everything alive from later collections (gc.freeze).
