@@ -10,13 +10,13 @@ $(STAMP): setup.py setup.cfg package.xml
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
 	touch $(VENV)/COLCON_IGNORE
 	$(PY) -m pip install --quiet --upgrade pip
-	$(PY) -m pip install --quiet -e '.[test]'
+	$(PY) -m pip install --quiet -e '.[ros,test]'
 	touch $(STAMP)
 
 ## demo: the main job, planner_node + sim_node closing the loop over DDS on the embedded seed
 ## moving-obstacle scenario (writes out/demo.json and out/demo.png)
 demo: $(STAMP)
-	$(PY) -m ugv_ps_planner.demo --json out/demo.json --plot out/demo.png
+	$(PY) -m ugv_ps_planner.ros.demo --json out/demo.json --plot out/demo.png
 
 ## test: the whole test suite
 test: $(STAMP)
@@ -29,7 +29,8 @@ bench: $(STAMP)
 	$(PY) bench/convergence.py
 	$(PY) bench/closed_loop.py --named
 	$(PY) bench/ros_timing.py
-	$(PY) bench/fuzz_soak.py --minutes 10
+	$(PY) bench/fault_injection.py
+	$(PY) bench/fuzz_soak.py --minutes 15
 
 clean:
 	rm -rf $(VENV) out build install log

@@ -41,11 +41,15 @@ setup(
         "matplotlib>=3.6",
         # Pure-Python CDR decoding of large obstacle arrays (and, later, bag files).
         "rosbags>=0.10",
-        "ros-jazzy-rclpy",
-        "ros-jazzy-common-interfaces",
-        "ros-jazzy-rmw-fastrtps-cpp",
     ],
     extras_require={
+        # The ROS 2 side (ugv_ps_planner.ros: planner_node, sim_node, ugv_ps_demo). The solver,
+        # the simulator and ugv_ps_solve / ugv_ps_sim need none of it.
+        "ros": [
+            "ros-jazzy-rclpy",
+            "ros-jazzy-common-interfaces",
+            "ros-jazzy-rmw-fastrtps-cpp",
+        ],
         "test": [
             "pytest>=7",
             "hypothesis>=6",
@@ -72,11 +76,11 @@ setup(
     tests_require=["pytest"],
     entry_points={
         "console_scripts": [
-            "planner_node = ugv_ps_planner.planner_node:main",
-            "sim_node = ugv_ps_planner.sim_node:main",
-            "demo = ugv_ps_planner.demo:main",
-            "sim = ugv_ps_planner.sim:main",
-            "solve = ugv_ps_planner.solve:main",
+            "planner_node = ugv_ps_planner.ros.planner_node:main",
+            "sim_node = ugv_ps_planner.ros.sim_node:main",
+            "ugv_ps_demo = ugv_ps_planner.ros.demo:main",
+            "ugv_ps_sim = ugv_ps_planner.cli.sim:main",
+            "ugv_ps_solve = ugv_ps_planner.cli.solve:main",
         ],
     },
 )

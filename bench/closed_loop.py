@@ -48,13 +48,12 @@ from typing import Any, Dict, List, Optional, Tuple
 
 from common import machine, markdown_table, percentile, ROOT, write_results  # noqa: I100
 import numpy as np
-from ugv_ps_planner.model import wrap_angle
-from ugv_ps_planner.route import GridRouter
-from ugv_ps_planner.scenario import load_scenario, parse_scenario, Scenario
-from ugv_ps_planner.sim import simulate
-from ugv_ps_planner.ugv_problem import UGVProblemConfig, UGVTrajectoryOptimizer
-
-PLANNERS = ("ps", "yuan_shim", "dwa")
+from ugv_ps_planner.core.angles import wrap_angle
+from ugv_ps_planner.planning.problem import UGVProblemConfig, UGVTrajectoryOptimizer
+from ugv_ps_planner.planning.route import GridRouter
+from ugv_ps_planner.registry import PLANNERS
+from ugv_ps_planner.sim.scenario import load_scenario, parse_scenario, Scenario
+from ugv_ps_planner.sim.simulate import simulate
 
 
 def random_scenario(seed: int, density: float, movers: int, max_speed: float) -> Dict[str, Any]:

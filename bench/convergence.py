@@ -27,8 +27,8 @@ import argparse
 import math
 
 from common import machine, markdown_table, RESULTS, ROOT, write_results  # noqa: I100
-from ugv_ps_planner.scenario import load_scenario
-from ugv_ps_planner.ugv_problem import UGVTrajectoryOptimizer
+from ugv_ps_planner.planning.problem import UGVTrajectoryOptimizer
+from ugv_ps_planner.sim.scenario import load_scenario
 
 T_STAR = math.hypot(30.0, 30.0) / 3.0 + 3.0 / 5.0
 

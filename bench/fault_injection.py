@@ -48,7 +48,7 @@ import rclpy  # noqa: E402
 from rclpy.context import Context  # noqa: E402
 from rclpy.executors import SingleThreadedExecutor  # noqa: E402
 from rclpy.node import Node  # noqa: E402
-from ugv_ps_planner.fault_injection import CATALOGUE, Fault, FaultRun  # noqa: E402
+from ugv_ps_planner.ros.fault_injection import CATALOGUE, Fault, FaultRun  # noqa: E402
 
 HEADERS = ["fault", "expected", "contact", "min clearance m", "cmd p99 ms", "exceptions",
            "drops", "observed", "node RSS MiB (start -> end)", "verdict"]
@@ -95,7 +95,7 @@ def run_fault(fault: Fault) -> Dict[str, Any]:
     env = dict(os.environ, PYTHONPATH=str(ROOT))
     log = tempfile.NamedTemporaryFile("w+", prefix=f"{fault.name}_", suffix=".log")
     node = subprocess.Popen(
-        [sys.executable, "-m", "ugv_ps_planner.planner_node", *planner_arguments(run, fault)],
+        [sys.executable, "-m", "ugv_ps_planner.ros.planner_node", *planner_arguments(run, fault)],
         env=env, stdout=subprocess.DEVNULL, stderr=log, text=True,
     )
     context = Context()
@@ -139,7 +139,8 @@ def cli_typo_row() -> Dict[str, Any]:
     """Run a mistyped option: one line saying what is wrong, exit code 2, no traceback."""
     env = dict(os.environ, PYTHONPATH=str(ROOT))
     proc = subprocess.run(
-        [sys.executable, "-m", "ugv_ps_planner.planner_node", "--ros-args", "--params-fil", "x"],
+        [sys.executable, "-m", "ugv_ps_planner.ros.planner_node", "--ros-args", "--params-fil",
+         "x"],
         env=env, capture_output=True, text=True, timeout=60,
     )
     line = proc.stderr.strip().splitlines()[-1] if proc.stderr.strip() else ""

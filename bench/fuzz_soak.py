@@ -65,7 +65,7 @@ def main() -> None:
     parser.add_argument("--warmup", type=float, default=2.0, help="minutes before RSS counts")
     args = parser.parse_args()
     node = subprocess.Popen(
-        [sys.executable, "-m", "ugv_ps_planner.planner_node"],
+        [sys.executable, "-m", "ugv_ps_planner.ros.planner_node"],
         env=dict(os.environ, PYTHONPATH=str(ROOT)), stdout=subprocess.DEVNULL,
         stderr=subprocess.DEVNULL,
     )

@@ -29,9 +29,10 @@ from typing import Optional, Sequence
 
 import numpy as np
 from scipy.optimize import minimize
-from ugv_ps_planner.obstacles import CircleObstacle
-from ugv_ps_planner.ocp import OCPResult, WarmStart
-from ugv_ps_planner.ugv_problem import Goal, UGVTrajectoryOptimizer, Workspace
+from ugv_ps_planner.core.datatypes import Goal, Workspace
+from ugv_ps_planner.obstacles.circle import CircleObstacle
+from ugv_ps_planner.ocp.solver import OCPResult, WarmStart
+from ugv_ps_planner.planning.problem import UGVTrajectoryOptimizer
 
 
 @dataclass

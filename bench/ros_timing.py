@@ -49,9 +49,9 @@ import rclpy  # noqa: E402
 from rclpy.executors import SingleThreadedExecutor  # noqa: E402
 from rclpy.node import Node  # noqa: E402
 from rclpy.qos import qos_profile_sensor_data  # noqa: E402
-from ugv_ps_planner import conversions as conv  # noqa: E402
-from ugv_ps_planner.model import VehicleParams  # noqa: E402
-from ugv_ps_planner.sim import DiffDriveBase  # noqa: E402
+from ugv_ps_planner.models.vehicle import VehicleParams  # noqa: E402
+from ugv_ps_planner.ros import conversions as conv  # noqa: E402
+from ugv_ps_planner.sim.world import DiffDriveBase  # noqa: E402
 from visualization_msgs.msg import MarkerArray  # noqa: E402
 
 NOMINAL = 0.05
@@ -162,7 +162,7 @@ def main() -> None:
     parser.add_argument("--obstacles", type=int, default=8)
     args = parser.parse_args()
     node_proc = subprocess.Popen(
-        [sys.executable, "-m", "ugv_ps_planner.planner_node", "--ros-args", "-p", "slots:=8",
+        [sys.executable, "-m", "ugv_ps_planner.ros.planner_node", "--ros-args", "-p", "slots:=8",
          "-p", "nodes:=20", "-p", "bounds.x_min:=-10.0", "-p", "bounds.x_max:=30.0"],
         env=dict(os.environ), stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
     )

@@ -29,8 +29,8 @@ import argparse
 
 from common import machine, markdown_table, median, percentile, ROOT, write_results  # noqa: I100
 from reference_slsqp import solve_slsqp
-from ugv_ps_planner.scenario import load_scenario
-from ugv_ps_planner.ugv_problem import UGVTrajectoryOptimizer
+from ugv_ps_planner.planning.problem import UGVTrajectoryOptimizer
+from ugv_ps_planner.sim.scenario import load_scenario
 
 SCENARIOS = (
     "thesis_large_mid_45_45",

@@ -34,8 +34,8 @@ from typing import Any, Dict, List
 
 from common import machine, markdown_table, median, ROOT, write_results  # noqa: I100
 from reference_slsqp import solve_slsqp
-from ugv_ps_planner.scenario import load_scenario
-from ugv_ps_planner.ugv_problem import UGVTrajectoryOptimizer
+from ugv_ps_planner.planning.problem import UGVTrajectoryOptimizer
+from ugv_ps_planner.sim.scenario import load_scenario
 
 NODES = (6, 7, 8, 9, 10, 12, 25)
 THESIS_SECONDS = {

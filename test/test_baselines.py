@@ -35,9 +35,9 @@ from ugv_ps_planner.baselines.yuan_shim import (
     quintic_coefficients,
     select_free_coefficients,
 )
-from ugv_ps_planner.interfaces import ObstacleObservation, StateEstimate
-from ugv_ps_planner.model import VehicleParams, wrap_angle
-from ugv_ps_planner.ugv_problem import Goal
+from ugv_ps_planner.core.angles import wrap_angle
+from ugv_ps_planner.core.datatypes import Goal, ObstacleObservation, StateEstimate
+from ugv_ps_planner.models.vehicle import VehicleParams
 
 DT = 0.05
 VEHICLE = VehicleParams()

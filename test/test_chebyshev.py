@@ -16,7 +16,7 @@
 
 import numpy as np
 import pytest
-from ugv_ps_planner import chebyshev as cheb
+from ugv_ps_planner.ocp import chebyshev as cheb
 
 
 @pytest.mark.parametrize("n", [1, 2, 3, 4, 7, 12, 20, 33])

@@ -23,15 +23,18 @@ import sys
 
 import numpy as np
 import pytest
-from ugv_ps_planner.interfaces import ObstacleObservation, StateEstimate
-from ugv_ps_planner.model import VehicleParams
-from ugv_ps_planner.obstacles import CircleObstacle
-from ugv_ps_planner.ocp import SolverOptions
-from ugv_ps_planner.planner import brake_plan, PlannerConfig, RecedingHorizonPlanner, TimedPlan
-from ugv_ps_planner.route import GridRouter
-from ugv_ps_planner.scenario import load_scenario, parse_scenario, ScenarioError
-from ugv_ps_planner.sim import simulate
-from ugv_ps_planner.ugv_problem import Goal, UGVTrajectoryOptimizer, Workspace
+from ugv_ps_planner.core.datatypes import Goal, ObstacleObservation, StateEstimate, Workspace
+from ugv_ps_planner.models.vehicle import VehicleParams
+from ugv_ps_planner.obstacles.circle import CircleObstacle
+from ugv_ps_planner.ocp.solver import SolverOptions
+from ugv_ps_planner.planning.config import PlannerConfig
+from ugv_ps_planner.planning.fallback import brake_plan
+from ugv_ps_planner.planning.plans import TimedPlan
+from ugv_ps_planner.planning.problem import UGVTrajectoryOptimizer
+from ugv_ps_planner.planning.receding_horizon import RecedingHorizonPlanner
+from ugv_ps_planner.planning.route import GridRouter
+from ugv_ps_planner.sim.scenario import load_scenario, parse_scenario, ScenarioError
+from ugv_ps_planner.sim.simulate import simulate
 import yaml
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -289,7 +292,7 @@ def test_v2_scenario_errors_name_the_field(tmp_path):
     data["planner"] = {"nodes": 1}
     bad.write_text(yaml.safe_dump(data))
     proc = subprocess.run(
-        [sys.executable, "-m", "ugv_ps_planner.sim", str(bad)],
+        [sys.executable, "-m", "ugv_ps_planner.cli.sim", str(bad)],
         capture_output=True,
         text=True,
         cwd=ROOT,
@@ -307,7 +310,7 @@ def test_sim_cli_json_has_every_key(tmp_path):
         [
             sys.executable,
             "-m",
-            "ugv_ps_planner.sim",
+            "ugv_ps_planner.cli.sim",
             str(CL / "head_on.yaml"),
             "--json",
             str(out),

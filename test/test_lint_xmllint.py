@@ -45,9 +45,8 @@ def test_xmllint():
     assert all(part.isdigit() for part in root.findtext("version").split("."))
     assert root.find("maintainer").get("email")
     exec_deps = {e.text for e in root.findall("exec_depend")}
-    for dep in ("rclpy", "nav_msgs", "geometry_msgs", "sensor_msgs", "visualization_msgs",
-                "diagnostic_msgs"):
-        assert dep in exec_deps
+    for dep in ("rclpy", "nav_msgs", "geometry_msgs", "visualization_msgs", "diagnostic_msgs"):
+        assert dep in exec_deps  # exactness against the imports: test_layering.py
     assert root.find("export").findtext("build_type") == "ament_python"
     if shutil.which("xmllint"):
         proc = subprocess.run(["xmllint", "--noout", str(path)], capture_output=True, text=True)

@@ -17,7 +17,8 @@
 import casadi as ca
 import numpy as np
 import pytest
-from ugv_ps_planner.ocp import OCPBounds, OCPDefinition, OCPGuess, PseudospectralOCP
+from ugv_ps_planner.ocp.pseudospectral import OCPDefinition, PseudospectralOCP
+from ugv_ps_planner.ocp.solver import OCPBounds, OCPGuess
 
 G0 = 9.80665
 

@@ -19,22 +19,14 @@ import math
 
 import numpy as np
 import pytest
-from ugv_ps_planner.interfaces import (
-    ObstacleObservation,
-    PlannerStats,
-    SOLVE_WINDOW,
-    StateEstimate,
-)
-from ugv_ps_planner.model import VehicleParams
-from ugv_ps_planner.planner import (
-    brake_plan,
-    check_planner_setup,
-    PlannerConfig,
-    RecedingHorizonPlanner,
-)
-from ugv_ps_planner.scenario import parse_scenario
-from ugv_ps_planner.sim import simulate
-from ugv_ps_planner.ugv_problem import Goal, Workspace
+from ugv_ps_planner.core.datatypes import Goal, ObstacleObservation, StateEstimate, Workspace
+from ugv_ps_planner.models.vehicle import VehicleParams
+from ugv_ps_planner.planning.config import PlannerConfig
+from ugv_ps_planner.planning.fallback import brake_plan
+from ugv_ps_planner.planning.protocol import PlannerStats, SOLVE_WINDOW
+from ugv_ps_planner.planning.receding_horizon import check_planner_setup, RecedingHorizonPlanner
+from ugv_ps_planner.sim.scenario import parse_scenario
+from ugv_ps_planner.sim.simulate import simulate
 import yaml
 
 PARKED = """

@@ -55,13 +55,13 @@ def params_file(tmp_path, body):
     ],
 )
 def test_planner_node_rejects_bad_parameter_files(tmp_path, body, needle):
-    proc = run("ugv_ps_planner.planner_node", "--params-file", params_file(tmp_path, body))
+    proc = run("ugv_ps_planner.ros.planner_node", "--params-file", params_file(tmp_path, body))
     assert proc.returncode == 2, proc.stderr
     assert needle in proc.stderr and "Traceback" not in proc.stderr, proc.stderr
 
 
 def test_planner_node_rejects_a_missing_parameter_file():
-    proc = run("ugv_ps_planner.planner_node", "--params-file", "/nonexistent/params.yaml")
+    proc = run("ugv_ps_planner.ros.planner_node", "--params-file", "/nonexistent/params.yaml")
     assert proc.returncode == 2
     assert "params.yaml" in proc.stderr and "Traceback" not in proc.stderr
 
@@ -72,15 +72,15 @@ def test_sim_node_rejects_a_bad_scenario_naming_the_field(tmp_path):
         "start: {x: 0, y: 0, yaw: 0}\ngoal: {x: 10, y: 0, yaw: 0}\n"
         "planner: {tracker: {timeout: abc}}\n"
     )
-    proc = run("ugv_ps_planner.sim_node", "-p", f"scenario:={path}")
+    proc = run("ugv_ps_planner.ros.sim_node", "-p", f"scenario:={path}")
     assert proc.returncode == 2
     assert "tracker.timeout: must be a number" in proc.stderr
     assert "Traceback" not in proc.stderr
 
 
 def test_installed_parameter_file_lists_every_parameter_with_its_default():
+    from ugv_ps_planner.ros.parameters import parameter_file, parameter_specs
     import yaml
-    from ugv_ps_planner.planner_node import parameter_file, parameter_specs
 
     shipped = (ROOT / "config" / "planner.yaml").read_text()
     values = yaml.safe_load(shipped)["/**"]["ros__parameters"]
@@ -93,6 +93,7 @@ def test_installed_parameter_file_lists_every_parameter_with_its_default():
 
 def test_write_params_needs_a_file_name():
     env = dict(os.environ, PYTHONPATH=str(ROOT))
-    proc = subprocess.run([sys.executable, "-m", "ugv_ps_planner.planner_node", "--write-params"],
-                          capture_output=True, text=True, timeout=60, env=env)
+    proc = subprocess.run(
+        [sys.executable, "-m", "ugv_ps_planner.ros.planner_node", "--write-params"],
+        capture_output=True, text=True, timeout=60, env=env)
     assert proc.returncode == 2 and "usage" in proc.stderr

@@ -54,7 +54,7 @@ def install(tmp_path_factory):
 
 def test_colcon_installs_executables_config_and_manifest(install):
     lib = install / PACKAGE / "lib" / PACKAGE
-    for exe in ("planner_node", "sim_node", "demo", "solve", "sim"):
+    for exe in ("planner_node", "sim_node", "ugv_ps_demo", "ugv_ps_solve", "ugv_ps_sim"):
         assert (lib / exe).is_file() and os.access(lib / exe, os.X_OK), exe
     share = install / PACKAGE / "share" / PACKAGE
     assert (share / "package.xml").read_text() == (ROOT / "package.xml").read_text()

@@ -25,8 +25,8 @@ fault's own check (a counted drop, a refused parameter, an evasion, a kept comma
 import pytest
 from rclpy.parameter import Parameter
 from ros_helpers import RosHarness
-from ugv_ps_planner.fault_injection import CATALOGUE, FaultRun
-from ugv_ps_planner.planner_node import PlannerNode
+from ugv_ps_planner.ros.fault_injection import CATALOGUE, FaultRun
+from ugv_ps_planner.ros.planner_node import PlannerNode
 
 
 def run_in_process(fault):

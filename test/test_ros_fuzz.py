@@ -19,8 +19,7 @@ import time
 
 from fuzzing import FuzzPeer, message_strategy, run_fuzz
 from ros_helpers import RosHarness
-
-from ugv_ps_planner.planner_node import PlannerNode
+from ugv_ps_planner.ros.planner_node import PlannerNode
 
 
 def test_fuzzed_messages_raise_nothing_and_never_yield_a_nonfinite_command():

@@ -31,10 +31,10 @@ from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import qos_profile_sensor_data
 from ros_helpers import RosHarness, wait_for
-from ugv_ps_planner import conversions as conv
-from ugv_ps_planner.planner_node import PlannerNode
-from ugv_ps_planner.scenario import load_scenario, parse_scenario
-from ugv_ps_planner.sim_node import SimNode
+from ugv_ps_planner.ros import conversions as conv
+from ugv_ps_planner.ros.planner_node import PlannerNode
+from ugv_ps_planner.ros.sim_node import SimNode
+from ugv_ps_planner.sim.scenario import load_scenario, parse_scenario
 from visualization_msgs.msg import Marker, MarkerArray
 import yaml
 

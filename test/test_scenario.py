@@ -20,7 +20,12 @@ import subprocess
 import sys
 
 import pytest
-from ugv_ps_planner.scenario import DEFAULT_SCENARIO, load_scenario, parse_scenario, ScenarioError
+from ugv_ps_planner.sim.scenario import (
+    DEFAULT_SCENARIO,
+    load_scenario,
+    parse_scenario,
+    ScenarioError,
+)
 import yaml
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -133,7 +138,7 @@ def test_not_a_mapping_and_bad_yaml(tmp_path):
 
 def run_cli(*args, cwd=None):
     return subprocess.run(
-        [sys.executable, "-m", "ugv_ps_planner.solve", *args],
+        [sys.executable, "-m", "ugv_ps_planner.cli.solve", *args],
         capture_output=True,
         text=True,
         cwd=cwd or ROOT,

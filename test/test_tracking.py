@@ -18,15 +18,10 @@ import math
 
 import numpy as np
 import pytest
-from ugv_ps_planner.interfaces import ObstacleObservation
-from ugv_ps_planner.obstacles import (
-    CircleObstacle,
-    in_sensing_range,
-    inflation,
-    ObstacleTracker,
-    select_relevant,
-    TrackerConfig,
-)
+from ugv_ps_planner.core.datatypes import ObstacleObservation
+from ugv_ps_planner.obstacles.circle import CircleObstacle, inflation
+from ugv_ps_planner.obstacles.queries import in_sensing_range, select_relevant
+from ugv_ps_planner.obstacles.tracking import ObstacleTracker, TrackerConfig
 
 
 def feed(tracker, velocity, noise, seconds=5.0, rate=10.0, seed=0, start=(5.0, 3.0)):

@@ -18,9 +18,11 @@ import math
 
 import numpy as np
 import pytest
-from ugv_ps_planner.model import kinematics, unwrap_near, VehicleParams
-from ugv_ps_planner.obstacles import CircleObstacle
-from ugv_ps_planner.ugv_problem import Goal, UGVProblemConfig, UGVTrajectoryOptimizer, Workspace
+from ugv_ps_planner.core.angles import unwrap_near
+from ugv_ps_planner.core.datatypes import Goal, Workspace
+from ugv_ps_planner.models.vehicle import kinematics, VehicleParams
+from ugv_ps_planner.obstacles.circle import CircleObstacle
+from ugv_ps_planner.planning.problem import UGVProblemConfig, UGVTrajectoryOptimizer
 
 PI4 = math.pi / 4
 START = np.array([0.0, 0.0, PI4, 0.0, 0.0])

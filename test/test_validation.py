@@ -18,10 +18,10 @@
 import math
 
 import pytest
-from ugv_ps_planner.model import VehicleParams
-from ugv_ps_planner.obstacles import TrackerConfig
-from ugv_ps_planner.planner import PlannerConfig
-from ugv_ps_planner.validation import check_integer, check_number
+from ugv_ps_planner.core.validation import check_integer, check_number
+from ugv_ps_planner.models.vehicle import VehicleParams
+from ugv_ps_planner.obstacles.tracking import TrackerConfig
+from ugv_ps_planner.planning.config import PlannerConfig
 
 
 @pytest.mark.parametrize(

@@ -36,8 +36,8 @@ from typing import Any, Optional, Union
 
 from .dwa import DWAConfig, DWAPlanner
 from .yuan_shim import YuanShimConfig, YuanShimPlanner
-from ..model import VehicleParams
-from ..ugv_problem import Workspace
+from ..core.datatypes import Workspace
+from ..models.vehicle import VehicleParams
 
 __all__ = ["DWAConfig", "DWAPlanner", "YuanShimConfig", "YuanShimPlanner", "BASELINES", "make"]
 

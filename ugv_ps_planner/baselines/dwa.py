@@ -69,13 +69,13 @@ from typing import List, Optional, Sequence, Tuple
 import numpy as np
 from numpy.typing import NDArray
 
-from ..interfaces import ObstacleObservation, PlannerStats, StateEstimate
-from ..model import VehicleParams, wrap_angle
-from ..obstacles import CircleObstacle, ObstacleTracker, TrackerConfig
-from ..ugv_problem import Goal, Workspace
-from ..validation import check_integer, check_number
-
-FloatArray = NDArray[np.float64]
+from ..core.angles import wrap_angle
+from ..core.datatypes import FloatArray, Goal, ObstacleObservation, StateEstimate, Workspace
+from ..core.validation import check_integer, check_number
+from ..models.vehicle import VehicleParams
+from ..obstacles.circle import CircleObstacle
+from ..obstacles.tracking import ObstacleTracker, TrackerConfig
+from ..planning.protocol import PlannerStats
 
 #: Smallest speed (fraction of v_max) the progress critic is scaled by.
 _PROGRESS_FLOOR = 0.25

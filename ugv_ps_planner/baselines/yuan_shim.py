@@ -93,13 +93,13 @@ import numpy as np
 from numpy.polynomial import polynomial as npoly
 from numpy.typing import NDArray
 
-from ..interfaces import ObstacleObservation, PlannerStats, StateEstimate
-from ..model import VehicleParams, wrap_angle
-from ..obstacles import CircleObstacle, ObstacleTracker, TrackerConfig
-from ..ugv_problem import Goal, Workspace
-from ..validation import check_integer, check_number
-
-FloatArray = NDArray[np.float64]
+from ..core.angles import wrap_angle
+from ..core.datatypes import FloatArray, Goal, ObstacleObservation, StateEstimate, Workspace
+from ..core.validation import check_integer, check_number
+from ..models.vehicle import VehicleParams
+from ..obstacles.circle import CircleObstacle
+from ..obstacles.tracking import ObstacleTracker, TrackerConfig
+from ..planning.protocol import PlannerStats
 
 #: Relative slack of the "outside the circle" test (points exactly on a boundary are admissible).
 _BOUNDARY_RTOL = 1e-9

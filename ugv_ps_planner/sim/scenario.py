@@ -70,12 +70,13 @@ from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple, TYPE_CHE
 import numpy as np
 import yaml
 
-from .model import VehicleParams
-from .obstacles import CircleObstacle
-from .ugv_problem import Goal, OBJECTIVES, UGVProblemConfig, Workspace
+from ..core.datatypes import Goal, Workspace
+from ..models.vehicle import VehicleParams
+from ..obstacles.circle import CircleObstacle
+from ..planning.problem import OBJECTIVES, UGVProblemConfig
 
 if TYPE_CHECKING:  # pragma: no cover
-    from .planner import PlannerConfig
+    from ..planning.config import PlannerConfig
 
 #: The scenario the CLIs use when none is given: the seed's large obstacle with a mover.
 DEFAULT_SCENARIO = """\
@@ -410,8 +411,8 @@ def _boolean(chk: _Checker, value: Any, where: str) -> bool:
 
 def _planner_config(data: Dict[str, Any]) -> "PlannerConfig":
     """Build a PlannerConfig from a (validated-shape) mapping; ``tracker`` may be a mapping."""
-    from .obstacles import TrackerConfig
-    from .planner import PlannerConfig
+    from ..obstacles.tracking import TrackerConfig
+    from ..planning.config import PlannerConfig
 
     values = dict(data)
     if isinstance(values.get("tracker"), Mapping):
@@ -421,8 +422,8 @@ def _planner_config(data: Dict[str, Any]) -> "PlannerConfig":
 
 def _planner_block(chk: _Checker, raw: Any) -> Dict[str, Any]:
     """Parse a ``planner:`` block, checking it against PlannerConfig and TrackerConfig."""
-    from .obstacles import TrackerConfig
-    from .planner import PlannerConfig
+    from ..obstacles.tracking import TrackerConfig
+    from ..planning.config import PlannerConfig
 
     allowed = tuple(PlannerConfig.field_names()) + ("tracker",)
     data = dict(chk.mapping(raw, "planner", allowed))

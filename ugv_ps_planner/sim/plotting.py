@@ -27,12 +27,13 @@ from matplotlib.patches import Circle  # noqa: E402
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from .obstacles import CircleObstacle  # noqa: E402
-from .ugv_problem import UGVSolution, Workspace  # noqa: E402
+from ..core.datatypes import Workspace  # noqa: E402
+from ..obstacles.circle import CircleObstacle  # noqa: E402
+from ..planning.verification import UGVSolution  # noqa: E402
 
 if TYPE_CHECKING:  # pragma: no cover
     from .scenario import Scenario
-    from .sim import SimResult
+    from .simulate import SimResult
 
 
 def draw_obstacles(
@@ -154,7 +155,7 @@ def plot_solution(
 
     ax_c = fig.add_subplot(grid[2, 1], sharex=ax_v)
     if solution.obstacles:
-        from .obstacles import surface_clearance
+        from ..obstacles.queries import surface_clearance
 
         clear = surface_clearance(xs, times, solution.obstacles, solution.vehicle_radius).min(
             axis=1

@@ -52,13 +52,13 @@ without stop the vehicle. No callback lets an exception out.
 from __future__ import annotations
 
 import collections
-from dataclasses import dataclass, replace
+from dataclasses import replace
 import gc
 import math
 import sys
 import threading
 import time
-from typing import Any, Deque, Dict, List, Optional, Sequence, Tuple
+from typing import Any, Deque, Dict, List, Optional
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from geometry_msgs.msg import PoseStamped, Twist, TwistStamped
@@ -74,161 +74,15 @@ from rclpy.qos import qos_profile_sensor_data
 from visualization_msgs.msg import MarkerArray
 
 from . import conversions as conv
-from .interfaces import StateEstimate
-from .model import VehicleParams
-from .node_runtime import run_node, Throttle, warn_unknown_overrides
-from .obstacle_inbox import ObstacleInbox
-from .obstacles import TrackerConfig
-from .planner import (
-    build_optimizer,
-    check_planner_setup,
-    PlannerConfig,
-    PlannerSnapshot,
-    RecedingHorizonPlanner,
-)
-from .ros_params import descriptor, group_values, ParamSpec, render_parameter_file, specs_for
-from .settings import setting, validate_settings
-from .ugv_problem import Goal, UGVTrajectoryOptimizer, Workspace
-
-
-@dataclass
-class NodeConfig:
-    """Node-level settings (see the field metadata)."""
-
-    control_rate: float = setting(
-        20.0, "Rate of cmd_vel and of the planning loop, Hz.", low=1.0, high=200.0,
-        read_only=True,
-    )
-    odom_timeout: float = setting(
-        0.5,
-        "Odometry older than this (node clock) stops the vehicle; stamps further from the "
-        "clock are dropped, s.",
-        low=0.01,
-        high=10.0,
-    )
-    cmd_vel_stamped: bool = setting(
-        False, "Publish geometry_msgs/TwistStamped instead of Twist.", read_only=True
-    )
-    base_frame: str = setting("base_link", "frame_id of TwistStamped commands.", read_only=True)
-    plan_points: int = setting(60, "Poses in each published Path.", low=2, high=1000)
-    diagnostics_period: float = setting(
-        1.0, "Period of /diagnostics, s.", low=0.05, high=60.0
-    )
-    prediction_display: float = setting(
-        3.0,
-        "How far ahead ~/predicted_obstacles shows each obstacle's predicted motion, s.",
-        low=0.0,
-        high=60.0,
-    )
-    warn_period: float = setting(
-        2.0, "Shortest interval between two warnings of the same kind, s.", low=0.01, high=600.0
-    )
-    planning_frame: str = setting(
-        "",
-        "Frame of odometry, goals and obstacles; empty: the first odometry message's frame.",
-        read_only=True,
-    )
-    display_tracks: int = setting(
-        32,
-        "Tracks shown on ~/predicted_obstacles (the nearest; building markers costs the "
-        "planning thread time).",
-        low=0,
-        high=1024,
-    )
-    max_markers: int = setting(
-        200,
-        "Obstacle markers kept per array (the nearest to the vehicle); the rest are dropped "
-        "and counted.",
-        low=1,
-        high=4096,
-    )
-    max_array_markers: int = setting(
-        1000,
-        "Obstacle arrays with more markers are refused undecoded (decoding costs the planning "
-        "thread about 20 us per marker); the vehicle then stops for tracker.timeout.",
-        low=1,
-        high=100000,
-    )
-
-    def __post_init__(self) -> None:
-        validate_settings(self)
-        if self.max_markers > self.max_array_markers:
-            raise ValueError(
-                f"max_markers: must not exceed max_array_markers ({self.max_array_markers}), "
-                f"got {self.max_markers}"
-            )
-
-
-def parameter_specs() -> List[ParamSpec]:
-    """Every parameter of the node, in declaration order."""
-    specs = specs_for(NodeConfig, "node")
-    specs += specs_for(PlannerConfig, "planner")
-    specs += specs_for(TrackerConfig, "tracker", prefix="tracker.")
-    vehicle = VehicleParams()
-    vspecs = specs_for(VehicleParams, "vehicle", prefix="vehicle.", read_only=True)
-    vspecs += [
-        ParamSpec("vehicle.v_min", -vehicle.v_max, "vehicle", "v_min", s.spec, s.kind, True)
-        for s in specs_for(VehicleParams, "vehicle", instance=replace(vehicle, v_min=-1.0))
-        if s.field == "v_min"
-    ]
-    order = [s.name for s in specs_for(VehicleParams, "vehicle", prefix="vehicle.")]
-    order.insert(6, "vehicle.v_min")
-    vspecs.sort(key=lambda s: order.index(s.name))
-    specs += vspecs
-    specs += specs_for(Workspace, "bounds", prefix="bounds.", read_only=True)
-    return specs
-
-
-PARAMETER_FILE_HEADER = """\
-# Parameters of ugv_ps_planner's planner_node (every declared parameter, with its default,
-# description and accepted range).
-# Load with:
-#   ros2 run ugv_ps_planner planner_node --ros-args --params-file <share>/config/planner.yaml
-# Read-only parameters (vehicle.*, bounds.*, control_rate, cmd_vel_stamped, base_frame,
-# planning_frame, use_sim_time) take effect at start-up; the others can also be changed at
-# runtime (invalid values are rejected with the reason).
-# Generated by `python -m ugv_ps_planner.planner_node --write-params config/planner.yaml`.
-"""
-
-#: Section titles of the parameter file, by parameter group.
-GROUP_TITLES = {
-    "node": "node",
-    "planner": "receding-horizon planner",
-    "tracker": "obstacle tracker",
-    "vehicle": "vehicle (read-only)",
-    "bounds": "workspace bounds of the reference point (read-only)",
-}
-
-
-def parameter_file() -> str:
-    """Render every declared parameter with its default and description as a params file."""
-    specs = parameter_specs()
-    # The planning frame first: it is the one a user most often has to set.
-    specs.sort(key=lambda s: s.name != "planning_frame")
-    return render_parameter_file(PARAMETER_FILE_HEADER, specs, GROUP_TITLES)
-
-
-def build_configs(
-    values: Dict[str, Any], specs: Sequence[ParamSpec]
-) -> Tuple[NodeConfig, PlannerConfig, VehicleParams, Workspace]:
-    """
-    Build the settings objects from parameter values; raise ValueError naming a bad one.
-
-    Besides each field's range, the combinations are checked: the route grid and the NLP must
-    stay within their stated memory and build-time bounds.
-    """
-    groups = group_values(values, specs)
-    try:
-        node = NodeConfig(**groups["node"])
-        tracker = TrackerConfig(**groups["tracker"])
-        planner = PlannerConfig(**groups["planner"], tracker=tracker)
-        vehicle = VehicleParams(**groups["vehicle"])
-        bounds = Workspace(**groups["bounds"])
-        check_planner_setup(planner, vehicle, bounds)
-    except (TypeError, ValueError) as exc:
-        raise ValueError(str(exc)) from None
-    return node, planner, vehicle, bounds
-
+from .inbox import ObstacleInbox
+from .parameters import build_configs, descriptor, parameter_file, parameter_specs
+from .runtime import run_node, Throttle, warn_unknown_overrides
+from ..core.datatypes import Goal, StateEstimate
+from ..models.vehicle import VehicleParams
+from ..planning.config import PlannerConfig
+from ..planning.plans import PlannerSnapshot
+from ..planning.problem import UGVTrajectoryOptimizer
+from ..planning.receding_horizon import build_optimizer, RecedingHorizonPlanner
 
 #: Python thread switch interval in the node's process, s. CasADi takes the GIL back briefly at
 #: every IPOPT iteration (to check for Ctrl-C), and with the default 5 ms interval each of those

@@ -37,7 +37,7 @@ import threading
 from typing import Any, Callable, Deque, Dict, List, Optional, Tuple
 
 from . import conversions as conv
-from .interfaces import ObstacleObservation
+from ..core.datatypes import ObstacleObservation
 
 #: Report a drop: ``(kind, text, count)``; the node counts it and warns, throttled.
 DropFn = Callable[[str, str, int], None]

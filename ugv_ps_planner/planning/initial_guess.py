@@ -29,12 +29,11 @@ import math
 from typing import Optional, Sequence, Tuple
 
 import numpy as np
-from numpy.typing import NDArray
 
-from .model import unwrap_near, VehicleParams
-from .obstacles import CircleObstacle
-
-FloatArray = NDArray[np.float64]
+from ..core.angles import unwrap_near
+from ..core.datatypes import FloatArray
+from ..models.vehicle import VehicleParams
+from ..obstacles.circle import CircleObstacle
 
 #: Shortest guess duration, s (keeps the time grid non-degenerate for a goal at the start).
 MIN_DURATION = 0.5

@@ -56,40 +56,32 @@ and the command is zero until a new goal arrives.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field, fields, replace
+from dataclasses import replace
 import math
 import threading
 import time
-from typing import Callable, Dict, List, Optional, Sequence, Tuple
+from typing import Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
-from numpy.typing import NDArray
 
-from .interfaces import ObstacleObservation, PlannerStats, StateEstimate
-from .model import step_toward, unwrap_near, VehicleParams, wrap_angle
-from .obstacles import (
-    CircleObstacle,
+from .config import PlannerConfig
+from .fallback import brake_plan
+from .plans import FALLBACK_LOOKAHEAD, optimal_plan, PlannerSnapshot, TimedPlan
+from .problem import check_nlp_size, UGVTrajectoryOptimizer
+from .protocol import PlannerStats
+from .route import GridRouter, Route
+from .verification import UGVSolution
+from ..core.angles import unwrap_near, wrap_angle
+from ..core.datatypes import FloatArray, Goal, ObstacleObservation, StateEstimate, Workspace
+from ..models.vehicle import step_toward, VehicleParams
+from ..obstacles.circle import CircleObstacle
+from ..obstacles.queries import (
     closest_approach,
     in_sensing_range,
-    ObstacleTracker,
     select_relevant,
     surface_clearance,
-    TrackerConfig,
 )
-from .ocp import SolverOptions
-from .route import GridRouter, Route
-from .settings import setting, spec_of, validate_settings
-from .ugv_problem import (
-    check_nlp_size,
-    Goal,
-    OBJECTIVES,
-    UGVProblemConfig,
-    UGVSolution,
-    UGVTrajectoryOptimizer,
-    Workspace,
-)
-
-FloatArray = NDArray[np.float64]
+from ..obstacles.tracking import ObstacleTracker
 
 #: Obstacles whose closest approach to the expected path is within this gap (m) must all fit
 #: in the NLP's slots; otherwise the horizon is shortened.
@@ -108,375 +100,9 @@ BRAKE_RESERVE = 1.5
 #: A periodic replan that would reach the goal this much later than the (still safe) plan in
 #: use is not taken, s.
 ARRIVAL_SLIP = 1.0
-#: A fallback manoeuvre is checked against the predicted obstacles this far ahead, s.
-FALLBACK_LOOKAHEAD = 3.0
-#: Speeds of the evasive fallback candidates, as fractions of ``v_max``.
-EVADE_SPEEDS = (1.0, 0.5, -0.5)
-#: How long an evasive candidate holds its speed and yaw rate before braking, s.
-EVADE_HOLD = 1.5
-
-
-@dataclass
-class PlannerConfig:
-    """
-    Settings of the receding-horizon planner (units: m, s, rad; see the field metadata).
-
-    ``check_points`` 1: the dense check and the margin still guarantee the clearance, and on 40
-    random scenarios it halved the median replan time against 3 with the same success.
-    ``w_effort`` 0.1 keeps plans near minimum time: on 37 random scenarios the executed time to
-    goal was 1.06x the minimum-time optimum (1.24x with 1, 1.02x with 0.02 or with ``objective:
-    time``, at 25-80 % more solve time).
-    """
-
-    nodes: int = setting(
-        20, "Polynomial degree N of each solve.", low=2, high=100, rebuild=True
-    )
-    slots: int = setting(
-        8, "Obstacle slots of the NLP (the most relevant tracks fill them).", low=0, high=64,
-        rebuild=True,
-    )
-    check_points: Optional[int] = setting(
-        1,
-        "Clearance check points per node interval (-1: the optimiser's automatic choice).",
-        kind="int",
-        low=0,
-        high=20,
-        optional=True,
-        none_as=-1,
-        rebuild=True,
-    )
-    objective: str = setting(
-        "time_effort", "Objective of each solve.", choices=OBJECTIVES, rebuild=True
-    )
-    w_effort: float = setting(
-        0.1, "Weight of the control effort in the time_effort objectives.", low=0.0, high=100.0
-    )
-    w_clearance: float = setting(
-        1.0, "Weight of the clearance term of time_effort_clearance.", low=0.0, high=100.0
-    )
-    margin: float = setting(
-        0.15, "Clearance the plans keep from the predicted circles, m.", low=0.0, high=2.0
-    )
-    replan_period: float = setting(0.2, "Period of the periodic replans, s.", low=0.02, high=5.0)
-    solve_budget: float = setting(
-        0.1,
-        "Wall-time cap of one solve, and the look-ahead of the latency compensation, s.",
-        low=0.005,
-        high=2.0,
-        rebuild=True,
-    )
-    horizon: float = setting(
-        8.0, "Length of the bounded horizon used when the goal is far, s.", low=1.0, high=60.0
-    )
-    max_free_time: float = setting(
-        20.0,
-        "Largest estimated time to go for which the goal is planned with a free final time, s.",
-        low=1.0,
-        high=120.0,
-    )
-    w_terminal: float = setting(
-        2.0, "Weight of the time-to-go cost in bounded-horizon mode.", low=0.0, high=100.0
-    )
-    goal_tolerance: float = setting(
-        0.3, "Goal reached within this distance, m.", low=0.01, high=5.0
-    )
-    yaw_tolerance: float = setting(
-        0.35, "Goal reached within this heading error, rad.", low=0.01, high=math.pi
-    )
-    rest_speed: float = setting(
-        0.1,
-        "Goal reached only when slower than this: at rest, not flying through, m/s.",
-        low=0.001,
-        high=5.0,
-    )
-    rest_yaw_rate: float = setting(
-        0.3,
-        "Goal reached only when turning slower than this, rad/s.",
-        low=0.001,
-        high=10.0,
-    )
-    deviation_threshold: float = setting(
-        0.6, "Position error from the plan that triggers a replan, m.", low=0.05, high=10.0
-    )
-    final_approach: float = setting(
-        0.8,
-        "Remaining plan time below which periodic replans stop (events still replan), s.",
-        low=0.0,
-        high=10.0,
-    )
-    k_along: float = setting(1.0, "Along-track feedback gain, 1/s.", low=0.0, high=10.0)
-    track_gain: float = setting(
-        1.0,
-        "Cross-track natural frequency per unit speed, rad/m (capped by track_bandwidth).",
-        low=0.0,
-        high=20.0,
-    )
-    track_bandwidth: float = setting(
-        1.5, "Cap on the cross-track natural frequency, rad/s.", low=0.0, high=20.0
-    )
-    track_damping: float = setting(
-        0.8, "Damping ratio of the cross-track error dynamics.", low=0.0, high=5.0
-    )
-    command_latency: float = setting(
-        0.0,
-        "Known delay between a command and its effect: added to the look-ahead, and the "
-        "command leads the plan by it, s.",
-        low=0.0,
-        high=1.0,
-    )
-    feedforward_lead: float = setting(
-        0.025,
-        "Further lead of the command's reference, s (half a control period: a command holds "
-        "for a whole period).",
-        low=0.0,
-        high=1.0,
-    )
-    sensing_range: float = setting(
-        math.inf,
-        "Observations whose circle is farther than this are ignored, m (inf: no limit).",
-        low=0.0,
-        strict=True,
-        finite=False,
-    )
-    route_resolution: float = setting(
-        0.5,
-        "Cell size of the route grid, m (the grid is bounded: see MAX_ROUTE_CELLS).",
-        low=0.05,
-        high=10.0,
-    )
-    control_authority: float = setting(
-        0.9,
-        "Fraction of the base's acceleration limits the plans may use (the rest is left to "
-        "the feedback).",
-        low=0.1,
-        high=1.0,
-        rebuild=True,
-    )
-    limits_between_nodes: bool = setting(
-        True,
-        "Enforce the acceleration limits at the check points too, so plans stay trackable.",
-        rebuild=True,
-    )
-    verify_integration: bool = setting(
-        False, "Also re-integrate each plan with CVODES (adds a few ms per solve)."
-    )
-    state_limit_factor: float = setting(
-        1.5,
-        "A state estimate faster than this multiple of the vehicle's speed or yaw-rate limit "
-        "(plus 0.1) is a fault and ignored, like stale odometry.",
-        low=1.0,
-        high=10.0,
-    )
-    tracker: TrackerConfig = setting(
-        description="Obstacle tracker settings.", factory=TrackerConfig
-    )
-
-    def __post_init__(self) -> None:
-        self.validate()
-
-    def validate(self) -> None:
-        """Raise ``ValueError`` naming the first invalid field."""
-        validate_settings(self)
-
-    @classmethod
-    def field_names(cls) -> List[str]:
-        """List the configurable scalar fields (``tracker`` excluded)."""
-        return [f.name for f in fields(cls) if f.name != "tracker"]
-
-    @classmethod
-    def rebuild_fields(cls) -> List[str]:
-        """Fields whose change needs the NLP rebuilt."""
-        return [f.name for f in fields(cls) if spec_of(f) is not None and spec_of(f).rebuild]
-
-    def rebuild_key(self) -> Tuple[object, ...]:
-        """Return the values of the fields that shape the NLP (equal keys share one NLP)."""
-        return tuple(getattr(self, name) for name in self.rebuild_fields())
-
-    def problem_config(self) -> UGVProblemConfig:
-        """Return the optimiser settings these planner settings imply."""
-        return UGVProblemConfig(
-            nodes=self.nodes,
-            objective=self.objective,
-            w_effort=self.w_effort,
-            w_clearance=self.w_clearance,
-            slots=self.slots,
-            check_points=self.check_points,
-            margin=self.margin,
-            limits_between_nodes=self.limits_between_nodes,
-            verify_integration=self.verify_integration,
-            solver=SolverOptions(max_wall_time=self.solve_budget),
-        )
 
 
 # ---------------------------------------------------------------------------- plans
-@dataclass
-class TimedPlan:
-    """
-    A trajectory that starts at absolute time ``t0``.
-
-    ``kind`` is ``optimal`` (a verified solution; ``mode`` ``goal`` or ``horizon``), ``brake``
-    (a straight stop) or ``evade`` (an evasive manoeuvre). ``clearance`` is the predicted
-    minimum clearance of a fallback over its look-ahead (nan for optimal plans).
-    """
-
-    t0: float
-    kind: str
-    duration: float
-    evaluate_fn: Callable[[FloatArray], FloatArray]
-    solution: Optional[UGVSolution] = None
-    mode: str = ""
-    clearance: float = math.nan
-
-    @property
-    def is_fallback(self) -> bool:
-        """Return True for a stop or an evasion."""
-        return self.kind in ("brake", "evade")
-
-    @property
-    def t_end(self) -> float:
-        """Absolute end time."""
-        return self.t0 + self.duration
-
-    def states(self, times: FloatArray) -> FloatArray:
-        """States ``(len, 5)`` at absolute ``times`` (held at the ends)."""
-        rel = np.clip(np.asarray(times, dtype=float) - self.t0, 0.0, self.duration)
-        return self.evaluate_fn(rel)
-
-    def state(self, t: float) -> FloatArray:
-        """State at absolute time ``t``."""
-        return self.states(np.array([t]))[0]
-
-    def samples(self, t_from: float, count: int = 40) -> Tuple[FloatArray, FloatArray]:
-        """``count`` absolute times from ``max(t_from, t0)`` to the end, and the states there."""
-        start = min(max(t_from, self.t0), self.t_end)
-        times = np.linspace(start, self.t_end, max(count, 2))
-        return times, self.states(times)
-
-
-def optimal_plan(solution: UGVSolution, t0: float, mode: str) -> TimedPlan:
-    """Wrap a verified solution as a plan starting at ``t0``."""
-    return TimedPlan(t0, "optimal", solution.tf, lambda rel: solution.state(rel), solution, mode)
-
-
-def brake_plan(
-    x0: FloatArray,
-    t0: float,
-    vehicle: VehicleParams,
-    obstacles: Sequence[CircleObstacle],
-    step: float = 0.02,
-    margin: float = 0.0,
-    workspace: Optional[Workspace] = None,
-) -> TimedPlan:
-    """
-    Return the safest fallback from ``x0``: a straight stop, or an evasive manoeuvre.
-
-    The brake is a straight stop: speed and yaw rate both ramp to zero at the acceleration
-    limits, so neither ever grows. It is checked against ``obstacles`` (described at ``t0``)
-    until the stop and then ``FALLBACK_LOOKAHEAD`` seconds standing still, since a stopped
-    vehicle can still be run into. When it keeps ``margin``, it is the plan (kind ``brake``).
-
-    Otherwise (a mover heading for where the vehicle would stand, or a stop that ends in an
-    obstacle) evasive manoeuvres are tried: stops turning at +-50 % / 100 % of the yaw-rate
-    limit, and each speed of ``EVADE_SPEEDS`` (fractions of the limit; reverse only if the
-    vehicle may) with each yaw rate, held for ``EVADE_HOLD`` seconds and then braked to a stop,
-    kept inside ``workspace``. The one with the largest minimum clearance over the same
-    look-ahead is taken (kind ``evade``) when it beats the straight stop; otherwise the straight
-    stop is the least-bad manoeuvre.
-    """
-    obstacles = list(obstacles)
-    lookahead = FALLBACK_LOOKAHEAD
-
-    def clearance(times: FloatArray, states: FloatArray) -> float:
-        if workspace is not None and not all(workspace.contains(x, y) for x, y in states[:, :2]):
-            return -math.inf
-        if not obstacles:
-            return math.inf
-        return float(surface_clearance(states, times, obstacles, vehicle.radius).min())
-
-    times, states = _brake_profile(x0, vehicle, 0.0, step)
-    times, states = _hold_still(times, states, lookahead, 5 * step)
-    best: Tuple[float, FloatArray, FloatArray, str] = (
-        clearance(times, states), times, states, "brake"
-    )
-    if best[0] < margin:
-        for fraction in (0.5, -0.5, 1.0, -1.0):
-            times, states = _brake_profile(x0, vehicle, fraction * vehicle.omega_max, step)
-            times, states = _hold_still(times, states, lookahead, 5 * step)
-            clear = clearance(times, states)
-            if clear > best[0] + 1e-3:
-                best = (clear, times, states, "evade")
-        for speed in EVADE_SPEEDS:
-            v_target = float(np.clip(speed * vehicle.v_max, vehicle.speed_min, vehicle.v_max))
-            if speed < 0 and v_target >= 0.0:
-                continue
-            for fraction in (0.0, 0.5, -0.5, 1.0, -1.0):
-                times, states = _move_profile(
-                    x0, vehicle, v_target, fraction * vehicle.omega_max, EVADE_HOLD, 2.5 * step
-                )
-                times, states = _hold_still(times, states, lookahead, 5 * step)
-                clear = clearance(times, states)
-                if clear > best[0] + 1e-3:
-                    best = (clear, times, states, "evade")
-    clear, times, states, kind = best
-
-    def evaluate(rel: FloatArray) -> FloatArray:
-        return np.stack([np.interp(rel, times, states[:, i]) for i in range(5)], axis=-1)
-
-    return TimedPlan(t0, kind, float(times[-1]), evaluate, None, "", clear)
-
-
-def _brake_profile(
-    x0: FloatArray, vehicle: VehicleParams, omega_target: float, step: float
-) -> Tuple[FloatArray, FloatArray]:
-    """Integrate a stop at the deceleration limit with a yaw-rate target while moving."""
-    x = np.asarray(x0, dtype=float).copy()
-    rows = [x.copy()]
-    times = [0.0]
-    limit = max(abs(x[3]) / vehicle.accel_max, abs(x[4]) / vehicle.alpha_max) + 2.0
-    t = 0.0
-    while t < limit:
-        moving = abs(x[3]) > 1e-3
-        x = step_toward(x, 0.0, omega_target if moving else 0.0, step, vehicle)
-        t += step
-        rows.append(x.copy())
-        times.append(t)
-        if not moving and abs(x[4]) < 1e-3:
-            break
-    return np.array(times), np.array(rows)
-
-
-def _move_profile(
-    x0: FloatArray,
-    vehicle: VehicleParams,
-    v_target: float,
-    omega_target: float,
-    hold: float,
-    step: float,
-) -> Tuple[FloatArray, FloatArray]:
-    """Drive toward ``(v_target, omega_target)`` for ``hold`` seconds, then brake to a stop."""
-    x = np.asarray(x0, dtype=float).copy()
-    rows = [x.copy()]
-    t = 0.0
-    while t < hold - 1e-9:
-        x = step_toward(x, v_target, omega_target, step, vehicle)
-        t += step
-        rows.append(x.copy())
-    times, states = _brake_profile(x, vehicle, 0.0, step)
-    return np.concatenate([np.linspace(0.0, t, len(rows)), t + times[1:]]), np.vstack(
-        [np.array(rows), states[1:]]
-    )
-
-
-def _hold_still(
-    times: FloatArray, states: FloatArray, lookahead: float, step: float
-) -> Tuple[FloatArray, FloatArray]:
-    """Extend a profile that ends stopped with its last pose until ``lookahead`` seconds."""
-    if times[-1] >= lookahead:
-        return times, states
-    extra = np.arange(times[-1] + step, lookahead + 0.5 * step, step)
-    still = np.repeat(states[-1:], len(extra), axis=0)
-    still[:, 3:] = 0.0
-    return np.concatenate([times, extra]), np.vstack([states, still])
 
 
 def build_optimizer(vehicle: VehicleParams, config: PlannerConfig) -> UGVTrajectoryOptimizer:
@@ -504,55 +130,6 @@ def _no_faster(value: float, last: float) -> float:
 
 
 # ---------------------------------------------------------------------------- snapshots
-@dataclass(frozen=True)
-class PlannerSnapshot:
-    """
-    What the planner knows after an update, frozen, for readers in other threads.
-
-    The planning thread owns the planner; the ROS node's executor callbacks (goal checks,
-    diagnostics, markers) read only the latest snapshot, which is replaced as a whole.
-
-    Attributes
-    ----------
-    t : float
-        Clock time of the update.
-    goal : Goal, optional
-        The goal.
-    reached : bool
-        Goal reached (within the tolerances, at rest).
-    plan : TimedPlan, optional
-        The plan in use (or about to take over), None when standing still.
-    obstacles : tuple of CircleObstacle
-        Every track predicted at ``t`` (inflated).
-    min_predicted_clearance : float
-        Smallest predicted clearance of ``plan`` from ``t`` on (nan without plan or tracks).
-    tracker : dict
-        The tracker's counters (clamped, dropped, duplicate, over-capacity observations).
-    rejected_states : dict
-        State estimates ignored, by cause (non-finite, stale, implausible, backwards).
-    stats : dict
-        :meth:`PlannerStats.metrics` plus the last solve (``solve_ms_last``,
-        ``iterations``, ``solver_status``, ``last_usable``).
-    tracks : int
-        Number of tracks.
-
-    """
-
-    t: float = -math.inf
-    goal: Optional[Goal] = None
-    reached: bool = False
-    plan: Optional[TimedPlan] = None
-    obstacles: Tuple[CircleObstacle, ...] = ()
-    min_predicted_clearance: float = math.nan
-    tracker: Dict[str, int] = field(default_factory=dict)
-    rejected_states: Dict[str, int] = field(default_factory=dict)
-    stats: Dict[str, object] = field(default_factory=dict)
-    tracks: int = 0
-
-    @property
-    def static_obstacles(self) -> Tuple[CircleObstacle, ...]:
-        """Return the obstacles that do not move."""
-        return tuple(o for o in self.obstacles if not o.moving)
 
 
 #: Bound on the route grid of the planner (cells): about 50 MB while it is built.

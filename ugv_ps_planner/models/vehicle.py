@@ -29,16 +29,14 @@ and :func:`reference_to_axle`.
 from __future__ import annotations
 
 from dataclasses import dataclass
-import math
 from typing import Optional, Tuple
 
 import casadi as ca
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import ArrayLike
 
-from .settings import setting, validate_settings
-
-FloatArray = NDArray[np.float64]
+from ..core.datatypes import FloatArray
+from ..core.settings import setting, validate_settings
 
 STATE_NAMES = ("x", "y", "yaw", "v", "omega")
 CONTROL_NAMES = ("u1", "u2")
@@ -162,23 +160,3 @@ def step_toward(
     )
     mid = xa + 0.5 * dt * kinematics(xa, u, vehicle.offset_d)
     return xa + dt * kinematics(mid, u, vehicle.offset_d)
-
-
-def axle_to_reference(x: float, y: float, yaw: float, d: float) -> Tuple[float, float]:
-    """Map the axle-midpoint position A to the reference point C = A + d (cos yaw, sin yaw)."""
-    return x + d * math.cos(yaw), y + d * math.sin(yaw)
-
-
-def reference_to_axle(x: float, y: float, yaw: float, d: float) -> Tuple[float, float]:
-    """Inverse of :func:`axle_to_reference`."""
-    return x - d * math.cos(yaw), y - d * math.sin(yaw)
-
-
-def wrap_angle(angle: ArrayLike) -> FloatArray:
-    """Wrap angles to ``[-pi, pi)``."""
-    return (np.asarray(angle, dtype=float) + np.pi) % (2.0 * np.pi) - np.pi
-
-
-def unwrap_near(angle: float, reference: float) -> float:
-    """Return the representative of ``angle`` (mod 2 pi) closest to ``reference``."""
-    return float(reference + wrap_angle(angle - reference))

@@ -29,9 +29,9 @@ pi k / N`` (the seed thesis prints ``cos(2 j tau_k)``, a typo).
 from __future__ import annotations
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import ArrayLike
 
-FloatArray = NDArray[np.float64]
+from ..core.datatypes import FloatArray
 
 
 def _check_degree(n: int) -> int:

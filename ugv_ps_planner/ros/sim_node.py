@@ -45,11 +45,12 @@ from rosgraph_msgs.msg import Clock
 from visualization_msgs.msg import MarkerArray
 
 from . import conversions as conv
-from .model import reference_to_axle
-from .node_runtime import run_node, warn_unknown_overrides
-from .scenario import load_scenario, Scenario
-from .sim import DiffDriveBase, observe, odometry, RunRecorder, SimResult, World
-from .ugv_problem import Goal
+from .runtime import run_node, warn_unknown_overrides
+from ..core.angles import reference_to_axle
+from ..core.datatypes import Goal
+from ..sim.scenario import load_scenario, Scenario
+from ..sim.simulate import RunRecorder, SimResult
+from ..sim.world import DiffDriveBase, observe, odometry, World
 
 
 class WorldHooks:
@@ -288,7 +289,7 @@ class SimNode(Node):
 def save_result(node: SimNode) -> None:
     """Write the run's metrics to ``result_file`` (when set) before the node goes."""
     if node.result_file:
-        from .interfaces import PlannerStats
+        from ..planning.protocol import PlannerStats
 
         node.result("ps (ROS 2)", PlannerStats()).save(node.result_file)
 

@@ -39,8 +39,9 @@ from pathlib import Path
 import sys
 from typing import Any, Dict, List, Optional
 
-from .scenario import load_scenario, Scenario, ScenarioError
-from .ugv_problem import OBJECTIVES, UGVSolution, UGVTrajectoryOptimizer
+from ..planning.problem import OBJECTIVES, UGVTrajectoryOptimizer
+from ..planning.verification import UGVSolution
+from ..sim.scenario import load_scenario, Scenario, ScenarioError
 
 
 def _finite_or_none(value: float) -> Optional[float]:
@@ -129,7 +130,7 @@ def run(argv: Optional[List[str]] = None) -> int:
         Path(args.json_out).parent.mkdir(parents=True, exist_ok=True)
         Path(args.json_out).write_text(json.dumps(doc, indent=1), encoding="utf-8")
     if args.plot_out:
-        from .plotting import plot_solution
+        from ..sim.plotting import plot_solution
 
         plot_solution(
             solution,

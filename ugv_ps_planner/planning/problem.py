@@ -43,37 +43,30 @@ from __future__ import annotations
 from dataclasses import dataclass, field, fields
 import math
 import time
-from typing import Dict, List, Optional, Sequence, Tuple
+from typing import List, Optional, Sequence, Tuple
 
 import casadi as ca
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import ArrayLike
 
-from . import chebyshev as cheb
 from .initial_guess import straight_guess
-from .model import (
+from .verification import FEASIBLE_TOL, UGVSolution
+from ..core.angles import unwrap_near
+from ..core.datatypes import FloatArray, Goal, Workspace
+from ..core.validation import check_integer, check_number
+from ..models.vehicle import (
     CONTROL_NAMES,
     kinematics_casadi,
     N_CONTROL,
     N_STATE,
     STATE_NAMES,
-    unwrap_near,
     VehicleParams,
 )
-from .obstacles import CircleObstacle, surface_clearance
-from .ocp import (
-    OCPBounds,
-    OCPDefinition,
-    OCPGuess,
-    OCPResult,
-    PseudospectralOCP,
-    SolverOptions,
-    WarmStart,
-)
-from .settings import setting, validate_settings
-from .validation import check_integer, check_number
-
-FloatArray = NDArray[np.float64]
+from ..obstacles.circle import CircleObstacle
+from ..obstacles.queries import surface_clearance
+from ..ocp import chebyshev as cheb
+from ..ocp.pseudospectral import OCPDefinition, PseudospectralOCP
+from ..ocp.solver import OCPBounds, OCPGuess, OCPResult, SolverOptions, WarmStart
 
 OBJECTIVES = ("time", "time_effort", "time_effort_clearance")
 #: Parameters per obstacle slot: x, y, vx, vy, R (vehicle + obstacle + margin), growth, active,
@@ -85,8 +78,6 @@ UNCAPPED = 1.0e4
 N_GLOBAL = 6
 #: Time over which a warm start's offset from the new start state is blended out, s.
 BLEND_TIME = 1.0
-#: Largest constraint violation of a returned point that still counts as feasible.
-FEASIBLE_TOL = 1e-4
 #: Where unused slots are parked (m from the origin).
 PARK_DISTANCE = 1.0e4
 #: Smallest clearance at which the 1/(d - r) penalty is evaluated exactly; below it the penalty
@@ -239,132 +230,6 @@ class UGVProblemConfig:
     def field_names(cls) -> List[str]:
         """Names of the configurable fields (excluding ``solver``)."""
         return [f.name for f in fields(cls) if f.name != "solver"]
-
-
-@dataclass(frozen=True)
-class Goal:
-    """A goal pose with terminal speed and yaw rate (rest by default)."""
-
-    x: float
-    y: float
-    yaw: float
-    v: float = 0.0
-    omega: float = 0.0
-
-    def state(self) -> FloatArray:
-        """Return the goal as a state vector ``(x, y, yaw, v, omega)``."""
-        return np.array([self.x, self.y, self.yaw, self.v, self.omega], dtype=float)
-
-
-@dataclass
-class Workspace:
-    """Axis-aligned bounds of the reference point, m (see the field metadata)."""
-
-    x_min: float = setting(-50.0, "Lower x bound of the reference point, m.", low=-1e6, high=1e6)
-    x_max: float = setting(50.0, "Upper x bound of the reference point, m.", low=-1e6, high=1e6)
-    y_min: float = setting(-50.0, "Lower y bound of the reference point, m.", low=-1e6, high=1e6)
-    y_max: float = setting(50.0, "Upper y bound of the reference point, m.", low=-1e6, high=1e6)
-
-    def __post_init__(self) -> None:
-        validate_settings(self, "bounds.")
-        if not (self.x_min < self.x_max and self.y_min < self.y_max):
-            raise ValueError(
-                "bounds: x_min < x_max and y_min < y_max are required, got "
-                f"x [{self.x_min}, {self.x_max}], y [{self.y_min}, {self.y_max}]"
-            )
-
-    def contains(self, x: float, y: float, pad: float = 0.0) -> bool:
-        """Return True when ``(x, y)`` lies inside, at least ``pad`` from the edges."""
-        return (
-            self.x_min + pad <= x <= self.x_max - pad and self.y_min + pad <= y <= self.y_max - pad
-        )
-
-
-@dataclass
-class UGVSolution:
-    """
-    A verified UGV trajectory.
-
-    ``success`` requires IPOPT convergence *and* a passed dense check. ``verified`` is the dense
-    check alone (clearance against the inflated circles at least ``verified_clearance``), and
-    ``feasible`` says the returned point satisfies every NLP constraint to ``FEASIBLE_TOL``: a
-    solve stopped by its time budget can still be a feasible, verified, merely suboptimal plan,
-    which the receding-horizon planner may use (:meth:`usable`). ``solve_time`` is the total
-    solver time (all tightening attempts); ``verify_time`` the time of the dense checks.
-    """
-
-    result: OCPResult
-    success: bool
-    status: str
-    min_clearance: float
-    integration_error: float
-    solve_time: float
-    verify_time: float
-    iterations: int
-    attempts: int
-    extra_margin: float
-    obstacles: Tuple[CircleObstacle, ...]
-    vehicle_radius: float
-    horizon: bool = False
-    verified: bool = False
-    feasible: bool = False
-
-    @property
-    def usable(self) -> bool:
-        """Converged, or at least feasible and verified (e.g. stopped by the time budget)."""
-        return self.success or (self.feasible and self.verified)
-
-    @property
-    def tf(self) -> float:
-        """Return the final time, s."""
-        return self.result.tf
-
-    @property
-    def cost(self) -> float:
-        """Objective value."""
-        return self.result.cost
-
-    @property
-    def n(self) -> int:
-        """Polynomial degree."""
-        return self.result.n
-
-    @property
-    def t(self) -> FloatArray:
-        """Node times."""
-        return self.result.t
-
-    @property
-    def x(self) -> FloatArray:
-        """Node states ``(N+1, 5)``."""
-        return self.result.x
-
-    @property
-    def u(self) -> FloatArray:
-        """Node controls ``(N+1, 2)``."""
-        return self.result.u
-
-    def evaluate(self, t: ArrayLike) -> Tuple[FloatArray, FloatArray]:
-        """States and controls at times ``t`` (clamped to ``[0, tf]``)."""
-        return self.result.evaluate(t)
-
-    def state(self, t: ArrayLike) -> FloatArray:
-        """States at times ``t``."""
-        return self.result.state(t)
-
-    def control(self, t: ArrayLike) -> FloatArray:
-        """Return the controls at times ``t``."""
-        return self.result.control(t)
-
-    def trajectory(self, count: int = 200) -> Dict[str, List[float]]:
-        """Return the sampled trajectory as lists: ``t, x, y, yaw, v, omega, u1, u2``."""
-        times, xs, us = self.result.sample(count)
-        out: Dict[str, List[float]] = {"t": times.tolist()}
-        for i, name in enumerate(STATE_NAMES):
-            out[name] = xs[:, i].tolist()
-        for i, name in enumerate(CONTROL_NAMES):
-            out[name] = us[:, i].tolist()
-        return out
 
 
 def nlp_size(config: UGVProblemConfig) -> Tuple[int, int]:

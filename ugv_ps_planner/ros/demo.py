@@ -45,7 +45,7 @@ import threading  # noqa: E402
 import time  # noqa: E402
 from typing import List, Optional  # noqa: E402
 
-from .scenario import (  # noqa: E402
+from ..sim.scenario import (  # noqa: E402
     DEFAULT_CLOSED_LOOP_SCENARIO,
     load_scenario,
     parse_scenario,
@@ -57,7 +57,7 @@ def planner_overrides(scenario) -> List:
     """ROS parameter overrides from a scenario's planner block, vehicle and bounds."""
     from rclpy.parameter import Parameter
 
-    from .planner_node import parameter_specs
+    from .parameters import parameter_specs
 
     config = scenario.planner_config()
     values = {}
@@ -156,7 +156,8 @@ def run(argv: Optional[List[str]] = None) -> int:
     from rclpy.executors import SingleThreadedExecutor
 
     from .planner_node import PlannerNode
-    from .sim import SimResult, summary_line
+    from ..cli.sim import summary_line
+    from ..sim.simulate import SimResult
 
     workdir = tempfile.mkdtemp(prefix="ugv_demo_")
     if scenario_path is None:
@@ -186,7 +187,7 @@ def run(argv: Optional[List[str]] = None) -> int:
                 [
                     sys.executable,
                     "-m",
-                    "ugv_ps_planner.sim_node",
+                    "ugv_ps_planner.ros.sim_node",
                     "--ros-args",
                     "-p",
                     f"scenario:={scenario_path}",
@@ -246,7 +247,7 @@ def run(argv: Optional[List[str]] = None) -> int:
         Path(args.json_out).parent.mkdir(parents=True, exist_ok=True)
         Path(args.json_out).write_text(json.dumps(metrics, indent=1), encoding="utf-8")
     if args.plot_out:
-        from .plotting import plot_run
+        from ..sim.plotting import plot_run
 
         plot_run(recorded, scenario, args.plot_out)
     print(summary_line(metrics))

@@ -38,86 +38,20 @@ clearance``), plus ``scenario``, ``planner``, ``brakes``, ``replan_reasons``, ``
 
 from __future__ import annotations
 
-import argparse
-import collections
 from dataclasses import dataclass, field, replace
 import json
 import math
 import os
-from pathlib import Path
-import sys
-from typing import Any, Callable, Deque, Dict, List, Optional, Sequence, Tuple
+from typing import Any, Callable, Dict, List, Optional, Tuple
 
 import numpy as np
 from numpy.typing import NDArray
 
-from .interfaces import LocalPlanner, ObstacleObservation, StateEstimate
-from .model import step_toward, VehicleParams
-from .scenario import load_scenario, ObstacleSpec, Scenario, ScenarioError
-
-FloatArray = NDArray[np.float64]
-PLANNERS = ("ps", "yuan_shim", "dwa")
-
-
-class DiffDriveBase:
-    """The simulated base: rate-limited speeds, seed kinematics, optional command latency."""
-
-    def __init__(self, start: FloatArray, vehicle: VehicleParams, latency: float = 0.0) -> None:
-        self.x = np.asarray(start, dtype=float).copy()
-        self.vehicle = vehicle
-        self.latency = latency
-        self._queue: Deque[Tuple[float, float, float]] = collections.deque()
-        self._cmd = (float(self.x[3]), float(self.x[4]))
-
-    def send(self, v: float, omega: float, now: float) -> None:
-        """Queue a command; it takes effect ``latency`` seconds later."""
-        if not (math.isfinite(v) and math.isfinite(omega)):
-            raise ValueError(f"non-finite command ({v}, {omega})")
-        self._queue.append((now + self.latency, float(v), float(omega)))
-
-    def step(self, now: float, dt: float) -> None:
-        """Advance ``dt`` seconds (midpoint rule)."""
-        while self._queue and self._queue[0][0] <= now + 1e-12:
-            _, v, w = self._queue.popleft()
-            veh = self.vehicle
-            self._cmd = (
-                float(np.clip(v, veh.speed_min, veh.v_max)),
-                float(np.clip(w, -veh.omega_max, veh.omega_max)),
-            )
-        self.x = step_toward(self.x, self._cmd[0], self._cmd[1], dt, self.vehicle)
-
-
-class World:
-    """The true obstacles of a scenario (positions vectorised over the constant-velocity ones)."""
-
-    def __init__(self, obstacles: Sequence[ObstacleSpec]) -> None:
-        self.obstacles = list(obstacles)
-        self.names = [o.name or f"#{i}" for i, o in enumerate(self.obstacles)]
-        self._tracks = [i for i, o in enumerate(self.obstacles) if o.waypoints is not None]
-        self._linear = np.array([o.waypoints is None for o in self.obstacles], dtype=bool)
-        self._base = np.array([[o.x, o.y, o.vx, o.vy] for o in self.obstacles]).reshape(-1, 4)
-        self._radii = np.array([o.radius for o in self.obstacles], dtype=float)
-        self._appear = np.array([o.appear_at for o in self.obstacles], dtype=float)
-
-    def present(self, t: float) -> List[int]:
-        """Return the indices of the obstacles that exist at ``t``."""
-        return np.flatnonzero(self._appear <= t).tolist()
-
-    def centres(self, t: float) -> FloatArray:
-        """Centres of all obstacles at ``t`` (rows in obstacle order)."""
-        out = self._base[:, :2] + self._base[:, 2:] * t
-        for i in self._tracks:
-            out[i] = self.obstacles[i].position(t)[0]
-        return out
-
-    def clearance(self, position: FloatArray, t: float, vehicle_radius: float) -> float:
-        """Minimum surface clearance of the vehicle at ``position`` to the present obstacles."""
-        present = self._appear <= t
-        if not present.any():
-            return math.inf
-        centres = self.centres(t)[present]
-        gaps = np.hypot(*(centres - position[:2]).T) - self._radii[present] - vehicle_radius
-        return float(gaps.min())
+from .scenario import Scenario
+from .world import DiffDriveBase, observe, odometry, World
+from .. import registry
+from ..core.datatypes import FloatArray, ObstacleObservation
+from ..planning.protocol import LocalPlanner
 
 
 @dataclass
@@ -174,7 +108,12 @@ class SimResult:
 
 
 def make_planner(kind: str, scenario: Scenario, **overrides: Any) -> LocalPlanner:
-    """Build the named planner for a scenario (``ps``, ``yuan_shim`` or ``dwa``)."""
+    """
+    Build the named planner (see :mod:`~ugv_ps_planner.registry`) calibrated for a scenario.
+
+    The planner knows the scenario's sensor noise and command latency, as a calibrated robot
+    would, unless the scenario's planner block sets them.
+    """
     config = scenario.planner_config(**overrides)
     # The planner knows its sensors' noise and the base's latency, as a calibrated robot would.
     if scenario.latency > 0 and "command_latency" not in scenario.planner:
@@ -183,15 +122,7 @@ def make_planner(kind: str, scenario: Scenario, **overrides: Any) -> LocalPlanne
         config.tracker = replace(
             config.tracker, position_noise=max(scenario.noise.obstacle_pos, 1e-3)
         )
-    if kind == "ps":
-        from .planner import RecedingHorizonPlanner
-
-        return RecedingHorizonPlanner(scenario.vehicle, config, scenario.workspace)
-    if kind in ("yuan_shim", "dwa"):
-        from . import baselines
-
-        return baselines.make(kind, scenario.vehicle, scenario.workspace, config)
-    raise ValueError(f"unknown planner {kind!r}: choose one of {', '.join(PLANNERS)}")
+    return registry.make_planner(kind, scenario.vehicle, scenario.workspace, config)
 
 
 def simulate(
@@ -412,38 +343,6 @@ class RunRecorder:
         )
 
 
-def observe(
-    world: World,
-    x: FloatArray,
-    t: float,
-    sensing_range: float,
-    noise: float,
-    rng: np.random.Generator,
-) -> List[ObstacleObservation]:
-    """Noisy sightings of the present obstacles whose circle is within range of the vehicle."""
-    out = []
-    for i in world.present(t):
-        ob = world.obstacles[i]
-        cx, cy = ob.position(t)[0]
-        if math.hypot(cx - x[0], cy - x[1]) - ob.radius > sensing_range:
-            continue
-        if noise > 0:
-            cx, cy = cx + rng.normal(0.0, noise), cy + rng.normal(0.0, noise)
-        out.append(ObstacleObservation(world.names[i], float(cx), float(cy), ob.radius, t))
-    return out
-
-
-def odometry(x: FloatArray, t: float, noise: Any, rng: np.random.Generator) -> StateEstimate:
-    """Return a noisy state estimate (position and yaw noise; speeds exact, as from odometry)."""
-    px, py, yaw = float(x[0]), float(x[1]), float(x[2])
-    if noise.odom_pos > 0:
-        px += rng.normal(0.0, noise.odom_pos)
-        py += rng.normal(0.0, noise.odom_pos)
-    if noise.odom_yaw > 0:
-        yaw += rng.normal(0.0, noise.odom_yaw)
-    return StateEstimate(t, px, py, yaw, float(x[3]), float(x[4]))
-
-
 def _trajectory_dict(
     states: FloatArray, cmds: FloatArray, clearance: FloatArray, max_rows: int = 1500
 ) -> Dict[str, List[float]]:
@@ -459,92 +358,3 @@ def _trajectory_dict(
 
 
 # ---------------------------------------------------------------------------- CLI
-def build_parser() -> argparse.ArgumentParser:
-    """Build the argument parser."""
-    parser = argparse.ArgumentParser(
-        prog="python -m ugv_ps_planner.sim",
-        description="Closed-loop simulation of a scenario with the receding-horizon PS planner "
-        "(or a baseline).",
-    )
-    parser.add_argument(
-        "scenario", nargs="?", help="scenario YAML (default: the embedded seed case)"
-    )
-    parser.add_argument(
-        "--planner",
-        choices=PLANNERS,
-        default="ps",
-        help="planner to drive the vehicle (default ps)",
-    )
-    parser.add_argument("--json", dest="json_out", help="write the metrics JSON here")
-    parser.add_argument("--plot", dest="plot_out", help="write a PNG figure here")
-    parser.add_argument(
-        "--animate", dest="gif_out", help="write an animated GIF of the plans here"
-    )
-    parser.add_argument("--quiet", action="store_true", help="print nothing but errors")
-    return parser
-
-
-def run(argv: Optional[List[str]] = None) -> int:
-    """
-    Run the simulator from the command line (the entry point).
-
-    Returns 0 when the goal is reached without collision, 1 otherwise, 2 on bad input.
-    """
-    args = build_parser().parse_args(argv)
-    try:
-        scenario = load_scenario(args.scenario)
-        planner = make_planner(args.planner, scenario)
-    except (ScenarioError, ValueError) as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        return 2
-    result = simulate(scenario, planner, record_plans=bool(args.gif_out))
-    m = result.metrics
-    if args.json_out:
-        Path(args.json_out).parent.mkdir(parents=True, exist_ok=True)
-        Path(args.json_out).write_text(json.dumps(m, indent=1), encoding="utf-8")
-    if args.plot_out or args.gif_out:
-        from .plotting import animate_run, plot_run
-
-        if args.plot_out:
-            plot_run(result, scenario, args.plot_out)
-        if args.gif_out:
-            animate_run(result, scenario, args.gif_out)
-    if not args.quiet:
-        print(summary_line(m))
-        for label, out in (
-            ("json", args.json_out),
-            ("plot", args.plot_out),
-            ("animation", args.gif_out),
-        ):
-            if out:
-                print(f"  {label}: {out}")
-    return 0 if m["reached"] and not m["collided"] else 1
-
-
-def summary_line(m: Dict[str, Any]) -> str:
-    """One line: reached, time, clearance, solve times."""
-    ttg = f"{m['time_to_goal']:.2f} s" if m["time_to_goal"] is not None else "not reached"
-    clear = f"{m['min_clearance']:.3f} m" if m["min_clearance"] is not None else "n/a"
-    solve = m["solve_ms"]
-    solve_txt = (
-        f"solve median {solve['median']:.1f} ms, p95 {solve['p95']:.1f} ms, max "
-        f"{solve['max']:.1f} ms"
-        if solve["median"] is not None
-        else "no solves"
-    )
-    return (
-        f"{m['scenario']} [{m['planner']}]: {'REACHED' if m['reached'] else 'NOT REACHED'} in "
-        f"{ttg}, "
-        f"collisions {m['collisions']}, min clearance {clear}, replans {m['replans']}, "
-        f"{solve_txt}, "
-        f"failures {m['solver_failures']}, fallbacks {m['fallbacks']}"
-    )
-
-
-def main() -> None:
-    """Console entry point."""
-    sys.exit(run())
-
-
-if __name__ == "__main__":
-    main()

@@ -26,58 +26,14 @@ from __future__ import annotations
 
 from collections import deque
 from dataclasses import dataclass, field
-import math
 from typing import Deque, Dict, Optional, Protocol, Sequence, Tuple
 
 import numpy as np
-from numpy.typing import NDArray
 
-from .ugv_problem import Goal
-
-FloatArray = NDArray[np.float64]
+from ..core.datatypes import FloatArray, Goal, ObstacleObservation, StateEstimate
 
 #: Replan timings kept for the statistics (the most recent ones).
 SOLVE_WINDOW = 4096
-
-
-@dataclass(frozen=True)
-class StateEstimate:
-    """A time-stamped estimate of the vehicle state ``(x, y, yaw, v, omega)``."""
-
-    t: float
-    x: float
-    y: float
-    yaw: float
-    v: float = 0.0
-    omega: float = 0.0
-
-    def vector(self) -> FloatArray:
-        """Return the state as ``[x, y, yaw, v, omega]``."""
-        return np.array([self.x, self.y, self.yaw, self.v, self.omega], dtype=float)
-
-    def is_finite(self) -> bool:
-        """Return True when every field is a finite number."""
-        return all(
-            math.isfinite(v) for v in (self.t, self.x, self.y, self.yaw, self.v, self.omega)
-        )
-
-
-@dataclass(frozen=True)
-class ObstacleObservation:
-    """One sighting of a circular obstacle: identity, centre, radius and time stamp."""
-
-    ident: str
-    x: float
-    y: float
-    radius: float
-    stamp: float
-
-    def is_valid(self) -> bool:
-        """Return True when finite, with a positive radius."""
-        return (
-            all(math.isfinite(v) for v in (self.x, self.y, self.radius, self.stamp))
-            and self.radius > 0
-        )
 
 
 @dataclass

@@ -35,10 +35,8 @@ from numpy.typing import NDArray
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import dijkstra
 
-from .obstacles import CircleObstacle
-from .ugv_problem import Workspace
-
-FloatArray = NDArray[np.float64]
+from ..core.datatypes import FloatArray, Workspace
+from ..obstacles.circle import CircleObstacle
 
 
 @dataclass

@@ -47,8 +47,8 @@ from visualization_msgs.msg import MarkerArray
 import yaml
 
 from . import conversions as conv
-from .scenario import parse_scenario, Scenario
 from .sim_node import SimNode, WorldHooks
+from ..sim.scenario import parse_scenario, Scenario
 
 #: Name of the planner node whose diagnostics and logs are read.
 PLANNER_NODE = "ugv_ps_planner"

@@ -43,10 +43,9 @@ from nav_msgs.msg import Odometry, Path
 import numpy as np
 from visualization_msgs.msg import Marker, MarkerArray
 
-from .interfaces import ObstacleObservation, StateEstimate
-from .model import axle_to_reference, reference_to_axle
-from .obstacles import CircleObstacle
-from .ugv_problem import Goal
+from ..core.angles import axle_to_reference, reference_to_axle
+from ..core.datatypes import Goal, ObstacleObservation, StateEstimate
+from ..obstacles.circle import CircleObstacle
 
 
 class MessageError(ValueError):

@@ -1,0 +1,114 @@
+# Copyright 2026 ugv_ps_planner developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+Types shared by the planners, the simulator, the benchmarks and the ROS node (no ROS here).
+
+Every local planner (the PS receding-horizon planner and the baselines) implements
+:class:`LocalPlanner`: it receives time-stamped state estimates, a goal and raw obstacle
+observations (identity, position, radius, time stamp: never velocities), and returns a
+``(v, omega)`` command for any time. States refer to the planning reference point (see
+:mod:`ugv_ps_planner.model`).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+import math
+
+import numpy as np
+from numpy.typing import NDArray
+
+from .settings import setting, validate_settings
+
+FloatArray = NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class StateEstimate:
+    """A time-stamped estimate of the vehicle state ``(x, y, yaw, v, omega)``."""
+
+    t: float
+    x: float
+    y: float
+    yaw: float
+    v: float = 0.0
+    omega: float = 0.0
+
+    def vector(self) -> FloatArray:
+        """Return the state as ``[x, y, yaw, v, omega]``."""
+        return np.array([self.x, self.y, self.yaw, self.v, self.omega], dtype=float)
+
+    def is_finite(self) -> bool:
+        """Return True when every field is a finite number."""
+        return all(
+            math.isfinite(v) for v in (self.t, self.x, self.y, self.yaw, self.v, self.omega)
+        )
+
+
+@dataclass(frozen=True)
+class ObstacleObservation:
+    """One sighting of a circular obstacle: identity, centre, radius and time stamp."""
+
+    ident: str
+    x: float
+    y: float
+    radius: float
+    stamp: float
+
+    def is_valid(self) -> bool:
+        """Return True when finite, with a positive radius."""
+        return (
+            all(math.isfinite(v) for v in (self.x, self.y, self.radius, self.stamp))
+            and self.radius > 0
+        )
+
+
+@dataclass(frozen=True)
+class Goal:
+    """A goal pose with terminal speed and yaw rate (rest by default)."""
+
+    x: float
+    y: float
+    yaw: float
+    v: float = 0.0
+    omega: float = 0.0
+
+    def state(self) -> FloatArray:
+        """Return the goal as a state vector ``(x, y, yaw, v, omega)``."""
+        return np.array([self.x, self.y, self.yaw, self.v, self.omega], dtype=float)
+
+
+@dataclass
+class Workspace:
+    """Axis-aligned bounds of the reference point, m (see the field metadata)."""
+
+    x_min: float = setting(-50.0, "Lower x bound of the reference point, m.", low=-1e6, high=1e6)
+    x_max: float = setting(50.0, "Upper x bound of the reference point, m.", low=-1e6, high=1e6)
+    y_min: float = setting(-50.0, "Lower y bound of the reference point, m.", low=-1e6, high=1e6)
+    y_max: float = setting(50.0, "Upper y bound of the reference point, m.", low=-1e6, high=1e6)
+
+    def __post_init__(self) -> None:
+        validate_settings(self, "bounds.")
+        if not (self.x_min < self.x_max and self.y_min < self.y_max):
+            raise ValueError(
+                "bounds: x_min < x_max and y_min < y_max are required, got "
+                f"x [{self.x_min}, {self.x_max}], y [{self.y_min}, {self.y_max}]"
+            )
+
+    def contains(self, x: float, y: float, pad: float = 0.0) -> bool:
+        """Return True when ``(x, y)`` lies inside, at least ``pad`` from the edges."""
+        return (
+            self.x_min + pad <= x <= self.x_max - pad and self.y_min + pad <= y <= self.y_max - pad
+        )

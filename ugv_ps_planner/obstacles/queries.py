@@ -1,0 +1,147 @@
+# Copyright 2026 ugv_ps_planner developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+Circular obstacles: constant-velocity prediction, tracking, sensing range, relevance.
+
+An obstacle is a circle of ``radius`` whose centre moves as ``(x + vx t, y + vy t)`` from the time
+it was described (``t = 0``). ``growth`` inflates the predicted radius with prediction time to
+cover velocity uncertainty, saturating at ``growth_cap``: ``radius + cap tanh(growth t / cap)``
+(linear, ``radius + growth t``, with an infinite cap). Without the cap a long horizon would see a
+barely-tracked obstacle swell to many metres.
+
+:class:`ObstacleTracker` turns position-only observations into such predictions with one
+constant-velocity Kalman filter per identity; :func:`in_sensing_range` and
+:func:`select_relevant` pick what the optimiser's fixed number of slots should hold.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Iterable, List, Protocol, Sequence, Tuple
+
+import numpy as np
+
+from .circle import circle_arrays, CircleObstacle, inflation_matrix
+from ..core.datatypes import FloatArray
+
+
+def surface_clearance(
+    positions: FloatArray,
+    times: FloatArray,
+    obstacles: Sequence[CircleObstacle],
+    vehicle_radius: float,
+    inflated: bool = False,
+) -> FloatArray:
+    """
+    Surface-to-surface clearance of the vehicle at ``positions`` (at ``times``) per obstacle.
+
+    Returns shape ``(len(times), len(obstacles))``: centre distance minus both radii. With
+    ``inflated`` the predicted radius includes ``growth``. Vectorised over the obstacles.
+    """
+    times = np.atleast_1d(np.asarray(times, dtype=float))
+    if not len(obstacles):
+        return np.full((len(times), 0), np.inf)
+    c = circle_arrays(obstacles)
+    t = times[:, None]
+    dx = positions[:, 0:1] - (c[:, 0] + c[:, 2] * t)
+    dy = positions[:, 1:2] - (c[:, 1] + c[:, 3] * t)
+    radius = c[:, 4] + (inflation_matrix(times, c[:, 5], c[:, 6]) if inflated else 0.0)
+    return np.hypot(dx, dy) - radius - vehicle_radius
+
+
+def min_clearance(
+    positions: FloatArray,
+    times: FloatArray,
+    obstacles: Iterable[CircleObstacle],
+    vehicle_radius: float,
+) -> float:
+    """Minimum surface clearance over all times and obstacles (``inf`` with no obstacles)."""
+    obs: List[CircleObstacle] = list(obstacles)
+    if not obs:
+        return float("inf")
+    return float(surface_clearance(positions, times, obs, vehicle_radius).min())
+
+
+def point_in_obstacle(
+    x: float, y: float, obstacles: Iterable[CircleObstacle], clearance: float = 0.0, t: float = 0.0
+) -> Tuple[bool, int]:
+    """
+    Return ``(inside, index)`` for the first obstacle holding the point at time ``t``.
+
+    An obstacle holds the point when its circle, grown by ``clearance``, contains it. The result
+    is ``(False, -1)`` when no obstacle does.
+    """
+    for i, ob in enumerate(obstacles):
+        cx, cy = ob.position(t)[0]
+        if math.hypot(x - cx, y - cy) < ob.radius + clearance:
+            return True, i
+    return False, -1
+
+
+class ObstacleObservationLike(Protocol):
+    """
+    Anything with ``ident, x, y, radius, stamp``.
+
+    See :class:`interfaces.ObstacleObservation`.
+    """
+
+    ident: str
+    x: float
+    y: float
+    radius: float
+    stamp: float
+
+
+def in_sensing_range(
+    observations: Iterable[ObstacleObservationLike], x: float, y: float, sensing_range: float
+) -> List:
+    """Observations whose circle reaches within ``sensing_range`` of ``(x, y)``."""
+    return [o for o in observations if math.hypot(o.x - x, o.y - y) - o.radius <= sensing_range]
+
+
+def closest_approach(
+    obstacles: Sequence[CircleObstacle],
+    path_times: FloatArray,
+    path_xy: FloatArray,
+    vehicle_radius: float,
+) -> Tuple[FloatArray, FloatArray]:
+    """Per obstacle, the smallest surface gap to a path sampled at ``path_times`` and its time."""
+    if not len(obstacles):
+        return np.zeros(0), np.zeros(0)
+    gaps = surface_clearance(path_xy, path_times, obstacles, vehicle_radius, inflated=True)
+    k = np.argmin(gaps, axis=0)
+    return gaps[k, np.arange(gaps.shape[1])], np.asarray(path_times, dtype=float)[k]
+
+
+def select_relevant(
+    obstacles: Sequence[CircleObstacle],
+    path_times: FloatArray,
+    path_xy: FloatArray,
+    count: int,
+    vehicle_radius: float,
+    time_weight: float = 0.5,
+) -> List[CircleObstacle]:
+    """
+    Return the ``count`` obstacles that matter most along a predicted vehicle path.
+
+    For each obstacle, the closest approach between its prediction and the path (sampled at
+    ``path_times``) gives a surface gap ``g`` and a time ``t*``; the score ``g + time_weight t*``
+    ranks near and imminent obstacles first (``time_weight`` in m/s trades distance for time).
+    """
+    if len(obstacles) <= count:
+        return list(obstacles)
+    gaps, when = closest_approach(obstacles, path_times, path_xy, vehicle_radius)
+    order = np.argsort(gaps + time_weight * when, kind="stable")[:count]
+    return [obstacles[i] for i in order]

@@ -1,0 +1,280 @@
+# Copyright 2026 ugv_ps_planner developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+Generic Chebyshev pseudospectral (PS) transcription of optimal control problems.
+
+The problem is
+
+    minimise    M(x(0), x(tf), tf, p) + integral_0^tf L(x, u, t, p) dt
+    subject to  dx/dt = f(x, u, p)
+                g_lb <= g(x, u, t, tf, p) <= g_ub     (path constraints)
+                b_lb <= b(x(0), u(0), x(tf), u(tf), tf, p) <= b_ub     (boundary constraints)
+                box bounds on x, u, on the first and last node, and on tf.
+
+It is transcribed on ``n + 1`` Chebyshev-Gauss-Lobatto nodes (``n`` is the polynomial degree)
+with the defect ``D X = (tf / 2) f(X, U)`` at every node and Clenshaw-Curtis quadrature for the
+Lagrange term. Path constraints are enforced at the nodes *and*, optionally, at ``check_points``
+extra points inside each node interval, where the states and controls are obtained with the
+barycentric interpolation matrix (linear in the node values). That is what stops a solution from
+cutting a corner of an obstacle between two nodes.
+
+The NLP is built once with CasADi (SX graph, exact Hessian) for a given problem, degree and
+check-point density. Everything that changes from solve to solve is a runtime input: the
+parameter vector ``p``, all box bounds (hence boundary conditions and free/fixed final time:
+``tf_lb == tf_ub`` fixes it), path-constraint bounds, the initial guess and the warm start.
+
+A failed solve is a :class:`OCPResult` with ``success=False`` and IPOPT's status string; it never
+raises. Misuse (wrong shapes, non-finite inputs) raises :class:`ValueError`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Dict, Optional, Tuple
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from . import chebyshev as cheb
+from ..core.datatypes import FloatArray
+
+#: IPOPT return statuses counted as a converged solve.
+SUCCESS_STATUSES = ("Solve_Succeeded", "Solved_To_Acceptable_Level")
+
+
+@dataclass
+class OCPBounds:
+    """
+    Box bounds of one solve.
+
+    ``None`` entries fall back to the general state/control bounds.
+
+    Attributes
+    ----------
+    x_lb, x_ub : array_like
+        State bounds at every node and check point.
+    u_lb, u_ub : array_like
+        Control bounds.
+    tf_lb, tf_ub : float
+        Final-time bounds; equal values fix the final time.
+    x0_lb, x0_ub, xf_lb, xf_ub : array_like, optional
+        Bounds on the first and last node states (boundary conditions: equal bounds fix them).
+    u0_lb, u0_ub, uf_lb, uf_ub : array_like, optional
+        Bounds on the first and last node controls (e.g. fixed terminal controls).
+    path_lb, path_ub : array_like, optional
+        Path-constraint bounds; default to the problem's.
+
+    """
+
+    x_lb: ArrayLike
+    x_ub: ArrayLike
+    u_lb: ArrayLike
+    u_ub: ArrayLike
+    tf_lb: float
+    tf_ub: float
+    x0_lb: Optional[ArrayLike] = None
+    x0_ub: Optional[ArrayLike] = None
+    xf_lb: Optional[ArrayLike] = None
+    xf_ub: Optional[ArrayLike] = None
+    u0_lb: Optional[ArrayLike] = None
+    u0_ub: Optional[ArrayLike] = None
+    uf_lb: Optional[ArrayLike] = None
+    uf_ub: Optional[ArrayLike] = None
+    path_lb: Optional[ArrayLike] = None
+    path_ub: Optional[ArrayLike] = None
+
+
+@dataclass
+class SolverOptions:
+    """
+    IPOPT settings for cold and warm solves.
+
+    Attributes
+    ----------
+    tol : float
+        IPOPT convergence tolerance.
+    constr_viol_tol : float
+        Absolute constraint-violation tolerance at convergence.
+    acceptable_tol : float
+        Tolerance for "solved to acceptable level".
+    max_iter : int
+        Iteration cap for a cold solve.
+    warm_max_iter : int
+        Iteration cap for a warm-started solve.
+    max_wall_time : float
+        Wall-clock budget per solve in seconds (IPOPT ``max_wall_time``); ``inf`` for none.
+    mu_strategy : str
+        IPOPT barrier update, ``"adaptive"`` or ``"monotone"``.
+    warm_mu_init : float
+        Initial barrier parameter of a warm-started solve.
+    linear_solver : str
+        IPOPT linear solver (``"mumps"`` ships with CasADi).
+    mumps_pivot_order : int
+        MUMPS fill-reducing ordering (0 = AMD). On these small KKT systems the ordering is
+        redone every solve, and AMD is the cheapest.
+    mumps_scaling : bool
+        MUMPS matrix scaling and permuting scaling. Off by default: measured 15-25 % faster
+        at N = 20 with 8 slots, with the same iterates on the seed cases.
+    print_level : int
+        IPOPT verbosity, 0 to 12.
+
+    """
+
+    tol: float = 1e-6
+    constr_viol_tol: float = 1e-6
+    acceptable_tol: float = 1e-4
+    max_iter: int = 500
+    warm_max_iter: int = 200
+    max_wall_time: float = float("inf")
+    mu_strategy: str = "adaptive"
+    warm_mu_init: float = 1e-4
+    linear_solver: str = "mumps"
+    mumps_pivot_order: int = 0
+    mumps_scaling: bool = False
+    print_level: int = 0
+
+    def ipopt(self, warm: bool) -> Dict[str, object]:
+        """Return the ``nlpsol`` option dictionary for a cold or a warm solver."""
+        opts: Dict[str, object] = {
+            "ipopt.tol": self.tol,
+            "ipopt.constr_viol_tol": self.constr_viol_tol,
+            "ipopt.acceptable_tol": self.acceptable_tol,
+            "ipopt.acceptable_iter": 5,
+            "ipopt.max_iter": self.warm_max_iter if warm else self.max_iter,
+            "ipopt.mu_strategy": self.mu_strategy,
+            "ipopt.linear_solver": self.linear_solver,
+            "ipopt.print_level": self.print_level,
+            "ipopt.sb": "yes",
+            "print_time": False,
+            "error_on_fail": False,
+        }
+        if self.linear_solver == "mumps":
+            opts["ipopt.mumps_pivot_order"] = int(self.mumps_pivot_order)
+            if not self.mumps_scaling:
+                opts["ipopt.mumps_scaling"] = 0
+                opts["ipopt.mumps_permuting_scaling"] = 0
+        if np.isfinite(self.max_wall_time):
+            opts["ipopt.max_wall_time"] = float(self.max_wall_time)
+        if warm:
+            opts.update(
+                {
+                    "ipopt.warm_start_init_point": "yes",
+                    "ipopt.mu_init": self.warm_mu_init,
+                    "ipopt.warm_start_bound_push": 1e-6,
+                    "ipopt.warm_start_slack_bound_push": 1e-6,
+                    "ipopt.warm_start_mult_bound_push": 1e-6,
+                    "ipopt.warm_start_bound_frac": 1e-6,
+                    "ipopt.warm_start_slack_bound_frac": 1e-6,
+                }
+            )
+        return opts
+
+
+@dataclass
+class OCPGuess:
+    """Initial guess at the nodes: final time, states ``(n+1, n_x)``, controls ``(n+1, n_u)``."""
+
+    tf: float
+    x: FloatArray
+    u: FloatArray
+
+
+@dataclass
+class WarmStart:
+    """Primal and dual starting point of the NLP (decision vector and multipliers)."""
+
+    z: FloatArray
+    lam_x: FloatArray
+    lam_g: FloatArray
+
+
+@dataclass
+class OCPResult:
+    """
+    The outcome of one solve, evaluable at any time.
+
+    Attributes
+    ----------
+    success : bool
+        IPOPT converged (to tolerance or acceptable level).
+    status : str
+        IPOPT's return status, e.g. ``"Solve_Succeeded"`` or ``"Infeasible_Problem_Detected"``.
+    tf : float
+        Final time.
+    cost : float
+        Objective value.
+    iterations : int
+        IPOPT iterations.
+    solve_time : float
+        Wall-clock seconds of the solver call.
+    tau : numpy.ndarray
+        CGL nodes, shape ``(n+1,)``.
+    x, u : numpy.ndarray
+        Node states ``(n+1, n_x)`` and controls ``(n+1, n_u)``.
+    warm : WarmStart
+        Primal-dual point for warm-starting a later solve.
+    p : numpy.ndarray
+        The parameter vector used.
+    max_violation : float
+        Largest constraint violation of the returned point (at nodes and check points).
+
+    """
+
+    success: bool
+    status: str
+    tf: float
+    cost: float
+    iterations: int
+    solve_time: float
+    tau: FloatArray
+    x: FloatArray
+    u: FloatArray
+    warm: WarmStart
+    p: FloatArray
+    max_violation: float = 0.0
+
+    @property
+    def n(self) -> int:
+        """Polynomial degree."""
+        return self.tau.size - 1
+
+    @property
+    def t(self) -> FloatArray:
+        """Node times in ``[0, tf]``."""
+        return cheb.map_to_time(self.tau, 0.0, self.tf)
+
+    def evaluate(self, t: ArrayLike) -> Tuple[FloatArray, FloatArray]:
+        """
+        Evaluate states and controls at times ``t`` (clamped to ``[0, tf]``).
+
+        Returns arrays of shape ``(len(t), n_x)`` and ``(len(t), n_u)``.
+        """
+        times = np.clip(np.atleast_1d(np.asarray(t, dtype=float)), 0.0, self.tf)
+        mat = cheb.interpolation_matrix(self.n, cheb.map_to_tau(times, 0.0, self.tf))
+        return mat @ self.x, mat @ self.u
+
+    def state(self, t: ArrayLike) -> FloatArray:
+        """States at times ``t``, shape ``(len(t), n_x)``."""
+        return self.evaluate(t)[0]
+
+    def control(self, t: ArrayLike) -> FloatArray:
+        """Return the controls at times ``t``, shape ``(len(t), n_u)``."""
+        return self.evaluate(t)[1]
+
+    def sample(self, count: int = 200) -> Tuple[FloatArray, FloatArray, FloatArray]:
+        """Return ``count`` equally spaced times with the states and controls there."""
+        times = np.linspace(0.0, self.tf, max(int(count), 2))
+        xs, us = self.evaluate(times)
+        return times, xs, us

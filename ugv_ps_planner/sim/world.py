@@ -1,0 +1,142 @@
+# Copyright 2026 ugv_ps_planner developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+ROS-free closed-loop simulator: a differential-drive base, moving obstacles, noisy sensing.
+
+The world (:class:`World`) holds the true obstacles of a scenario: constant-velocity or
+piecewise-linear waypoint tracks, optionally appearing late. The base integrates ``(v, omega)``
+commands through the seed model with the commanded speeds reached at the acceleration limits,
+after an optional command latency. Each control period the planner gets a noisy odometry
+estimate and the noisy positions of the obstacles whose circle lies within the sensing range
+(never their velocities or future waypoints), and returns a command.
+
+Collisions are checked on the surface distance at every physics step (default 10 ms). A run
+ends when the planner reports the final goal reached, or at the time limit.
+
+    python -m ugv_ps_planner.sim [SCENARIO.yaml] [--planner ps|yuan_shim|dwa]
+                                 [--json OUT] [--plot OUT.png] [--animate OUT.gif]
+
+Metrics (JSON keys): ``reached``, ``collided``, ``collisions`` (contact events),
+``min_clearance`` (m, surface to surface, whole run), ``time_to_goal`` (s, null if not reached),
+``path_length`` (m), ``replans``, ``solve_ms`` {``median``, ``p95``, ``max``},
+``solver_failures``, ``fallbacks``, ``trajectory`` (``t, x, y, yaw, v, omega, v_cmd, omega_cmd,
+clearance``), plus ``scenario``, ``planner``, ``brakes``, ``replan_reasons``, ``sim_time`` and
+``obstacles`` (their true tracks).
+"""
+
+from __future__ import annotations
+
+import collections
+import math
+from typing import Any, Deque, List, Sequence, Tuple
+
+import numpy as np
+
+from .scenario import ObstacleSpec
+from ..core.datatypes import FloatArray, ObstacleObservation, StateEstimate
+from ..models.vehicle import step_toward, VehicleParams
+
+
+class DiffDriveBase:
+    """The simulated base: rate-limited speeds, seed kinematics, optional command latency."""
+
+    def __init__(self, start: FloatArray, vehicle: VehicleParams, latency: float = 0.0) -> None:
+        self.x = np.asarray(start, dtype=float).copy()
+        self.vehicle = vehicle
+        self.latency = latency
+        self._queue: Deque[Tuple[float, float, float]] = collections.deque()
+        self._cmd = (float(self.x[3]), float(self.x[4]))
+
+    def send(self, v: float, omega: float, now: float) -> None:
+        """Queue a command; it takes effect ``latency`` seconds later."""
+        if not (math.isfinite(v) and math.isfinite(omega)):
+            raise ValueError(f"non-finite command ({v}, {omega})")
+        self._queue.append((now + self.latency, float(v), float(omega)))
+
+    def step(self, now: float, dt: float) -> None:
+        """Advance ``dt`` seconds (midpoint rule)."""
+        while self._queue and self._queue[0][0] <= now + 1e-12:
+            _, v, w = self._queue.popleft()
+            veh = self.vehicle
+            self._cmd = (
+                float(np.clip(v, veh.speed_min, veh.v_max)),
+                float(np.clip(w, -veh.omega_max, veh.omega_max)),
+            )
+        self.x = step_toward(self.x, self._cmd[0], self._cmd[1], dt, self.vehicle)
+
+
+class World:
+    """The true obstacles of a scenario (positions vectorised over the constant-velocity ones)."""
+
+    def __init__(self, obstacles: Sequence[ObstacleSpec]) -> None:
+        self.obstacles = list(obstacles)
+        self.names = [o.name or f"#{i}" for i, o in enumerate(self.obstacles)]
+        self._tracks = [i for i, o in enumerate(self.obstacles) if o.waypoints is not None]
+        self._linear = np.array([o.waypoints is None for o in self.obstacles], dtype=bool)
+        self._base = np.array([[o.x, o.y, o.vx, o.vy] for o in self.obstacles]).reshape(-1, 4)
+        self._radii = np.array([o.radius for o in self.obstacles], dtype=float)
+        self._appear = np.array([o.appear_at for o in self.obstacles], dtype=float)
+
+    def present(self, t: float) -> List[int]:
+        """Return the indices of the obstacles that exist at ``t``."""
+        return np.flatnonzero(self._appear <= t).tolist()
+
+    def centres(self, t: float) -> FloatArray:
+        """Centres of all obstacles at ``t`` (rows in obstacle order)."""
+        out = self._base[:, :2] + self._base[:, 2:] * t
+        for i in self._tracks:
+            out[i] = self.obstacles[i].position(t)[0]
+        return out
+
+    def clearance(self, position: FloatArray, t: float, vehicle_radius: float) -> float:
+        """Minimum surface clearance of the vehicle at ``position`` to the present obstacles."""
+        present = self._appear <= t
+        if not present.any():
+            return math.inf
+        centres = self.centres(t)[present]
+        gaps = np.hypot(*(centres - position[:2]).T) - self._radii[present] - vehicle_radius
+        return float(gaps.min())
+
+
+def observe(
+    world: World,
+    x: FloatArray,
+    t: float,
+    sensing_range: float,
+    noise: float,
+    rng: np.random.Generator,
+) -> List[ObstacleObservation]:
+    """Noisy sightings of the present obstacles whose circle is within range of the vehicle."""
+    out = []
+    for i in world.present(t):
+        ob = world.obstacles[i]
+        cx, cy = ob.position(t)[0]
+        if math.hypot(cx - x[0], cy - x[1]) - ob.radius > sensing_range:
+            continue
+        if noise > 0:
+            cx, cy = cx + rng.normal(0.0, noise), cy + rng.normal(0.0, noise)
+        out.append(ObstacleObservation(world.names[i], float(cx), float(cy), ob.radius, t))
+    return out
+
+
+def odometry(x: FloatArray, t: float, noise: Any, rng: np.random.Generator) -> StateEstimate:
+    """Return a noisy state estimate (position and yaw noise; speeds exact, as from odometry)."""
+    px, py, yaw = float(x[0]), float(x[1]), float(x[2])
+    if noise.odom_pos > 0:
+        px += rng.normal(0.0, noise.odom_pos)
+        py += rng.normal(0.0, noise.odom_pos)
+    if noise.odom_yaw > 0:
+        yaw += rng.normal(0.0, noise.odom_yaw)
+    return StateEstimate(t, px, py, yaw, float(x[3]), float(x[4]))
