@@ -199,7 +199,7 @@ def test_a_periodic_replan_that_arrives_much_later_is_not_taken_over_a_safe_plan
 
 def test_latency_compensation_plans_from_the_predicted_state():
     planner = RecedingHorizonPlanner(
-        VehicleParams(), PlannerConfig(nodes=12, slots=2, solve_budget=0.1)
+        VehicleParams(), PlannerConfig().updated(nodes=12, slots=2, solve_budget=0.1)
     )
     planner.set_goal(Goal(20.0, 0.0, 0.0), 0.0)
     moving = StateEstimate(0.0, 0.0, 0.0, 0.0, 2.0, 0.0)
@@ -231,7 +231,7 @@ def test_router_finds_the_way_round_a_wall():
 
 
 def test_planner_survives_bad_inputs():
-    planner = RecedingHorizonPlanner(VehicleParams(), PlannerConfig(nodes=10, slots=2))
+    planner = RecedingHorizonPlanner(VehicleParams(), PlannerConfig().updated(nodes=10, slots=2))
     planner.set_goal(Goal(10.0, 0.0, 0.0), 0.0)
     planner.update(StateEstimate(0.0, float("nan"), 0.0, 0.0), [], 0.0)
     bad = [
@@ -245,7 +245,7 @@ def test_planner_survives_bad_inputs():
     with pytest.raises(ValueError, match="goal must be finite"):
         planner.set_goal(Goal(float("nan"), 0.0, 0.0), 0.0)
     with pytest.raises(ValueError, match="replan_period"):
-        PlannerConfig(replan_period=0.0)
+        PlannerConfig().updated(replan_period=0.0)
 
 
 def test_v2_scenario_errors_name_the_field(tmp_path):

@@ -122,7 +122,7 @@ def test_a_stop_never_commands_more_than_the_last_command():
     ],
 )
 def test_settings_beyond_the_memory_and_build_bounds_are_refused(change, needle):
-    config = replace(PlannerConfig(), **change)
+    config = PlannerConfig().updated(**change)
     with pytest.raises(ValueError, match=needle):
         check_planner_setup(config, VehicleParams(), Workspace())
     with pytest.raises(ValueError, match=needle):
@@ -134,7 +134,7 @@ def test_values_outside_the_ranges_are_refused_naming_the_field():
                            ({"k_along": 1e9}, "k_along: must be in"),
                            ({"feedforward_lead": 1e6}, "feedforward_lead: must be in")):
         with pytest.raises(ValueError, match=needle):
-            replace(PlannerConfig(), **change)
+            PlannerConfig().updated(**change)
     for change, needle in (({"timeout": 1e12}, "tracker.timeout: must be in"),
                            ({"position_noise": 0.0}, "tracker.position_noise: must be in")):
         with pytest.raises(ValueError, match=needle):
@@ -144,15 +144,15 @@ def test_values_outside_the_ranges_are_refused_naming_the_field():
 def test_every_setting_takes_effect_on_reconfigure():
     planner = RecedingHorizonPlanner(VehicleParams(), PlannerConfig())
     optimizer = planner.optimizer
-    new = replace(PlannerConfig(), verify_integration=True, margin=0.3, w_effort=0.5,
-                  w_clearance=2.0, tracker=replace(PlannerConfig().tracker, timeout=2.5))
+    new = PlannerConfig().updated(verify_integration=True, margin=0.3, w_effort=0.5,
+                                  w_clearance=2.0, tracker={"timeout": 2.5})
     assert not planner.needs_rebuild(new)
     planner.reconfigure(new)
     assert planner.optimizer is optimizer  # no rebuild was needed
     for name in ("verify_integration", "margin", "w_effort", "w_clearance"):
-        assert getattr(planner.optimizer.config, name) == getattr(new, name), name
+        assert getattr(planner.optimizer.config, name) == getattr(new.problem, name), name
     assert planner.tracker.config.timeout == 2.5
-    rebuilt = replace(new, nodes=12)
+    rebuilt = new.updated(nodes=12)
     assert planner.needs_rebuild(rebuilt)
     planner.reconfigure(rebuilt)
     assert planner.optimizer.config.nodes == 12 and planner.optimizer.config.verify_integration

@@ -73,9 +73,9 @@ def test_check_integer(value, low, high, message):
         (lambda: VehicleParams(v_max="fast"), r"vehicle\.v_max: must be a number"),
         (lambda: TrackerConfig(timeout="abc"), r"tracker\.timeout: must be a number"),
         (lambda: TrackerConfig(max_inflation=0.0), r"tracker\.max_inflation: must be in \(0, 10"),
-        (lambda: PlannerConfig(nodes=1), r"nodes: must be an integer in \[2, 100\]"),
-        (lambda: PlannerConfig(control_authority=0.0), r"control_authority: must be in"),
-        (lambda: PlannerConfig(sensing_range=math.nan), r"sensing_range: must be a number"),
+        (lambda: PlannerConfig().updated(nodes=1), r"nodes: must be an integer in \[2, 100\]"),
+        (lambda: PlannerConfig().updated(control_authority=0.0), r"control_authority: must be in"),
+        (lambda: PlannerConfig().updated(sensing_range=math.nan), r"sensing_range: must be a number"),
     ],
 )
 def test_settings_classes_use_the_shared_messages(build, message):
@@ -84,4 +84,4 @@ def test_settings_classes_use_the_shared_messages(build, message):
 
 
 def test_unlimited_sensing_range_is_allowed():
-    assert PlannerConfig(sensing_range=math.inf).sensing_range == math.inf
+    assert PlannerConfig().updated(sensing_range=math.inf).sensing_range == math.inf

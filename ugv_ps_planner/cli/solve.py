@@ -39,7 +39,8 @@ from pathlib import Path
 import sys
 from typing import Any, Dict, List, Optional
 
-from ..planning.problem import OBJECTIVES, UGVTrajectoryOptimizer
+from ..planning.problem import UGVTrajectoryOptimizer
+from ..planning.problem_config import OBJECTIVES
 from ..planning.verification import UGVSolution
 from ..sim.scenario import load_scenario, Scenario, ScenarioError
 

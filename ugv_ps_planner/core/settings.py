@@ -26,7 +26,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, Field, field, fields, is_dataclass, MISSING
 import math
-from typing import Any, Callable, Dict, Iterator, Optional, Tuple
+from typing import Any, Callable, Dict, Iterator, Mapping, Optional, Sequence, Tuple
 
 from .validation import check_integer, check_number
 
@@ -62,6 +62,9 @@ class Spec:
         Only taken at start-up by the ROS node.
     rebuild : bool
         A change needs the NLP rebuilt.
+    flatten : bool
+        For nested settings: their fields are named without this field's prefix (the
+        planner's ``problem`` block: ``nodes``, not ``problem.nodes``).
 
     """
 
@@ -76,6 +79,7 @@ class Spec:
     choices: Tuple[str, ...] = ()
     read_only: bool = False
     rebuild: bool = False
+    flatten: bool = False
 
 
 def setting(
@@ -112,12 +116,19 @@ def default_of(f: Field) -> Any:
 
 
 def kind_of(f: Field, spec: Spec) -> str:
-    """Return the value kind of a field: ``int``, ``float``, ``bool``, ``str`` or ``nested``."""
+    """
+    Return the value kind of a field.
+
+    One of ``int``, ``float``, ``bool``, ``str``, ``mapping`` (a dict of option names to
+    scalars) or ``nested`` (settings inside settings).
+    """
     if spec.kind is not None:
         return spec.kind
     default = default_of(f)
     if is_dataclass(default):
         return "nested"
+    if isinstance(default, dict):
+        return "mapping"
     if isinstance(default, bool):
         return "bool"
     if isinstance(default, int):
@@ -143,6 +154,17 @@ def check_value(name: str, value: Any, spec: Spec, kind: str) -> Any:
         if not isinstance(value, bool):
             raise ValueError(f"{name}: must be true or false, got {value!r}")
         return value
+    if kind == "vector":  # checked by its class (not a ROS parameter)
+        return value
+    if kind == "mapping":
+        if not isinstance(value, dict) or not all(isinstance(k, str) for k in value):
+            raise ValueError(f"{name}: must be a mapping of option names to values, got {value!r}")
+        for key, item in value.items():
+            if isinstance(item, float) and not math.isfinite(item):
+                raise ValueError(f"{name}.{key}: must be finite, got {item!r}")
+            if not isinstance(item, (bool, int, float, str)):
+                raise ValueError(f"{name}.{key}: must be a number, a string or a boolean")
+        return dict(value)
     if kind == "str":
         if not isinstance(value, str):
             raise ValueError(f"{name}: must be a string, got {value!r}")
@@ -180,7 +202,7 @@ def validate_settings(obj: Any, prefix: str = "") -> None:
         if kind == "nested":
             if not is_dataclass(value) or type(value) is not type(default_of(f)):
                 raise ValueError(f"{name}: must be a {type(default_of(f)).__name__}")
-            validate_settings(value, name + ".")
+            validate_settings(value, prefix if spec.flatten else name + ".")
             continue
         normalised = check_value(name, value, spec, kind)
         if type(normalised) is not type(value):
@@ -195,9 +217,111 @@ def iter_settings(cls: type, prefix: str = "") -> Iterator[Tuple[str, Field, Spe
             continue
         kind = kind_of(f, spec)
         if kind == "nested":
-            yield from iter_settings(type(default_of(f)), prefix + f.name + ".")
+            inner = prefix if spec.flatten else prefix + f.name + "."
+            yield from iter_settings(type(default_of(f)), inner)
         else:
             yield prefix + f.name, f, spec, kind
+
+
+def settings_paths(cls: type) -> Dict[str, Tuple[str, ...]]:
+    """Map every setting's public (dotted) name to its attribute path in the object tree."""
+    out: Dict[str, Tuple[str, ...]] = {}
+
+    def walk(klass: type, prefix: str, path: Tuple[str, ...]) -> None:
+        for f in fields(klass):
+            spec = spec_of(f)
+            if spec is None:
+                continue
+            if kind_of(f, spec) == "nested":
+                inner = prefix if spec.flatten else prefix + f.name + "."
+                walk(type(default_of(f)), inner, path + (f.name,))
+            else:
+                out[prefix + f.name] = path + (f.name,)
+
+    walk(cls, "", ())
+    return out
+
+
+def get_setting(obj: Any, path: Sequence[str]) -> Any:
+    """Return the value at an attribute path (see :func:`settings_paths`)."""
+    for name in path:
+        obj = getattr(obj, name)
+    return obj
+
+
+def settings_from_mapping(cls: type, data: Mapping[str, Any], where: str = "") -> Any:
+    """
+    Build a settings object from a mapping (a scenario file block, merged values).
+
+    Keys are the public names: flattened nested fields by their own name, other nested
+    settings as a nested mapping under their field name (``tracker: {timeout: 2}``) or by
+    dotted name (``tracker.timeout``). Unknown keys raise ``ValueError`` naming them and the
+    accepted ones.
+    """
+    values: Dict[str, Any] = {}
+    nested: Dict[str, Dict[str, Any]] = {}
+    flat_owner: Dict[str, str] = {}
+    kinds: Dict[str, Tuple[Field, Spec, str]] = {}
+    for f in fields(cls):
+        spec = spec_of(f)
+        if spec is None:
+            continue
+        kind = kind_of(f, spec)
+        kinds[f.name] = (f, spec, kind)
+        if kind == "nested" and spec.flatten:
+            for inner in fields(type(default_of(f))):
+                if spec_of(inner) is not None:
+                    flat_owner[inner.name] = f.name
+    for key, value in data.items():
+        head, _, rest = str(key).partition(".")
+        if head in kinds and kinds[head][2] == "nested":
+            if rest:
+                nested.setdefault(head, {})[rest] = value
+            elif isinstance(value, Mapping):
+                nested.setdefault(head, {}).update(value)
+            elif is_dataclass(value):
+                values[head] = value
+            else:
+                raise ValueError(f"{where}{key}: must be a mapping")
+        elif key in kinds:
+            values[key] = value
+        elif head in flat_owner or key in flat_owner:
+            nested.setdefault(flat_owner[head if head in flat_owner else key], {})[key] = value
+        else:
+            accepted = sorted(set(kinds) | set(flat_owner))
+            raise ValueError(f"{where}{key}: unknown setting (accepted: {', '.join(accepted)})")
+    for name, inner in nested.items():
+        f, spec, _ = kinds[name]
+        base = values.get(name)
+        merged = {**(settings_to_mapping(base) if base is not None else {}), **inner}
+        inner_where = where if spec.flatten else f"{where}{name}."
+        values[name] = settings_from_mapping(type(default_of(f)), merged, inner_where)
+    try:
+        return cls(**values)
+    except TypeError as exc:
+        raise ValueError(f"{where.rstrip('.') or cls.__name__}: {exc}") from None
+
+
+def settings_to_mapping(obj: Any) -> Dict[str, Any]:
+    """Return a settings object as a mapping that :func:`settings_from_mapping` accepts."""
+    out: Dict[str, Any] = {}
+    for f in fields(obj):
+        value = getattr(obj, f.name)
+        spec = spec_of(f)
+        if spec is not None and kind_of(f, spec) == "nested":
+            inner = settings_to_mapping(value)
+            if spec.flatten:
+                out.update(inner)
+            else:
+                out[f.name] = inner
+        else:
+            out[f.name] = value
+    return out
+
+
+def updated(obj: Any, **changes: Any) -> Any:
+    """Return a copy of a settings object with changes given by public (flattened) names."""
+    return settings_from_mapping(type(obj), {**settings_to_mapping(obj), **changes})
 
 
 def describe(cls: type) -> Dict[str, str]:

@@ -29,7 +29,7 @@ and :func:`reference_to_axle`.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Optional, Tuple
+from typing import Any, Optional, Sequence, Tuple
 
 import casadi as ca
 import numpy as np
@@ -40,8 +40,11 @@ from ..core.settings import setting, validate_settings
 
 STATE_NAMES = ("x", "y", "yaw", "v", "omega")
 CONTROL_NAMES = ("u1", "u2")
-N_STATE = 5
-N_CONTROL = 2
+N_STATE = len(STATE_NAMES)
+N_CONTROL = len(CONTROL_NAMES)
+#: Index of every state by name, and the names as constants: ``state[V]`` is the speed.
+STATE_INDEX = {name: i for i, name in enumerate(STATE_NAMES)}
+X, Y, YAW, V, OMEGA = (STATE_INDEX[n] for n in STATE_NAMES)
 
 
 @dataclass
@@ -112,33 +115,56 @@ class VehicleParams:
         return np.array([self.speed_min, -self.omega_max]), np.array([self.v_max, self.omega_max])
 
 
-def kinematics_casadi(x: ca.SX, u: ca.SX, d: ca.SX) -> ca.SX:
-    """Return ``dX/dt`` for the offset-point kinematics (CasADi symbols)."""
-    yaw, v, omega = x[2], x[3], x[4]
-    return ca.vertcat(
-        v * ca.cos(yaw) - d * omega * ca.sin(yaw),
-        v * ca.sin(yaw) + d * omega * ca.cos(yaw),
-        omega,
-        u[0],
-        u[1],
-    )
+class Backend:
+    """The operations the right-hand side needs, for numpy arrays or CasADi symbols."""
+
+    def __init__(self, symbolic: bool) -> None:
+        self.symbolic = symbolic
+        self.cos = ca.cos if symbolic else np.cos
+        self.sin = ca.sin if symbolic else np.sin
+
+    def component(self, x: Any, i: int) -> Any:
+        """Component ``i`` of a state (column vector symbolically, last axis numerically)."""
+        return x[i] if self.symbolic else x[..., i]
+
+    def stack(self, parts: Sequence[Any]) -> Any:
+        """Stack components back into a vector (rows numerically)."""
+        return ca.vertcat(*parts) if self.symbolic else np.stack(parts, axis=-1)
 
 
-def kinematics(x: ArrayLike, u: ArrayLike, d: float) -> FloatArray:
-    """Return ``dX/dt`` for the offset-point kinematics in numpy, broadcasting over rows."""
-    xa = np.asarray(x, dtype=float)
-    ua = np.asarray(u, dtype=float)
-    yaw, v, omega = xa[..., 2], xa[..., 3], xa[..., 4]
-    return np.stack(
+SYMBOLIC = Backend(True)
+NUMERIC = Backend(False)
+
+
+def _backend(x: Any) -> Backend:
+    return SYMBOLIC if isinstance(x, (ca.SX, ca.MX, ca.DM)) else NUMERIC
+
+
+def kinematics(x: Any, u: Any, d: Any) -> Any:
+    """
+    Return ``dX/dt`` of the offset-point kinematics: the one right-hand side of the model.
+
+    It takes CasADi column vectors (and returns one) or numpy arrays of states and controls as
+    rows (and broadcasts over them).
+    """
+    ops = _backend(x)
+    if ops is NUMERIC:
+        x, u = np.asarray(x, dtype=float), np.asarray(u, dtype=float)
+    yaw, v, omega = (ops.component(x, STATE_INDEX[n]) for n in ("yaw", "v", "omega"))
+    return ops.stack(
         [
-            v * np.cos(yaw) - d * omega * np.sin(yaw),
-            v * np.sin(yaw) + d * omega * np.cos(yaw),
+            v * ops.cos(yaw) - d * omega * ops.sin(yaw),
+            v * ops.sin(yaw) + d * omega * ops.cos(yaw),
             omega,
-            ua[..., 0],
-            ua[..., 1],
-        ],
-        axis=-1,
+            ops.component(u, 0),
+            ops.component(u, 1),
+        ]
     )
+
+
+def kinematics_casadi(x: ca.SX, u: ca.SX, d: ca.SX) -> ca.SX:
+    """Return ``dX/dt`` for CasADi symbols (:func:`kinematics`)."""
+    return kinematics(x, u, d)
 
 
 def step_toward(
@@ -154,9 +180,72 @@ def step_toward(
     xa = np.asarray(x, dtype=float)
     u = np.array(
         [
-            np.clip((v_cmd - xa[3]) / dt, -vehicle.accel_max, vehicle.accel_max),
-            np.clip((omega_cmd - xa[4]) / dt, -vehicle.alpha_max, vehicle.alpha_max),
+            np.clip((v_cmd - xa[V]) / dt, -vehicle.accel_max, vehicle.accel_max),
+            np.clip((omega_cmd - xa[OMEGA]) / dt, -vehicle.alpha_max, vehicle.alpha_max),
         ]
     )
     mid = xa + 0.5 * dt * kinematics(xa, u, vehicle.offset_d)
     return xa + dt * kinematics(mid, u, vehicle.offset_d)
+
+
+@dataclass(frozen=True)
+class DiffDriveModel:
+    """
+    The differential-drive model: names, dimensions, right-hand side, bounds, at rest.
+
+    Everything that knows the state layout goes through this object (or the named indices of
+    this module): the NLP, the planner's predictions, the fallback manoeuvres, the simulator.
+    """
+
+    params: VehicleParams
+    state_names: Tuple[str, ...] = STATE_NAMES
+    control_names: Tuple[str, ...] = CONTROL_NAMES
+
+    @property
+    def n_state(self) -> int:
+        """Return the number of states."""
+        return len(self.state_names)
+
+    @property
+    def n_control(self) -> int:
+        """Return the number of controls."""
+        return len(self.control_names)
+
+    def index(self, name: str) -> int:
+        """Return the index of a state by name."""
+        return self.state_names.index(name)
+
+    def rhs(self, x: Any, u: Any, d: Any = None) -> Any:
+        """Return ``dX/dt`` (symbolic or numeric; ``d`` defaults to the vehicle's offset)."""
+        return kinematics(x, u, self.params.offset_d if d is None else d)
+
+    def position(self, x: Any) -> Tuple[Any, Any]:
+        """Return the reference point ``(x, y)`` of a state (symbolic or numeric)."""
+        ops = _backend(x)
+        return ops.component(x, X), ops.component(x, Y)
+
+    def speed(self, x: Any) -> Any:
+        """Return the speed of a state."""
+        return _backend(x).component(x, V)
+
+    def lateral_acceleration(self, x: Any) -> Any:
+        """Return ``v omega`` of a state (what ``a_lat`` bounds)."""
+        ops = _backend(x)
+        return ops.component(x, V) * ops.component(x, OMEGA)
+
+    def state_bounds(self, x_range: Tuple[float, float], y_range: Tuple[float, float]) -> Tuple[
+            FloatArray, FloatArray]:
+        """Return ``(lower, upper)`` state bounds in a box of the reference point."""
+        (v_lo, w_lo), (v_hi, w_hi) = self.params.velocity_bounds()
+        return (
+            np.array([x_range[0], y_range[0], -np.inf, v_lo, w_lo]),
+            np.array([x_range[1], y_range[1], np.inf, v_hi, w_hi]),
+        )
+
+    def at_rest(self, x: FloatArray, speed: float, yaw_rate: float) -> bool:
+        """Whether a state is slower than ``speed`` and turning slower than ``yaw_rate``."""
+        return abs(float(x[V])) <= speed and abs(float(x[OMEGA])) <= yaw_rate
+
+    def step(self, x: FloatArray, v_cmd: float, omega_cmd: float, dt: float) -> FloatArray:
+        """Advance ``dt`` toward commanded speeds at the limits (:func:`step_toward`)."""
+        return step_toward(x, v_cmd, omega_cmd, dt, self.params)

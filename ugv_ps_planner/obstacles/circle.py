@@ -13,29 +13,34 @@
 # limitations under the License.
 
 """
-Circular obstacles: constant-velocity prediction, tracking, sensing range, relevance.
+Circles: the shape of every tracked obstacle, static or moving at constant velocity.
 
-An obstacle is a circle of ``radius`` whose centre moves as ``(x + vx t, y + vy t)`` from the time
-it was described (``t = 0``). ``growth`` inflates the predicted radius with prediction time to
-cover velocity uncertainty, saturating at ``growth_cap``: ``radius + cap tanh(growth t / cap)``
-(linear, ``radius + growth t``, with an infinite cap). Without the cap a long horizon would see a
-barely-tracked obstacle swell to many metres.
+A :class:`CircleObstacle` is a circle of ``radius`` whose centre moves as ``(x + vx t, y + vy
+t)`` from the time it was described (``t = 0``). ``growth`` inflates the predicted radius with
+prediction time to cover velocity uncertainty, saturating at ``growth_cap``: ``radius + cap
+tanh(growth t / cap)`` (linear, ``radius + growth t``, with an infinite cap). Without the cap a
+long horizon would see a barely-tracked obstacle swell to many metres.
 
-:class:`ObstacleTracker` turns position-only observations into such predictions with one
-constant-velocity Kalman filter per identity; :func:`in_sensing_range` and
-:func:`select_relevant` pick what the optimiser's fixed number of slots should hold.
+:class:`CircleSlots` is its NLP slot family: ``(x, y, vx, vy, R, growth, active, cap)`` per
+slot, with the clearance ``|p(t) - o(t)| - R(t) >= 0``. :func:`circle_arrays` and
+:func:`inflation_matrix` vectorise the geometry over many circles.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
 import math
-from typing import Sequence
+from typing import Any, Hashable, Sequence, Tuple
 
+import casadi as ca
 import numpy as np
 from numpy.typing import ArrayLike
 
+from .base import parked_position
 from ..core.datatypes import FloatArray
+
+#: Stand-in for an infinite growth cap in the NLP (tanh(g t / cap) cap = g t to 1e-9 relative).
+UNCAPPED = 1.0e4
 
 
 @dataclass(frozen=True)
@@ -85,6 +90,48 @@ class CircleObstacle:
     def moving(self) -> bool:
         """Return True when the velocity is non-zero."""
         return self.vx != 0.0 or self.vy != 0.0
+
+    @property
+    def slot_family(self) -> "CircleSlots":
+        """Return the NLP slot family of circles."""
+        return CIRCLE_SLOTS
+
+    def clearance(self, points: FloatArray, times: FloatArray, inflated: bool = False) -> FloatArray:
+        """Distance from ``points`` at ``times`` to the circle's surface (negative inside)."""
+        centre = self.position(times)
+        radius = self.radius_at(times) if inflated else self.radius
+        return np.hypot(*(np.asarray(points)[:, :2] - centre).T) - radius
+
+    def contains(self, x: float, y: float, pad: float = 0.0, t: float = 0.0) -> bool:
+        """Whether ``(x, y)`` is inside the circle grown by ``pad`` at time ``t``."""
+        cx, cy = self.x + self.vx * t, self.y + self.vy * t
+        return math.hypot(x - cx, y - cy) < self.radius + pad
+
+    def bounding_circle(self) -> "CircleObstacle":
+        """Return the circle itself."""
+        return self
+
+    def segment_distance(self, p: FloatArray, q: FloatArray) -> float:
+        """Smallest distance from the segment ``p -> q`` to the circle (at ``t = 0``)."""
+        d = np.asarray(q, dtype=float) - p
+        length2 = float(d @ d)
+        c = np.array([self.x, self.y])
+        s = float(np.clip(((c - p) @ d) / length2, 0.0, 1.0)) if length2 > 0 else 0.0
+        return float(np.hypot(*(c - (p + s * d)))) - self.radius
+
+    def occupancy(self, gx: FloatArray, gy: FloatArray, pad: float) -> np.ndarray:
+        """Boolean grid: True where a grid point is inside the circle grown by ``pad``."""
+        return np.hypot(gx - self.x, gy - self.y) < self.radius + pad
+
+    def outline(self, t: float = 0.0, count: int = 32) -> FloatArray:
+        """Return the circle at time ``t`` as a closed polyline (the predicted radius)."""
+        a = np.linspace(0.0, 2.0 * np.pi, count + 1)
+        (cx, cy), r = self.position(t)[0], float(self.radius_at(t)[0])
+        return np.column_stack([cx + r * np.cos(a), cy + r * np.sin(a)])
+
+    def signature(self) -> Hashable:
+        """Return a coarse description: centre to 1 m, radius to 0.1 m."""
+        return ("circle", round(self.x, 0), round(self.y, 0), round(self.radius, 1))
 
     def position(self, t: ArrayLike) -> FloatArray:
         """Centre at times ``t``: shape ``(len(t), 2)``."""
@@ -147,3 +194,33 @@ def inflation_matrix(times: FloatArray, growth: FloatArray, cap: FloatArray) -> 
     safe_cap = np.where(finite, cap, 1.0)
     saturating = safe_cap * np.tanh(growth * t / safe_cap)
     return np.where(finite, saturating, growth * t)
+
+
+class CircleSlots:
+    """The NLP slot family of circles (see the module docstring)."""
+
+    name = "circle"
+    size = 8
+
+    def gap(self, x: Any, y: Any, t: Any, p: Any) -> Tuple[Any, Any]:
+        """Return ``(|p(t) - o(t)| - R(t), active)`` of one circle slot."""
+        ox = p[0] + p[2] * t
+        oy = p[1] + p[3] * t
+        cap = p[7]
+        radius = p[4] + cap * ca.tanh(p[5] * t / cap)
+        dist = ca.sqrt((x - ox) ** 2 + (y - oy) ** 2 + 1e-12)
+        return dist - radius, p[6]
+
+    def pack(self, obstacle: Any, pad: float) -> FloatArray:
+        """Return the slot parameters of a circle grown by ``pad``."""
+        ob = obstacle
+        cap = ob.growth_cap if math.isfinite(ob.growth_cap) else UNCAPPED
+        return np.array([ob.x, ob.y, ob.vx, ob.vy, ob.radius + pad, ob.growth, 1.0, cap])
+
+    def park(self, index: int, count: int) -> FloatArray:
+        """Return an unused circle slot: far away, inactive."""
+        x, y = parked_position(index, count)
+        return np.array([x, y, 0.0, 0.0, 1.0, 0.0, 0.0, UNCAPPED])
+
+
+CIRCLE_SLOTS = CircleSlots()

@@ -13,16 +13,10 @@
 # limitations under the License.
 
 """
-Circular obstacles: constant-velocity prediction, tracking, sensing range, relevance.
+Queries on sets of obstacles of any shape: clearance, containment, sensing, relevance.
 
-An obstacle is a circle of ``radius`` whose centre moves as ``(x + vx t, y + vy t)`` from the time
-it was described (``t = 0``). ``growth`` inflates the predicted radius with prediction time to
-cover velocity uncertainty, saturating at ``growth_cap``: ``radius + cap tanh(growth t / cap)``
-(linear, ``radius + growth t``, with an infinite cap). Without the cap a long horizon would see a
-barely-tracked obstacle swell to many metres.
-
-:class:`ObstacleTracker` turns position-only observations into such predictions with one
-constant-velocity Kalman filter per identity; :func:`in_sensing_range` and
+Circles are handled as one vectorised batch; every other shape answers through the
+:class:`~ugv_ps_planner.obstacles.base.Obstacle` protocol. :func:`in_sensing_range` and
 :func:`select_relevant` pick what the optimiser's fixed number of slots should hold.
 """
 
@@ -33,6 +27,7 @@ from typing import Iterable, List, Protocol, Sequence, Tuple
 
 import numpy as np
 
+from .base import Obstacle
 from .circle import circle_arrays, CircleObstacle, inflation_matrix
 from ..core.datatypes import FloatArray
 
@@ -40,52 +35,59 @@ from ..core.datatypes import FloatArray
 def surface_clearance(
     positions: FloatArray,
     times: FloatArray,
-    obstacles: Sequence[CircleObstacle],
+    obstacles: Sequence[Obstacle],
     vehicle_radius: float,
     inflated: bool = False,
 ) -> FloatArray:
     """
     Surface-to-surface clearance of the vehicle at ``positions`` (at ``times``) per obstacle.
 
-    Returns shape ``(len(times), len(obstacles))``: centre distance minus both radii. With
-    ``inflated`` the predicted radius includes ``growth``. Vectorised over the obstacles.
+    Returns shape ``(len(times), len(obstacles))``: distance to each obstacle's surface minus
+    the vehicle radius. With ``inflated`` the predicted growth of uncertain tracks counts.
     """
     times = np.atleast_1d(np.asarray(times, dtype=float))
+    positions = np.asarray(positions, dtype=float)
     if not len(obstacles):
         return np.full((len(times), 0), np.inf)
-    c = circle_arrays(obstacles)
-    t = times[:, None]
-    dx = positions[:, 0:1] - (c[:, 0] + c[:, 2] * t)
-    dy = positions[:, 1:2] - (c[:, 1] + c[:, 3] * t)
-    radius = c[:, 4] + (inflation_matrix(times, c[:, 5], c[:, 6]) if inflated else 0.0)
-    return np.hypot(dx, dy) - radius - vehicle_radius
+    out = np.empty((len(times), len(obstacles)))
+    circles = [i for i, o in enumerate(obstacles) if isinstance(o, CircleObstacle)]
+    if circles:
+        c = circle_arrays([obstacles[i] for i in circles])
+        t = times[:, None]
+        dx = positions[:, 0:1] - (c[:, 0] + c[:, 2] * t)
+        dy = positions[:, 1:2] - (c[:, 1] + c[:, 3] * t)
+        radius = c[:, 4] + (inflation_matrix(times, c[:, 5], c[:, 6]) if inflated else 0.0)
+        out[:, circles] = np.hypot(dx, dy) - radius
+    for i, ob in enumerate(obstacles):
+        if not isinstance(ob, CircleObstacle):
+            out[:, i] = ob.clearance(positions, times, inflated)
+    return out - vehicle_radius
 
 
 def min_clearance(
     positions: FloatArray,
     times: FloatArray,
-    obstacles: Iterable[CircleObstacle],
+    obstacles: Iterable[Obstacle],
     vehicle_radius: float,
 ) -> float:
     """Minimum surface clearance over all times and obstacles (``inf`` with no obstacles)."""
-    obs: List[CircleObstacle] = list(obstacles)
+    obs: List[Obstacle] = list(obstacles)
     if not obs:
         return float("inf")
     return float(surface_clearance(positions, times, obs, vehicle_radius).min())
 
 
 def point_in_obstacle(
-    x: float, y: float, obstacles: Iterable[CircleObstacle], clearance: float = 0.0, t: float = 0.0
+    x: float, y: float, obstacles: Iterable[Obstacle], clearance: float = 0.0, t: float = 0.0
 ) -> Tuple[bool, int]:
     """
     Return ``(inside, index)`` for the first obstacle holding the point at time ``t``.
 
-    An obstacle holds the point when its circle, grown by ``clearance``, contains it. The result
-    is ``(False, -1)`` when no obstacle does.
+    An obstacle holds the point when it contains it grown by ``clearance``. The result is
+    ``(False, -1)`` when no obstacle does.
     """
     for i, ob in enumerate(obstacles):
-        cx, cy = ob.position(t)[0]
-        if math.hypot(x - cx, y - cy) < ob.radius + clearance:
+        if ob.contains(x, y, clearance, t):
             return True, i
     return False, -1
 
@@ -94,7 +96,7 @@ class ObstacleObservationLike(Protocol):
     """
     Anything with ``ident, x, y, radius, stamp``.
 
-    See :class:`interfaces.ObstacleObservation`.
+    See :class:`~ugv_ps_planner.core.datatypes.ObstacleObservation`.
     """
 
     ident: str
@@ -107,12 +109,12 @@ class ObstacleObservationLike(Protocol):
 def in_sensing_range(
     observations: Iterable[ObstacleObservationLike], x: float, y: float, sensing_range: float
 ) -> List:
-    """Observations whose circle reaches within ``sensing_range`` of ``(x, y)``."""
+    """Observations whose (bounding) circle reaches within ``sensing_range`` of ``(x, y)``."""
     return [o for o in observations if math.hypot(o.x - x, o.y - y) - o.radius <= sensing_range]
 
 
 def closest_approach(
-    obstacles: Sequence[CircleObstacle],
+    obstacles: Sequence[Obstacle],
     path_times: FloatArray,
     path_xy: FloatArray,
     vehicle_radius: float,
@@ -126,13 +128,13 @@ def closest_approach(
 
 
 def select_relevant(
-    obstacles: Sequence[CircleObstacle],
+    obstacles: Sequence[Obstacle],
     path_times: FloatArray,
     path_xy: FloatArray,
     count: int,
     vehicle_radius: float,
     time_weight: float = 0.5,
-) -> List[CircleObstacle]:
+) -> List[Obstacle]:
     """
     Return the ``count`` obstacles that matter most along a predicted vehicle path.
 

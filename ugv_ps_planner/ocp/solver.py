@@ -42,13 +42,16 @@ raises. Misuse (wrong shapes, non-finite inputs) raises :class:`ValueError`.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Dict, Optional, Tuple
+import math
+from typing import Any, Dict, Optional, Tuple
 
+import casadi as ca
 import numpy as np
 from numpy.typing import ArrayLike
 
 from . import chebyshev as cheb
 from ..core.datatypes import FloatArray
+from ..core.settings import setting, validate_settings
 
 #: IPOPT return statuses counted as a converged solve.
 SUCCESS_STATUSES = ("Solve_Succeeded", "Solved_To_Acceptable_Level")
@@ -99,53 +102,71 @@ class OCPBounds:
 @dataclass
 class SolverOptions:
     """
-    IPOPT settings for cold and warm solves.
+    IPOPT settings for cold and warm solves (see the field metadata).
 
-    Attributes
-    ----------
-    tol : float
-        IPOPT convergence tolerance.
-    constr_viol_tol : float
-        Absolute constraint-violation tolerance at convergence.
-    acceptable_tol : float
-        Tolerance for "solved to acceptable level".
-    max_iter : int
-        Iteration cap for a cold solve.
-    warm_max_iter : int
-        Iteration cap for a warm-started solve.
-    max_wall_time : float
-        Wall-clock budget per solve in seconds (IPOPT ``max_wall_time``); ``inf`` for none.
-    mu_strategy : str
-        IPOPT barrier update, ``"adaptive"`` or ``"monotone"``.
-    warm_mu_init : float
-        Initial barrier parameter of a warm-started solve.
-    linear_solver : str
-        IPOPT linear solver (``"mumps"`` ships with CasADi).
-    mumps_pivot_order : int
-        MUMPS fill-reducing ordering (0 = AMD). On these small KKT systems the ordering is
-        redone every solve, and AMD is the cheapest.
-    mumps_scaling : bool
-        MUMPS matrix scaling and permuting scaling. Off by default: measured 15-25 % faster
-        at N = 20 with 8 slots, with the same iterates on the seed cases.
-    print_level : int
-        IPOPT verbosity, 0 to 12.
-
+    ``ipopt`` is a passthrough: any IPOPT option (``{"max_iter": 80, "mu_strategy":
+    "monotone"}``, with or without the ``ipopt.`` prefix), merged last into the options of both
+    solvers, so it overrides everything else here. Unknown options are refused when the
+    settings are made (a throw-away one-variable NLP is built with them).
     """
 
-    tol: float = 1e-6
-    constr_viol_tol: float = 1e-6
-    acceptable_tol: float = 1e-4
-    max_iter: int = 500
-    warm_max_iter: int = 200
-    max_wall_time: float = float("inf")
-    mu_strategy: str = "adaptive"
-    warm_mu_init: float = 1e-4
-    linear_solver: str = "mumps"
-    mumps_pivot_order: int = 0
-    mumps_scaling: bool = False
-    print_level: int = 0
+    tol: float = setting(1e-6, "IPOPT convergence tolerance.", low=0.0, high=1.0, strict=True,
+                         rebuild=True)
+    constr_viol_tol: float = setting(
+        1e-6, "Absolute constraint-violation tolerance at convergence.", low=0.0, high=1.0,
+        strict=True, rebuild=True,
+    )
+    acceptable_tol: float = setting(
+        1e-4, "Tolerance of IPOPT's 'solved to acceptable level'.", low=0.0, high=1.0,
+        strict=True, rebuild=True,
+    )
+    max_iter: int = setting(500, "Iteration cap of a cold solve.", low=1, high=100000,
+                            rebuild=True)
+    warm_max_iter: int = setting(200, "Iteration cap of a warm-started solve.", low=1,
+                                 high=100000, rebuild=True)
+    max_wall_time: float = setting(
+        math.inf, "Wall-clock cap of one solve, s (inf: none).", low=0.0, strict=True,
+        finite=False, rebuild=True,
+    )
+    mu_strategy: str = setting("adaptive", "IPOPT barrier update.",
+                               choices=("adaptive", "monotone"), rebuild=True)
+    warm_mu_init: float = setting(1e-4, "Initial barrier parameter of a warm-started solve.",
+                                  low=0.0, high=1.0, strict=True, rebuild=True)
+    warm_bound_push: float = setting(
+        1e-6, "IPOPT warm_start_bound_push (how far a warm start is pushed off its bounds).",
+        low=0.0, high=1.0, strict=True, rebuild=True,
+    )
+    warm_bound_frac: float = setting(1e-6, "IPOPT warm_start_bound_frac.", low=0.0, high=0.5,
+                                     strict=True, rebuild=True)
+    warm_slack_bound_push: float = setting(1e-6, "IPOPT warm_start_slack_bound_push.", low=0.0,
+                                           high=1.0, strict=True, rebuild=True)
+    warm_slack_bound_frac: float = setting(1e-6, "IPOPT warm_start_slack_bound_frac.", low=0.0,
+                                           high=0.5, strict=True, rebuild=True)
+    warm_mult_bound_push: float = setting(1e-6, "IPOPT warm_start_mult_bound_push.", low=0.0,
+                                          high=1.0, strict=True, rebuild=True)
+    linear_solver: str = setting("mumps", "IPOPT linear solver (mumps ships with CasADi).",
+                                 rebuild=True)
+    mumps_pivot_order: int = setting(
+        0, "MUMPS fill-reducing ordering (0 = AMD, the cheapest on these small systems).",
+        low=0, high=7, rebuild=True,
+    )
+    mumps_scaling: bool = setting(
+        False, "MUMPS scaling (off: 15-25 % faster at N = 20 with 8 slots, same iterates).",
+        rebuild=True,
+    )
+    print_level: int = setting(0, "IPOPT verbosity.", low=0, high=12, rebuild=True)
+    ipopt: Dict[str, Any] = setting(
+        description="Any further IPOPT options, merged last (YAML mapping in a ROS parameter).",
+        factory=dict,
+        rebuild=True,
+    )
 
-    def ipopt(self, warm: bool) -> Dict[str, object]:
+    def __post_init__(self) -> None:
+        validate_settings(self, "solver.")
+        if self.ipopt:
+            check_ipopt_options(self.ipopt)
+
+    def ipopt_options(self, warm: bool) -> Dict[str, object]:
         """Return the ``nlpsol`` option dictionary for a cold or a warm solver."""
         opts: Dict[str, object] = {
             "ipopt.tol": self.tol,
@@ -172,14 +193,38 @@ class SolverOptions:
                 {
                     "ipopt.warm_start_init_point": "yes",
                     "ipopt.mu_init": self.warm_mu_init,
-                    "ipopt.warm_start_bound_push": 1e-6,
-                    "ipopt.warm_start_slack_bound_push": 1e-6,
-                    "ipopt.warm_start_mult_bound_push": 1e-6,
-                    "ipopt.warm_start_bound_frac": 1e-6,
-                    "ipopt.warm_start_slack_bound_frac": 1e-6,
+                    "ipopt.warm_start_bound_push": self.warm_bound_push,
+                    "ipopt.warm_start_slack_bound_push": self.warm_slack_bound_push,
+                    "ipopt.warm_start_mult_bound_push": self.warm_mult_bound_push,
+                    "ipopt.warm_start_bound_frac": self.warm_bound_frac,
+                    "ipopt.warm_start_slack_bound_frac": self.warm_slack_bound_frac,
                 }
             )
+        opts.update(prefixed(self.ipopt))
         return opts
+
+
+def prefixed(options: Dict[str, Any]) -> Dict[str, Any]:
+    """Return IPOPT options with the ``ipopt.`` prefix nlpsol needs."""
+    return {k if k.startswith("ipopt.") else f"ipopt.{k}": v for k, v in options.items()}
+
+
+def check_ipopt_options(options: Dict[str, Any]) -> None:
+    """
+    Raise ``ValueError`` naming ``solver.ipopt`` when IPOPT refuses an option or a value.
+
+    A one-variable NLP is created with the options (a few milliseconds).
+    """
+    x = ca.SX.sym("x")
+    try:
+        solver = ca.nlpsol(
+            "check", "ipopt", {"x": x, "f": x * x},
+            {"ipopt.print_level": 0, "ipopt.sb": "yes", "print_time": False, **prefixed(options)},
+        )
+        solver(x0=1.0)
+    except RuntimeError as exc:
+        lines = [line for line in str(exc).splitlines() if line.strip()]
+        raise ValueError(f"solver.ipopt: IPOPT refused {options!r}: {lines[-1][:160]}") from None
 
 
 @dataclass

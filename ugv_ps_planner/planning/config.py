@@ -13,57 +13,53 @@
 # limitations under the License.
 
 """
-Receding-horizon planner: repeated, warm-started PS solves with tracking, fallbacks and safety.
+Settings of the receding-horizon planner, composed of the NLP's and the tracker's.
 
-:class:`RecedingHorizonPlanner` is the one planner object that the ROS 2 node, the ROS-free
-simulator and the benchmarks all drive through the :class:`~ugv_ps_planner.interfaces.LocalPlanner`
-protocol. It imports no ROS.
-
-Inputs: time-stamped state estimates of the planning reference point, a goal, and raw obstacle
-observations (identity, centre, radius, stamp). An
-:class:`~ugv_ps_planner.obstacles.ObstacleTracker` estimates obstacle velocities; predictions
-are constant-velocity circles whose radius grows with prediction time by a multiple of the
-velocity uncertainty.
-
-Outputs: the current plan (a timed trajectory, evaluable at any time) and the command ``(v,
-omega)`` for any time: the plan's feed-forward plus a trajectory-tracking feedback term.
-
-**Replanning.** Every ``replan_period``, and at once on events: a new goal, a new obstacle track,
-a prediction under which the current plan would collide, a tracking deviation beyond
-``deviation_threshold``, or the end of the plan. Each solve plans from the state *predicted at
-the moment the plan will be applied* (``now + solve_budget + command_latency``: latency
-compensation), obtained by propagating the latest estimate through the commands the current
-plan will issue until then; obstacles are predicted to the same instant. Each solve is
-warm-started from the previous one shifted in time (primal and dual).
-
-**Horizon policy.** A route to the goal around the static obstacles is kept on a grid
-(:mod:`ugv_ps_planner.route`). When the estimated time to go along it, ``L / v_max + v_max /
-a_max``, is at most ``max_free_time``, the NLP has a free final time and the goal as its terminal
-state: a true minimum-time plan to the goal. Beyond that, the NLP has a fixed horizon of
-``horizon`` seconds, a free terminal state, and a time-to-go cost toward a target point on the
-route ``v_max * horizon`` ahead, so the solve size never grows with the distance. The switch
-between the two modes (either way) is a cold solve.
-
-**Time budget and fallback.** IPOPT runs with a wall-time cap of ``solve_budget``. When a solve
-fails or is rejected by the dense check, the previous plan is kept if it is still collision-free
-under the new prediction; otherwise the vehicle brakes at its deceleration limit, turning (among
-a few candidate yaw rates) the way that keeps the most clearance. Every failure and fallback is
-counted in :class:`~ugv_ps_planner.interfaces.PlannerStats`.
-
-**Goal reached.** Within ``goal_tolerance`` (m) and ``yaw_tolerance`` (rad): the plan is cleared
-and the command is zero until a new goal arrives.
+:class:`PlannerConfig` holds the policy's own knobs (replanning, horizon, goal tolerances,
+tracking gains, latency, sensing, routing, fault limits) and composes the NLP settings
+(:class:`~ugv_ps_planner.planning.problem_config.UGVProblemConfig`, the planner's profile of
+them in :func:`planner_problem`) and the tracker's. Every knob has one default, in its field
+metadata.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass, fields
+from dataclasses import dataclass, replace
 import math
-from typing import List, Optional, Tuple
+from typing import Any, List, Mapping, Tuple
 
-from .problem import OBJECTIVES, UGVProblemConfig
-from ..core.settings import setting, spec_of, validate_settings
+from .problem_config import UGVProblemConfig
+from ..core.settings import (
+    get_setting,
+    iter_settings,
+    setting,
+    settings_from_mapping,
+    settings_paths,
+    updated,
+    validate_settings,
+)
 from ..obstacles.tracking import TrackerConfig
-from ..ocp.solver import SolverOptions
+
+
+def planner_problem() -> UGVProblemConfig:
+    """
+    Return the NLP settings of the receding-horizon planner: its defaults, stated once.
+
+    ``w_effort`` 0.1 keeps plans near minimum time: on 37 random scenarios the executed time to
+    goal was 1.06x the minimum-time optimum (1.24x with 1, 1.02x with 0.02 or with ``objective:
+    time``, at 25-80 % more solve time). One check point per interval: the dense check and the
+    margin still guarantee the clearance, and on 40 random scenarios it halved the median
+    replan time against 3 with the same success. The margin absorbs tracking error and
+    prediction noise; the acceleration limits hold between the nodes too, so plans stay
+    trackable; re-integrating each plan is left off (a few ms per solve).
+    """
+    return UGVProblemConfig(
+        w_effort=0.1,
+        margin=0.15,
+        check_points=1,
+        limits_between_nodes=True,
+        verify_integration=False,
+    )
 
 
 @dataclass
@@ -71,42 +67,19 @@ class PlannerConfig:
     """
     Settings of the receding-horizon planner (units: m, s, rad; see the field metadata).
 
-    ``check_points`` 1: the dense check and the margin still guarantee the clearance, and on 40
-    random scenarios it halved the median replan time against 3 with the same success.
-    ``w_effort`` 0.1 keeps plans near minimum time: on 37 random scenarios the executed time to
-    goal was 1.06x the minimum-time optimum (1.24x with 1, 1.02x with 0.02 or with ``objective:
-    time``, at 25-80 % more solve time).
+    ``problem`` is the NLP's own settings (:class:`UGVProblemConfig`, with the planner's
+    defaults from :func:`planner_problem`); its fields keep their own names (``nodes``,
+    ``margin``, ...) in scenario files and ROS parameters. ``tracker`` is the obstacle
+    tracker's. Build one from flat names with :meth:`from_mapping`, change one with
+    :meth:`updated`.
     """
 
-    nodes: int = setting(
-        20, "Polynomial degree N of each solve.", low=2, high=100, rebuild=True
+    problem: UGVProblemConfig = setting(
+        description="The NLP's settings (its fields keep their own names).",
+        factory=planner_problem,
+        flatten=True,
     )
-    slots: int = setting(
-        8, "Obstacle slots of the NLP (the most relevant tracks fill them).", low=0, high=64,
-        rebuild=True,
-    )
-    check_points: Optional[int] = setting(
-        1,
-        "Clearance check points per node interval (-1: the optimiser's automatic choice).",
-        kind="int",
-        low=0,
-        high=20,
-        optional=True,
-        none_as=-1,
-        rebuild=True,
-    )
-    objective: str = setting(
-        "time_effort", "Objective of each solve.", choices=OBJECTIVES, rebuild=True
-    )
-    w_effort: float = setting(
-        0.1, "Weight of the control effort in the time_effort objectives.", low=0.0, high=100.0
-    )
-    w_clearance: float = setting(
-        1.0, "Weight of the clearance term of time_effort_clearance.", low=0.0, high=100.0
-    )
-    margin: float = setting(
-        0.15, "Clearance the plans keep from the predicted circles, m.", low=0.0, high=2.0
-    )
+
     replan_period: float = setting(0.2, "Period of the periodic replans, s.", low=0.02, high=5.0)
     solve_budget: float = setting(
         0.1,
@@ -202,14 +175,6 @@ class PlannerConfig:
         high=1.0,
         rebuild=True,
     )
-    limits_between_nodes: bool = setting(
-        True,
-        "Enforce the acceleration limits at the check points too, so plans stay trackable.",
-        rebuild=True,
-    )
-    verify_integration: bool = setting(
-        False, "Also re-integrate each plan with CVODES (adds a few ms per solve)."
-    )
     state_limit_factor: float = setting(
         1.5,
         "A state estimate faster than this multiple of the vehicle's speed or yaw-rate limit "
@@ -229,30 +194,35 @@ class PlannerConfig:
         validate_settings(self)
 
     @classmethod
-    def field_names(cls) -> List[str]:
-        """List the configurable scalar fields (``tracker`` excluded)."""
-        return [f.name for f in fields(cls) if f.name != "tracker"]
+    def setting_names(cls) -> List[str]:
+        """Return the public names of every setting (problem fields flattened)."""
+        return list(settings_paths(cls))
 
     @classmethod
-    def rebuild_fields(cls) -> List[str]:
-        """Fields whose change needs the NLP rebuilt."""
-        return [f.name for f in fields(cls) if spec_of(f) is not None and spec_of(f).rebuild]
+    def from_mapping(cls, data: Mapping[str, Any], where: str = "") -> "PlannerConfig":
+        """Build settings from flat names (``nodes``, ``margin``, ``tracker: {...}``, ...)."""
+        return settings_from_mapping(cls, data, where)
+
+    def updated(self, **changes: Any) -> "PlannerConfig":
+        """Return a copy with some settings changed, by their public names."""
+        return updated(self, **changes)
+
+    @classmethod
+    def rebuild_names(cls) -> List[str]:
+        """Return the public names of the settings whose change needs the NLP rebuilt."""
+        return [name for name, _, spec, _ in iter_settings(cls) if spec.rebuild]
 
     def rebuild_key(self) -> Tuple[object, ...]:
-        """Return the values of the fields that shape the NLP (equal keys share one NLP)."""
-        return tuple(getattr(self, name) for name in self.rebuild_fields())
+        """Return the values of the settings that shape the NLP (equal keys share one NLP)."""
+        paths = settings_paths(type(self))
+        key = []
+        for name in self.rebuild_names():
+            value = get_setting(self, paths[name])
+            key.append(tuple(sorted(value.items())) if isinstance(value, dict) else value)
+        return tuple(key)
 
     def problem_config(self) -> UGVProblemConfig:
-        """Return the optimiser settings these planner settings imply."""
-        return UGVProblemConfig(
-            nodes=self.nodes,
-            objective=self.objective,
-            w_effort=self.w_effort,
-            w_clearance=self.w_clearance,
-            slots=self.slots,
-            check_points=self.check_points,
-            margin=self.margin,
-            limits_between_nodes=self.limits_between_nodes,
-            verify_integration=self.verify_integration,
-            solver=SolverOptions(max_wall_time=self.solve_budget),
-        )
+        """Return the NLP settings: ``problem`` with the solver capped at ``solve_budget``."""
+        cap = min(self.problem.solver.max_wall_time, self.solve_budget)
+        solver = replace(self.problem.solver, max_wall_time=cap)
+        return replace(self.problem, solver=solver)

@@ -33,7 +33,7 @@ import numpy as np
 from ..core.angles import unwrap_near
 from ..core.datatypes import FloatArray
 from ..models.vehicle import VehicleParams
-from ..obstacles.circle import CircleObstacle
+from ..obstacles.base import Obstacle
 
 #: Shortest guess duration, s (keeps the time grid non-degenerate for a goal at the start).
 MIN_DURATION = 0.5
@@ -52,7 +52,7 @@ def resample(polyline: FloatArray, samples: int) -> FloatArray:
 def bend_path(
     start: Tuple[float, float],
     goal: Tuple[float, float],
-    obstacles: Sequence[CircleObstacle],
+    obstacles: Sequence[Obstacle],
     clearance: float,
     samples: int = 80,
     times: Optional[FloatArray] = None,
@@ -66,8 +66,9 @@ def bend_path(
     ----------
     start, goal : tuple of float
         End points (kept fixed).
-    obstacles : sequence of CircleObstacle
-        Obstacles; moving ones are taken at ``times`` (one per sample) when given.
+    obstacles : sequence of Obstacle
+        Obstacles (each by its bounding circle); moving ones are taken at ``times`` (one per
+        sample) when given.
     clearance : float
         Extra distance kept from each circle (vehicle radius plus a margin).
     samples : int
@@ -95,9 +96,10 @@ def bend_path(
         np.array([-direction[1], direction[0]]) / length if length > 1e-9 else np.array([0.0, 1.0])
     )
     t = np.zeros(samples) if times is None else np.asarray(times, dtype=float)
+    circles = [ob.bounding_circle() for ob in obstacles]  # polygons: their enclosing circle
     for _ in range(passes):
         moved = False
-        for ob in obstacles:
+        for ob in circles:
             centre = ob.position(t)
             radius = ob.radius + clearance
             rel = pts - centre
@@ -160,7 +162,7 @@ def straight_guess(
     goal: FloatArray,
     tau: FloatArray,
     vehicle: VehicleParams,
-    obstacles: Sequence[CircleObstacle] = (),
+    obstacles: Sequence[Obstacle] = (),
     clearance: float = 0.0,
     tf: Optional[float] = None,
     speed_fraction: float = 0.8,

@@ -40,7 +40,6 @@ bounds without rebuilding. It adds to :mod:`ugv_ps_planner.ocp`:
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field, fields
 import math
 import time
 from typing import List, Optional, Sequence, Tuple
@@ -50,217 +49,28 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from .initial_guess import straight_guess
+from .problem_config import check_nlp_size, UGVProblemConfig
 from .verification import FEASIBLE_TOL, UGVSolution
 from ..core.angles import unwrap_near
 from ..core.datatypes import FloatArray, Goal, Workspace
-from ..core.validation import check_integer, check_number
-from ..models.vehicle import (
-    CONTROL_NAMES,
-    kinematics_casadi,
-    N_CONTROL,
-    N_STATE,
-    STATE_NAMES,
-    VehicleParams,
-)
-from ..obstacles.circle import CircleObstacle
+from ..models.vehicle import DiffDriveModel, N_STATE, VehicleParams
+from ..obstacles.base import Obstacle, SlotFamily, split_by_family
+from ..obstacles.circle import CIRCLE_SLOTS
+from ..obstacles.polygon import POLYGON_SLOTS
 from ..obstacles.queries import surface_clearance
 from ..ocp import chebyshev as cheb
+from ..ocp.layout import ParameterLayout
 from ..ocp.pseudospectral import OCPDefinition, PseudospectralOCP
-from ..ocp.solver import OCPBounds, OCPGuess, OCPResult, SolverOptions, WarmStart
+from ..ocp.solver import OCPBounds, OCPGuess, OCPResult, WarmStart
 
-OBJECTIVES = ("time", "time_effort", "time_effort_clearance")
-#: Parameters per obstacle slot: x, y, vx, vy, R (vehicle + obstacle + margin), growth, active,
-#: growth cap.
-SLOT_SIZE = 8
-#: Stand-in for an infinite growth cap in the NLP (tanh(g t / cap) cap = g t to 1e-9 relative).
-UNCAPPED = 1.0e4
-#: Global parameters: d, w_effort, w_clearance, target x, target y, w_terminal.
-N_GLOBAL = 6
 #: Time over which a warm start's offset from the new start state is blended out, s.
 BLEND_TIME = 1.0
-#: Where unused slots are parked (m from the origin).
-PARK_DISTANCE = 1.0e4
 #: Smallest clearance at which the 1/(d - r) penalty is evaluated exactly; below it the penalty
 #: is continued by its quadratic Taylor expansion so that intermediate infeasible iterates are
 #: pushed outwards instead of rewarded.
 PENALTY_EPS = 0.05
-#: Bounds on the NLP size. Measured on this project's 2-core machine, an NLP at the bound takes
-#: about 10-15 s and 250 MB to build; beyond it the build cost grows quadratically.
-MAX_NLP_VARIABLES = 800
-MAX_NLP_CONSTRAINTS = 6000
-
-
-@dataclass
-class UGVProblemConfig:
-    """
-    Settings of the UGV trajectory NLP (structural ones need a rebuild; see ``STRUCTURAL``).
-
-    Attributes
-    ----------
-    nodes : int
-        Polynomial degree N (the grid has N + 1 CGL points).
-    objective : str
-        ``time``, ``time_effort`` or ``time_effort_clearance``.
-    w_effort : float
-        Weight ``w_u`` of ``|U|^2`` (seed: 1).
-    w_clearance : float
-        Weight ``w_c`` of the ``1 / (d - r)`` clearance penalty.
-    slots : int
-        Number of obstacle slots in the NLP.
-    check_points : int, optional
-        Clearance check points strictly inside each node interval (0 = nodes only, as the
-        seed). ``None`` (default) picks ``max(3, ceil(64 / nodes) - 1)``, so that a coarse grid
-        still has about 64 constraint points and cannot jump over an obstacle between two of
-        them; that is 3 at N = 20.
-    margin : float
-        Clearance the optimiser keeps at every node and check point beyond the touching
-        distance, m. It also absorbs the sag of the trajectory between check points.
-    verified_clearance : float
-        Clearance the dense check guarantees everywhere (against the inflated predicted
-        circles), m. A solution below it is re-solved with a raised margin, up to
-        ``tighten_attempts`` times, and otherwise reported with ``success=False``.
-    lateral_accel_limit : bool
-        Build the ``|v omega| <= a_lat`` constraint (``a_lat`` from the vehicle).
-    limits_between_nodes : bool
-        Also enforce the control bounds at the check points. A minimum-time plan is bang-bang;
-        bounded at the nodes only, its control polynomial overshoots the limits in between, and
-        the plan then brakes later than the vehicle can. Off by default here (it makes the
-        minimum-time answer conservative by about 1 % at N = 20); the receding-horizon planner
-        turns it on.
-    terminal_controls : tuple of float, optional
-        Fix ``U(tf)`` to this value (the seed's "proposed" formulation); ``None`` leaves it free.
-    tf_min, tf_max : float
-        Final-time bounds, s.
-    verify_samples : int
-        Dense verification samples per node interval.
-    verify_integration : bool
-        Re-integrate the controls with RK45 and report the position error.
-    tighten_attempts : int
-        Re-solves allowed when the dense check finds a cut corner.
-    tighten_limit : float
-        Largest dense-check deficit (m) that is treated as sag between check points and fixed
-        by raising the margin. A deeper violation means the path jumps over an obstacle between
-        constraint points; raising the margin is no remedy, so the solve fails at once.
-    solver : SolverOptions
-        IPOPT settings.
-
-    """
-
-    nodes: int = 20
-    objective: str = "time_effort"
-    w_effort: float = 1.0
-    w_clearance: float = 1.0
-    slots: int = 8
-    check_points: Optional[int] = None
-    margin: float = 0.05
-    verified_clearance: float = 0.0
-    lateral_accel_limit: bool = False
-    limits_between_nodes: bool = False
-    terminal_controls: Optional[Tuple[float, float]] = None
-    tf_min: float = 0.1
-    tf_max: float = 100.0
-    verify_samples: int = 25
-    verify_integration: bool = True
-    tighten_attempts: int = 3
-    tighten_limit: float = 0.5
-    solver: SolverOptions = field(default_factory=SolverOptions)
-
-    #: Fields whose change requires rebuilding the NLP.
-    STRUCTURAL = (
-        "nodes",
-        "objective",
-        "slots",
-        "check_points",
-        "lateral_accel_limit",
-        "limits_between_nodes",
-        "solver",
-    )
-
-    def __post_init__(self) -> None:
-        self.validate()
-
-    def validate(self) -> None:
-        """Raise ``ValueError`` naming the first invalid field."""
-        check_integer("nodes", self.nodes, 2, 200)
-        if self.objective not in OBJECTIVES:
-            raise ValueError(
-                f"objective: must be one of {', '.join(OBJECTIVES)}, got {self.objective!r}"
-            )
-        for name in (
-            "w_effort",
-            "w_clearance",
-            "margin",
-            "verified_clearance",
-            "tf_min",
-            "tf_max",
-            "tighten_limit",
-        ):
-            check_number(name, getattr(self, name), 0.0)
-        for name, low in (
-            ("slots", 0),
-            ("check_points", 0),
-            ("verify_samples", 2),
-            ("tighten_attempts", 0),
-        ):
-            if not (name == "check_points" and getattr(self, name) is None):
-                check_integer(name, getattr(self, name), low)
-        if not 0 < self.tf_min < self.tf_max:
-            raise ValueError(
-                f"tf_min, tf_max: need 0 < tf_min < tf_max, got {self.tf_min}, {self.tf_max}"
-            )
-        if self.terminal_controls is not None:
-            tc = tuple(self.terminal_controls)
-            if len(tc) != 2 or not all(
-                isinstance(v, (int, float)) and math.isfinite(v) for v in tc
-            ):
-                raise ValueError(
-                    "terminal_controls: must be two finite numbers or null, got "
-                    f"{self.terminal_controls!r}"
-                )
-            self.terminal_controls = (float(tc[0]), float(tc[1]))
-
-    @property
-    def effective_check_points(self) -> int:
-        """Return the check-point density actually used (resolves the ``None`` default)."""
-        if self.check_points is not None:
-            return int(self.check_points)
-        return max(3, math.ceil(64 / self.nodes) - 1)
-
-    @classmethod
-    def field_names(cls) -> List[str]:
-        """Names of the configurable fields (excluding ``solver``)."""
-        return [f.name for f in fields(cls) if f.name != "solver"]
-
-
-def nlp_size(config: UGVProblemConfig) -> Tuple[int, int]:
-    """
-    Return ``(variables, constraints)`` of the NLP that ``config`` builds, without building it.
-
-    Node states and controls, the lifted check-point values (positions, plus the controls when
-    ``limits_between_nodes``, plus speeds with ``lateral_accel_limit``) and ``tf``; defects,
-    lifting equalities, and one clearance row per slot at every node and check point.
-    """
-    n1 = config.nodes + 1
-    lateral = 1 if config.lateral_accel_limit else 0
-    n_path = config.slots + lateral
-    lifted = (2 if config.slots else 0) + 2 * lateral
-    lifted += N_CONTROL if config.limits_between_nodes else 0
-    n_check = config.nodes * config.effective_check_points if lifted else 0
-    variables = n1 * (N_STATE + N_CONTROL) + n_check * lifted + 1
-    constraints = n1 * N_STATE + n_check * lifted + ((n1 + n_check) * n_path if n_path else 0)
-    return variables, constraints
-
-
-def check_nlp_size(config: UGVProblemConfig) -> None:
-    """Raise ``ValueError`` when the NLP of ``config`` is beyond the stated size bounds."""
-    variables, constraints = nlp_size(config)
-    if variables > MAX_NLP_VARIABLES or constraints > MAX_NLP_CONSTRAINTS:
-        raise ValueError(
-            f"nodes, slots, check_points: N = {config.nodes}, {config.slots} slots and "
-            f"{config.effective_check_points} check points give an NLP of {variables} variables "
-            f"and {constraints} constraints, beyond the bounds of {MAX_NLP_VARIABLES} and "
-            f"{MAX_NLP_CONSTRAINTS} (about 10-15 s and 250 MB to build); lower one of them"
-        )
+#: The NLP's scalar runtime parameters (its obstacle slots follow, one block per shape).
+SCALARS = ("offset_d", "w_effort", "w_clearance", "target_x", "target_y", "w_terminal")
 
 
 def _clearance_penalty(gap: ca.SX) -> ca.SX:
@@ -287,8 +97,12 @@ class UGVTrajectoryOptimizer:
         self, vehicle: Optional[VehicleParams] = None, config: Optional[UGVProblemConfig] = None
     ) -> None:
         self.vehicle = vehicle or VehicleParams()
+        self.model = DiffDriveModel(self.vehicle)
         self.config = config or UGVProblemConfig()
         self.config.validate()
+        self.layout = ParameterLayout(
+            SCALARS, tuple((f.name, f.size, n) for f, n in self.families)
+        )
         if self.config.lateral_accel_limit and self.vehicle.a_lat is None:
             raise ValueError("lateral_accel_limit: needs vehicle.a_lat to be set")
         check_nlp_size(self.config)
@@ -305,35 +119,36 @@ class UGVTrajectoryOptimizer:
         self._verify_matrix = cheb.interpolation_matrix(self.config.nodes, self._verify_tau)
 
     # ------------------------------------------------------------------ NLP definition
+    @property
+    def families(self) -> Tuple[Tuple[SlotFamily, int], ...]:
+        """The obstacle slot families of the NLP and their slot counts (circles first)."""
+        return ((CIRCLE_SLOTS, self.config.slots), (POLYGON_SLOTS, self.config.polygon_slots))
+
     def _definition(self) -> OCPDefinition:
         """Return the continuous problem handed to the transcription."""
         cfg = self.config
-        n_p = N_GLOBAL + SLOT_SIZE * cfg.slots
+        layout = self.layout
+        model = self.model
 
         def dynamics(x: ca.SX, u: ca.SX, p: ca.SX) -> ca.SX:
-            return kinematics_casadi(x, u, p[0])
+            return model.rhs(x, u, layout.scalar(p, "offset_d"))
 
         def gaps(x: ca.SX, t: ca.SX, p: ca.SX) -> List[Tuple[ca.SX, ca.SX]]:
-            """Per slot: (gated clearance constraint value, raw gap, active flag)."""
-            out = []
-            for i in range(cfg.slots):
-                base = N_GLOBAL + SLOT_SIZE * i
-                ox = p[base] + p[base + 2] * t
-                oy = p[base + 1] + p[base + 3] * t
-                cap = p[base + 7]
-                radius = p[base + 4] + cap * ca.tanh(p[base + 5] * t / cap)
-                active = p[base + 6]
-                dist = ca.sqrt((x[0] - ox) ** 2 + (x[1] - oy) ** 2 + 1e-12)
-                out.append((dist - radius, active))
-            return out
+            """Per slot of every family: (clearance constraint value, active flag)."""
+            px, py = model.position(x)
+            return [
+                family.gap(px, py, t, layout.slot(p, family.name, i))
+                for family, count in self.families
+                for i in range(count)
+            ]
 
         def lagrange(x: ca.SX, u: ca.SX, t: ca.SX, p: ca.SX) -> ca.SX:
             value = ca.SX(1.0)
             if cfg.objective in ("time_effort", "time_effort_clearance"):
-                value += p[1] * (u[0] ** 2 + u[1] ** 2)
+                value += layout.scalar(p, "w_effort") * ca.sumsqr(u)
             if cfg.objective == "time_effort_clearance":
                 for gap, active in gaps(x, t, p):
-                    value += p[2] * active * _clearance_penalty(gap)
+                    value += layout.scalar(p, "w_clearance") * active * _clearance_penalty(gap)
             return value
 
         v_max = self.vehicle.v_max
@@ -342,33 +157,41 @@ class UGVTrajectoryOptimizer:
         def mayer(x0: ca.SX, xf: ca.SX, tf: ca.SX, p: ca.SX) -> ca.SX:
             # Time-to-go estimate from the horizon end: distance at top speed plus the time lost
             # re-accelerating from the terminal speed, (v_max - v)^2 / (2 a v_max).
-            dist = ca.sqrt((xf[0] - p[3]) ** 2 + (xf[1] - p[4]) ** 2 + 1e-6)
-            return p[5] * (dist / v_max + (v_max - xf[3]) ** 2 / (2.0 * accel * v_max))
+            px, py = model.position(xf)
+            dist = ca.sqrt(
+                (px - layout.scalar(p, "target_x")) ** 2
+                + (py - layout.scalar(p, "target_y")) ** 2
+                + 1e-6
+            )
+            speed = model.speed(xf)
+            return layout.scalar(p, "w_terminal") * (
+                dist / v_max + (v_max - speed) ** 2 / (2.0 * accel * v_max)
+            )
 
         def path(x: ca.SX, u: ca.SX, t: ca.SX, tf: ca.SX, p: ca.SX) -> ca.SX:
             rows = [active * gap + (1.0 - active) for gap, active in gaps(x, t, p)]
             if cfg.lateral_accel_limit:
-                rows.append(x[3] * x[4])
+                rows.append(model.lateral_acceleration(x))
             return ca.vertcat(*rows) if rows else ca.SX.zeros(0)
 
-        n_path = cfg.slots + (1 if cfg.lateral_accel_limit else 0)
+        n_path = cfg.slots + cfg.polygon_slots + (1 if cfg.lateral_accel_limit else 0)
         path_lb = np.zeros(n_path)
         path_ub = np.full(n_path, np.inf)
         if cfg.lateral_accel_limit:
             path_lb[-1] = -float(self.vehicle.a_lat)
             path_ub[-1] = float(self.vehicle.a_lat)
         return OCPDefinition(
-            n_x=N_STATE,
-            n_u=N_CONTROL,
-            n_p=n_p,
+            n_x=model.n_state,
+            n_u=model.n_control,
+            n_p=layout.size,
             dynamics=dynamics,
             lagrange=lagrange,
             mayer=mayer,
             path=path if n_path else None,
             path_lb=path_lb,
             path_ub=path_ub,
-            state_names=STATE_NAMES,
-            control_names=CONTROL_NAMES,
+            state_names=model.state_names,
+            control_names=model.control_names,
         )
 
     def _default_bounds(self, workspace: Optional[Workspace] = None) -> OCPBounds:
@@ -389,50 +212,38 @@ class UGVTrajectoryOptimizer:
     # ------------------------------------------------------------------ parameters
     def parameters(
         self,
-        obstacles: Sequence[CircleObstacle],
+        obstacles: Sequence[Obstacle],
         extra_margin: float = 0.0,
         target: Optional[Tuple[float, float]] = None,
         w_terminal: float = 0.0,
     ) -> FloatArray:
-        """Pack the runtime parameter vector; parks unused slots."""
+        """Pack the runtime parameter vector (named, see :attr:`layout`); parks unused slots."""
         cfg = self.config
-        if len(obstacles) > cfg.slots:
-            raise ValueError(
-                f"{len(obstacles)} obstacles but only {cfg.slots} slots: raise config.slots or "
-                "select the most relevant obstacles first"
-            )
-        p = np.zeros(N_GLOBAL + SLOT_SIZE * cfg.slots)
         tx, ty = target if target is not None else (0.0, 0.0)
-        p[:N_GLOBAL] = [self.vehicle.offset_d, cfg.w_effort, cfg.w_clearance, tx, ty, w_terminal]
-        for i in range(cfg.slots):
-            base = N_GLOBAL + SLOT_SIZE * i
-            if i < len(obstacles):
-                ob = obstacles[i]
-                radius = ob.radius + self.vehicle.radius + cfg.margin + extra_margin
-                cap = ob.growth_cap if math.isfinite(ob.growth_cap) else UNCAPPED
-                p[base:base + SLOT_SIZE] = [
-                    ob.x,
-                    ob.y,
-                    ob.vx,
-                    ob.vy,
-                    radius,
-                    ob.growth,
-                    1.0,
-                    cap,
-                ]
-            else:
-                angle = 2.0 * math.pi * i / max(cfg.slots, 1)
-                p[base:base + SLOT_SIZE] = [
-                    PARK_DISTANCE * math.cos(angle),
-                    PARK_DISTANCE * math.sin(angle),
-                    0,
-                    0,
-                    1.0,
-                    0,
-                    0.0,
-                    UNCAPPED,
-                ]
-        return p
+        scalars = {
+            "offset_d": self.vehicle.offset_d,
+            "w_effort": cfg.w_effort,
+            "w_clearance": cfg.w_clearance,
+            "target_x": tx,
+            "target_y": ty,
+            "w_terminal": w_terminal,
+        }
+        pad = self.vehicle.radius + cfg.margin + extra_margin
+        by_family = split_by_family(obstacles)
+        slots = {}
+        for family, count in self.families:
+            given = by_family.pop(family.name, [])
+            if len(given) > count:
+                raise ValueError(
+                    f"{len(given)} {family.name} obstacles but only {count} {family.name} "
+                    "slots: raise the slots or select the most relevant obstacles first"
+                )
+            slots[family.name] = [family.pack(ob, pad) for ob in given] + [
+                family.park(i, count) for i in range(len(given), count)
+            ]
+        if by_family:
+            raise ValueError(f"no NLP slots for obstacle shapes {', '.join(by_family)}")
+        return self.layout.pack(scalars, slots)
 
     def bounds(
         self,
@@ -475,7 +286,7 @@ class UGVTrajectoryOptimizer:
         self,
         start: ArrayLike,
         goal: Optional[Goal | ArrayLike],
-        obstacles: Sequence[CircleObstacle] = (),
+        obstacles: Sequence[Obstacle] = (),
         workspace: Optional[Workspace] = None,
         warm: Optional[UGVSolution] = None,
         shift: float = 0.0,
@@ -564,7 +375,7 @@ class UGVTrajectoryOptimizer:
     def _solve_verified(
         self,
         x0: FloatArray,
-        obstacles: Tuple[CircleObstacle, ...],
+        obstacles: Tuple[Obstacle, ...],
         bounds: OCPBounds,
         guess: Optional[OCPGuess],
         start_point,
@@ -678,7 +489,7 @@ class UGVTrajectoryOptimizer:
         self,
         start: FloatArray,
         goal: FloatArray,
-        obstacles: Sequence[CircleObstacle],
+        obstacles: Sequence[Obstacle],
         horizon: Optional[float] = None,
         route: Optional[FloatArray] = None,
     ) -> OCPGuess:
@@ -695,7 +506,7 @@ class UGVTrajectoryOptimizer:
         return OCPGuess(tf, xs, us)
 
     def _dense_clearance(
-        self, result: OCPResult, obstacles: Sequence[CircleObstacle]
+        self, result: OCPResult, obstacles: Sequence[Obstacle]
     ) -> Tuple[float, float]:
         """
         Return the minima of the surface clearance on the dense grid, nominal and inflated.

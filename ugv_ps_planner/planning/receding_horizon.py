@@ -56,7 +56,6 @@ and the command is zero until a new goal arrives.
 
 from __future__ import annotations
 
-from dataclasses import replace
 import math
 import threading
 import time
@@ -64,21 +63,22 @@ from typing import Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 
+from .horizon import ExpectedPath, HorizonPolicy, soften
+from .setup import build_optimizer, check_planner_setup
 from .config import PlannerConfig
 from .fallback import brake_plan
 from .plans import FALLBACK_LOOKAHEAD, optimal_plan, PlannerSnapshot, TimedPlan
-from .problem import check_nlp_size, UGVTrajectoryOptimizer
+from .problem import UGVTrajectoryOptimizer
 from .protocol import PlannerStats
 from .route import GridRouter, Route
+from .tracking_law import kanayama, offset_point, TrackingGains
 from .verification import UGVSolution
 from ..core.angles import unwrap_near, wrap_angle
 from ..core.datatypes import FloatArray, Goal, ObstacleObservation, StateEstimate, Workspace
 from ..models.vehicle import step_toward, VehicleParams
 from ..obstacles.circle import CircleObstacle
 from ..obstacles.queries import (
-    closest_approach,
     in_sensing_range,
-    select_relevant,
     surface_clearance,
 )
 from ..obstacles.tracking import ObstacleTracker
@@ -105,23 +105,6 @@ ARRIVAL_SLIP = 1.0
 # ---------------------------------------------------------------------------- plans
 
 
-def build_optimizer(vehicle: VehicleParams, config: PlannerConfig) -> UGVTrajectoryOptimizer:
-    """
-    Build the NLP for ``config``, on the base's limits scaled by the control authority.
-
-    Pure: it touches no planner, so it can run in a background thread while the current
-    optimizer keeps planning (:meth:`RecedingHorizonPlanner.reconfigure` then adopts it).
-    """
-    limits = replace(
-        vehicle,
-        accel_max=vehicle.accel_max * config.control_authority,
-        alpha_max=vehicle.alpha_max * config.control_authority,
-    )
-    optimizer = UGVTrajectoryOptimizer(limits, config.problem_config())
-    optimizer.ocp.prepare()
-    return optimizer
-
-
 def _no_faster(value: float, last: float) -> float:
     """``value`` limited to the magnitude (and sign) of ``last``: a stop never speeds up."""
     if value * last <= 0.0:
@@ -132,34 +115,8 @@ def _no_faster(value: float, last: float) -> float:
 # ---------------------------------------------------------------------------- snapshots
 
 
-#: Bound on the route grid of the planner (cells): about 50 MB while it is built.
-MAX_ROUTE_CELLS = 250_000
 #: Leaving the goal by this multiple of the tolerances un-latches "reached".
 REACHED_HYSTERESIS = 2.0
-
-
-def check_planner_setup(
-    config: PlannerConfig, vehicle: VehicleParams, workspace: Workspace
-) -> None:
-    """
-    Reject settings whose memory or build cost would exceed the stated bounds.
-
-    The route grid must have at most ``MAX_ROUTE_CELLS`` cells over the workspace, and the NLP
-    must stay within :data:`~ugv_ps_planner.ugv_problem.MAX_NLP_VARIABLES` variables and
-    :data:`~ugv_ps_planner.ugv_problem.MAX_NLP_CONSTRAINTS` constraints. Raises ``ValueError``
-    with the numbers and what to change.
-    """
-    cells = GridRouter.cell_count(workspace, config.route_resolution)
-    if cells > MAX_ROUTE_CELLS:
-        width = workspace.x_max - workspace.x_min
-        height = workspace.y_max - workspace.y_min
-        finest = math.sqrt(width * height / MAX_ROUTE_CELLS)
-        raise ValueError(
-            f"route_resolution: {config.route_resolution:g} m gives {cells:,} route cells over "
-            f"the {width:g} x {height:g} m workspace, above the bound of {MAX_ROUTE_CELLS:,} "
-            f"(about 50 MB); use route_resolution >= {finest:.2f} or a smaller workspace"
-        )
-    check_nlp_size(config.problem_config())
 
 
 class RecedingHorizonPlanner:
@@ -192,7 +149,7 @@ class RecedingHorizonPlanner:
         check_planner_setup(self.config, self.vehicle, self.workspace)
         self.optimizer = build_optimizer(self.vehicle, self.config)
         self.tracker = ObstacleTracker(self.config.tracker)
-        self.router = self._make_router(self.config)
+        self.horizon = HorizonPolicy(self.vehicle, self._make_router(self.config))
         self.stats = PlannerStats()
         self.goal: Optional[Goal] = None
         self._swap = threading.Lock()
@@ -204,8 +161,6 @@ class RecedingHorizonPlanner:
         self.last_result: Optional[UGVSolution] = None
         self._goal_changed = False
         self._reached = False
-        self._route: Optional[Route] = None
-        self._route_key: Optional[Tuple] = None
         self._last_command = (0.0, 0.0)
         self._predicted: Tuple[float, List[CircleObstacle]] = (math.nan, [])
         self.rejected_states: Dict[str, int] = {}
@@ -215,7 +170,9 @@ class RecedingHorizonPlanner:
     def _make_router(self, config: PlannerConfig) -> GridRouter:
         """Return the grid router for ``config`` (clearance: radius + margin + 0.1 m)."""
         return GridRouter(
-            self.workspace, config.route_resolution, self.vehicle.radius + config.margin + 0.1
+            self.workspace,
+            config.route_resolution,
+            self.vehicle.radius + config.problem.margin + 0.1,
         )
 
     # ------------------------------------------------------------------ inputs
@@ -238,15 +195,13 @@ class RecedingHorizonPlanner:
         rebuild = self.needs_rebuild(config)
         self.config = config
         self.tracker.config = config.tracker
-        self.router = self._make_router(config)
-        self._route_key = None
+        self.horizon = HorizonPolicy(self.vehicle, self._make_router(config))
         if rebuild:
             self.optimizer = optimizer or build_optimizer(self.vehicle, config)
             self.last_solution = None
         else:
-            problem = config.problem_config()
-            for name in ("margin", "w_effort", "w_clearance", "verify_integration"):
-                setattr(self.optimizer.config, name, getattr(problem, name))
+            # Every problem setting that does not shape the NLP is read at solve time.
+            self.optimizer.config = config.problem_config()
 
     def set_goal(self, goal: Goal, now: float) -> None:
         """Set or change the goal; the next :meth:`update` replans at once."""
@@ -363,7 +318,7 @@ class RecedingHorizonPlanner:
             now,
             self.vehicle,
             self._predict_now(now),
-            margin=self.config.margin,
+            margin=self.config.problem.margin,
             workspace=self.workspace,
         )
         self._set_plans(plan, None)
@@ -524,10 +479,10 @@ class RecedingHorizonPlanner:
         times = np.linspace(0.0, FALLBACK_LOOKAHEAD, 31)
         still = np.repeat(x[None, :], times.size, axis=0)
         clearance = float(surface_clearance(still, times, obstacles, self.vehicle.radius).min())
-        if clearance >= self.config.margin:
+        if clearance >= self.config.problem.margin:
             return
         plan = brake_plan(
-            x, now, self.vehicle, obstacles, margin=self.config.margin, workspace=self.workspace
+            x, now, self.vehicle, obstacles, margin=self.config.problem.margin, workspace=self.workspace
         )
         if plan.kind == "evade":
             self.stats.count_reason("parked_threat")
@@ -640,61 +595,6 @@ class RecedingHorizonPlanner:
             t += dt
         return x
 
-    def _current_route(
-        self, start: FloatArray, statics: Sequence[CircleObstacle]
-    ) -> Optional[Route]:
-        """Return the grid route to the goal (recomputed when goal or static obstacles change)."""
-        assert self.goal is not None
-        key = (
-            round(self.goal.x, 2),
-            round(self.goal.y, 2),
-            tuple(sorted((round(o.x, 0), round(o.y, 0), round(o.radius, 1)) for o in statics)),
-        )
-        if key != self._route_key or self._route is None:
-            self._route = self.router.route(start[:2], (self.goal.x, self.goal.y), statics)
-            self._route_key = key
-            return self._route
-        # Same map: re-anchor the cached route at the current start.
-        route = self._route
-        if route is None:
-            return None
-        pts = route.points
-        dist = np.hypot(pts[:, 0] - start[0], pts[:, 1] - start[1])
-        k = int(np.argmin(dist))
-        tail = (
-            np.vstack([start[:2], pts[k + 1:]])
-            if k + 1 < len(pts)
-            else np.vstack([start[:2], pts[-1:]])
-        )
-        return Route(tail, float(np.hypot(*np.diff(tail, axis=0).T).sum()), route.blocked)
-
-    def _soften(self, obstacles: List[CircleObstacle], x0: FloatArray) -> List[CircleObstacle]:
-        """
-        Shrink circles that already reach the start (within the margin) and let them regrow.
-
-        A hard constraint violated at the first node makes the NLP infeasible; instead the
-        radius starts just clear of the start and grows back to its value within one second.
-        """
-        out = []
-        need = self.vehicle.radius + self.config.margin
-        for ob in obstacles:
-            gap = math.hypot(x0[0] - ob.x, x0[1] - ob.y) - ob.radius - need
-            if gap < 0.02:
-                shrink = 0.02 - gap
-                cap = ob.growth_cap + shrink if math.isfinite(ob.growth_cap) else math.inf
-                ob = CircleObstacle(
-                    ob.x,
-                    ob.y,
-                    max(ob.radius - shrink, 0.05),
-                    ob.vx,
-                    ob.vy,
-                    ob.growth + shrink,
-                    ob.ident,
-                    cap,
-                )
-            out.append(ob)
-        return out
-
     def _replan(self, now: float, reason: str) -> None:
         """One replan: predict, select, solve warm (or cold), verify, fall back if needed."""
         assert self.goal is not None and self.state is not None
@@ -709,10 +609,15 @@ class RecedingHorizonPlanner:
             x0[2] = unwrap_near(x0[2], float(self.last_solution.state(t_apply)[2]))
         predicted = self.tracker.predict(t_apply)
         statics = [o for o in predicted if not o.moving]
-        route = self._current_route(x0, statics)
-        mode, horizon, target = self._horizon_policy(x0, t_apply, predicted, route)
-        obstacles = self._select(predicted, x0, t_apply, horizon or cfg.max_free_time, route)
-        obstacles = self._soften(obstacles, x0)
+        route = self.horizon.route(x0, self.goal, statics)
+        expected = ExpectedPath(
+            self.pending or self.plan, t_apply, x0, self.goal, route, self.vehicle.v_max
+        )
+        mode, horizon, target = self.horizon.choose(
+            cfg, self.goal, x0, predicted, route, expected
+        )
+        obstacles = self.horizon.select(cfg, predicted, expected, horizon or cfg.max_free_time)
+        obstacles = soften(obstacles, x0, self.vehicle.radius + cfg.problem.margin)
         warm = self.last_solution
         use_warm = (
             warm is not None
@@ -779,45 +684,6 @@ class RecedingHorizonPlanner:
         if elapsed > cfg.solve_budget:
             self.late_solves += 1
 
-    def _horizon_policy(
-        self,
-        x0: FloatArray,
-        t_apply: float,
-        predicted: List[CircleObstacle],
-        route: Optional[Route],
-    ) -> Tuple[str, Optional[float], Optional[Tuple[float, float]]]:
-        """
-        Choose free final time to the goal, or a bounded horizon with a route target.
-
-        Free final time when the time to go along the route is within ``max_free_time`` and the
-        obstacles near the expected path fit the slots. Otherwise a horizon of ``horizon``
-        seconds, shortened (to no less than 2 s) to end before the first obstacle that would not
-        fit, so every obstacle the plan can reach is in the NLP.
-        """
-        assert self.goal is not None
-        cfg, veh = self.config, self.vehicle
-        length = (
-            route.length
-            if route is not None
-            else math.hypot(self.goal.x - x0[0], self.goal.y - x0[1])
-        )
-        time_to_go = length / veh.v_max + veh.v_max / veh.accel_max
-        horizon = None if time_to_go <= cfg.max_free_time else cfg.horizon
-        if len(predicted) > cfg.slots:
-            times, path = self._expected_path(
-                x0, t_apply, min(time_to_go, cfg.max_free_time), route
-            )
-            gaps, when = closest_approach(predicted, times, path, veh.radius)
-            near = np.sort(when[gaps < CROWD_DISTANCE])
-            if near.size > cfg.slots:
-                fit = max(0.9 * float(near[cfg.slots]), MIN_HORIZON)
-                horizon = min(horizon, fit) if horizon is not None else fit
-        if horizon is None:
-            return "goal", None, None
-        ahead = veh.v_max * horizon
-        target = tuple(route.point_at(ahead)) if route is not None else (self.goal.x, self.goal.y)
-        return "horizon", horizon, target
-
     def _solve(
         self,
         x0: FloatArray,
@@ -841,57 +707,8 @@ class RecedingHorizonPlanner:
             horizon=horizon,
             target=target,
             w_terminal=self.config.w_terminal,
-            route=self._guess_route(x0, route),
+            route=self.horizon.guess_route(self.goal, x0, route),
         )
-
-    def _guess_route(self, x0: FloatArray, route: Optional[Route]) -> Optional[FloatArray]:
-        """
-        Return the route polyline for a cold-start guess, when the straight line will not do.
-
-        Bending the straight line around each obstacle is the better guess (fewer IPOPT
-        iterations: its corners are round) unless the route is substantially longer, which means
-        the straight line is walled off.
-        """
-        assert self.goal is not None
-        if route is None or not route.blocked:
-            return None
-        straight = math.hypot(self.goal.x - x0[0], self.goal.y - x0[1])
-        return route.points if route.length > 1.2 * straight else None
-
-    def _expected_path(
-        self, x0: FloatArray, t_apply: float, span: float, route: Optional[Route]
-    ) -> Tuple[FloatArray, FloatArray]:
-        """
-        Where the vehicle is expected to be over ``span`` seconds from ``t_apply``.
-
-        The current plan where there is one, otherwise the route (or the straight line to the
-        goal) driven at 80 % of top speed.
-        """
-        times = np.linspace(0.0, max(span, 1.0), 60)
-        current = self.pending or self.plan
-        if current is not None and current.kind == "optimal":
-            return times, current.states(t_apply + times)[:, :2]
-        assert self.goal is not None
-        points = (
-            route.points if route is not None else np.array([x0[:2], [self.goal.x, self.goal.y]])
-        )
-        travelled = Route(points, float(np.hypot(*np.diff(points, axis=0).T).sum()), False)
-        path = np.array([travelled.point_at(0.8 * self.vehicle.v_max * t) for t in times])
-        return times, path
-
-    def _select(
-        self,
-        predicted: List[CircleObstacle],
-        x0: FloatArray,
-        t_apply: float,
-        span: float,
-        route: Optional[Route],
-    ) -> List[CircleObstacle]:
-        """Return the ``slots`` most relevant predictions along the expected path."""
-        if len(predicted) <= self.config.slots:
-            return predicted
-        times, path = self._expected_path(x0, t_apply, span, route)
-        return select_relevant(predicted, times, path, self.config.slots, self.vehicle.radius)
 
     def _fallback(self, now: float, t_apply: float) -> None:
         """
@@ -916,7 +733,7 @@ class RecedingHorizonPlanner:
             now,
             self.vehicle,
             self._predict_now(now),
-            margin=self.config.margin,
+            margin=self.config.problem.margin,
             workspace=self.workspace,
         )
         self._set_plans(plan, None)
@@ -925,23 +742,15 @@ class RecedingHorizonPlanner:
             self.stats.evasions += 1
 
     def _track(self, ref: FloatArray, state: StateEstimate) -> Tuple[float, float]:
-        """Feedback on the tracking error (Kanayama for d = 0, output linearisation for d > 0)."""
+        """Feedback on the tracking error (:mod:`~ugv_ps_planner.planning.tracking_law`)."""
         cfg = self.config
         d = self.vehicle.offset_d
-        ex, ey = ref[0] - state.x, ref[1] - state.y
+        yaw, v, omega = float(ref[2]), float(ref[3]), float(ref[4])
         if d > 1e-3:
-            vx = ref[3] * math.cos(ref[2]) - d * ref[4] * math.sin(ref[2]) + cfg.k_along * ex
-            vy = ref[3] * math.sin(ref[2]) + d * ref[4] * math.cos(ref[2]) + cfg.k_along * ey
-            c, s = math.cos(state.yaw), math.sin(state.yaw)
-            return c * vx + s * vy, (-s * vx + c * vy) / d
-        c, s = math.cos(state.yaw), math.sin(state.yaw)
-        e_along = c * ex + s * ey
-        e_cross = -s * ex + c * ey
-        e_yaw = float(wrap_angle(ref[2] - state.yaw))
-        v_ref = float(ref[3])
-        v = v_ref * math.cos(e_yaw) + cfg.k_along * e_along
-        # Lateral error dynamics e'' + 2 zeta wn e' + wn^2 e = 0 (linearised about the path).
-        wn = min(cfg.track_gain * abs(v_ref), cfg.track_bandwidth)
-        lateral = (wn * wn / v_ref) * e_cross if abs(v_ref) > 1e-3 else 0.0
-        w = ref[4] + lateral + 2.0 * cfg.track_damping * wn * math.sin(e_yaw)
-        return v, w
+            velocity = np.array(
+                [v * math.cos(yaw) - d * omega * math.sin(yaw),
+                 v * math.sin(yaw) + d * omega * math.cos(yaw)]
+            )
+            return offset_point(state, ref[:2], velocity, cfg.k_along, d)
+        gains = TrackingGains(cfg.k_along, cfg.track_gain, cfg.track_bandwidth, cfg.track_damping)
+        return kanayama(state, (float(ref[0]), float(ref[1])), yaw, v, omega, gains)

@@ -47,7 +47,7 @@ from numpy.typing import ArrayLike
 
 from ..core.datatypes import FloatArray
 from ..models.vehicle import CONTROL_NAMES, STATE_NAMES
-from ..obstacles.circle import CircleObstacle
+from ..obstacles.base import Obstacle
 from ..ocp.solver import OCPResult
 
 #: Largest constraint violation of a returned point that still counts as feasible.
@@ -77,7 +77,7 @@ class UGVSolution:
     iterations: int
     attempts: int
     extra_margin: float
-    obstacles: Tuple[CircleObstacle, ...]
+    obstacles: Tuple[Obstacle, ...]
     vehicle_radius: float
     horizon: bool = False
     verified: bool = False

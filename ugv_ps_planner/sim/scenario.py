@@ -65,18 +65,19 @@ from __future__ import annotations
 from dataclasses import dataclass, field, fields
 import math
 from pathlib import Path
-from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple, TYPE_CHECKING
+from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple
 
 import numpy as np
 import yaml
 
 from ..core.datatypes import Goal, Workspace
+from ..core.settings import settings_from_mapping
 from ..models.vehicle import VehicleParams
+from ..obstacles.base import Obstacle
 from ..obstacles.circle import CircleObstacle
-from ..planning.problem import OBJECTIVES, UGVProblemConfig
-
-if TYPE_CHECKING:  # pragma: no cover
-    from ..planning.config import PlannerConfig
+from ..obstacles.polygon import convex_outline, PolygonObstacle
+from ..planning.config import PlannerConfig
+from ..planning.problem_config import OBJECTIVES, UGVProblemConfig
 
 #: The scenario the CLIs use when none is given: the seed's large obstacle with a mover.
 DEFAULT_SCENARIO = """\
@@ -111,7 +112,12 @@ class ScenarioError(ValueError):
 
 @dataclass
 class ObstacleSpec:
-    """One obstacle of a scenario: constant velocity, or piecewise-linear waypoints."""
+    """
+    One obstacle of a scenario: a circle (constant velocity or waypoints), or a static polygon.
+
+    A polygon's ``x, y`` are its centroid and ``radius`` its bounding radius (what sensing
+    range and placement checks use); its true geometry is :meth:`shape`.
+    """
 
     x: float = 0.0
     y: float = 0.0
@@ -121,10 +127,28 @@ class ObstacleSpec:
     name: str = ""
     waypoints: Optional[List[Tuple[float, float, float]]] = None
     appear_at: float = 0.0
+    polygon: Optional[Tuple[Tuple[float, float], ...]] = None
+
+    def __post_init__(self) -> None:
+        if self.polygon is not None:
+            shape = PolygonObstacle(tuple(self.polygon), self.name)
+            self.polygon = shape.vertices
+            circle = shape.bounding_circle()
+            self.x, self.y, self.radius = circle.x, circle.y, circle.radius
+
+    def shape(self, t: float = 0.0) -> Obstacle:
+        """Return the obstacle's geometry described at time ``t`` (a waypoint track: its
+        current segment's velocity)."""
+        if self.polygon is not None:
+            return PolygonObstacle(self.polygon, self.name)
+        (x, y), (vx, vy) = self.position(t)[0], self.velocity(t)
+        return CircleObstacle(float(x), float(y), self.radius, vx, vy, ident=self.name)
 
     @property
     def moving(self) -> bool:
         """Return True when it ever moves."""
+        if self.polygon is not None:
+            return False
         if self.waypoints is not None:
             pts = np.array(self.waypoints)[:, 1:]
             return bool(np.ptp(pts, axis=0).max() > 0)
@@ -155,14 +179,13 @@ class ObstacleSpec:
         """Return True once the obstacle has appeared."""
         return t >= self.appear_at
 
-    def at_start(self) -> CircleObstacle:
+    def at_start(self) -> Obstacle:
         """
-        Return the obstacle as a constant-velocity circle described at ``t = 0``.
+        Return the obstacle described at ``t = 0`` (:meth:`shape`).
 
         A waypoint track is approximated by its first segment.
         """
-        (x, y), (vx, vy) = self.position(0.0)[0], self.velocity(0.0)
-        return CircleObstacle(float(x), float(y), self.radius, vx, vy, ident=self.name)
+        return self.shape(0.0)
 
 
 @dataclass
@@ -212,7 +235,7 @@ class Scenario:
     sim: SimSpec = field(default_factory=SimSpec)
     goal_changes: List[Tuple[float, Goal]] = field(default_factory=list)
 
-    def planner_config(self, **overrides: Any) -> "PlannerConfig":
+    def planner_config(self, **overrides: Any) -> PlannerConfig:
         """
         Build the planner settings from the defaults, the scenario and ``overrides``.
 
@@ -220,7 +243,8 @@ class Scenario:
         ``overrides``.
         """
         values = {"objective": self.objective, **self.planner}
-        return _planner_config({**values, **{k: v for k, v in overrides.items() if v is not None}})
+        values.update({k: v for k, v in overrides.items() if v is not None})
+        return _planner_config(values)
 
     @property
     def all_static(self) -> List["ObstacleSpec"]:
@@ -231,23 +255,26 @@ class Scenario:
         """
         Build the NLP configuration: defaults, then the ``ocp:`` block, then ``overrides``.
 
-        Obstacle slots default to the number of obstacles (at least one).
+        Obstacle slots default to the number of obstacles of each shape (at least one circle
+        slot).
         """
+        polygons = sum(1 for o in self.obstacles if o.polygon is not None)
         values: Dict[str, Any] = {
             "objective": self.objective,
-            "slots": max(1, len(self.obstacles)),
+            "slots": max(1, len(self.obstacles) - polygons),
+            "polygon_slots": polygons,
         }
         values.update(self.ocp)
         values.update({k: v for k, v in overrides.items() if v is not None})
-        return UGVProblemConfig(**values)
+        return settings_from_mapping(UGVProblemConfig, values)
 
-    def circle_obstacles(self) -> List[CircleObstacle]:
-        """
-        Return the obstacles present at ``t = 0`` as constant-velocity circles.
-
-        The circles are described at ``t = 0``.
-        """
+    def obstacles_at_start(self) -> List[Obstacle]:
+        """Return the obstacles present at ``t = 0``, described at ``t = 0``."""
         return [ob.at_start() for ob in self.obstacles if ob.appear_at <= 0.0]
+
+    def circle_obstacles(self) -> List[Obstacle]:
+        """Return the obstacles present at ``t = 0`` (the name predates polygons)."""
+        return self.obstacles_at_start()
 
 
 # ---------------------------------------------------------------------------- field checks
@@ -330,7 +357,8 @@ TOP_LEVEL_KEYS = (
 )
 VEHICLE_KEYS = tuple(f.name for f in fields(VehicleParams))
 STATE_KEYS = ("x", "y", "yaw", "v", "omega")
-OBSTACLE_KEYS = ("x", "y", "radius", "vx", "vy", "name", "waypoints", "appear_at")
+OBSTACLE_KEYS = ("x", "y", "radius", "vx", "vy", "name", "waypoints", "appear_at", "polygon")
+POLYGON_KEYS = ("polygon", "name", "appear_at")
 NOISE_KEYS = tuple(f.name for f in fields(NoiseSpec))
 SIM_KEYS = tuple(f.name for f in fields(SimSpec))
 OCP_KEYS = tuple(n for n in UGVProblemConfig.field_names())
@@ -358,9 +386,35 @@ def _state(chk: _Checker, raw: Any, where: str, allowed: Sequence[str]) -> Dict[
     return {key: chk.number(value, f"{where}.{key}") for key, value in data.items()}
 
 
+def _polygon(chk: _Checker, raw: Any, where: str) -> Dict[str, Any]:
+    """Parse a static convex polygon ``{polygon: [[x, y], ...], name, appear_at}``."""
+    data = chk.mapping(raw, where, POLYGON_KEYS, required=("polygon",))
+    value = data["polygon"]
+    if not isinstance(value, list) or len(value) < 3:
+        raise chk.fail(f"{where}.polygon", "must be a list of at least 3 [x, y] vertices")
+    vertices = []
+    for k, row in enumerate(value):
+        if not isinstance(row, (list, tuple)) or len(row) != 2:
+            raise chk.fail(f"{where}.polygon[{k}]", f"must be [x, y], got {row!r}")
+        vertices.append(tuple(chk.number(v, f"{where}.polygon[{k}][{i}]") for i, v in enumerate(row)))
+    try:
+        convex_outline(vertices, f"{where}.polygon")
+    except ValueError as exc:
+        raise ScenarioError(f"{chk.source}: {exc}") from None
+    out: Dict[str, Any] = {"polygon": tuple(vertices)}
+    if "name" in data:
+        out["name"] = chk.text(data["name"], f"{where}.name")
+    if "appear_at" in data:
+        out["appear_at"] = chk.number(data["appear_at"], f"{where}.appear_at", non_negative=True)
+    return out
+
+
 def _obstacle(chk: _Checker, raw: Any, where: str, allowed: Sequence[str]) -> Dict[str, Any]:
-    """Parse one obstacle (constant velocity, or a waypoint track)."""
-    data = chk.mapping(raw, where, allowed, required=("radius",))
+    """Parse one obstacle (constant velocity, a waypoint track, or a polygon)."""
+    if isinstance(raw, Mapping) and "polygon" in raw:
+        return _polygon(chk, raw, where)
+    data = chk.mapping(raw, where, tuple(k for k in allowed if k != "polygon"),
+                       required=("radius",))
     has_track = "waypoints" in data
     if has_track:
         for key in ("x", "y", "vx", "vy"):
@@ -409,28 +463,17 @@ def _boolean(chk: _Checker, value: Any, where: str) -> bool:
     return value
 
 
-def _planner_config(data: Dict[str, Any]) -> "PlannerConfig":
-    """Build a PlannerConfig from a (validated-shape) mapping; ``tracker`` may be a mapping."""
-    from ..obstacles.tracking import TrackerConfig
-    from ..planning.config import PlannerConfig
-
-    values = dict(data)
-    if isinstance(values.get("tracker"), Mapping):
-        values["tracker"] = TrackerConfig(**values["tracker"])
-    return PlannerConfig(**values)
+def _planner_config(data: Mapping[str, Any]) -> PlannerConfig:
+    """Build a PlannerConfig from a ``planner:`` block (flat names, nested blocks allowed)."""
+    return PlannerConfig.from_mapping(data)
 
 
 def _planner_block(chk: _Checker, raw: Any) -> Dict[str, Any]:
-    """Parse a ``planner:`` block, checking it against PlannerConfig and TrackerConfig."""
-    from ..obstacles.tracking import TrackerConfig
-    from ..planning.config import PlannerConfig
-
-    allowed = tuple(PlannerConfig.field_names()) + ("tracker",)
+    """Parse a ``planner:`` block, checking it against the planner's settings."""
+    allowed = tuple(dict.fromkeys(
+        [name.split(".")[0] for name in PlannerConfig.setting_names()] + ["problem"]
+    ))
     data = dict(chk.mapping(raw, "planner", allowed))
-    if "tracker" in data:
-        chk.mapping(
-            data["tracker"], "planner.tracker", tuple(f.name for f in fields(TrackerConfig))
-        )
     if "sensing_range" in data and data["sensing_range"] is not None:
         chk.number(data["sensing_range"], "planner.sensing_range", positive=True)
     try:
@@ -444,7 +487,7 @@ def _goal_changes(
     chk: _Checker,
     raw: Any,
     workspace: Workspace,
-    statics: Sequence[Tuple[str, CircleObstacle]],
+    statics: Sequence[Tuple[str, Obstacle]],
     vehicle: VehicleParams,
 ) -> List[Tuple[float, Goal]]:
     """Parse ``goal_changes: [{t, x, y, yaw[, v, omega]}, ...]``."""
@@ -460,7 +503,7 @@ def _goal_changes(
         if not workspace.contains(values["x"], values["y"]):
             raise chk.fail(where, f"({values['x']}, {values['y']}) is outside the bounds")
         for name, ob in statics:
-            if math.hypot(values["x"] - ob.x, values["y"] - ob.y) < ob.radius + vehicle.radius:
+            if _gap(ob, values) < vehicle.radius:
                 raise chk.fail(where, f"inside static obstacle {name}")
         out.append(
             (
@@ -481,7 +524,7 @@ def _ocp_block(chk: _Checker, raw: Any, where: str = "ocp") -> Dict[str, Any]:
     """Parse an ``ocp:`` override block, checking it against :class:`UGVProblemConfig`."""
     data = dict(chk.mapping(raw, where, OCP_KEYS))
     try:
-        UGVProblemConfig(**data)
+        settings_from_mapping(UGVProblemConfig, data)
     except (TypeError, ValueError) as exc:
         raise chk.fail(where, str(exc)) from None
     return data
@@ -493,13 +536,13 @@ def check_placement(
     vehicle: VehicleParams,
     start: Dict[str, float],
     goal: Dict[str, float],
-    obstacles: Sequence[Tuple[str, CircleObstacle, bool]],
+    obstacles: Sequence[Tuple[str, Obstacle, bool]],
 ) -> None:
     """
     Reject a start or goal outside the bounds, or inside an obstacle.
 
-    ``obstacles`` holds ``(name, circle at t = 0, present at t = 0)``; the start is checked against
-    the obstacles present at ``t = 0``, the goal against the static ones.
+    ``obstacles`` holds ``(name, obstacle at t = 0, present at t = 0)``; the start is checked
+    against the obstacles present at ``t = 0``, the goal against the static ones.
     """
     for where, pose in (("start", start), ("goal", goal)):
         if not workspace.contains(pose["x"], pose["y"]):
@@ -510,17 +553,22 @@ def check_placement(
                 f"y [{workspace.y_min}, {workspace.y_max}]",
             )
     for name, ob, present in obstacles:
-        gap = math.hypot(start["x"] - ob.x, start["y"] - ob.y) - ob.radius - vehicle.radius
+        gap = _gap(ob, start) - vehicle.radius
         if gap < 0 and present:
             raise chk.fail(
                 "start", f"inside obstacle {name} (surface clearance {gap:.3f} m at t = 0)"
             )
         if not ob.moving:
-            gap = math.hypot(goal["x"] - ob.x, goal["y"] - ob.y) - ob.radius - vehicle.radius
+            gap = _gap(ob, goal) - vehicle.radius
             if gap < 0:
                 raise chk.fail(
                     "goal", f"inside static obstacle {name} (surface clearance {gap:.3f} m)"
                 )
+
+
+def _gap(ob: Obstacle, pose: Mapping[str, float]) -> float:
+    """Surface distance from a pose's position to an obstacle at ``t = 0``."""
+    return float(ob.clearance(np.array([[pose["x"], pose["y"]]]), np.zeros(1))[0])
 
 
 def parse_scenario(data: Any, source: str = "<scenario>") -> Scenario:

@@ -1,0 +1,222 @@
+# Copyright 2026 ugv_ps_planner developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+The horizon policy: what each solve plans toward, and which obstacles fill its slots.
+
+A route to the goal around the static obstacles is kept on a grid
+(:mod:`~ugv_ps_planner.planning.route`; recomputed only when the goal or the static map
+changes). When the estimated time to go along it, ``L / v_max + v_max / a_max``, is at most
+``max_free_time``, the NLP has a free final time and the goal as its terminal state (mode
+``goal``). Beyond that it has a fixed ``horizon`` and a time-to-go cost toward a point on the
+route ``v_max * horizon`` ahead (mode ``horizon``), so the solve size never grows with the
+distance. When more obstacles come close to the expected path than a shape has slots, the
+horizon is shortened to end before the first one that would not fit. The slots of each shape
+are filled with the most relevant obstacles of that shape along the expected path.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Dict, Hashable, List, Optional, Sequence, Tuple
+
+import numpy as np
+
+from .config import PlannerConfig
+from .plans import TimedPlan
+from .route import GridRouter, Route
+from ..core.datatypes import FloatArray, Goal
+from ..models.vehicle import VehicleParams, X, Y
+from ..obstacles.base import Obstacle, split_by_family
+from ..obstacles.circle import CircleObstacle
+from ..obstacles.queries import closest_approach, select_relevant
+
+#: Obstacles whose closest approach to the expected path is within this gap (m) must all fit
+#: in the NLP's slots; otherwise the horizon is shortened.
+CROWD_DISTANCE = 1.5
+#: Shortest bounded horizon, s.
+MIN_HORIZON = 2.0
+
+
+class HorizonPolicy:
+    """
+    The horizon policy of one planner (see the module docstring).
+
+    Parameters
+    ----------
+    vehicle : VehicleParams
+        Geometry and limits.
+    router : GridRouter
+        The grid router of the workspace.
+
+    """
+
+    def __init__(self, vehicle: VehicleParams, router: GridRouter) -> None:
+        self.vehicle = vehicle
+        self.router = router
+        self._route: Optional[Route] = None
+        self._route_key: Optional[Hashable] = None
+
+    def forget_route(self) -> None:
+        """Drop the cached route (new settings)."""
+        self._route_key = None
+
+    def route(
+        self, start: FloatArray, goal: Goal, statics: Sequence[Obstacle]
+    ) -> Optional[Route]:
+        """Return the grid route to the goal (recomputed when goal or static map change)."""
+        key = (round(goal.x, 2), round(goal.y, 2), tuple(sorted(o.signature() for o in statics)))
+        if key != self._route_key or self._route is None:
+            self._route = self.router.route(start[:2], (goal.x, goal.y), statics)
+            self._route_key = key
+            return self._route
+        # Same map: re-anchor the cached route at the current start.
+        pts = self._route.points
+        dist = np.hypot(pts[:, 0] - start[X], pts[:, 1] - start[Y])
+        k = int(np.argmin(dist))
+        tail = np.vstack([start[:2], pts[k + 1:] if k + 1 < len(pts) else pts[-1:]])
+        return Route(tail, float(np.hypot(*np.diff(tail, axis=0).T).sum()), self._route.blocked)
+
+    def choose(
+        self,
+        config: PlannerConfig,
+        goal: Goal,
+        x0: FloatArray,
+        predicted: Sequence[Obstacle],
+        route: Optional[Route],
+        expected: "ExpectedPath",
+    ) -> Tuple[str, Optional[float], Optional[Tuple[float, float]]]:
+        """
+        Return ``(mode, horizon, target)``: free final time to the goal, or a bounded horizon.
+
+        Free final time when the time to go along the route is within ``max_free_time`` and
+        the obstacles near the expected path fit the slots; otherwise a horizon of ``horizon``
+        seconds, shortened (to no less than 2 s) to end before the first obstacle of a shape
+        whose slots it would overflow, so every obstacle the plan can reach is in the NLP.
+        """
+        veh = self.vehicle
+        length = route.length if route is not None else math.hypot(goal.x - x0[X], goal.y - x0[Y])
+        time_to_go = length / veh.v_max + veh.v_max / veh.accel_max
+        horizon = None if time_to_go <= config.max_free_time else config.horizon
+        for shape, obstacles, slots in self._families(config, predicted):
+            if len(obstacles) <= slots:
+                continue
+            times, path = expected(min(time_to_go, config.max_free_time))
+            gaps, when = closest_approach(obstacles, times, path, veh.radius)
+            near = np.sort(when[gaps < CROWD_DISTANCE])
+            if near.size > slots:
+                fit = max(0.9 * float(near[slots]), MIN_HORIZON)
+                horizon = min(horizon, fit) if horizon is not None else fit
+        if horizon is None:
+            return "goal", None, None
+        ahead = veh.v_max * horizon
+        target = tuple(route.point_at(ahead)) if route is not None else (goal.x, goal.y)
+        return "horizon", horizon, target
+
+    def select(
+        self,
+        config: PlannerConfig,
+        predicted: Sequence[Obstacle],
+        expected: "ExpectedPath",
+        span: float,
+    ) -> List[Obstacle]:
+        """Return the most relevant obstacles of each shape along the expected path."""
+        chosen: List[Obstacle] = []
+        for _, obstacles, slots in self._families(config, predicted):
+            if len(obstacles) <= slots:
+                chosen.extend(obstacles)
+                continue
+            times, path = expected(span)
+            chosen.extend(select_relevant(obstacles, times, path, slots, self.vehicle.radius))
+        return chosen
+
+    @staticmethod
+    def _families(
+        config: PlannerConfig, predicted: Sequence[Obstacle]
+    ) -> List[Tuple[str, List[Obstacle], int]]:
+        """Group obstacles by shape, with each shape's slot count."""
+        counts: Dict[str, int] = {"circle": config.problem.slots,
+                                  "polygon": config.problem.polygon_slots}
+        return [(name, obs, counts.get(name, 0)) for name, obs in split_by_family(predicted).items()]
+
+    @staticmethod
+    def guess_route(goal: Goal, x0: FloatArray, route: Optional[Route]) -> Optional[FloatArray]:
+        """
+        Return the route polyline for a cold-start guess, when the straight line will not do.
+
+        Bending the straight line around each obstacle is the better guess (fewer IPOPT
+        iterations: its corners are round) unless the route is substantially longer, which
+        means the straight line is walled off.
+        """
+        if route is None or not route.blocked:
+            return None
+        straight = math.hypot(goal.x - x0[X], goal.y - x0[Y])
+        return route.points if route.length > 1.2 * straight else None
+
+
+class ExpectedPath:
+    """
+    Where the vehicle is expected to be over the next ``span`` seconds from ``t_apply``.
+
+    The optimal plan in use where there is one, otherwise the route (or the straight line to
+    the goal) driven at 80 % of top speed.
+    """
+
+    def __init__(
+        self,
+        plan: Optional[TimedPlan],
+        t_apply: float,
+        x0: FloatArray,
+        goal: Goal,
+        route: Optional[Route],
+        v_max: float,
+    ) -> None:
+        self.plan, self.t_apply, self.x0, self.goal = plan, t_apply, x0, goal
+        self.route, self.v_max = route, v_max
+
+    def __call__(self, span: float) -> Tuple[FloatArray, FloatArray]:
+        """Return ``(times from t_apply, positions)``, 60 samples over ``span`` seconds."""
+        times = np.linspace(0.0, max(span, 1.0), 60)
+        if self.plan is not None and self.plan.kind == "optimal":
+            return times, self.plan.states(self.t_apply + times)[:, :2]
+        points = (
+            self.route.points
+            if self.route is not None
+            else np.array([self.x0[:2], [self.goal.x, self.goal.y]])
+        )
+        travelled = Route(points, float(np.hypot(*np.diff(points, axis=0).T).sum()), False)
+        return times, np.array([travelled.point_at(0.8 * self.v_max * t) for t in times])
+
+
+def soften(obstacles: Sequence[Obstacle], x0: FloatArray, need: float) -> List[Obstacle]:
+    """
+    Shrink circles that already reach the start (within ``need``) and let them regrow.
+
+    A hard constraint violated at the first node makes the NLP infeasible; instead the radius
+    starts just clear of the start and grows back to its value within one second. Other shapes
+    are kept as they are.
+    """
+    out: List[Obstacle] = []
+    for ob in obstacles:
+        if isinstance(ob, CircleObstacle):
+            gap = math.hypot(x0[X] - ob.x, x0[Y] - ob.y) - ob.radius - need
+            if gap < 0.02:
+                shrink = 0.02 - gap
+                cap = ob.growth_cap + shrink if math.isfinite(ob.growth_cap) else math.inf
+                ob = CircleObstacle(
+                    ob.x, ob.y, max(ob.radius - shrink, 0.05), ob.vx, ob.vy, ob.growth + shrink,
+                    ob.ident, cap,
+                )
+        out.append(ob)
+    return out

@@ -1,0 +1,78 @@
+# Copyright 2026 ugv_ps_planner developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+Set-up of a receding-horizon planner: its cost bounds, and the NLP it builds.
+
+:func:`check_planner_setup` refuses settings whose memory or build cost would exceed the
+stated bounds (the route grid, the NLP size) with the numbers and what to change.
+:func:`build_optimizer` builds the NLP for a configuration; it touches no planner, so the ROS
+node runs it in a background thread while the current NLP keeps planning.
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+import math
+
+from .config import PlannerConfig
+from .problem import UGVTrajectoryOptimizer
+from .problem_config import check_nlp_size
+from .route import GridRouter
+from ..core.datatypes import Workspace
+from ..models.vehicle import VehicleParams
+
+#: Bound on the route grid of the planner (cells): about 50 MB while it is built.
+MAX_ROUTE_CELLS = 250_000
+
+
+def check_planner_setup(
+    config: PlannerConfig, vehicle: VehicleParams, workspace: Workspace
+) -> None:
+    """
+    Reject settings whose memory or build cost would exceed the stated bounds.
+
+    The route grid must have at most ``MAX_ROUTE_CELLS`` cells over the workspace, and the NLP
+    must stay within :data:`~ugv_ps_planner.planning.problem_config.MAX_NLP_VARIABLES` variables and
+    :data:`~ugv_ps_planner.planning.problem_config.MAX_NLP_CONSTRAINTS` constraints. Raises ``ValueError``
+    with the numbers and what to change.
+    """
+    cells = GridRouter.cell_count(workspace, config.route_resolution)
+    if cells > MAX_ROUTE_CELLS:
+        width = workspace.x_max - workspace.x_min
+        height = workspace.y_max - workspace.y_min
+        finest = math.sqrt(width * height / MAX_ROUTE_CELLS)
+        raise ValueError(
+            f"route_resolution: {config.route_resolution:g} m gives {cells:,} route cells over "
+            f"the {width:g} x {height:g} m workspace, above the bound of {MAX_ROUTE_CELLS:,} "
+            f"(about 50 MB); use route_resolution >= {finest:.2f} or a smaller workspace"
+        )
+    check_nlp_size(config.problem_config())
+
+
+def build_optimizer(vehicle: VehicleParams, config: PlannerConfig) -> UGVTrajectoryOptimizer:
+    """
+    Build the NLP for ``config``, on the base's limits scaled by the control authority.
+
+    Pure: it touches no planner, so it can run in a background thread while the current
+    optimizer keeps planning (:meth:`RecedingHorizonPlanner.reconfigure` then adopts it).
+    """
+    limits = replace(
+        vehicle,
+        accel_max=vehicle.accel_max * config.control_authority,
+        alpha_max=vehicle.alpha_max * config.control_authority,
+    )
+    optimizer = UGVTrajectoryOptimizer(limits, config.problem_config())
+    optimizer.ocp.prepare()
+    return optimizer
