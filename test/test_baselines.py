@@ -29,6 +29,12 @@ from typing import List, Optional, Sequence, Tuple
 import numpy as np
 import pytest
 from ugv_ps_planner.baselines import DWAConfig, DWAPlanner, make, YuanShimConfig, YuanShimPlanner
+from ugv_ps_planner.baselines.base import (
+    BaselinePlanner,
+    brake_command,
+    step_toward_zero,
+    turn_command,
+)
 from ugv_ps_planner.baselines.yuan_shim import (
     bump_coefficients,
     free_term_circles,
@@ -469,3 +475,144 @@ def test_dwa_samples_respect_the_dynamic_window():
     assert samples.shape == (25, 3)
     assert samples[-1, 0] == pytest.approx(planner.config.sim_time)
     assert samples[-1, 1] > 2.0
+
+
+# ----------------------------------------------------------------------------- shared base class
+def test_turn_command_is_proportional_and_capped():
+    k, w_max, a_max = 3.0, 2.0, 5.0
+    # Small errors: proportional (the stopping cap sqrt(2 a |e|) is above k |e| there).
+    assert turn_command(0.05, k, w_max, a_max) == pytest.approx(0.15)
+    assert turn_command(-0.05, k, w_max, a_max) == pytest.approx(-0.15)
+    assert turn_command(0.0, k, w_max, a_max) == 0.0
+    # Large errors: the yaw-rate limit.
+    assert turn_command(3.0, k, w_max, a_max) == w_max
+    assert turn_command(-3.0, k, w_max, a_max) == -w_max
+    # In between, capped so the turn can stop in time: sqrt(2 alpha_max |e|).
+    assert turn_command(0.3, 10.0, w_max, 1.0) == pytest.approx(math.sqrt(0.6))
+    errors = np.linspace(-math.pi, math.pi, 101)
+    rates = np.array([turn_command(e, k, w_max, a_max) for e in errors])
+    assert np.all(np.abs(rates) <= np.minimum(w_max, np.sqrt(2.0 * a_max * np.abs(errors))))
+    assert np.all(np.sign(rates) == np.sign(errors))
+
+
+def test_brake_steps_toward_zero_without_overshoot():
+    period = 0.1
+    dv, dw = VEHICLE.accel_max * period, VEHICLE.alpha_max * period
+    assert brake_command(2.0, -1.0, VEHICLE, period) == (
+        pytest.approx(2.0 - dv),
+        pytest.approx(-1.0 + dw),
+    )
+    assert brake_command(-2.0, 1.0, VEHICLE, period) == (
+        pytest.approx(-2.0 + dv),
+        pytest.approx(1.0 - dw),
+    )
+    # Never past zero, and non-finite inputs become a stop.
+    assert brake_command(0.5 * dv, -0.5 * dw, VEHICLE, period) == (0.0, 0.0)
+    assert brake_command(math.nan, math.inf, VEHICLE, period) == (0.0, 0.0)
+    assert step_toward_zero(1.0, math.inf) == 0.0 and step_toward_zero(-1.0, 0.25) == -0.75
+    v, w = 3.0, -2.5
+    for _ in range(40):
+        nv, nw = brake_command(v, w, VEHICLE, period)
+        assert 0.0 <= nv <= v and w <= nw <= 0.0
+        v, w = nv, nw
+    assert (v, w) == (0.0, 0.0)
+
+
+@pytest.mark.parametrize("name", sorted(PLANNERS))
+def test_baselines_share_the_base_class(name):
+    planner = PLANNERS[name]()
+    assert isinstance(planner, BaselinePlanner)
+    assert isinstance(make(name), BaselinePlanner)
+    for method in ("forget", "forget_all", "observe", "hold", "command", "set_goal"):
+        assert callable(getattr(planner, method))
+
+
+@pytest.mark.parametrize("name", sorted(PLANNERS))
+def test_observe_forget_and_forget_all(name):
+    planner = PLANNERS[name]()
+    planner.set_goal(Goal(20.0, 0.0, 0.0), 0.0)
+    state = StateEstimate(0.0, 0.0, 0.0, 0.0)
+    planner.update(state, [], 0.0)
+    assert planner.stats.reasons == {"goal": 1}
+    # Observations without a state: tracked, and a new track replans at the next update.
+    obs = [
+        ObstacleObservation("a", 8.0, 3.0, 0.5, 0.05),
+        ObstacleObservation("b", 12.0, -3.0, 0.5, 0.05),
+        ObstacleObservation("bad", math.nan, 0.0, 0.5, 0.05),
+    ]
+    assert sorted(planner.observe(obs, 0.05)) == ["a", "b"]
+    assert sorted(planner.tracker.tracks) == ["a", "b"]
+    assert planner.observe(obs[:2], 0.06) == []  # nothing new
+    planner.update(StateEstimate(0.07, 0.0, 0.0, 0.0), [], 0.07)
+    assert planner.stats.reasons.get("new_obstacle") == 1
+    planner.forget("a")
+    assert sorted(planner.tracker.tracks) == ["b"]
+    planner.forget("missing")  # unknown identities are ignored
+    planner.forget_all()
+    assert not planner.tracker.tracks
+
+
+@pytest.mark.parametrize("name", sorted(PLANNERS))
+def test_command_without_state_brakes_from_the_last_command(name):
+    planner = PLANNERS[name]()
+    assert planner.command(None, 0.0) == (0.0, 0.0)  # no goal
+    planner.set_goal(Goal(20.0, 0.0, 0.0), 0.0)
+    assert planner.command(None, 0.0) == (0.0, 0.0)  # no command yet: nothing to brake from
+    state = StateEstimate(0.0, 0.0, 0.0, 0.0, 1.5, 0.0)
+    planner.update(state, [], 0.0)
+    last = planner.command(state, 0.0)
+    assert last[0] > 1.0
+    t, previous = 0.0, last
+    for _ in range(30):
+        t += 0.05
+        v, w = planner.command(None, t)
+        assert math.isfinite(v) and math.isfinite(w)
+        assert (v, w) == pytest.approx(brake_command(*previous, VEHICLE, 0.05), abs=1e-12)
+        assert abs(v) <= abs(previous[0]) and abs(w) <= abs(previous[1])
+        previous = (v, w)
+    assert previous == (0.0, 0.0)
+    assert planner.command(None, math.nan) == (0.0, 0.0)
+    # With a state again, the planner's own law.
+    state = StateEstimate(t, 0.0, 0.0, 0.0, 1.5, 0.0)
+    planner.update(state, [], t)
+    assert planner.command(state, t)[0] > 1.0
+
+
+@pytest.mark.parametrize("name", sorted(PLANNERS))
+def test_hold_brakes_until_a_usable_state_arrives(name):
+    planner = PLANNERS[name]()
+    goal = Goal(20.0, 0.0, 0.0)
+    planner.set_goal(goal, 0.0)
+    state = StateEstimate(0.0, 0.0, 0.0, 0.0, 2.0, 0.0)
+    planner.update(state, [ObstacleObservation("a", 10.0, 4.0, 0.5, 0.0)], 0.0)
+    v0, w0 = planner.command(state, 0.0)
+    assert v0 > 1.5 and planner.plan_samples(0.0) is not None
+    brakes = planner.stats.brakes
+    planner.hold(0.1, "stale_odometry")
+    assert planner.mode == "hold"
+    assert planner.stats.reasons.get("hold_stale_odometry") == 1
+    assert planner.stats.brakes == brakes + 1
+    assert planner.plan_samples(0.1) is None  # the plan is dropped
+    planner.hold(0.15, "stale_odometry")  # a hold under way is kept, not counted again
+    assert planner.stats.reasons.get("hold_stale_odometry") == 1
+    assert planner.stats.brakes == brakes + 1
+    # Braking from the last command, whether or not a (stale) state is passed.
+    v1, w1 = planner.command(None, 0.1)
+    assert (v1, w1) == brake_command(v0, w0, VEHICLE, 0.1)
+    v2, w2 = planner.command(state, 0.2)
+    assert (v2, w2) == brake_command(v1, w1, VEHICLE, 0.1)
+    # Observations still come in while holding.
+    assert planner.observe([ObstacleObservation("b", 6.0, -3.0, 0.5, 0.25)], 0.25) == ["b"]
+    # A usable state ends the hold and replans at once.
+    replans = planner.stats.replans
+    moving = StateEstimate(0.3, 0.4, 0.0, 0.0, v2, w2)
+    planner.update(moving, [], 0.3)
+    assert planner.mode != "hold"
+    assert planner.stats.replans == replans + 1
+    v, w = planner.command(moving, 0.3)
+    assert math.isfinite(v) and math.isfinite(w) and v > 0.0
+    # Holding without a goal stops without counting a brake.
+    planner.clear_goal()
+    planner.hold(0.4, "blind")
+    assert planner.stats.reasons.get("hold_blind") is None
+    assert planner.command(None, 0.5) == (0.0, 0.0)

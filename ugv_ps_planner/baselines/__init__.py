@@ -24,7 +24,9 @@ so the simulator can drive any of them:
 * :class:`DWAPlanner` (``dwa``): a dynamic-window reactive planner after Fox, Burgard & Thrun
   (1997) in the manner of Nav2's DWB controller.
 
-Both estimate obstacle velocities themselves from position-only observations with
+Both derive from :class:`~ugv_ps_planner.baselines.base.BaselinePlanner` (goal bookkeeping, the
+inputs without a state, holds, the brake and the in-place turn) and estimate obstacle velocities
+themselves from position-only observations with
 :class:`ugv_ps_planner.obstacles.ObstacleTracker`. :func:`make` builds either by name, taking the
 settings they share with the PS planner's configuration.
 """
@@ -32,14 +34,24 @@ settings they share with the PS planner's configuration.
 from __future__ import annotations
 
 import dataclasses
-from typing import Any, Optional, Union
+from typing import Any, Optional
 
+from .base import BaselinePlanner
 from .dwa import DWAConfig, DWAPlanner
 from .yuan_shim import YuanShimConfig, YuanShimPlanner
 from ..core.datatypes import Workspace
 from ..models.vehicle import VehicleParams
 
-__all__ = ["DWAConfig", "DWAPlanner", "YuanShimConfig", "YuanShimPlanner", "BASELINES", "make"]
+__all__ = [
+    "BaselinePlanner",
+    "DWAConfig",
+    "DWAPlanner",
+    "YuanShimConfig",
+    "YuanShimPlanner",
+    "BASELINES",
+    "SHARED_FIELDS",
+    "make",
+]
 
 #: Planner name -> (planner class, config class).
 BASELINES = {"yuan_shim": (YuanShimPlanner, YuanShimConfig), "dwa": (DWAPlanner, DWAConfig)}
@@ -56,7 +68,7 @@ def make(
     vehicle: Optional[VehicleParams] = None,
     workspace: Optional[Workspace] = None,
     config: Any = None,
-) -> Union[YuanShimPlanner, DWAPlanner]:
+) -> BaselinePlanner:
     """
     Build the baseline named ``kind`` (``yuan_shim`` or ``dwa``).
 
@@ -75,7 +87,8 @@ def make(
 
     Returns
     -------
-    YuanShimPlanner or DWAPlanner
+    BaselinePlanner
+        A :class:`YuanShimPlanner` or a :class:`DWAPlanner`.
 
     """
     if kind not in BASELINES:

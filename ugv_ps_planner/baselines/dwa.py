@@ -60,7 +60,6 @@ every rollout collides it brakes in place even if a mover is about to hit it.
 
 from __future__ import annotations
 
-import dataclasses
 from dataclasses import dataclass, field
 import math
 import time
@@ -69,13 +68,13 @@ from typing import List, Optional, Sequence, Tuple
 import numpy as np
 from numpy.typing import NDArray
 
+from .base import BaselinePlanner
 from ..core.angles import wrap_angle
-from ..core.datatypes import FloatArray, Goal, ObstacleObservation, StateEstimate, Workspace
+from ..core.datatypes import FloatArray, ObstacleObservation, StateEstimate, Workspace
 from ..core.validation import check_integer, check_number
 from ..models.vehicle import VehicleParams
 from ..obstacles.circle import CircleObstacle
-from ..obstacles.tracking import ObstacleTracker, TrackerConfig
-from ..planning.protocol import PlannerStats
+from ..obstacles.tracking import TrackerConfig
 
 #: Smallest speed (fraction of v_max) the progress critic is scaled by.
 _PROGRESS_FLOOR = 0.25
@@ -293,12 +292,6 @@ def rollout_clearance(
     return np.hypot(dx, dy) - radii[None] - vehicle_radius
 
 
-def turn_command(error: float, gain: float, omega_max: float, alpha_max: float) -> float:
-    """Yaw rate of an in-place turn: proportional, capped so the turn can stop in time."""
-    cap = min(omega_max, math.sqrt(2.0 * alpha_max * abs(error)))
-    return float(np.clip(gain * error, -cap, cap))
-
-
 @dataclass
 class Rollout:
     """The chosen sample: its command, its poses at ``t0 + times`` and its cost."""
@@ -312,7 +305,7 @@ class Rollout:
 
 
 # --------------------------------------------------------------------------- the planner
-class DWAPlanner:
+class DWAPlanner(BaselinePlanner[DWAConfig]):
     """
     Dynamic-window planner implementing ``LocalPlanner``.
 
@@ -327,9 +320,16 @@ class DWAPlanner:
     goal_tolerance, yaw_tolerance : float, optional
         Override the goal tolerances of ``config``.
 
+    Attributes
+    ----------
+    mode : str
+        ``idle``, ``drive``, ``align`` (turning in place at the goal), ``brake``, ``done``, or
+        ``hold`` (braking for faulted inputs).
+
     """
 
     name = "dwa"
+    active_mode = "drive"
 
     def __init__(
         self,
@@ -339,87 +339,28 @@ class DWAPlanner:
         goal_tolerance: Optional[float] = None,
         yaw_tolerance: Optional[float] = None,
     ) -> None:
-        self.vehicle = vehicle or VehicleParams()
-        cfg = config or DWAConfig()
-        overrides = {
-            k: v
-            for k, v in (("goal_tolerance", goal_tolerance), ("yaw_tolerance", yaw_tolerance))
-            if v is not None
-        }
-        self.config = dataclasses.replace(cfg, **overrides) if overrides else cfg
+        super().__init__(
+            vehicle, config or DWAConfig(), workspace, goal_tolerance, yaw_tolerance
+        )
         if not self.vehicle.speed_min <= self.config.min_speed < self.vehicle.v_max:
             raise ValueError(
                 f"min_speed: must be in [{self.vehicle.speed_min}, {self.vehicle.v_max}) for "
                 "this vehicle, "
                 f"got {self.config.min_speed!r}"
             )
-        self.workspace = workspace
-        self.tracker = ObstacleTracker(self.config.tracker)
-        self.stats = PlannerStats()
-        self._goal: Optional[Goal] = None
-        self._pending: Optional[str] = None
         self._last_eval = -math.inf
         self._best: Optional[Rollout] = None
         self._command: Tuple[float, float] = (0.0, 0.0)
-        self._mode = "idle"  # idle | drive | align | brake | done
-        self._reached = False
 
     # ------------------------------------------------------------------ protocol
-    @property
-    def goal_reached(self) -> bool:
-        """Return True once the goal tolerances are met (the planner then commands a stop)."""
-        return self._reached
-
-    @property
-    def mode(self) -> str:
-        """``idle``, ``drive``, ``align`` (turning in place at the goal), ``brake`` or ``done``."""
-        return self._mode
-
-    def set_goal(self, goal: Goal, now: float) -> None:
-        """Set (or change) the goal; the window is re-evaluated at the next call."""
-        for name in ("x", "y", "yaw"):
-            if not math.isfinite(getattr(goal, name)):
-                raise ValueError(f"goal.{name}: must be finite, got {getattr(goal, name)!r}")
-        self._goal = goal
-        self._pending = "goal"
-        self._reached = False
-        self._mode = "drive"
-        self._best = None
-
-    def clear_goal(self) -> None:
-        """Forget the goal: the vehicle stops."""
-        self._goal = None
-        self._pending = None
-        self._reached = False
-        self._mode = "idle"
-        self._best = None
-        self._command = (0.0, 0.0)
-
     def update(
         self, state: StateEstimate, observations: Sequence[ObstacleObservation], now: float
     ) -> None:
         """Track the obstacles; evaluate the window when due."""
-        created = self.tracker.update([o for o in observations if o.is_valid()], now)
-        if created and self._pending is None:
-            self._pending = "new_obstacle"
+        self.observe(observations, now)
         if state.is_finite():
+            self._resume()
             self._step(state, now)
-
-    def command(self, state: StateEstimate, now: float) -> Tuple[float, float]:
-        """Return the ``(v, omega)`` command: the last evaluation's best sample (always finite)."""
-        if self._goal is None or not state.is_finite():
-            return 0.0, 0.0
-        self._step(state, now)
-        if self._reached:
-            return 0.0, 0.0
-        if self._mode == "align":
-            veh = self.vehicle
-            err = float(wrap_angle(self._goal.yaw - state.yaw))
-            return 0.0, turn_command(err, self.config.k_rotate, veh.omega_max, veh.alpha_max)
-        v, w = self._command
-        if not (math.isfinite(v) and math.isfinite(w)):
-            return 0.0, 0.0
-        return v, w
 
     def plan_samples(self, now: float, count: int = 40) -> Optional[FloatArray]:
         """Return the chosen rollout from ``now`` on as rows ``(t, x, y)``, or None."""
@@ -432,6 +373,21 @@ class DWAPlanner:
         x = np.interp(times, abs_t, best.poses[:, 0])
         y = np.interp(times, abs_t, best.poses[:, 1])
         return np.column_stack([times, x, y])
+
+    def _drop_plan(self) -> None:
+        """Forget the chosen rollout and its command."""
+        self._best = None
+        self._command = (0.0, 0.0)
+
+    def _control(self, state: StateEstimate, now: float) -> Tuple[float, float]:
+        """Return the last evaluation's best sample, or the in-place turn at the goal."""
+        self._step(state, now)
+        if self._reached:
+            return 0.0, 0.0
+        if self._mode == "align":
+            assert self._goal is not None
+            return self._turn_in_place(self._goal.yaw, state)
+        return self._command
 
     # ------------------------------------------------------------------ evaluation
     def _step(self, state: StateEstimate, now: float) -> None:
@@ -504,17 +460,10 @@ class DWAPlanner:
             self.stats.fallbacks += 1
             self.stats.brakes += 1
             self._mode, self._best = "brake", None
-            self._command = self._brake_command(state)
+            self._command = self._brake(state)
             return
         self._mode, self._best = "drive", best
         self._command = (best.v, best.omega)
-
-    def _brake_command(self, state: StateEstimate) -> Tuple[float, float]:
-        """``(v, omega)`` stepped toward zero at the full deceleration over one period."""
-        veh, period = self.vehicle, self.config.replan_period
-        v = math.copysign(max(abs(state.v) - veh.accel_max * period, 0.0), state.v)
-        w = math.copysign(max(abs(state.omega) - veh.alpha_max * period, 0.0), state.omega)
-        return v, w
 
     def _search(self, state: StateEstimate, now: float) -> Optional[Rollout]:
         """Score every admissible sample of the window; None when none is admissible."""
