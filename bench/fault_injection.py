@@ -64,14 +64,8 @@ def rss_mib(pid: int) -> float:
 
 def planner_arguments(run: FaultRun, fault: Fault) -> List[str]:
     """``--ros-args`` of planner_node for a fault's scenario and parameters."""
-    vehicle = run.scenario.vehicle
-    values: Dict[str, Any] = {"sensing_range": float(run.scenario.sensing_range)}
-    for name in ("v_max", "omega_max", "accel_max", "alpha_max", "radius"):
-        values[f"vehicle.{name}"] = float(getattr(vehicle, name))
-    values["vehicle.v_min"] = -float(vehicle.v_max)
-    values.update(fault.planner_parameters)
     args = ["--ros-args"]
-    for key, value in values.items():
+    for key, value in fault.node_parameters(run.scenario).items():
         text = str(value).lower() if isinstance(value, bool) else repr(value)
         args += ["-p", f"{key}:={text}"]
     return args

@@ -21,14 +21,24 @@
     display_tracks: 32  # Tracks shown on ~/predicted_obstacles (the nearest; building markers costs the planning thread time). [0, 1024]
     max_markers: 200  # Obstacle markers kept per array (the nearest to the vehicle); the rest are dropped and counted. [1, 4096]
     max_array_markers: 1000  # Obstacle arrays with more markers are refused undecoded (decoding costs the planning thread about 20 us per marker); the vehicle then stops for tracker.timeout. [1, 100000]
-    # --- receding-horizon planner
-    nodes: 20  # Polynomial degree N of each solve. [2, 100]
-    slots: 8  # Obstacle slots of the NLP (the most relevant tracks fill them). [0, 64]
-    check_points: 1  # Clearance check points per node interval (-1: the optimiser's automatic choice). [0, 20]
+    # --- receding-horizon planner and its NLP
+    nodes: 20  # Polynomial degree N of each solve (N + 1 CGL nodes). [2, 100]
     objective: "time_effort"  # Objective of each solve. (time | time_effort | time_effort_clearance)
-    w_effort: 0.1  # Weight of the control effort in the time_effort objectives. [0, 100]
-    w_clearance: 1.0  # Weight of the clearance term of time_effort_clearance. [0, 100]
-    margin: 0.15  # Clearance the plans keep from the predicted circles, m. [0, 2]
+    w_effort: 0.1  # Weight of the control effort |U|^2 (time_effort objectives). [0, 100]
+    w_clearance: 1.0  # Weight of the 1/(d - r) clearance term (time_effort_clearance). [0, 100]
+    slots: 8  # Circle slots of the NLP (the most relevant tracks fill them). [0, 64]
+    polygon_slots: 0  # Convex-polygon slots of the NLP (static structure). [0, 16]
+    check_points: 1  # Clearance check points inside each node interval (-1: automatic, max(3, ceil(64/N) - 1), so a coarse grid cannot jump over an obstacle). [0, 20]
+    margin: 0.15  # Clearance kept at every node and check point, m. [0, 2]
+    verified_clearance: 0.0  # Clearance the dense check guarantees everywhere (against the inflated predictions), m. [0, 1]
+    lateral_accel_limit: false  # Enforce |v omega| <= vehicle.a_lat.
+    limits_between_nodes: true  # Enforce the acceleration limits at the check points too (plans stay trackable; about 1 % slower at N = 20).
+    tf_min: 0.1  # Smallest final time, s. (0, 100]
+    tf_max: 100.0  # Largest final time, s. [0.1, 10000]
+    verify_samples: 25  # Dense verification samples per node interval. [2, 1000]
+    verify_integration: false  # Re-integrate the controls with CVODES and report the position error.
+    tighten_attempts: 3  # Re-solves allowed when the dense check finds a cut corner. [0, 10]
+    tighten_limit: 0.5  # Deepest dense-check deficit fixed by raising the margin (deeper: a jump over an obstacle, and the solve fails), m. [0, 5]
     replan_period: 0.2  # Period of the periodic replans, s. [0.02, 5]
     solve_budget: 0.1  # Wall-time cap of one solve, and the look-ahead of the latency compensation, s. [0.005, 2]
     horizon: 8.0  # Length of the bounded horizon used when the goal is far, s. [1, 60]
@@ -49,9 +59,26 @@
     sensing_range: .inf  # Observations whose circle is farther than this are ignored, m (inf: no limit). (0, inf]
     route_resolution: 0.5  # Cell size of the route grid, m (the grid is bounded: see MAX_ROUTE_CELLS). [0.05, 10]
     control_authority: 0.9  # Fraction of the base's acceleration limits the plans may use (the rest is left to the feedback). [0.1, 1]
-    limits_between_nodes: true  # Enforce the acceleration limits at the check points too, so plans stay trackable.
-    verify_integration: false  # Also re-integrate each plan with CVODES (adds a few ms per solve).
     state_limit_factor: 1.5  # A state estimate faster than this multiple of the vehicle's speed or yaw-rate limit (plus 0.1) is a fault and ignored, like stale odometry. [1, 10]
+    # --- IPOPT (changes rebuild the NLP; solver.ipopt: any further option, YAML mapping)
+    solver.tol: 1.0e-06  # IPOPT convergence tolerance. (0, 1]
+    solver.constr_viol_tol: 1.0e-06  # Absolute constraint-violation tolerance at convergence. (0, 1]
+    solver.acceptable_tol: 0.0001  # Tolerance of IPOPT's 'solved to acceptable level'. (0, 1]
+    solver.max_iter: 500  # Iteration cap of a cold solve. [1, 100000]
+    solver.warm_max_iter: 200  # Iteration cap of a warm-started solve. [1, 100000]
+    solver.max_wall_time: .inf  # Wall-clock cap of one solve, s (inf: none). (0, inf]
+    solver.mu_strategy: "adaptive"  # IPOPT barrier update. (adaptive | monotone)
+    solver.warm_mu_init: 0.0001  # Initial barrier parameter of a warm-started solve. (0, 1]
+    solver.warm_bound_push: 1.0e-06  # IPOPT warm_start_bound_push (how far a warm start is pushed off its bounds). (0, 1]
+    solver.warm_bound_frac: 1.0e-06  # IPOPT warm_start_bound_frac. (0, 0.5]
+    solver.warm_slack_bound_push: 1.0e-06  # IPOPT warm_start_slack_bound_push. (0, 1]
+    solver.warm_slack_bound_frac: 1.0e-06  # IPOPT warm_start_slack_bound_frac. (0, 0.5]
+    solver.warm_mult_bound_push: 1.0e-06  # IPOPT warm_start_mult_bound_push. (0, 1]
+    solver.linear_solver: "mumps"  # IPOPT linear solver (mumps ships with CasADi).
+    solver.mumps_pivot_order: 0  # MUMPS fill-reducing ordering (0 = AMD, the cheapest on these small systems). [0, 7]
+    solver.mumps_scaling: false  # MUMPS scaling (off: 15-25 % faster at N = 20 with 8 slots, same iterates).
+    solver.print_level: 0  # IPOPT verbosity. [0, 12]
+    solver.ipopt: ""  # Any further IPOPT options, merged last (YAML mapping in a ROS parameter).
     # --- obstacle tracker
     tracker.position_noise: 0.05  # Standard deviation of an observed centre, m. [0.001, 5]
     tracker.accel_noise: 0.1  # Standard deviation of the white acceleration that drives a track's velocity, m/s^2. [0.001, 50]

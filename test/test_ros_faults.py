@@ -31,12 +31,7 @@ from ugv_ps_planner.ros.planner_node import PlannerNode
 
 def run_in_process(fault):
     run = FaultRun(fault)
-    overrides = [Parameter("sensing_range", value=float(run.scenario.sensing_range))]
-    overrides += [Parameter(k, value=v) for k, v in fault.planner_parameters.items()]
-    for name in ("v_max", "omega_max", "accel_max", "alpha_max", "radius"):
-        overrides.append(Parameter(f"vehicle.{name}",
-                                   value=float(getattr(run.scenario.vehicle, name))))
-    overrides.append(Parameter("vehicle.v_min", value=-float(run.scenario.vehicle.v_max)))
+    overrides = [Parameter(k, value=v) for k, v in fault.node_parameters(run.scenario).items()]
     with RosHarness() as ros:
         planner = ros.add(PlannerNode(context=ros.context, parameter_overrides=overrides))
         ros.add(run.make_world(ros.context))

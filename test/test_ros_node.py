@@ -210,7 +210,7 @@ def test_malformed_messages_neither_crash_nor_move_the_robot():
         flat = conv.obstacle_marker("x", 2, 3.0, 0.0, 0.5, "odom", stamp)
         flat.scale.x = 0.0
         cube = conv.obstacle_marker("x", 3, 3.0, 0.0, 0.5, "odom", stamp)
-        cube.type = Marker.CUBE
+        cube.type = Marker.ARROW  # not an obstacle shape (a CUBE is a rectangle now)
         foreign = conv.obstacle_marker("x", 4, 3.0, 0.0, 0.5, "map", stamp)
         markers.append(MarkerArray(markers=[nan_marker, flat, cube, foreign]))
         for msg in markers:
@@ -245,8 +245,9 @@ def test_parameters_from_yaml_and_runtime_rejection(tmp_path):
         probe = ros.add(Probe(ros.context))
         ros.start()
         assert node.get_parameter("nodes").value == 16
-        assert node.planner.config.nodes == 16 and node.planner.optimizer.config.nodes == 16
-        assert node.planner.config.margin == 0.2 and node.planner.tracker.config.timeout == 2.0
+        config = node.planner.effective_config()
+        assert config.problem.nodes == 16 and node.planner.optimizer.config.nodes == 16
+        assert config.problem.margin == 0.2 and config.tracker.timeout == 2.0
         descriptor = node.describe_parameter("nodes")
         assert descriptor.integer_range[0].from_value == 2 and "degree" in descriptor.description
         for name, value, reason in [("nodes", 1, "range"), ("replan_period", -1.0, "range"),

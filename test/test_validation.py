@@ -75,7 +75,10 @@ def test_check_integer(value, low, high, message):
         (lambda: TrackerConfig(max_inflation=0.0), r"tracker\.max_inflation: must be in \(0, 10"),
         (lambda: PlannerConfig().updated(nodes=1), r"nodes: must be an integer in \[2, 100\]"),
         (lambda: PlannerConfig().updated(control_authority=0.0), r"control_authority: must be in"),
-        (lambda: PlannerConfig().updated(sensing_range=math.nan), r"sensing_range: must be a number"),
+        (
+            lambda: PlannerConfig().updated(sensing_range=math.nan),
+            r"sensing_range: must be a number",
+        ),
     ],
 )
 def test_settings_classes_use_the_shared_messages(build, message):

@@ -13,27 +13,18 @@
 # limitations under the License.
 
 """
-ROS-free closed-loop simulator: a differential-drive base, moving obstacles, noisy sensing.
+``ugv_ps_sim``: closed-loop simulation of a scenario with a planner, from the command line.
 
-The world (:class:`World`) holds the true obstacles of a scenario: constant-velocity or
-piecewise-linear waypoint tracks, optionally appearing late. The base integrates ``(v, omega)``
-commands through the seed model with the commanded speeds reached at the acceleration limits,
-after an optional command latency. Each control period the planner gets a noisy odometry
-estimate and the noisy positions of the obstacles whose circle lies within the sensing range
-(never their velocities or future waypoints), and returns a command.
+    ugv_ps_sim [SCENARIO.yaml] [--planner ps|yuan_shim|dwa] [--json OUT] [--plot OUT.png]
+               [--animate OUT.gif] [--quiet]
 
-Collisions are checked on the surface distance at every physics step (default 10 ms). A run
-ends when the planner reports the final goal reached, or at the time limit.
-
-    python -m ugv_ps_planner.sim [SCENARIO.yaml] [--planner ps|yuan_shim|dwa]
-                                 [--json OUT] [--plot OUT.png] [--animate OUT.gif]
-
-Metrics (JSON keys): ``reached``, ``collided``, ``collisions`` (contact events),
-``min_clearance`` (m, surface to surface, whole run), ``time_to_goal`` (s, null if not reached),
-``path_length`` (m), ``replans``, ``solve_ms`` {``median``, ``p95``, ``max``},
-``solver_failures``, ``fallbacks``, ``trajectory`` (``t, x, y, yaw, v, omega, v_cmd, omega_cmd,
-clearance``), plus ``scenario``, ``planner``, ``brakes``, ``replan_reasons``, ``sim_time`` and
-``obstacles`` (their true tracks).
+Exit code 0 when the goal is reached without collision, 1 otherwise, 2 on bad input. Metrics
+(JSON keys): ``reached``, ``collided``, ``collisions`` (contact events), ``min_clearance`` (m,
+surface to surface, whole run), ``time_to_goal`` (s, entering the goal tolerances for good;
+null if not reached), ``time_at_rest`` (s, reached at rest), ``path_length`` (m), ``replans``,
+``solve_ms`` {``median``, ``p95``, ``max``}, ``solver_failures``, ``fallbacks``, ``trajectory``
+(``t, x, y, yaw, v, omega, v_cmd, omega_cmd, clearance``), plus ``scenario``, ``planner``,
+``brakes``, ``replan_reasons``, ``sim_time`` and ``obstacles`` (their true tracks).
 """
 
 from __future__ import annotations
@@ -52,7 +43,7 @@ from ..sim.simulate import make_planner, simulate
 def build_parser() -> argparse.ArgumentParser:
     """Build the argument parser."""
     parser = argparse.ArgumentParser(
-        prog="python -m ugv_ps_planner.sim",
+        prog="ugv_ps_sim",
         description="Closed-loop simulation of a scenario with the receding-horizon PS planner "
         "(or a baseline).",
     )

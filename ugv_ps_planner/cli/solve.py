@@ -13,10 +13,10 @@
 # limitations under the License.
 
 """
-Command line: one open-loop solve of a scenario from start to goal.
+``ugv_ps_solve``: one open-loop solve of a scenario from start to goal.
 
-    python -m ugv_ps_planner.solve [SCENARIO.yaml] [--nodes N] [--objective O]
-                                   [--json OUT] [--plot OUT.png]
+    ugv_ps_solve [SCENARIO.yaml] [--nodes N] [--objective O]
+                 [--json OUT] [--plot OUT.png]
 
 Without a scenario it solves the embedded default (the seed's large obstacle with a mover).
 ``--nodes`` is the polynomial degree N (N + 1 CGL points). Exit codes: 0 when the solution is
@@ -80,7 +80,7 @@ def solution_to_dict(
 def build_parser() -> argparse.ArgumentParser:
     """Build the argument parser."""
     parser = argparse.ArgumentParser(
-        prog="python -m ugv_ps_planner.solve",
+        prog="ugv_ps_solve",
         description="Solve one Chebyshev pseudospectral minimum-time trajectory, open loop.",
     )
     parser.add_argument(

@@ -13,19 +13,17 @@
 # limitations under the License.
 
 """
-Types shared by the planners, the simulator, the benchmarks and the ROS node (no ROS here).
+Plain data shared by every layer: state estimates, obstacle observations, goals, workspace.
 
-Every local planner (the PS receding-horizon planner and the baselines) implements
-:class:`LocalPlanner`: it receives time-stamped state estimates, a goal and raw obstacle
-observations (identity, position, radius, time stamp: never velocities), and returns a
-``(v, omega)`` command for any time. States refer to the planning reference point (see
-:mod:`ugv_ps_planner.model`).
+``FloatArray`` is the one array alias of the package. States refer to the planning reference
+point (:mod:`ugv_ps_planner.models.vehicle`). Nothing here imports CasADi or rclpy.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
 import math
+from typing import Optional, Tuple
 
 import numpy as np
 from numpy.typing import NDArray
@@ -59,20 +57,27 @@ class StateEstimate:
 
 @dataclass(frozen=True)
 class ObstacleObservation:
-    """One sighting of a circular obstacle: identity, centre, radius and time stamp."""
+    """
+    One sighting of an obstacle: identity, centre, radius and time stamp.
+
+    A circle is its centre and radius. A static convex polygon also carries its vertices in
+    ``polygon``; its ``x, y, radius`` are then its bounding circle (what the sensing range and
+    the relevance ranking use).
+    """
 
     ident: str
     x: float
     y: float
     radius: float
     stamp: float
+    polygon: Optional[Tuple[Tuple[float, float], ...]] = None
 
     def is_valid(self) -> bool:
-        """Return True when finite, with a positive radius."""
-        return (
-            all(math.isfinite(v) for v in (self.x, self.y, self.radius, self.stamp))
-            and self.radius > 0
-        )
+        """Return True when finite, with a positive radius (and finite vertices)."""
+        finite = all(math.isfinite(v) for v in (self.x, self.y, self.radius, self.stamp))
+        if self.polygon is not None:
+            finite = finite and all(math.isfinite(c) for p in self.polygon for c in p)
+        return finite and self.radius > 0
 
 
 @dataclass(frozen=True)

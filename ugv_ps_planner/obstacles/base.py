@@ -81,7 +81,9 @@ class Obstacle(Protocol):
     def slot_family(self) -> SlotFamily:
         """Return the NLP slot family of this shape."""
 
-    def clearance(self, points: FloatArray, times: FloatArray, inflated: bool = False) -> FloatArray:
+    def clearance(
+        self, points: FloatArray, times: FloatArray, inflated: bool = False
+    ) -> FloatArray:
         """
         Return the signed distance from ``points`` (rows ``x, y`` at ``times``) to the surface.
 

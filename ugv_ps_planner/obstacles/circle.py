@@ -96,7 +96,9 @@ class CircleObstacle:
         """Return the NLP slot family of circles."""
         return CIRCLE_SLOTS
 
-    def clearance(self, points: FloatArray, times: FloatArray, inflated: bool = False) -> FloatArray:
+    def clearance(
+        self, points: FloatArray, times: FloatArray, inflated: bool = False
+    ) -> FloatArray:
         """Distance from ``points`` at ``times`` to the circle's surface (negative inside)."""
         centre = self.position(times)
         radius = self.radius_at(times) if inflated else self.radius

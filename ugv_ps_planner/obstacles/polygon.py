@@ -117,7 +117,7 @@ class PolygonObstacle:
     def rectangle(
         cls, cx: float, cy: float, length: float, width: float, yaw: float = 0.0, ident: str = ""
     ) -> "PolygonObstacle":
-        """A ``length`` x ``width`` rectangle centred at ``(cx, cy)``, rotated by ``yaw``."""
+        """Return a ``length`` x ``width`` rectangle centred at ``(cx, cy)``, rotated by yaw."""
         c, s = math.cos(yaw), math.sin(yaw)
         corners = [(sx * length / 2, sy * width / 2) for sx, sy in ((1, 1), (-1, 1), (-1, -1),
                                                                     (1, -1))]
@@ -138,7 +138,9 @@ class PolygonObstacle:
         """Return the NLP slot family of polygons."""
         return POLYGON_SLOTS
 
-    def clearance(self, points: FloatArray, times: FloatArray, inflated: bool = False) -> FloatArray:
+    def clearance(
+        self, points: FloatArray, times: FloatArray, inflated: bool = False
+    ) -> FloatArray:
         """Signed distance from ``points`` to the polygon (negative inside); static."""
         pts = np.asarray(points, dtype=float)[:, :2]
         outside = shapely.distance(self.shape, shapely.points(pts))

@@ -13,17 +13,13 @@
 # limitations under the License.
 
 """
-Circular obstacles: constant-velocity prediction, tracking, sensing range, relevance.
+The obstacle tracker: observations by identity in, predicted obstacles out.
 
-An obstacle is a circle of ``radius`` whose centre moves as ``(x + vx t, y + vy t)`` from the time
-it was described (``t = 0``). ``growth`` inflates the predicted radius with prediction time to
-cover velocity uncertainty, saturating at ``growth_cap``: ``radius + cap tanh(growth t / cap)``
-(linear, ``radius + growth t``, with an infinite cap). Without the cap a long horizon would see a
-barely-tracked obstacle swell to many metres.
-
-:class:`ObstacleTracker` turns position-only observations into such predictions with one
-constant-velocity Kalman filter per identity; :func:`in_sensing_range` and
-:func:`select_relevant` pick what the optimiser's fixed number of slots should hold.
+:class:`ObstacleTracker` turns position-only circle observations into constant-velocity
+predictions with one Kalman filter per identity (velocities are estimated, never given), with
+a predicted radius that grows with the velocity uncertainty. Stamps are judged against the
+clock, duplicate identities are split, the number of tracks is capped. Static polygons are kept
+as they were seen, by identity, for as long as they keep being seen.
 """
 
 from __future__ import annotations
@@ -34,13 +30,14 @@ from typing import Dict, Iterable, List, Optional, Tuple
 
 import numpy as np
 
+from .base import Obstacle
 from .circle import CircleObstacle
+from .polygon import PolygonObstacle
 from .queries import ObstacleObservationLike
 from ..core.datatypes import FloatArray
 from ..core.settings import setting, validate_settings
 
 
-# ---------------------------------------------------------------------------- tracking
 @dataclass
 class TrackerConfig:
     """Settings of the per-identity constant-velocity Kalman filter (see the field metadata)."""
@@ -223,11 +220,19 @@ class ObstacleTracker:
     def __init__(self, config: Optional[TrackerConfig] = None) -> None:
         self.config = config or TrackerConfig()
         self.tracks: Dict[str, Track] = {}
+        #: Static shapes (polygons) by identity, with the clock time they were last seen.
+        self.shapes: Dict[str, Tuple[Obstacle, float]] = {}
         self.counters = TrackerCounters()
 
     def reset(self) -> None:
-        """Forget every track."""
+        """Forget every track and shape."""
         self.tracks.clear()
+        self.shapes.clear()
+
+    @property
+    def count(self) -> int:
+        """Return how many obstacles are known (tracks and static shapes)."""
+        return len(self.tracks) + len(self.shapes)
 
     def update(
         self,
@@ -244,7 +249,15 @@ class ObstacleTracker:
         created: List[str] = []
         cfg = self.config
         r = cfg.position_noise**2
-        for stamp, ident, ob in self._admit(observations, now):
+        circles = []
+        for ob in observations:
+            if getattr(ob, "polygon", None) is None:
+                circles.append(ob)
+                continue
+            if ob.ident not in self.shapes:
+                created.append(ob.ident)
+            self.shapes[ob.ident] = (PolygonObstacle(ob.polygon, ob.ident), now)
+        for stamp, ident, ob in self._admit(circles, now):
             track = self.tracks.get(ident)
             if track is None:
                 p0 = np.diag([cfg.position_noise**2] * 2 + [cfg.initial_speed_std**2] * 2)
@@ -263,7 +276,7 @@ class ObstacleTracker:
             track.updates += 1
         self.prune(now)
         self._limit(now, origin)
-        return [ident for ident in created if ident in self.tracks]
+        return [ident for ident in created if ident in self.tracks or ident in self.shapes]
 
     def _admit(
         self, observations: Iterable["ObstacleObservationLike"], now: float
@@ -369,6 +382,10 @@ class ObstacleTracker:
         stale = [k for k, t in self.tracks.items() if now - t.last_seen > self.config.timeout]
         for key in stale:
             del self.tracks[key]
+        gone = [k for k, (_, seen) in self.shapes.items() if now - seen > self.config.timeout]
+        for key in gone:
+            del self.shapes[key]
+        stale += gone
         return stale
 
     def remove(self, ident: str) -> None:
@@ -376,12 +393,14 @@ class ObstacleTracker:
         prefix = ident + DUPLICATE_MARK
         for name in [n for n in self.tracks if n == ident or n.startswith(prefix)]:
             del self.tracks[name]
+        self.shapes.pop(ident, None)
 
-    def predict(self, t: float, inflate: bool = True) -> List[CircleObstacle]:
+    def predict(self, t: float, inflate: bool = True) -> List[Obstacle]:
         """
         Every track as a :class:`CircleObstacle` described at time ``t``.
 
-        Tracks classified static come out with zero velocity and no inflation. For the others,
+        Static shapes (polygons) come out as they are. Tracks classified static come out with
+        zero velocity and no inflation. For the others,
         the centre is the filter prediction; with ``inflate`` the radius grows over the
         prediction gap and keeps growing, from ``inflation_sigma`` times the velocity uncertainty,
         saturating at ``max_inflation``.
@@ -409,4 +428,5 @@ class ObstacleTracker:
                 self.config.max_inflation,
             )
             out.append(base.shifted(dt))
+        out.extend(shape for shape, _ in self.shapes.values())
         return out

@@ -88,7 +88,9 @@ class ParameterLayout:
         start = self.block_start(block) + size * i
         return p[start: start + size]
 
-    def pack(self, scalars: Dict[str, float], slots: Dict[str, Sequence[FloatArray]]) -> FloatArray:
+    def pack(
+        self, scalars: Dict[str, float], slots: Dict[str, Sequence[FloatArray]]
+    ) -> FloatArray:
         """
         Build a parameter vector from named scalars and every block's slot vectors.
 

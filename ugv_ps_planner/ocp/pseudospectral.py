@@ -354,7 +354,10 @@ class PseudospectralOCP:
         """Return (creating on first use) the cold or the warm-start IPOPT solver."""
         if warm not in self._solvers:
             self._solvers[warm] = ca.nlpsol(
-                "ps_warm" if warm else "ps_cold", "ipopt", self._nlp, self.options.ipopt_options(warm)
+                "ps_warm" if warm else "ps_cold",
+                "ipopt",
+                self._nlp,
+                self.options.ipopt_options(warm),
             )
         return self._solvers[warm]
 

@@ -145,10 +145,18 @@ class HorizonPolicy:
     def _families(
         config: PlannerConfig, predicted: Sequence[Obstacle]
     ) -> List[Tuple[str, List[Obstacle], int]]:
-        """Group obstacles by shape, with each shape's slot count."""
+        """
+        Group obstacles by shape, with each shape's slot count.
+
+        A shape without slots in the NLP is represented by its bounding circles in the circle
+        slots (conservative), so it is still avoided.
+        """
         counts: Dict[str, int] = {"circle": config.problem.slots,
                                   "polygon": config.problem.polygon_slots}
-        return [(name, obs, counts.get(name, 0)) for name, obs in split_by_family(predicted).items()]
+        groups = split_by_family(predicted)
+        for name in [n for n in groups if n != "circle" and not counts.get(n, 0)]:
+            groups.setdefault("circle", []).extend(o.bounding_circle() for o in groups.pop(name))
+        return [(name, obs, counts.get(name, 0)) for name, obs in groups.items()]
 
     @staticmethod
     def guess_route(goal: Goal, x0: FloatArray, route: Optional[Route]) -> Optional[FloatArray]:

@@ -13,50 +13,19 @@
 # limitations under the License.
 
 """
-Receding-horizon planner: repeated, warm-started PS solves with tracking, fallbacks and safety.
+Plans: timed trajectories the planner follows, their kinds and modes, and its snapshots.
 
-:class:`RecedingHorizonPlanner` is the one planner object that the ROS 2 node, the ROS-free
-simulator and the benchmarks all drive through the :class:`~ugv_ps_planner.interfaces.LocalPlanner`
-protocol. It imports no ROS.
-
-Inputs: time-stamped state estimates of the planning reference point, a goal, and raw obstacle
-observations (identity, centre, radius, stamp). An
-:class:`~ugv_ps_planner.obstacles.ObstacleTracker` estimates obstacle velocities; predictions
-are constant-velocity circles whose radius grows with prediction time by a multiple of the
-velocity uncertainty.
-
-Outputs: the current plan (a timed trajectory, evaluable at any time) and the command ``(v,
-omega)`` for any time: the plan's feed-forward plus a trajectory-tracking feedback term.
-
-**Replanning.** Every ``replan_period``, and at once on events: a new goal, a new obstacle track,
-a prediction under which the current plan would collide, a tracking deviation beyond
-``deviation_threshold``, or the end of the plan. Each solve plans from the state *predicted at
-the moment the plan will be applied* (``now + solve_budget + command_latency``: latency
-compensation), obtained by propagating the latest estimate through the commands the current
-plan will issue until then; obstacles are predicted to the same instant. Each solve is
-warm-started from the previous one shifted in time (primal and dual).
-
-**Horizon policy.** A route to the goal around the static obstacles is kept on a grid
-(:mod:`ugv_ps_planner.route`). When the estimated time to go along it, ``L / v_max + v_max /
-a_max``, is at most ``max_free_time``, the NLP has a free final time and the goal as its terminal
-state: a true minimum-time plan to the goal. Beyond that, the NLP has a fixed horizon of
-``horizon`` seconds, a free terminal state, and a time-to-go cost toward a target point on the
-route ``v_max * horizon`` ahead, so the solve size never grows with the distance. The switch
-between the two modes (either way) is a cold solve.
-
-**Time budget and fallback.** IPOPT runs with a wall-time cap of ``solve_budget``. When a solve
-fails or is rejected by the dense check, the previous plan is kept if it is still collision-free
-under the new prediction; otherwise the vehicle brakes at its deceleration limit, turning (among
-a few candidate yaw rates) the way that keeps the most clearance. Every failure and fallback is
-counted in :class:`~ugv_ps_planner.interfaces.PlannerStats`.
-
-**Goal reached.** Within ``goal_tolerance`` (m) and ``yaw_tolerance`` (rad): the plan is cleared
-and the command is zero until a new goal arrives.
+A :class:`TimedPlan` starts at an absolute time and can be evaluated at any time: a verified
+optimal solution (kind :attr:`PlanKind.OPTIMAL`, mode :attr:`PlanMode.GOAL` or
+:attr:`PlanMode.HORIZON`), a straight stop (:attr:`PlanKind.BRAKE`) or an evasive manoeuvre
+(:attr:`PlanKind.EVADE`). :class:`PlannerSnapshot` is the frozen picture of a planner that other
+threads read. The constants here are the fallback manoeuvres' look-ahead and candidates.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from enum import Enum
 import math
 from typing import Callable, Dict, Optional, Tuple
 
@@ -64,7 +33,7 @@ import numpy as np
 
 from .verification import UGVSolution
 from ..core.datatypes import FloatArray, Goal
-from ..obstacles.circle import CircleObstacle
+from ..obstacles.base import Obstacle
 
 #: A fallback manoeuvre is checked against the predicted obstacles this far ahead, s.
 FALLBACK_LOOKAHEAD = 3.0
@@ -76,6 +45,24 @@ EVADE_SPEEDS = (1.0, 0.5, -0.5)
 
 #: How long an evasive candidate holds its speed and yaw rate before braking, s.
 EVADE_HOLD = 1.5
+
+
+class PlanKind(str, Enum):
+    """What a plan is (a ``str`` enum: it compares equal to its value)."""
+
+    OPTIMAL = "optimal"
+    KEPT = "kept"
+    BRAKE = "brake"
+    EVADE = "evade"
+    NONE = "none"
+
+
+class PlanMode(str, Enum):
+    """How an optimal plan ends: at the goal (free final time) or at a bounded horizon."""
+
+    GOAL = "goal"
+    HORIZON = "horizon"
+    NONE = ""
 
 
 @dataclass
@@ -96,10 +83,14 @@ class TimedPlan:
     mode: str = ""
     clearance: float = math.nan
 
+    def __post_init__(self) -> None:
+        self.kind = PlanKind(self.kind)
+        self.mode = PlanMode(self.mode)
+
     @property
     def is_fallback(self) -> bool:
         """Return True for a stop or an evasion."""
-        return self.kind in ("brake", "evade")
+        return self.kind in (PlanKind.BRAKE, PlanKind.EVADE)
 
     @property
     def t_end(self) -> float:
@@ -124,7 +115,10 @@ class TimedPlan:
 
 def optimal_plan(solution: UGVSolution, t0: float, mode: str) -> TimedPlan:
     """Wrap a verified solution as a plan starting at ``t0``."""
-    return TimedPlan(t0, "optimal", solution.tf, lambda rel: solution.state(rel), solution, mode)
+    return TimedPlan(
+        t0, PlanKind.OPTIMAL, solution.tf, lambda rel: solution.state(rel), solution,
+        PlanMode(mode),
+    )
 
 
 @dataclass(frozen=True)
@@ -158,6 +152,10 @@ class PlannerSnapshot:
         ``iterations``, ``solver_status``, ``last_usable``).
     tracks : int
         Number of tracks.
+    state_t : float
+        Stamp of the state estimate the plan was computed from.
+    kept : bool
+        The last replan failed and the optimal plan in use was kept (still safe).
 
     """
 
@@ -165,14 +163,35 @@ class PlannerSnapshot:
     goal: Optional[Goal] = None
     reached: bool = False
     plan: Optional[TimedPlan] = None
-    obstacles: Tuple[CircleObstacle, ...] = ()
+    obstacles: Tuple[Obstacle, ...] = ()
     min_predicted_clearance: float = math.nan
     tracker: Dict[str, int] = field(default_factory=dict)
     rejected_states: Dict[str, int] = field(default_factory=dict)
     stats: Dict[str, object] = field(default_factory=dict)
     tracks: int = 0
+    state_t: float = math.nan
+    kept: bool = False
 
     @property
-    def static_obstacles(self) -> Tuple[CircleObstacle, ...]:
+    def plan_kind(self) -> PlanKind:
+        """
+        Return what the vehicle follows.
+
+        Optimal, kept (an optimal plan kept after a failed solve), brake, evade, or none
+        (standing still).
+        """
+        if self.plan is None:
+            return PlanKind.NONE
+        if self.kept and self.plan.kind == PlanKind.OPTIMAL:
+            return PlanKind.KEPT
+        return PlanKind(self.plan.kind)
+
+    @property
+    def plan_mode(self) -> PlanMode:
+        """How the optimal plan in use ends (goal or horizon), or none."""
+        return PlanMode.NONE if self.plan is None else PlanMode(self.plan.mode)
+
+    @property
+    def static_obstacles(self) -> Tuple[Obstacle, ...]:
         """Return the obstacles that do not move."""
         return tuple(o for o in self.obstacles if not o.moving)

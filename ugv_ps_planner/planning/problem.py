@@ -121,7 +121,7 @@ class UGVTrajectoryOptimizer:
     # ------------------------------------------------------------------ NLP definition
     @property
     def families(self) -> Tuple[Tuple[SlotFamily, int], ...]:
-        """The obstacle slot families of the NLP and their slot counts (circles first)."""
+        """Return the obstacle slot families of the NLP and their slot counts (circles first)."""
         return ((CIRCLE_SLOTS, self.config.slots), (POLYGON_SLOTS, self.config.polygon_slots))
 
     def _definition(self) -> OCPDefinition:

@@ -13,23 +13,26 @@
 # limitations under the License.
 
 """
-Types shared by the planners, the simulator, the benchmarks and the ROS node (no ROS here).
+What every local planner offers: the protocol the simulator, the benchmarks and the node use.
 
 Every local planner (the PS receding-horizon planner and the baselines) implements
 :class:`LocalPlanner`: it receives time-stamped state estimates, a goal and raw obstacle
-observations (identity, position, radius, time stamp: never velocities), and returns a
-``(v, omega)`` command for any time. States refer to the planning reference point (see
-:mod:`ugv_ps_planner.model`).
+observations (identity, position, shape, time stamp: never velocities), and returns a
+``(v, omega)`` command for any time. What it is doing (the plan, its kind and mode, the tracked
+obstacles, the statistics) is read from its frozen :class:`~ugv_ps_planner.planning.plans.
+PlannerSnapshot`, so a reader in another thread never touches its internals.
+:class:`PlannerStats` are the counters every planner keeps.
 """
 
 from __future__ import annotations
 
 from collections import deque
 from dataclasses import dataclass, field
-from typing import Deque, Dict, Optional, Protocol, Sequence, Tuple
+from typing import Any, Deque, Dict, Optional, Protocol, Sequence, Tuple
 
 import numpy as np
 
+from .plans import PlannerSnapshot
 from ..core.datatypes import FloatArray, Goal, ObstacleObservation, StateEstimate
 
 #: Replan timings kept for the statistics (the most recent ones).
@@ -116,10 +119,14 @@ class PlannerStats:
 
 
 class LocalPlanner(Protocol):
-    """What the simulator, the benchmarks and the node need from a planner."""
+    """What the simulator, the benchmarks and the ROS node need from a planner."""
 
     name: str
     stats: PlannerStats
+
+    @property
+    def snapshot(self) -> PlannerSnapshot:
+        """Return the frozen picture of the last update (plan, kind, mode, obstacles, stats)."""
 
     def set_goal(self, goal: Goal, now: float) -> None:
         """Set (or change) the goal."""
@@ -132,12 +139,40 @@ class LocalPlanner(Protocol):
     ) -> None:
         """Ingest a state estimate and the observations since the last call; replan if due."""
 
-    def command(self, state: StateEstimate, now: float) -> Tuple[float, float]:
-        """Return the ``(v, omega)`` command at time ``now`` (always finite)."""
+    def observe(self, observations: Sequence[ObstacleObservation], now: float) -> Any:
+        """Ingest observations without a state estimate (e.g. while odometry is stale)."""
+
+    def forget(self, ident: str) -> None:
+        """Forget one obstacle (a DELETE marker)."""
+
+    def forget_all(self) -> None:
+        """Forget every obstacle (a DELETEALL marker)."""
+
+    def hold(self, now: float, reason: str) -> None:
+        """Stop safely because an input is faulted (stale odometry, refused obstacles)."""
+
+    def command(self, state: Optional[StateEstimate], now: float) -> Tuple[float, float]:
+        """Return the ``(v, omega)`` command at ``now`` (always finite; no state: feed-forward)."""
 
     @property
     def goal_reached(self) -> bool:
-        """Return True once the goal tolerances are met (the planner then commands a stop)."""
+        """Return True once the goal is reached (within the tolerances, at rest)."""
 
     def plan_samples(self, now: float, count: int = 40) -> Optional[FloatArray]:
-        """Return the current plan from ``now`` on, as rows ``(t, x, y)``, or None."""
+        """Return the plan from ``now`` on, as rows ``(t, x, y, yaw, v, omega)``, or None."""
+
+
+class ReconfigurablePlanner(LocalPlanner, Protocol):
+    """A planner whose settings change at runtime, with its NLP prepared off its thread."""
+
+    def needs_rebuild(self, config: Any) -> bool:
+        """Whether applying ``config`` needs :meth:`prepare` first (a new NLP)."""
+
+    def prepare(self, config: Any) -> Any:
+        """Build what ``config`` needs (pure: safe in another thread while this one plans)."""
+
+    def reconfigure(self, config: Any, prepared: Any = None) -> None:
+        """Apply ``config`` (with what :meth:`prepare` built, if it needed it)."""
+
+    def effective_config(self) -> Any:
+        """Return the settings in use, read from the parts that use them."""

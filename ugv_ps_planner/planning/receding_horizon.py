@@ -56,6 +56,7 @@ and the command is zero until a new goal arrives.
 
 from __future__ import annotations
 
+from dataclasses import replace
 import math
 import threading
 import time
@@ -63,14 +64,14 @@ from typing import Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 
-from .horizon import ExpectedPath, HorizonPolicy, soften
-from .setup import build_optimizer, check_planner_setup
 from .config import PlannerConfig
 from .fallback import brake_plan
+from .horizon import ExpectedPath, HorizonPolicy, soften
 from .plans import FALLBACK_LOOKAHEAD, optimal_plan, PlannerSnapshot, TimedPlan
 from .problem import UGVTrajectoryOptimizer
 from .protocol import PlannerStats
 from .route import GridRouter, Route
+from .setup import build_optimizer, check_planner_setup
 from .tracking_law import kanayama, offset_point, TrackingGains
 from .verification import UGVSolution
 from ..core.angles import unwrap_near, wrap_angle
@@ -162,6 +163,7 @@ class RecedingHorizonPlanner:
         self._goal_changed = False
         self._reached = False
         self._last_command = (0.0, 0.0)
+        self._kept = False
         self._predicted: Tuple[float, List[CircleObstacle]] = (math.nan, [])
         self.rejected_states: Dict[str, int] = {}
         self.snapshot = PlannerSnapshot()
@@ -177,19 +179,37 @@ class RecedingHorizonPlanner:
 
     # ------------------------------------------------------------------ inputs
     def needs_rebuild(self, config: PlannerConfig) -> bool:
-        """Whether applying ``config`` needs a new NLP (see :func:`build_optimizer`)."""
+        """Whether applying ``config`` needs a new NLP (see :meth:`prepare`)."""
         return config.rebuild_key() != self.config.rebuild_key()
 
+    def prepare(self, config: PlannerConfig) -> UGVTrajectoryOptimizer:
+        """Build the NLP ``config`` needs; pure, so it can run in another thread."""
+        config.validate()
+        check_planner_setup(config, self.vehicle, self.workspace)
+        return build_optimizer(self.vehicle, config)
+
+    def effective_config(self) -> PlannerConfig:
+        """Return the settings in use: the NLP's from the optimizer, the tracker's from it."""
+        return replace(self.config, problem=self.optimizer.config, tracker=self.tracker.config)
+
+    def reset(self) -> None:
+        """Forget the goal, the plans and every obstacle (a restart)."""
+        self.clear_goal()
+        self.tracker.reset()
+        self.state = None
+        self._take_snapshot(self.snapshot.t)
+
     def reconfigure(
-        self, config: PlannerConfig, optimizer: Optional[UGVTrajectoryOptimizer] = None
+        self, config: PlannerConfig, prepared: Optional[UGVTrajectoryOptimizer] = None
     ) -> None:
         """
         Apply new settings; every field takes effect.
 
         A change of a ``rebuild`` field needs a new NLP: pass one built beforehand with
-        :func:`build_optimizer` (the ROS node builds it in a background thread while this
-        planner keeps planning), or it is built here.
+        :meth:`prepare` (the ROS node builds it in a background thread while this planner keeps
+        planning), or it is built here.
         """
+        optimizer = prepared
         config.validate()
         check_planner_setup(config, self.vehicle, self.workspace)
         rebuild = self.needs_rebuild(config)
@@ -383,6 +403,7 @@ class RecedingHorizonPlanner:
 
     def _set_plans(self, plan: Optional[TimedPlan], pending: Optional[TimedPlan]) -> None:
         """Replace the active and the pending plan together (see :meth:`_activate_pending`)."""
+        self._kept = False
         with self._swap:
             self.plan = plan
             self.pending = pending
@@ -421,7 +442,9 @@ class RecedingHorizonPlanner:
             self.tracker.counters.as_dict(),
             dict(self.rejected_states),
             stats,
-            len(self.tracker.tracks),
+            self.tracker.count,
+            self.state.t if self.state is not None else math.nan,
+            self._kept,
         )
 
     def _at_goal(self, state: StateEstimate, scale: float = 1.0) -> bool:
@@ -482,7 +505,12 @@ class RecedingHorizonPlanner:
         if clearance >= self.config.problem.margin:
             return
         plan = brake_plan(
-            x, now, self.vehicle, obstacles, margin=self.config.problem.margin, workspace=self.workspace
+            x,
+            now,
+            self.vehicle,
+            obstacles,
+            margin=self.config.problem.margin,
+            workspace=self.workspace,
         )
         if plan.kind == "evade":
             self.stats.count_reason("parked_threat")
@@ -561,7 +589,7 @@ class RecedingHorizonPlanner:
         The plan is sampled at about 10 points per second of its remaining duration.
         """
         if obstacles is None:
-            if not self.tracker.tracks:
+            if not self.tracker.count:
                 return math.inf
             obstacles = self._predict_now(now)
         if not obstacles:
@@ -670,6 +698,7 @@ class RecedingHorizonPlanner:
             with self._swap:
                 self.pending = attempt
             self.last_solution = attempt
+            self._kept = False
         else:
             self.stats.count_failure(status)
             # The next solve starts cold. Continuing from an iterate stopped by the time budget
@@ -726,6 +755,7 @@ class RecedingHorizonPlanner:
             hit = self._first_collision(current, now)
             stop_time = abs(self.state.v) / self.vehicle.accel_max
             if hit - now > stop_time + BRAKE_RESERVE:
+                self._kept = True
                 return
         x_now = self._predict_start(now) if self.state.t < now else self.state.vector()
         plan = brake_plan(

@@ -13,15 +13,15 @@
 # limitations under the License.
 
 """
-Grid routes around static obstacles: a cost-to-go field and a shortest polyline to the goal.
+Grid routes around static obstacles of any shape: a cost-to-go field and a shortest polyline.
 
 The receding-horizon planner needs two things the local NLP cannot give it: a homotopy class to
 start a cold solve in (a straight line through a cluttered field or along a corridor is a poor
 guess), and a cost-to-go for a bounded horizon that does not lure the vehicle into a dead end
 behind an obstacle. Both come from a Dijkstra distance field on an 8-connected occupancy grid
-of the static obstacles inflated by the vehicle radius and a margin (the idea of Choi's route
-corridors). The route is the steepest descent of that field, shortened by line-of-sight
-string pulling.
+of the static obstacles (each rasterised by its own shape), grown by the vehicle radius and a
+margin (the idea of Choi's route corridors). The route is the steepest descent of that field,
+shortened by line-of-sight string pulling.
 """
 
 from __future__ import annotations
@@ -36,6 +36,7 @@ from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import dijkstra
 
 from ..core.datatypes import FloatArray, Workspace
+from ..obstacles.base import Obstacle
 from ..obstacles.circle import CircleObstacle
 
 
@@ -62,22 +63,30 @@ class Route:
 
 
 def segment_clear(
-    p: FloatArray, q: FloatArray, obstacles: Sequence[CircleObstacle], clearance: float
+    p: FloatArray, q: FloatArray, obstacles: Sequence[Obstacle], clearance: float
 ) -> bool:
-    """Return True when the segment ``p -> q`` keeps ``clearance`` from every circle."""
+    """Return True when the segment ``p -> q`` keeps ``clearance`` from every obstacle."""
     if not obstacles:
         return True
-    centres = np.array([[o.x, o.y] for o in obstacles])
-    radii = np.array([o.radius for o in obstacles]) + clearance
-    d = q - p
-    length2 = float(d @ d)
-    s = (
-        np.clip(((centres - p) @ d) / length2, 0.0, 1.0)
-        if length2 > 0
-        else np.zeros(len(obstacles))
+    circles = [o for o in obstacles if isinstance(o, CircleObstacle)]
+    if circles:
+        centres = np.array([[o.x, o.y] for o in circles])
+        radii = np.array([o.radius for o in circles]) + clearance
+        d = q - p
+        length2 = float(d @ d)
+        s = (
+            np.clip(((centres - p) @ d) / length2, 0.0, 1.0)
+            if length2 > 0
+            else np.zeros(len(circles))
+        )
+        closest = p[None, :] + s[:, None] * d[None, :]
+        if not np.all(np.hypot(*(centres - closest).T) >= radii):
+            return False
+    return all(
+        o.segment_distance(p, q) >= clearance
+        for o in obstacles
+        if not isinstance(o, CircleObstacle)
     )
-    closest = p[None, :] + s[:, None] * d[None, :]
-    return bool(np.all(np.hypot(*(centres - closest).T) >= radii))
 
 
 class GridRouter:
@@ -126,11 +135,11 @@ class GridRouter:
         j = int(round((point[1] - self.workspace.y_min) / self.resolution))
         return min(max(i, 0), self.nx - 1), min(max(j, 0), self.ny - 1)
 
-    def occupancy(self, obstacles: Sequence[CircleObstacle]) -> NDArray[np.bool_]:
-        """Boolean grid: True where a cell centre is within an inflated circle."""
+    def occupancy(self, obstacles: Sequence[Obstacle]) -> NDArray[np.bool_]:
+        """Boolean grid: True where a cell centre is inside an obstacle grown by the clearance."""
         occ = np.zeros((self.nx, self.ny), dtype=bool)
         for ob in obstacles:
-            occ |= np.hypot(self._gx - ob.x, self._gy - ob.y) < ob.radius + self.clearance
+            occ |= ob.occupancy(self._gx, self._gy, self.clearance)
         return occ
 
     def distance_field(self, goal: Sequence[float], occupied: NDArray[np.bool_]) -> FloatArray:
@@ -159,7 +168,7 @@ class GridRouter:
         return dist.reshape(self.nx, self.ny)
 
     def route(
-        self, start: Sequence[float], goal: Sequence[float], obstacles: Sequence[CircleObstacle]
+        self, start: Sequence[float], goal: Sequence[float], obstacles: Sequence[Obstacle]
     ) -> Optional[Route]:
         """
         Shortest polyline from ``start`` to ``goal`` around ``obstacles`` (None if blocked).
@@ -206,7 +215,7 @@ class GridRouter:
         pulled = self._string_pull(pts, statics)
         return Route(pulled, float(np.hypot(*np.diff(pulled, axis=0).T).sum()), blocked=True)
 
-    def _string_pull(self, pts: FloatArray, obstacles: Sequence[CircleObstacle]) -> FloatArray:
+    def _string_pull(self, pts: FloatArray, obstacles: Sequence[Obstacle]) -> FloatArray:
         """Drop intermediate points while the shortcut stays clear."""
         out = [pts[0]]
         i = 0

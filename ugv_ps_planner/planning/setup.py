@@ -44,9 +44,9 @@ def check_planner_setup(
     Reject settings whose memory or build cost would exceed the stated bounds.
 
     The route grid must have at most ``MAX_ROUTE_CELLS`` cells over the workspace, and the NLP
-    must stay within :data:`~ugv_ps_planner.planning.problem_config.MAX_NLP_VARIABLES` variables and
-    :data:`~ugv_ps_planner.planning.problem_config.MAX_NLP_CONSTRAINTS` constraints. Raises ``ValueError``
-    with the numbers and what to change.
+    must stay within the bounds of :mod:`~ugv_ps_planner.planning.problem_config`
+    (``MAX_NLP_VARIABLES`` variables, ``MAX_NLP_CONSTRAINTS`` constraints). Raises
+    ``ValueError`` with the numbers and what to change.
     """
     cells = GridRouter.cell_count(workspace, config.route_resolution)
     if cells > MAX_ROUTE_CELLS:

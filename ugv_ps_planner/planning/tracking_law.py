@@ -82,8 +82,10 @@ def kanayama(
     e_yaw = float(wrap_angle(yaw_ref - state.yaw))
     v = v_ref * math.cos(e_yaw) + gains.k_along * e_along
     # A fixed natural frequency (infinite gain) holds at rest too (inf * 0 would be NaN).
-    w_n = gains.bandwidth if math.isinf(gains.gain) else min(gains.gain * abs(v_ref),
-                                                            gains.bandwidth)
+    if math.isinf(gains.gain):
+        w_n = gains.bandwidth
+    else:
+        w_n = min(gains.gain * abs(v_ref), gains.bandwidth)
     if abs(v_ref) > 1e-3 or gains.speed_floor > 1e-3:
         lateral = w_n * w_n / max(abs(v_ref), gains.speed_floor) * (1.0 if v_ref >= 0 else -1.0)
     else:

@@ -38,14 +38,16 @@ from typing import Iterable, List, Optional, Sequence, Tuple
 
 from builtin_interfaces.msg import Duration, Time
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
-from geometry_msgs.msg import PoseStamped, Quaternion, Twist, TwistStamped
+from geometry_msgs.msg import Point, PoseStamped, Quaternion, Twist, TwistStamped
 from nav_msgs.msg import Odometry, Path
 import numpy as np
 from visualization_msgs.msg import Marker, MarkerArray
 
 from ..core.angles import axle_to_reference, reference_to_axle
 from ..core.datatypes import Goal, ObstacleObservation, StateEstimate
+from ..obstacles.base import Obstacle
 from ..obstacles.circle import CircleObstacle
+from ..obstacles.polygon import PolygonObstacle
 
 
 class MessageError(ValueError):
@@ -91,6 +93,8 @@ def quaternion_from_yaw(yaw: float) -> Quaternion:
     return Quaternion(x=0.0, y=0.0, z=math.sin(yaw / 2.0), w=math.cos(yaw / 2.0))
 
 
+#: Most points of a LINE_STRIP outline.
+MAX_OUTLINE_POINTS = 64
 #: Largest plausible coordinate (m) and speed (m/s or rad/s). Finite but absurd values (1e300)
 #: would overflow the optimiser's arithmetic, so they are rejected like NaN.
 MAX_COORDINATE = 1.0e6
@@ -149,10 +153,14 @@ def markers_to_observations(
     """
     Parse a MarkerArray of obstacles.
 
-    Each CYLINDER or SPHERE marker with action ADD/MODIFY is one circle: its position, radius
-    ``scale.x / 2``, identity ``"ns/id"``. DELETE removes one identity, DELETEALL all of them.
-    Returns ``(observations with their lifetime in s (0 = forever), deleted identities,
-    delete_all, reasons for the markers that were dropped)``; a bad marker is dropped alone.
+    Each marker with action ADD/MODIFY is one obstacle with identity ``"ns/id"``: a CYLINDER or
+    SPHERE is a circle (its position, radius ``scale.x / 2``); a LINE_STRIP is the closed
+    outline of a static convex polygon (its points, placed by the marker pose); a CUBE is a
+    static rectangle ``scale.x`` x ``scale.y`` at the marker pose, rotated by its yaw. DELETE
+    removes one identity, DELETEALL all of them. Returns ``(observations with their lifetime in
+    s (0 = forever), deleted identities, delete_all, reasons for the markers that were
+    dropped)``; a bad marker is dropped alone. It reads rclpy messages and rosbags-decoded ones
+    alike (the same field names).
     """
     observations: List[Tuple[ObstacleObservation, float]] = []
     deleted: List[str] = []
@@ -171,29 +179,56 @@ def markers_to_observations(
                 continue
             if marker.action != Marker.ADD:
                 raise MessageError(f"unknown action {marker.action}")
-            if marker.type not in (Marker.CYLINDER, Marker.SPHERE):
-                raise MessageError(f"type {marker.type} is not a CYLINDER or SPHERE")
+            if marker.type not in MARKER_SHAPES:
+                raise MessageError(
+                    f"type {marker.type} is not a CYLINDER, SPHERE, CUBE or LINE_STRIP"
+                )
             check_frame(marker.header.frame_id, planning_frame, f"marker {ident}")
-            p = marker.pose.position
-            _finite(f"marker {ident}", p.x, p.y, marker.scale.x)
-            radius = 0.5 * float(marker.scale.x)
-            if radius <= 0.0:
-                raise MessageError(f"marker {ident} has radius {radius} <= 0")
             stamp = stamp_to_seconds(marker.header.stamp)
             lifetime = duration_to_seconds(marker.lifetime)
             if not math.isfinite(lifetime) or lifetime < 0:
                 raise MessageError(f"marker {ident} has a bad lifetime")
-            observations.append(
-                (
-                    ObstacleObservation(
-                        ident, float(p.x), float(p.y), radius, stamp if stamp > 0 else now
-                    ),
-                    lifetime,
-                )
-            )
+            stamp = stamp if stamp > 0 else now
+            observations.append((_marker_obstacle(marker, ident, stamp), lifetime))
         except MessageError as exc:
             rejected.append(str(exc))
     return observations, deleted, delete_all, rejected
+
+
+#: The marker types that describe an obstacle.
+MARKER_SHAPES = (Marker.CYLINDER, Marker.SPHERE, Marker.CUBE, Marker.LINE_STRIP)
+
+
+def _marker_obstacle(marker: Marker, ident: str, stamp: float) -> ObstacleObservation:
+    """One obstacle observation from a marker of one of :data:`MARKER_SHAPES`."""
+    p = marker.pose.position
+    _finite(f"marker {ident}", p.x, p.y, marker.scale.x)
+    if marker.type in (Marker.CYLINDER, Marker.SPHERE):
+        radius = 0.5 * float(marker.scale.x)
+        if radius <= 0.0:
+            raise MessageError(f"marker {ident} has radius {radius} <= 0")
+        return ObstacleObservation(ident, float(p.x), float(p.y), radius, stamp)
+    yaw = yaw_from_quaternion(marker.pose.orientation)
+    if marker.type == Marker.CUBE:
+        _finite(f"marker {ident}", marker.scale.y)
+        if marker.scale.x <= 0.0 or marker.scale.y <= 0.0:
+            raise MessageError(f"marker {ident} has a non-positive size")
+        shape = PolygonObstacle.rectangle(
+            float(p.x), float(p.y), float(marker.scale.x), float(marker.scale.y), yaw, ident
+        )
+    else:
+        if len(marker.points) > MAX_OUTLINE_POINTS:
+            raise MessageError(f"marker {ident} has more than {MAX_OUTLINE_POINTS} points")
+        c, s = math.cos(yaw), math.sin(yaw)
+        local = [(float(q.x), float(q.y)) for q in marker.points]
+        _finite(f"marker {ident}", *(v for q in local for v in q))
+        points = [(p.x + c * x - s * y, p.y + s * x + c * y) for x, y in local]
+        try:
+            shape = PolygonObstacle(tuple(points), ident)
+        except ValueError as exc:
+            raise MessageError(f"marker {ident}: {exc}") from None
+    circle = shape.bounding_circle()
+    return ObstacleObservation(ident, circle.x, circle.y, circle.radius, stamp, shape.vertices)
 
 
 def path_message(samples: Optional[np.ndarray], frame: str, offset_d: float, stamp: Time) -> Path:
@@ -240,12 +275,13 @@ def twist_message(v: float, omega: float, stamped: bool, frame: str, stamp: Time
 
 
 def obstacle_markers(
-    obstacles: Sequence[CircleObstacle], frame: str, stamp: Time, horizon: float, steps: int = 5
+    obstacles: Sequence[Obstacle], frame: str, stamp: Time, horizon: float, steps: int = 5
 ) -> MarkerArray:
     """
     Tracked obstacles now (solid) and predicted over ``horizon`` (fading), plus velocity arrows.
 
-    Starts with a DELETEALL in the node's namespace so vanished tracks disappear in RViz.
+    Circles are CYLINDERs; other shapes are their closed outline as a LINE_STRIP. Starts with
+    a DELETEALL in the node's namespace so vanished tracks disappear in RViz.
     """
     out = MarkerArray()
     clear = Marker()
@@ -253,6 +289,9 @@ def obstacle_markers(
     clear.header.frame_id = frame
     out.markers.append(clear)
     for i, ob in enumerate(obstacles):
+        if not isinstance(ob, CircleObstacle):
+            out.markers.append(outline_marker(ob, "predicted", i * (steps + 2), frame, stamp))
+            continue
         for k in range(steps + 1 if ob.moving else 1):  # a static obstacle needs one
             t = horizon * k / steps
             centre = ob.position(t)[0]
@@ -286,6 +325,26 @@ def obstacle_markers(
             arrow.color.r, arrow.color.a = 1.0, 1.0
             out.markers.append(arrow)
     return out
+
+
+def outline_marker(ob: Obstacle, ns: str, ident: int, frame: str, stamp: Time,
+                   lifetime: float = 0.0) -> Marker:
+    """Return a LINE_STRIP marker of an obstacle's closed outline (polygons are sent so)."""
+    m = Marker()
+    m.header.frame_id = frame
+    m.header.stamp = stamp
+    m.ns = ns
+    m.id = ident
+    m.type = Marker.LINE_STRIP
+    m.action = Marker.ADD
+    m.pose.orientation.w = 1.0
+    m.scale.x = 0.05
+    m.color.r = m.color.g = m.color.b = 0.4
+    m.color.a = 1.0
+    m.points = [Point(x=float(x), y=float(y), z=0.0) for x, y in ob.outline()]
+    sec = int(lifetime)
+    m.lifetime = Duration(sec=sec, nanosec=int((lifetime - sec) * 1e9))
+    return m
 
 
 def diagnostics_message(

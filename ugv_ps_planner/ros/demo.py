@@ -15,8 +15,7 @@
 """
 The main job: planner_node and sim_node closing the loop over DDS on a seed scenario.
 
-    python -m ugv_ps_planner.demo [SCENARIO.yaml] [--json OUT.json] [--plot OUT.png]
-        [--wall-limit S]
+    ugv_ps_demo [SCENARIO.yaml] [--json OUT.json] [--plot OUT.png] [--wall-limit S]
 
 planner_node runs in this process under a single-threaded executor and sim_node in a second
 process (so the simulator's 100 Hz loop does not compete with the planner for the GIL), both
@@ -57,35 +56,10 @@ def planner_overrides(scenario) -> List:
     """ROS parameter overrides from a scenario's planner block, vehicle and bounds."""
     from rclpy.parameter import Parameter
 
-    from .parameters import parameter_specs
+    from .parameters import parameter_values
 
-    config = scenario.planner_config()
-    values = {}
-    for spec in parameter_specs():
-        if spec.group == "planner":
-            value = getattr(config, spec.field)
-        elif spec.group == "tracker":
-            value = getattr(config.tracker, spec.field)
-        elif spec.group == "vehicle":
-            value = getattr(scenario.vehicle, spec.field)
-            if spec.field == "v_min":
-                value = scenario.vehicle.speed_min
-            if spec.field == "a_lat":
-                value = value or 0.0
-        elif spec.group == "bounds":
-            value = getattr(scenario.workspace, spec.field)
-        else:
-            continue
-        if spec.field == "check_points":
-            value = -1 if value is None else value
-        if (
-            isinstance(spec.default, float)
-            and isinstance(value, int)
-            and not isinstance(value, bool)
-        ):
-            value = float(value)
-        values[spec.name] = value
-    values["sensing_range"] = float(scenario.sensing_range)
+    config = scenario.planner_config().updated(sensing_range=float(scenario.sensing_range))
+    values = parameter_values(config, scenario.vehicle, scenario.workspace)
     return [Parameter(name, value=value) for name, value in values.items()]
 
 
@@ -120,7 +94,7 @@ def _wait_for_run(planner_node, sim, scenario, wall_limit: Optional[float]) -> s
 def run(argv: Optional[List[str]] = None) -> int:
     """Entry point; 0 when the goal is reached without collision."""
     parser = argparse.ArgumentParser(
-        prog="python -m ugv_ps_planner.demo", description=__doc__.strip().splitlines()[0]
+        prog="ugv_ps_demo", description=__doc__.strip().splitlines()[0]
     )
     parser.add_argument(
         "scenario",

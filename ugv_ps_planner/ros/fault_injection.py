@@ -47,6 +47,7 @@ from visualization_msgs.msg import MarkerArray
 import yaml
 
 from . import conversions as conv
+from .parameters import parameter_specs, parameter_values
 from .sim_node import SimNode, WorldHooks
 from ..sim.scenario import parse_scenario, Scenario
 
@@ -134,6 +135,20 @@ class Fault(WorldHooks):
     def load(self) -> Scenario:
         """Return the scenario of this fault."""
         return parse_scenario(yaml.safe_load(self.scenario), self.name)
+
+    def node_parameters(self, scenario: Scenario) -> Dict[str, Any]:
+        """
+        Return the planner node's parameters for this fault.
+
+        The scenario's vehicle, bounds and sensing range (the defaults left out), then the
+        fault's own.
+        """
+        config = scenario.planner_config().updated(sensing_range=float(scenario.sensing_range))
+        values = parameter_values(config, scenario.vehicle, scenario.workspace)
+        defaults = {s.name: s.default for s in parameter_specs()}
+        out = {k: v for k, v in values.items() if defaults.get(k) != v}
+        out.update(self.planner_parameters)
+        return out
 
     def check(self, outcome: Outcome) -> Tuple[bool, str]:
         """Fault-specific verdict and notes beyond "no contact, no exception"."""

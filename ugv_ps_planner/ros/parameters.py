@@ -25,18 +25,28 @@ means no lateral-acceleration limit; ``vehicle.v_min`` is declared as ``-vehicle
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, fields, replace
 import math
 from typing import Any, Dict, List, Sequence, Tuple, Type
 
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
+import yaml
 
 from ..core.datatypes import Workspace
-from ..core.settings import iter_settings, range_text, setting, Spec, validate_settings
+from ..core.settings import (
+    default_of,
+    get_setting,
+    kind_of,
+    range_text,
+    setting,
+    settings_paths,
+    Spec,
+    spec_of,
+    validate_settings,
+)
 from ..models.vehicle import VehicleParams
-from ..obstacles.tracking import TrackerConfig
 from ..planning.config import PlannerConfig
-from ..planning.receding_horizon import check_planner_setup
+from ..planning.setup import check_planner_setup
 
 
 @dataclass(frozen=True)
@@ -61,15 +71,22 @@ def specs_for(
     cls: Type, group: str, prefix: str = "", read_only: bool = False, instance: Any = None
 ) -> List[ParamSpec]:
     """
-    Parameter specs for every scalar setting of ``cls`` (nested settings skipped).
+    Parameter specs for every scalar setting of ``cls``, nested settings included.
 
-    Defaults come from ``instance`` when given; ``None`` defaults become their stand-in.
+    Nested settings are named with their field as a prefix (``tracker.timeout``,
+    ``solver.max_iter``) unless flattened (the planner's ``problem``: ``nodes``). Defaults
+    come from ``instance`` when given; ``None`` defaults become their stand-in; a mapping
+    setting (``solver.ipopt``) is a YAML mapping in a string parameter.
     """
     out = []
-    for name, f, spec, kind in iter_settings(cls):
-        if "." in name:
-            continue  # nested settings are declared as their own group
-        value = getattr(instance, f.name) if instance is not None else f.default
+    source = instance if instance is not None else cls()
+    for name, path in settings_paths(cls).items():
+        spec, kind = _spec_and_kind(cls, path)
+        if kind == "vector":
+            continue  # not a ROS parameter (set it in a scenario file or from Python)
+        value = get_setting(source, path)
+        if kind == "mapping":
+            value = yaml.safe_dump(value, default_flow_style=True).strip() if value else ""
         if value is None:
             value = spec.none_as
         if value is None:
@@ -77,11 +94,21 @@ def specs_for(
         if kind == "float":
             value = float(value)
         out.append(
-            ParamSpec(
-                prefix + name, value, group, f.name, spec, kind, read_only or spec.read_only
-            )
+            ParamSpec(prefix + name, value, group, name, spec, kind, read_only or spec.read_only)
         )
     return out
+
+
+def _spec_and_kind(cls: Type, path: Sequence[str]) -> Tuple[Spec, str]:
+    """Return the spec and kind of the setting at an attribute path."""
+    klass = cls
+    for name in path[:-1]:
+        f = {g.name: g for g in fields(klass)}[name]
+        klass = type(default_of(f))
+    f = {g.name: g for g in fields(klass)}[path[-1]]
+    spec = spec_of(f)
+    assert spec is not None
+    return spec, kind_of(f, spec)
 
 
 def descriptor(spec: ParamSpec) -> ParameterDescriptor:
@@ -105,7 +132,13 @@ def descriptor(spec: ParamSpec) -> ParameterDescriptor:
 
 
 def to_field(spec: ParamSpec, value: Any) -> Any:
-    """Convert a ROS value back to the dataclass field value (undoing the ``None`` stand-ins)."""
+    """
+    Convert a ROS value back to the setting's value (undoing the ``None`` stand-ins).
+
+    A mapping setting is parsed from its YAML text; a bad one raises ``ValueError`` naming it.
+    """
+    if spec.kind == "mapping":
+        return _mapping(spec.name, value)
     none_as = spec.spec.none_as
     if none_as is not None and spec.spec.optional:
         if spec.kind == "int" and isinstance(value, int) and value <= none_as:
@@ -115,6 +148,32 @@ def to_field(spec: ParamSpec, value: Any) -> Any:
     if spec.kind == "float" and isinstance(value, int) and not isinstance(value, bool):
         return float(value)
     return value
+
+
+def to_ros_value(spec: ParamSpec, value: Any) -> Any:
+    """Convert a setting's value to its ROS parameter value (the inverse of :func:`to_field`)."""
+    if spec.kind == "mapping":
+        return yaml.safe_dump(value, default_flow_style=True).strip() if value else ""
+    if value is None:
+        return spec.spec.none_as
+    if spec.kind == "float":
+        return float(value)
+    return value
+
+
+def _mapping(name: str, text: Any) -> Dict[str, Any]:
+    """Parse the YAML mapping of a mapping parameter (empty text: no entries)."""
+    if not isinstance(text, str):
+        raise ValueError(f"{name}: must be a YAML mapping in a string, got {text!r}")
+    if not text.strip():
+        return {}
+    try:
+        data = yaml.safe_load(text)
+    except yaml.YAMLError as exc:
+        raise ValueError(f"{name}: not a YAML mapping: {exc}") from None
+    if not isinstance(data, dict):
+        raise ValueError(f"{name}: must be a YAML mapping, got {text!r}")
+    return data
 
 
 def group_values(
@@ -149,7 +208,11 @@ def _yaml_value(value: Any) -> str:
         return f'"{value}"'
     if isinstance(value, float) and math.isinf(value):
         return ".inf" if value > 0 else "-.inf"
-    return repr(value)
+    text = repr(value)
+    if isinstance(value, float) and "e" in text and "." not in text:
+        mantissa, exponent = text.split("e")
+        text = f"{mantissa}.0e{exponent}"  # YAML 1.1 (PyYAML) needs the dot to read a float
+    return text
 
 
 def declared_names(specs: Sequence[ParamSpec]) -> Tuple[str, ...]:
@@ -228,8 +291,9 @@ class NodeConfig:
 def parameter_specs() -> List[ParamSpec]:
     """Every parameter of the node, in declaration order."""
     specs = specs_for(NodeConfig, "node")
-    specs += specs_for(PlannerConfig, "planner")
-    specs += specs_for(TrackerConfig, "tracker", prefix="tracker.")
+    # The planner's nested settings get a section each in the parameter file (by prefix).
+    planner = specs_for(PlannerConfig, "planner")
+    specs += [replace(s, group=s.name.split(".")[0]) if "." in s.name else s for s in planner]
     vehicle = VehicleParams()
     vspecs = specs_for(VehicleParams, "vehicle", prefix="vehicle.", read_only=True)
     vspecs += [
@@ -242,7 +306,8 @@ def parameter_specs() -> List[ParamSpec]:
     vspecs.sort(key=lambda s: order.index(s.name))
     specs += vspecs
     specs += specs_for(Workspace, "bounds", prefix="bounds.", read_only=True)
-    return specs
+    order = list(GROUP_TITLES)
+    return sorted(specs, key=lambda s: order.index(s.group))
 
 
 PARAMETER_FILE_HEADER = """\
@@ -260,7 +325,8 @@ PARAMETER_FILE_HEADER = """\
 #: Section titles of the parameter file, by parameter group.
 GROUP_TITLES = {
     "node": "node",
-    "planner": "receding-horizon planner",
+    "planner": "receding-horizon planner and its NLP",
+    "solver": "IPOPT (changes rebuild the NLP; solver.ipopt: any further option, YAML mapping)",
     "tracker": "obstacle tracker",
     "vehicle": "vehicle (read-only)",
     "bounds": "workspace bounds of the reference point (read-only)",
@@ -284,14 +350,39 @@ def build_configs(
     Besides each field's range, the combinations are checked: the route grid and the NLP must
     stay within their stated memory and build-time bounds.
     """
-    groups = group_values(values, specs)
     try:
+        groups = group_values(values, specs)
         node = NodeConfig(**groups["node"])
-        tracker = TrackerConfig(**groups["tracker"])
-        planner = PlannerConfig(**groups["planner"], tracker=tracker)
+        planner = PlannerConfig.from_mapping(
+            {**groups["planner"], **groups.get("tracker", {}), **groups.get("solver", {})}
+        )
         vehicle = VehicleParams(**groups["vehicle"])
         bounds = Workspace(**groups["bounds"])
         check_planner_setup(planner, vehicle, bounds)
     except (TypeError, ValueError) as exc:
         raise ValueError(str(exc)) from None
     return node, planner, vehicle, bounds
+
+
+def parameter_values(
+    planner: PlannerConfig, vehicle: VehicleParams, workspace: Workspace
+) -> Dict[str, Any]:
+    """
+    Return the ROS parameter values that make a node run these settings.
+
+    The inverse of :func:`build_configs` for the planner, vehicle and bounds groups (the node
+    group keeps its defaults): what the demo and the fault-injection runs pass to planner_node.
+    """
+    sources = {"planner": planner, "solver": planner, "tracker": planner, "vehicle": vehicle,
+               "bounds": workspace}
+    out: Dict[str, Any] = {}
+    for spec in parameter_specs():
+        source = sources.get(spec.group)
+        if source is None:
+            continue
+        if spec.group == "vehicle" and spec.field == "v_min":
+            out[spec.name] = float(vehicle.speed_min)
+            continue
+        path = settings_paths(type(source))[spec.field]
+        out[spec.name] = to_ros_value(spec, get_setting(source, path))
+    return out

@@ -75,14 +75,14 @@ from visualization_msgs.msg import MarkerArray
 
 from . import conversions as conv
 from .inbox import ObstacleInbox
-from .parameters import build_configs, descriptor, parameter_file, parameter_specs
+from .parameters import build_configs, descriptor, parameter_file, parameter_specs, to_ros_value
 from .runtime import run_node, Throttle, warn_unknown_overrides
 from ..core.datatypes import Goal, StateEstimate
-from ..models.vehicle import VehicleParams
+from ..core.settings import get_setting, settings_paths
 from ..planning.config import PlannerConfig
 from ..planning.plans import PlannerSnapshot
-from ..planning.problem import UGVTrajectoryOptimizer
-from ..planning.receding_horizon import build_optimizer, RecedingHorizonPlanner
+from ..planning.protocol import ReconfigurablePlanner
+from ..planning.receding_horizon import RecedingHorizonPlanner
 
 #: Python thread switch interval in the node's process, s. CasADi takes the GIL back briefly at
 #: every IPOPT iteration (to check for Ctrl-C), and with the default 5 ms interval each of those
@@ -108,21 +108,22 @@ WATCHDOG_PERIODS = 3.0
 
 
 class BackgroundBuild:
-    """One NLP build in a daemon thread; ``result`` is the optimizer, or the exception."""
+    """One :meth:`prepare` of a planner in a daemon thread; ``result`` is its output or error."""
 
-    def __init__(self, vehicle: VehicleParams, config: PlannerConfig) -> None:
+    def __init__(self, planner: ReconfigurablePlanner, config: PlannerConfig) -> None:
         self.config = config
         self.result: Any = None
+        self.failed = False
         self._thread = threading.Thread(
-            target=self._work, args=(vehicle,), name="ugv_ps_planner.nlp_build", daemon=True
+            target=self._work, args=(planner,), name="ugv_ps_planner.nlp_build", daemon=True
         )
         self._thread.start()
 
-    def _work(self, vehicle: VehicleParams) -> None:
+    def _work(self, planner: ReconfigurablePlanner) -> None:
         try:
-            self.result = build_optimizer(vehicle, self.config)
+            self.result = planner.prepare(self.config)
         except Exception as exc:  # noqa: BLE001 - reported by the node; the old NLP stays
-            self.result = exc
+            self.result, self.failed = exc, True
 
     @property
     def done(self) -> bool:
@@ -149,7 +150,10 @@ class PlannerNode(Node):
         except ValueError as exc:
             self.get_logger().fatal(f"invalid parameters: {exc}")
             raise
-        self.planner = RecedingHorizonPlanner(self.vehicle, planner_config, self.bounds)
+        self.planner: ReconfigurablePlanner = RecedingHorizonPlanner(
+            self.vehicle, planner_config, self.bounds
+        )
+        self._planner_config = planner_config
         self.snapshot: PlannerSnapshot = self.planner.snapshot
         self._lock = threading.Lock()
         cfg = self.node_config
@@ -215,7 +219,8 @@ class PlannerNode(Node):
         self._plan_thread.start()
         settle_memory()
         self.get_logger().info(
-            f"ready: N={planner_config.nodes}, slots={planner_config.slots}, control "
+            f"ready: N={planner_config.problem.nodes}, slots={planner_config.problem.slots}, "
+            "control "
             f"{cfg.control_rate:g} Hz, "
             f"cmd_vel {'TwistStamped' if cfg.cmd_vel_stamped else 'Twist'}"
         )
@@ -293,11 +298,14 @@ class PlannerNode(Node):
             self._drop("odom_stamp", f"dropped odometry stamped {age:+.3g} s from the node "
                        "clock (stale, or a clock mismatch: check use_sim_time)")
             return
-        limit = self.planner.config.state_limit_factor
+        limit = self._planner_config.state_limit_factor
         if not self.vehicle.plausible(state.v, state.omega, limit):
+            with self._lock:
+                self._odom_rx = -math.inf  # a faulty source, not a late one: stale at once
             self._drop("odom_implausible", f"dropped odometry with v {state.v:.3g} m/s, omega "
                        f"{state.omega:.3g} rad/s: beyond {limit:g}x the vehicle's limits (a "
-                       "sensor fault); the vehicle stops while odometry is bad")
+                       "sensor fault); the vehicle stops until odometry is good again")
+            self._plan_event.set()
             return
         frame = msg.header.frame_id
         with self._lock:
@@ -358,7 +366,7 @@ class PlannerNode(Node):
                 f"y [{b.y_min}, {b.y_max}]"
             )
         for ob in self.snapshot.static_obstacles:
-            if math.hypot(goal.x - ob.x, goal.y - ob.y) < ob.radius + self.vehicle.radius:
+            if ob.contains(goal.x, goal.y, self.vehicle.radius):
                 return f"inside obstacle {ob.ident}"
         return ""
 
@@ -414,29 +422,25 @@ class PlannerNode(Node):
         """
         Read every runtime parameter back from the objects that use it (for checks and tests).
 
-        Planner fields that feed the NLP are read from the optimizer itself, the diagnostics
-        period from its timer, the marker caps from the inbox.
+        The planner's settings come from :meth:`effective_config` (the NLP's from the optimizer,
+        the tracker's from the tracker), the diagnostics period from its timer, the marker caps
+        from the inbox. Two are derived: ``solve_budget`` is the wall-time cap the solver runs
+        with, and ``solver.max_wall_time`` the extra cap configured beside it (the solver uses
+        the smaller).
         """
-        planner = self.planner
-        problem = planner.optimizer.config
+        config = self.planner.effective_config()
+        paths = settings_paths(type(config))
         out: Dict[str, Any] = {}
         for spec in self._specs:
             if spec.read_only:
                 continue
             if spec.group == "node":
                 value = getattr(self.node_config, spec.field)
-            elif spec.group == "tracker":
-                value = getattr(planner.tracker.config, spec.field)
             else:
-                value = getattr(planner.config, spec.field)
-                if spec.field in ("nodes", "slots", "objective", "margin", "w_effort",
-                                  "w_clearance", "limits_between_nodes", "verify_integration"):
-                    value = getattr(problem, spec.field)
-                elif spec.field == "check_points":
-                    value = problem.check_points
-                elif spec.field == "solve_budget":
-                    value = problem.solver.max_wall_time
+                value = to_ros_value(spec, get_setting(config, paths[spec.field]))
             out[spec.name] = value
+        out["solve_budget"] = config.problem.solver.max_wall_time
+        out["solver.max_wall_time"] = self._planner_config.problem.solver.max_wall_time
         out["diagnostics_period"] = self._diag_timer.timer_period_ns * 1e-9
         out["max_markers"] = self.inbox.max_markers
         out["max_array_markers"] = self.inbox.max_array_markers
@@ -507,13 +511,14 @@ class PlannerNode(Node):
         planner = self.planner
         if not planner.needs_rebuild(wanted):
             planner.reconfigure(wanted)
+            self._planner_config = wanted
             self._wanted = None
             self.get_logger().info("planner reconfigured")
             return
         build = self._build
         if build is None or build.config.rebuild_key() != wanted.rebuild_key():
             if build is None or build.done:
-                self._build = BackgroundBuild(self.vehicle, wanted)
+                self._build = BackgroundBuild(planner, wanted)
                 self.get_logger().info(
                     "building a new NLP in the background; the current one keeps planning"
                 )
@@ -522,8 +527,9 @@ class PlannerNode(Node):
             return
         self._build = None
         self._wanted = None
-        if isinstance(build.result, UGVTrajectoryOptimizer):
+        if not build.failed:
             planner.reconfigure(wanted, build.result)
+            self._planner_config = wanted
             settle_memory()
             self.get_logger().info("planner reconfigured with the new NLP")
         else:
@@ -568,8 +574,8 @@ class PlannerNode(Node):
         subscriber can measure the latency from odometry to plan; each pose is stamped with its
         time along the trajectory.
         """
-        planner = self.planner
-        current = planner.pending or planner.plan
+        snap = self.snapshot
+        current = snap.plan
         if current is self._published_plan:
             return
         self._published_plan = current
@@ -578,8 +584,8 @@ class PlannerNode(Node):
         if current is not None:
             times, states = current.samples(now, self.node_config.plan_points)
             samples = np.column_stack([times, states])
-            if planner.state is not None:
-                stamp = conv.seconds_to_stamp(planner.state.t)
+            if math.isfinite(snap.state_t):
+                stamp = conv.seconds_to_stamp(snap.state_t)
         self._path_pub.publish(
             conv.path_message(samples, self._frame, self.vehicle.offset_d, stamp)
         )
@@ -709,8 +715,8 @@ class PlannerNode(Node):
             ("cmd_period_ms_max", periods["max"]),
             ("tracked_obstacles", snap.tracks),
             ("odom_age_s", odom_age),
-            ("plan_kind", current.kind if current is not None else "none"),
-            ("plan_mode", (current.mode or "none") if current is not None else "none"),
+            ("plan_kind", snap.plan_kind.value),
+            ("plan_mode", snap.plan_mode.value or "none"),
             ("dropped_messages", self.dropped_messages),
             ("refused_arrays", self.inbox.refused_arrays),
             ("stamps_clamped", tracker.get("future_clamped", 0)),

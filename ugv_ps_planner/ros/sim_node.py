@@ -48,6 +48,7 @@ from . import conversions as conv
 from .runtime import run_node, warn_unknown_overrides
 from ..core.angles import reference_to_axle
 from ..core.datatypes import Goal
+from ..obstacles.polygon import PolygonObstacle
 from ..sim.scenario import load_scenario, Scenario
 from ..sim.simulate import RunRecorder, SimResult
 from ..sim.world import DiffDriveBase, observe, odometry, World
@@ -240,6 +241,12 @@ class SimNode(Node):
         stamp = self.stamp()
         for ob in seen:
             index = self.world.names.index(ob.ident)
+            if ob.polygon is not None:
+                shape = PolygonObstacle(ob.polygon, ob.ident)
+                msg.markers.append(
+                    conv.outline_marker(shape, "sim", index, self.frame, stamp, lifetime=1.0)
+                )
+                continue
             msg.markers.append(
                 conv.obstacle_marker(
                     "sim", index, ob.x, ob.y, ob.radius, self.frame, stamp, lifetime=1.0

@@ -23,12 +23,12 @@ from typing import Optional, Sequence, TYPE_CHECKING
 import matplotlib
 
 matplotlib.use("Agg")
-from matplotlib.patches import Circle  # noqa: E402
+from matplotlib.patches import Circle, Polygon as PolygonPatch  # noqa: E402
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from ..core.datatypes import Workspace  # noqa: E402
-from ..obstacles.circle import CircleObstacle  # noqa: E402
+from ..obstacles.base import Obstacle  # noqa: E402
 from ..planning.verification import UGVSolution  # noqa: E402
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -36,8 +36,14 @@ if TYPE_CHECKING:  # pragma: no cover
     from .simulate import SimResult
 
 
+def draw_static(ax: plt.Axes, obstacle: Obstacle, **style: object) -> None:
+    """Draw a static obstacle of any shape, filled, from its outline."""
+    style = {"color": "0.35", "alpha": 0.8, "zorder": 2, **style}
+    ax.add_patch(PolygonPatch(obstacle.outline(), closed=True, **style))
+
+
 def draw_obstacles(
-    ax: plt.Axes, obstacles: Sequence[CircleObstacle], times: np.ndarray, label_moving: bool = True
+    ax: plt.Axes, obstacles: Sequence[Obstacle], times: np.ndarray, label_moving: bool = True
 ) -> None:
     """
     Draw static obstacles solid and moving ones as a swept sequence of faded circles.
@@ -47,7 +53,7 @@ def draw_obstacles(
     """
     for ob in obstacles:
         if not ob.moving:
-            ax.add_patch(Circle((ob.x, ob.y), ob.radius, color="0.35", alpha=0.8, zorder=2))
+            draw_static(ax, ob)
             continue
         centres = ob.position(times)
         for k, (cx, cy) in enumerate(centres):
@@ -195,7 +201,7 @@ def plot_run(result: "SimResult", scenario: "Scenario", path: str) -> str:
         if ob.moving:
             ax.plot(track[alive, 0], track[alive, 1], color="tab:red", lw=0.8, ls=":")
         else:
-            ax.add_patch(Circle(track[alive][0], ob.radius, color="0.35", alpha=0.8, zorder=2))
+            draw_static(ax, ob.shape())
     for n, k in enumerate(snaps):
         colour = cmap(n / max(len(snaps) - 1, 1))
         for j, ob in enumerate(scenario.obstacles):
@@ -319,15 +325,14 @@ def animate_run(
         k = frames[frame]
         t = times[k]
         for j, ob in enumerate(scenario.obstacles):
-            if result.obstacle_present[k, j]:
+            if not result.obstacle_present[k, j]:
+                continue
+            if ob.moving:
                 ax.add_patch(
-                    Circle(
-                        result.obstacle_centres[k, j],
-                        ob.radius,
-                        color="tab:red" if ob.moving else "0.35",
-                        alpha=0.6,
-                    )
+                    Circle(result.obstacle_centres[k, j], ob.radius, color="tab:red", alpha=0.6)
                 )
+            else:
+                draw_static(ax, ob.shape(), alpha=0.6)
         if math.isfinite(scenario.sensing_range):
             ax.add_patch(
                 Circle(states[k, :2], scenario.sensing_range, fill=False, ls="--", ec="0.7")

@@ -137,8 +137,11 @@ class ObstacleSpec:
             self.x, self.y, self.radius = circle.x, circle.y, circle.radius
 
     def shape(self, t: float = 0.0) -> Obstacle:
-        """Return the obstacle's geometry described at time ``t`` (a waypoint track: its
-        current segment's velocity)."""
+        """
+        Return the obstacle's geometry described at time ``t``.
+
+        A waypoint track moves with its current segment's velocity.
+        """
         if self.polygon is not None:
             return PolygonObstacle(self.polygon, self.name)
         (x, y), (vx, vy) = self.position(t)[0], self.velocity(t)
@@ -396,7 +399,9 @@ def _polygon(chk: _Checker, raw: Any, where: str) -> Dict[str, Any]:
     for k, row in enumerate(value):
         if not isinstance(row, (list, tuple)) or len(row) != 2:
             raise chk.fail(f"{where}.polygon[{k}]", f"must be [x, y], got {row!r}")
-        vertices.append(tuple(chk.number(v, f"{where}.polygon[{k}][{i}]") for i, v in enumerate(row)))
+        vertices.append(
+            tuple(chk.number(v, f"{where}.polygon[{k}][{i}]") for i, v in enumerate(row))
+        )
     try:
         convex_outline(vertices, f"{where}.polygon")
     except ValueError as exc:

@@ -13,20 +13,14 @@
 # limitations under the License.
 
 """
-ROS-free closed-loop simulator: a differential-drive base, moving obstacles, noisy sensing.
+The ROS-free closed loop: a planner drives the simulated world of a scenario.
 
-The world (:class:`World`) holds the true obstacles of a scenario: constant-velocity or
-piecewise-linear waypoint tracks, optionally appearing late. The base integrates ``(v, omega)``
-commands through the seed model with the commanded speeds reached at the acceleration limits,
-after an optional command latency. Each control period the planner gets a noisy odometry
-estimate and the noisy positions of the obstacles whose circle lies within the sensing range
-(never their velocities or future waypoints), and returns a command.
-
-Collisions are checked on the surface distance at every physics step (default 10 ms). A run
-ends when the planner reports the final goal reached, or at the time limit.
-
-    python -m ugv_ps_planner.sim [SCENARIO.yaml] [--planner ps|yuan_shim|dwa]
-                                 [--json OUT] [--plot OUT.png] [--animate OUT.gif]
+:func:`simulate` runs one scenario: each control period the planner gets a noisy odometry
+estimate (:mod:`~ugv_ps_planner.sim.world`) and the observations since the last one, and
+returns a command for the simulated base. Collisions are checked on the true surface distance
+at every physics step (default 10 ms). A run ends when the planner reports the final goal
+reached (unless ``sim.stop_at_goal`` is false), or at the time limit. :class:`RunRecorder`
+accumulates a run (the ROS sim node uses it too) and :class:`SimResult` holds it.
 
 Metrics (JSON keys): ``reached``, ``collided``, ``collisions`` (contact events),
 ``min_clearance`` (m, surface to surface, whole run), ``time_to_goal`` (s, null if not reached),

@@ -13,27 +13,15 @@
 # limitations under the License.
 
 """
-ROS-free closed-loop simulator: a differential-drive base, moving obstacles, noisy sensing.
+The simulated world: the base, the true obstacles, and what the sensors report.
 
-The world (:class:`World`) holds the true obstacles of a scenario: constant-velocity or
-piecewise-linear waypoint tracks, optionally appearing late. The base integrates ``(v, omega)``
-commands through the seed model with the commanded speeds reached at the acceleration limits,
-after an optional command latency. Each control period the planner gets a noisy odometry
-estimate and the noisy positions of the obstacles whose circle lies within the sensing range
-(never their velocities or future waypoints), and returns a command.
-
-Collisions are checked on the surface distance at every physics step (default 10 ms). A run
-ends when the planner reports the final goal reached, or at the time limit.
-
-    python -m ugv_ps_planner.sim [SCENARIO.yaml] [--planner ps|yuan_shim|dwa]
-                                 [--json OUT] [--plot OUT.png] [--animate OUT.gif]
-
-Metrics (JSON keys): ``reached``, ``collided``, ``collisions`` (contact events),
-``min_clearance`` (m, surface to surface, whole run), ``time_to_goal`` (s, null if not reached),
-``path_length`` (m), ``replans``, ``solve_ms`` {``median``, ``p95``, ``max``},
-``solver_failures``, ``fallbacks``, ``trajectory`` (``t, x, y, yaw, v, omega, v_cmd, omega_cmd,
-clearance``), plus ``scenario``, ``planner``, ``brakes``, ``replan_reasons``, ``sim_time`` and
-``obstacles`` (their true tracks).
+:class:`World` holds the true obstacles of a scenario: circles at constant velocity or on
+piecewise-linear waypoint tracks (optionally appearing late), and static convex polygons.
+:class:`DiffDriveBase` integrates ``(v, omega)`` commands through the vehicle model with the
+commanded speeds reached at the acceleration limits, after an optional command latency.
+:func:`observe` gives the noisy positions of the circles within the sensing range (never their
+velocities or future waypoints) and the polygons as they are; :func:`odometry` a noisy state
+estimate. Clearances use the true geometry.
 """
 
 from __future__ import annotations
@@ -84,7 +72,9 @@ class World:
         self.obstacles = list(obstacles)
         self.names = [o.name or f"#{i}" for i, o in enumerate(self.obstacles)]
         self._tracks = [i for i, o in enumerate(self.obstacles) if o.waypoints is not None]
-        self._linear = np.array([o.waypoints is None for o in self.obstacles], dtype=bool)
+        self._shapes = [(i, o.shape()) for i, o in enumerate(self.obstacles)
+                        if o.polygon is not None]
+        self._circles = np.array([o.polygon is None for o in self.obstacles], dtype=bool)
         self._base = np.array([[o.x, o.y, o.vx, o.vy] for o in self.obstacles]).reshape(-1, 4)
         self._radii = np.array([o.radius for o in self.obstacles], dtype=float)
         self._appear = np.array([o.appear_at for o in self.obstacles], dtype=float)
@@ -103,11 +93,16 @@ class World:
     def clearance(self, position: FloatArray, t: float, vehicle_radius: float) -> float:
         """Minimum surface clearance of the vehicle at ``position`` to the present obstacles."""
         present = self._appear <= t
-        if not present.any():
-            return math.inf
-        centres = self.centres(t)[present]
-        gaps = np.hypot(*(centres - position[:2]).T) - self._radii[present] - vehicle_radius
-        return float(gaps.min())
+        best = math.inf
+        circles = present & self._circles
+        if circles.any():
+            centres = self.centres(t)[circles]
+            gaps = np.hypot(*(centres - position[:2]).T) - self._radii[circles]
+            best = float(gaps.min())
+        for i, shape in self._shapes:
+            if present[i]:
+                best = min(best, float(shape.clearance(position[None, :2], np.zeros(1))[0]))
+        return best - vehicle_radius
 
 
 def observe(
@@ -124,6 +119,10 @@ def observe(
         ob = world.obstacles[i]
         cx, cy = ob.position(t)[0]
         if math.hypot(cx - x[0], cy - x[1]) - ob.radius > sensing_range:
+            continue
+        if ob.polygon is not None:  # a map-like static shape: reported exactly
+            out.append(ObstacleObservation(world.names[i], float(cx), float(cy), ob.radius, t,
+                                           ob.polygon))
             continue
         if noise > 0:
             cx, cy = cx + rng.normal(0.0, noise), cy + rng.normal(0.0, noise)
