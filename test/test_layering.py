@@ -35,8 +35,8 @@ PACKAGE = ROOT / "ugv_ps_planner"
 ROS_MODULES = ("rclpy", "rosidl", "rcl_interfaces", "builtin_interfaces")
 
 
-def modules(layer: str = ""):
-    """Yield the dotted names of the package's modules (of one subpackage with ``layer``)."""
+def package_modules(layer: str = ""):
+    """Yield the dotted names of the package's modules (of one subpackage when given)."""
     base = PACKAGE / layer if layer else PACKAGE
     for path in sorted(base.rglob("*.py")):
         rel = path.relative_to(ROOT).with_suffix("")
@@ -65,7 +65,7 @@ def is_ros(name: str) -> bool:
 
 
 def test_core_imports_neither_casadi_nor_rclpy():
-    loaded = loaded_after_import(modules("core"))
+    loaded = loaded_after_import(package_modules("core"))
     assert "casadi" not in loaded
     assert not [m for m in loaded if is_ros(m)]
 
@@ -73,18 +73,18 @@ def test_core_imports_neither_casadi_nor_rclpy():
 @pytest.mark.parametrize("layer", ["models", "obstacles", "ocp", "planning", "baselines", "sim",
                                    "cli"])
 def test_only_ros_imports_rclpy_or_messages(layer):
-    loaded = loaded_after_import(modules(layer))
+    loaded = loaded_after_import(package_modules(layer))
     assert not [m for m in loaded if is_ros(m)], layer
 
 
 def test_sim_never_imports_ros():
-    loaded = loaded_after_import(modules("sim"))
+    loaded = loaded_after_import(package_modules("sim"))
     assert not [m for m in loaded if m.startswith("ugv_ps_planner.ros")]
 
 
 def import_graph():
     """Map each module to the package modules it imports (top-level and lazy)."""
-    names = set(modules())
+    names = set(package_modules())
     graph = {}
     for name in names:
         path = ROOT / (name.replace(".", "/") + ".py")
