@@ -482,7 +482,7 @@ class DWAPlanner(BaselinePlanner[DWAConfig]):
         v_prof = ramp_profiles(state.v, samples[:, 0], veh.accel_max, steps, dt)
         w_prof = ramp_profiles(state.omega, samples[:, 1], veh.alpha_max, steps, dt)
         poses = integrate_rollouts(state.x, state.y, state.yaw, v_prof, w_prof, dt, veh.offset_d)
-        obstacles = self.tracker.predict(now)
+        obstacles = [ob.bounding_circle() for ob in self.tracker.predict(now)]  # circles only
         ok = np.ones(len(samples), dtype=bool)
         min_clear = np.full(len(samples), np.inf)
         if obstacles:

@@ -13,45 +13,32 @@
 # limitations under the License.
 
 """
-Receding-horizon planner: repeated, warm-started PS solves with tracking, fallbacks and safety.
+The receding-horizon planner: repeated, warm-started PS solves, tracking, fallbacks, safety.
 
-:class:`RecedingHorizonPlanner` is the one planner object that the ROS 2 node, the ROS-free
-simulator and the benchmarks all drive through the :class:`~ugv_ps_planner.interfaces.LocalPlanner`
-protocol. It imports no ROS.
+:class:`RecedingHorizonPlanner` is the one planner object the ROS node, the ROS-free simulator
+and the benchmarks drive through :class:`~ugv_ps_planner.planning.protocol.LocalPlanner`. It
+imports no ROS. Inputs: time-stamped state estimates of the reference point, a goal, raw
+obstacle observations (the :class:`~ugv_ps_planner.obstacles.tracking.ObstacleTracker` turns
+them into predictions). Outputs: the current plan and the command for any time (the plan's
+feed-forward plus :mod:`~ugv_ps_planner.planning.tracking_law` feedback), and a frozen
+:class:`~ugv_ps_planner.planning.plans.PlannerSnapshot` after every update.
 
-Inputs: time-stamped state estimates of the planning reference point, a goal, and raw obstacle
-observations (identity, centre, radius, stamp). An
-:class:`~ugv_ps_planner.obstacles.ObstacleTracker` estimates obstacle velocities; predictions
-are constant-velocity circles whose radius grows with prediction time by a multiple of the
-velocity uncertainty.
+**Replanning.** Every ``replan_period``, and at once on a new goal, a new obstacle, a predicted
+contact, a tracking deviation or the end of the plan. Each solve plans from the state predicted
+at the moment the plan takes effect (``now + solve_budget + command_latency``), and is warm
+started from the previous solution shifted in time. What it plans toward and which obstacles
+fill its slots is the :mod:`~ugv_ps_planner.planning.horizon` policy.
 
-Outputs: the current plan (a timed trajectory, evaluable at any time) and the command ``(v,
-omega)`` for any time: the plan's feed-forward plus a trajectory-tracking feedback term.
+**Fallback and safety.** A failed solve keeps the previous plan while it stays collision-free
+with a braking reserve, else the vehicle brakes straight (or evades, :mod:`~ugv_ps_planner.
+planning.fallback`). A parked vehicle is protected too; faulted inputs make it :meth:`hold`
+(a verified stop from the dead-reckoned state, :mod:`~ugv_ps_planner.planning.safety`). Every
+failure, fallback, brake and evasion is counted in the stats. The goal is reached inside the
+tolerances at rest.
 
-**Replanning.** Every ``replan_period``, and at once on events: a new goal, a new obstacle track,
-a prediction under which the current plan would collide, a tracking deviation beyond
-``deviation_threshold``, or the end of the plan. Each solve plans from the state *predicted at
-the moment the plan will be applied* (``now + solve_budget + command_latency``: latency
-compensation), obtained by propagating the latest estimate through the commands the current
-plan will issue until then; obstacles are predicted to the same instant. Each solve is
-warm-started from the previous one shifted in time (primal and dual).
-
-**Horizon policy.** A route to the goal around the static obstacles is kept on a grid
-(:mod:`ugv_ps_planner.route`). When the estimated time to go along it, ``L / v_max + v_max /
-a_max``, is at most ``max_free_time``, the NLP has a free final time and the goal as its terminal
-state: a true minimum-time plan to the goal. Beyond that, the NLP has a fixed horizon of
-``horizon`` seconds, a free terminal state, and a time-to-go cost toward a target point on the
-route ``v_max * horizon`` ahead, so the solve size never grows with the distance. The switch
-between the two modes (either way) is a cold solve.
-
-**Time budget and fallback.** IPOPT runs with a wall-time cap of ``solve_budget``. When a solve
-fails or is rejected by the dense check, the previous plan is kept if it is still collision-free
-under the new prediction; otherwise the vehicle brakes at its deceleration limit, turning (among
-a few candidate yaw rates) the way that keeps the most clearance. Every failure and fallback is
-counted in :class:`~ugv_ps_planner.interfaces.PlannerStats`.
-
-**Goal reached.** Within ``goal_tolerance`` (m) and ``yaw_tolerance`` (rad): the plan is cleared
-and the command is zero until a new goal arrives.
+This module is the one policy object (inputs, replan triggers, the replan itself, fallback
+decisions, goal state); its helpers live in the modules named above, so it stays a little over
+600 lines.
 """
 
 from __future__ import annotations
@@ -71,12 +58,14 @@ from .plans import FALLBACK_LOOKAHEAD, optimal_plan, PlannerSnapshot, TimedPlan
 from .problem import UGVTrajectoryOptimizer
 from .protocol import PlannerStats
 from .route import GridRouter, Route
+from .safety import dead_reckon, first_collision, standing_clearance
 from .setup import build_optimizer, check_planner_setup
 from .tracking_law import kanayama, offset_point, TrackingGains
 from .verification import UGVSolution
 from ..core.angles import unwrap_near, wrap_angle
 from ..core.datatypes import FloatArray, Goal, ObstacleObservation, StateEstimate, Workspace
-from ..models.vehicle import step_toward, VehicleParams
+from ..models.vehicle import VehicleParams
+from ..obstacles.base import Obstacle
 from ..obstacles.circle import CircleObstacle
 from ..obstacles.queries import (
     in_sensing_range,
@@ -499,9 +488,7 @@ class RecedingHorizonPlanner:
         if not obstacles:
             return
         x = self.state.vector()
-        times = np.linspace(0.0, FALLBACK_LOOKAHEAD, 31)
-        still = np.repeat(x[None, :], times.size, axis=0)
-        clearance = float(surface_clearance(still, times, obstacles, self.vehicle.radius).min())
+        clearance = standing_clearance(x, obstacles, self.vehicle.radius, FALLBACK_LOOKAHEAD)
         if clearance >= self.config.problem.margin:
             return
         plan = brake_plan(
@@ -580,48 +567,18 @@ class RecedingHorizonPlanner:
         return math.isfinite(self._first_collision(plan, now, obstacles))
 
     def _first_collision(
-        self, plan: TimedPlan, now: float, obstacles: Optional[List[CircleObstacle]] = None
+        self, plan: TimedPlan, now: float, obstacles: Optional[List[Obstacle]] = None
     ) -> float:
-        """
-        Absolute time at which ``plan`` first touches a predicted (inflated) obstacle, or inf.
-
-        ``obstacles`` are described at ``now`` (default: the tracker's prediction to ``now``).
-        The plan is sampled at about 10 points per second of its remaining duration.
-        """
+        """Absolute time at which ``plan`` first touches a predicted obstacle, or inf."""
         if obstacles is None:
-            if not self.tracker.count:
-                return math.inf
-            obstacles = self._predict_now(now)
-        if not obstacles:
-            return math.inf
-        count = int(min(max(10.0 * (plan.t_end - now), 20), 400))
-        times, states = plan.samples(now, count)
-        gaps = surface_clearance(
-            states, times - now, obstacles, self.vehicle.radius, inflated=True
-        ).min(axis=1)
-        hit = np.flatnonzero(gaps < 0.0)
-        return float(times[hit[0]]) if hit.size else math.inf
+            obstacles = self._predict_now(now) if self.tracker.count else []
+        return first_collision(plan, now, obstacles, self.vehicle.radius)
 
     def _predict_start(self, t_apply: float) -> FloatArray:
         """Propagate the latest estimate to ``t_apply`` through the commands the plan issues."""
         assert self.state is not None
-        x = self.state.vector()
-        t = self.state.t
         plan = self.pending or self.plan
-        veh = self.vehicle
-        steps = min(max(int(math.ceil((t_apply - t) / 0.02)), 0), int(2 * MAX_STATE_AGE / 0.02))
-        if steps == 0:
-            return x
-        dt = (t_apply - t) / steps
-        for _ in range(steps):
-            if plan is not None:
-                ref = plan.state(t)
-                v_cmd, w_cmd = float(ref[3]), float(ref[4])
-            else:
-                v_cmd, w_cmd = 0.0, 0.0
-            x = step_toward(x, v_cmd, w_cmd, dt, veh)
-            t += dt
-        return x
+        return dead_reckon(self.state, plan, t_apply, self.vehicle, 2 * MAX_STATE_AGE)
 
     def _replan(self, now: float, reason: str) -> None:
         """One replan: predict, select, solve warm (or cold), verify, fall back if needed."""

@@ -51,16 +51,14 @@ without stop the vehicle. No callback lets an exception out.
 
 from __future__ import annotations
 
-import collections
 from dataclasses import replace
-import gc
 import math
 import sys
 import threading
 import time
-from typing import Any, Deque, Dict, List, Optional
+from typing import Any, Dict, List, Optional
 
-from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
+from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseStamped, Twist, TwistStamped
 from nav_msgs.msg import Odometry, Path
 import numpy as np
@@ -74,11 +72,14 @@ from rclpy.qos import qos_profile_sensor_data
 from visualization_msgs.msg import MarkerArray
 
 from . import conversions as conv
+from .diagnostics import CommandPeriods, NodeCounts, planner_status
 from .inbox import ObstacleInbox
 from .parameters import build_configs, descriptor, parameter_file, parameter_specs, to_ros_value
+from .reconfiguration import Reconfigurator, settle_memory
 from .runtime import run_node, Throttle, warn_unknown_overrides
 from ..core.datatypes import Goal, StateEstimate
 from ..core.settings import get_setting, settings_paths
+from ..obstacles.base import Obstacle
 from ..planning.config import PlannerConfig
 from ..planning.plans import PlannerSnapshot
 from ..planning.protocol import ReconfigurablePlanner
@@ -91,44 +92,8 @@ from ..planning.receding_horizon import RecedingHorizonPlanner
 SWITCH_INTERVAL = 5e-4
 
 
-def settle_memory() -> None:
-    """
-    Collect garbage once, then exclude everything alive from later collections (gc.freeze).
-
-    The NLP, CasADi, numpy and rclpy leave about a million long-lived objects, and a full
-    collection over them took 25-70 ms with the GIL held: every 1.6 s under a 350-marker flood
-    the cmd_vel timer missed a period (p99 90 ms against 53 ms with the heap frozen).
-    """
-    gc.collect()
-    gc.freeze()
-
-
 #: The watchdog commands zero when the control timer has not run for this many periods.
 WATCHDOG_PERIODS = 3.0
-
-
-class BackgroundBuild:
-    """One :meth:`prepare` of a planner in a daemon thread; ``result`` is its output or error."""
-
-    def __init__(self, planner: ReconfigurablePlanner, config: PlannerConfig) -> None:
-        self.config = config
-        self.result: Any = None
-        self.failed = False
-        self._thread = threading.Thread(
-            target=self._work, args=(planner,), name="ugv_ps_planner.nlp_build", daemon=True
-        )
-        self._thread.start()
-
-    def _work(self, planner: ReconfigurablePlanner) -> None:
-        try:
-            self.result = planner.prepare(self.config)
-        except Exception as exc:  # noqa: BLE001 - reported by the node; the old NLP stays
-            self.result, self.failed = exc, True
-
-    @property
-    def done(self) -> bool:
-        """Return True once the build has finished (successfully or not)."""
-        return not self._thread.is_alive()
 
 
 class PlannerNode(Node):
@@ -153,7 +118,7 @@ class PlannerNode(Node):
         self.planner: ReconfigurablePlanner = RecedingHorizonPlanner(
             self.vehicle, planner_config, self.bounds
         )
-        self._planner_config = planner_config
+        self.reconfigurator = Reconfigurator(self.planner, planner_config, self._log)
         self.snapshot: PlannerSnapshot = self.planner.snapshot
         self._lock = threading.Lock()
         cfg = self.node_config
@@ -167,8 +132,6 @@ class PlannerNode(Node):
         self._goal_request: Optional[Goal] = None
         self._goal: Optional[Goal] = None
         self._pending_config: Optional[PlannerConfig] = None
-        self._wanted: Optional[PlannerConfig] = None
-        self._build: Optional[BackgroundBuild] = None
         self._published_plan: Any = None
         self._stale = True
         self._last_markers = -math.inf
@@ -177,7 +140,7 @@ class PlannerNode(Node):
         self.nonfinite_commands = 0
         self.watchdog_zeros = 0
         #: Wall times of the last published commands (for the jitter diagnostics).
-        self._cmd_times: Deque[float] = collections.deque(maxlen=400)
+        self.periods = CommandPeriods()
         self._last_control_wall = time.monotonic()
         self._closing = False
 
@@ -251,6 +214,10 @@ class PlannerNode(Node):
         if self._throttle.ready(key, count):
             self.get_logger().warning(f"{text} [{self._throttle.counts[key]} so far]")
 
+    def _log(self, level: str, text: str) -> None:
+        """Log at ``level`` (``info``, ``warning``, ``error``)."""
+        getattr(self.get_logger(), level)(text)
+
     def _drop(self, kind: str, text: str, count: int = 1) -> None:
         """Count a dropped input (``dropped_messages``) and warn, throttled."""
         self._warn(f"drop:{kind}", text, count)
@@ -298,7 +265,7 @@ class PlannerNode(Node):
             self._drop("odom_stamp", f"dropped odometry stamped {age:+.3g} s from the node "
                        "clock (stale, or a clock mismatch: check use_sim_time)")
             return
-        limit = self._planner_config.state_limit_factor
+        limit = self.reconfigurator.applied.state_limit_factor
         if not self.vehicle.plausible(state.v, state.omega, limit):
             with self._lock:
                 self._odom_rx = -math.inf  # a faulty source, not a late one: stale at once
@@ -440,7 +407,7 @@ class PlannerNode(Node):
                 value = to_ros_value(spec, get_setting(config, paths[spec.field]))
             out[spec.name] = value
         out["solve_budget"] = config.problem.solver.max_wall_time
-        out["solver.max_wall_time"] = self._planner_config.problem.solver.max_wall_time
+        out["solver.max_wall_time"] = self.reconfigurator.applied.problem.solver.max_wall_time
         out["diagnostics_period"] = self._diag_timer.timer_period_ns * 1e-9
         out["max_markers"] = self.inbox.max_markers
         out["max_array_markers"] = self.inbox.max_array_markers
@@ -474,7 +441,7 @@ class PlannerNode(Node):
             config, self._pending_config = self._pending_config, None
         batch = self.inbox.drain(now, (state.x, state.y) if state is not None else None)
         planner = self.planner
-        self._apply_config(config)
+        self.reconfigurator.step(config)
         if batch.delete_all:
             planner.forget_all()
         for ident in batch.deleted + batch.expired:
@@ -496,51 +463,13 @@ class PlannerNode(Node):
             self._last_markers = now
             self._publish_predictions(state)
 
-    def _apply_config(self, config: Optional[PlannerConfig]) -> None:
-        """
-        Apply new planner settings; a change that needs a new NLP is built off this thread.
-
-        While the builder thread works, the current planner keeps planning with its old NLP;
-        the newest settings win when several changes arrive during one build.
-        """
-        if config is not None:
-            self._wanted = config
-        wanted = self._wanted
-        if wanted is None:
-            return
-        planner = self.planner
-        if not planner.needs_rebuild(wanted):
-            planner.reconfigure(wanted)
-            self._planner_config = wanted
-            self._wanted = None
-            self.get_logger().info("planner reconfigured")
-            return
-        build = self._build
-        if build is None or build.config.rebuild_key() != wanted.rebuild_key():
-            if build is None or build.done:
-                self._build = BackgroundBuild(planner, wanted)
-                self.get_logger().info(
-                    "building a new NLP in the background; the current one keeps planning"
-                )
-            return
-        if not build.done:
-            return
-        self._build = None
-        self._wanted = None
-        if not build.failed:
-            planner.reconfigure(wanted, build.result)
-            self._planner_config = wanted
-            settle_memory()
-            self.get_logger().info("planner reconfigured with the new NLP")
-        else:
-            self.get_logger().error(f"NLP build failed, the old one stays: {build.result}")
-
     def _publish_predictions(self, state: StateEstimate) -> None:
         """Show the ``display_tracks`` nearest tracks and their predictions (bounded work)."""
-        shown = sorted(
-            self.snapshot.obstacles,
-            key=lambda o: math.hypot(o.x - state.x, o.y - state.y) - o.radius,
-        )[: self.node_config.display_tracks]
+        def distance(ob: Obstacle) -> float:
+            c = ob.bounding_circle()
+            return math.hypot(c.x - state.x, c.y - state.y) - c.radius
+
+        shown = sorted(self.snapshot.obstacles, key=distance)[: self.node_config.display_tracks]
         self._marker_pub.publish(
             conv.obstacle_markers(
                 shown,
@@ -646,19 +575,11 @@ class PlannerNode(Node):
         )
         self._cmd_pub.publish(msg)
         self.commands_sent += 1
-        self._cmd_times.append(time.monotonic())
+        self.periods.add(time.monotonic())
 
     def command_periods_ms(self) -> Dict[str, float]:
         """Median, p99 and max of the recent intervals between published commands (wall ms)."""
-        stamps = np.array(self._cmd_times)
-        if stamps.size < 3:
-            return {"median": math.nan, "p99": math.nan, "max": math.nan}
-        gaps = np.diff(stamps) * 1e3
-        return {
-            "median": float(np.median(gaps)),
-            "p99": float(np.percentile(gaps, 99)),
-            "max": float(gaps.max()),
-        }
+        return self.periods.milliseconds()
 
     # ------------------------------------------------------------------ diagnostics
     def _on_diagnostics(self) -> None:
@@ -666,68 +587,22 @@ class PlannerNode(Node):
 
     def _diagnostics_step(self) -> None:
         now = self.now()
-        snap = self.snapshot
-        stats = snap.stats
-        periods = self.command_periods_ms()
         with self._lock:
             stale = not self._odom_fresh(now)
             odom_age = now - self._odom_rx
-        blind = self.inbox.blind(now)
-        current = snap.plan
-        level, message = DiagnosticStatus.OK, "planning"
-        if stale:
-            level, message = DiagnosticStatus.ERROR, "odometry stale: vehicle stopped"
-        elif blind:
-            level, message = DiagnosticStatus.ERROR, (
-                "obstacle input refused (array too large): vehicle stopped"
-            )
-        elif current is not None and current.kind == "evade":
-            level, message = DiagnosticStatus.WARN, "evading (fallback)"
-        elif current is not None and current.kind == "brake":
-            level, message = DiagnosticStatus.WARN, "braking (fallback)"
-        elif snap.goal is None:
-            message = "idle: no goal"
-        elif snap.reached:
-            message = "goal reached"
-        elif not stats.get("last_usable", True):
-            level, message = DiagnosticStatus.WARN, f"last solve failed: {stats['solver_status']}"
-        solve = stats.get("solve_ms", {})
-        tracker = snap.tracker
-
-        def number(value: Any) -> float:
-            return math.nan if value is None else float(value)
-
-        values = [
-            ("solve_ms_last", number(stats.get("solve_ms_last"))),
-            ("solve_ms_median", number(solve.get("median"))),
-            ("solve_ms_p95", number(solve.get("p95"))),
-            ("iterations", stats.get("iterations", 0)),
-            ("solver_status", stats.get("solver_status", "none")),
-            ("min_predicted_clearance", snap.min_predicted_clearance),
-            ("replans", stats.get("replans", 0)),
-            ("solver_failures", stats.get("solver_failures", 0)),
-            ("fallbacks", stats.get("fallbacks", 0)),
-            ("brakes", stats.get("brakes", 0)),
-            ("evasions", stats.get("evasions", 0)),
-            ("kept_plans", stats.get("kept_plans", 0)),
-            ("cmd_period_ms_median", periods["median"]),
-            ("cmd_period_ms_p99", periods["p99"]),
-            ("cmd_period_ms_max", periods["max"]),
-            ("tracked_obstacles", snap.tracks),
-            ("odom_age_s", odom_age),
-            ("plan_kind", snap.plan_kind.value),
-            ("plan_mode", snap.plan_mode.value or "none"),
-            ("dropped_messages", self.dropped_messages),
-            ("refused_arrays", self.inbox.refused_arrays),
-            ("stamps_clamped", tracker.get("future_clamped", 0)),
-            ("observations_too_old", tracker.get("too_old", 0)),
-            ("duplicate_identities", tracker.get("duplicates", 0)),
-            ("tracks_over_capacity", tracker.get("over_capacity", 0)),
-            ("rejected_states", sum(snap.rejected_states.values())),
-            ("watchdog_zeros", self.watchdog_zeros),
-            ("nonfinite_commands", self.nonfinite_commands),
-            ("callback_exceptions", self.callback_exceptions),
-        ]
+        counts = NodeCounts(
+            stale=stale,
+            blind=self.inbox.blind(now),
+            odom_age=odom_age,
+            dropped_messages=self.dropped_messages,
+            refused_arrays=self.inbox.refused_arrays,
+            watchdog_zeros=self.watchdog_zeros,
+            nonfinite_commands=self.nonfinite_commands,
+            callback_exceptions=self.callback_exceptions,
+        )
+        level, message, values = planner_status(
+            self.snapshot, counts, self.periods.milliseconds()
+        )
         self._diag_pub.publish(
             conv.diagnostics_message(
                 "ugv_ps_planner: planner",

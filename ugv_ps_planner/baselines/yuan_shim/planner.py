@@ -554,6 +554,7 @@ class YuanShimPlanner(BaselinePlanner[YuanShimConfig]):
         cfg = self.config
         out = []
         for ob in self.tracker.predict(now):
+            ob = ob.bounding_circle()  # the method knows circles: a polygon by its enclosing one
             if ob.moving:
                 track = self.tracker.tracks.get(ob.ident)
                 sigma = track.speed_std() if track is not None else 0.0
