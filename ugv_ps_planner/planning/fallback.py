@@ -63,7 +63,7 @@ import numpy as np
 
 from .plans import EVADE_HOLD, EVADE_SPEEDS, FALLBACK_LOOKAHEAD, TimedPlan
 from ..core.datatypes import FloatArray, Workspace
-from ..models.vehicle import step_toward, VehicleParams
+from ..models.vehicle import OMEGA, step_toward, V, VehicleParams
 from ..obstacles.circle import CircleObstacle
 from ..obstacles.queries import surface_clearance
 
@@ -142,15 +142,15 @@ def _brake_profile(
     x = np.asarray(x0, dtype=float).copy()
     rows = [x.copy()]
     times = [0.0]
-    limit = max(abs(x[3]) / vehicle.accel_max, abs(x[4]) / vehicle.alpha_max) + 2.0
+    limit = max(abs(x[V]) / vehicle.accel_max, abs(x[OMEGA]) / vehicle.alpha_max) + 2.0
     t = 0.0
     while t < limit:
-        moving = abs(x[3]) > 1e-3
+        moving = abs(x[V]) > 1e-3
         x = step_toward(x, 0.0, omega_target if moving else 0.0, step, vehicle)
         t += step
         rows.append(x.copy())
         times.append(t)
-        if not moving and abs(x[4]) < 1e-3:
+        if not moving and abs(x[OMEGA]) < 1e-3:
             break
     return np.array(times), np.array(rows)
 

@@ -32,7 +32,7 @@ import numpy as np
 
 from ..core.angles import unwrap_near
 from ..core.datatypes import FloatArray
-from ..models.vehicle import VehicleParams
+from ..models.vehicle import OMEGA, V, VehicleParams, YAW
 from ..obstacles.base import Obstacle
 
 #: Shortest guess duration, s (keeps the time grid non-degenerate for a goal at the start).
@@ -186,14 +186,14 @@ def straight_guess(
     path = bend_path(start[:2], goal[:2], (), clearance, through=route)
     if obstacles:
         arc = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(path, axis=0).T))])
-        pt, ps, _ = speed_profile(arc[-1], start[3], v_cruise, accel)
+        pt, ps, _ = speed_profile(arc[-1], start[V], v_cruise, accel)
         path = bend_path(
             start[:2], goal[:2], obstacles, clearance, times=np.interp(arc, ps, pt), through=route
         )
     arc = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(path, axis=0).T))])
-    pt, ps, pv = speed_profile(arc[-1], start[3], v_cruise, accel)
+    pt, ps, pv = speed_profile(arc[-1], start[V], v_cruise, accel)
     # Turning on the spot (a goal at the start with another heading) takes time too.
-    turn = abs(float(goal[2]) - float(start[2])) / (0.5 * vehicle.omega_max)
+    turn = abs(float(goal[YAW]) - float(start[YAW])) / (0.5 * vehicle.omega_max)
     natural = max(float(pt[-1]), turn, MIN_DURATION)
     duration = natural if tf is None else max(float(tf), MIN_DURATION)
     scale = max(natural / duration, 1e-6) if duration > natural else 1.0
@@ -206,10 +206,10 @@ def straight_guess(
     seg_heading += 2.0 * np.pi * np.round((start[2] - seg_heading[0]) / (2.0 * np.pi))
     mid = 0.5 * (arc[:-1] + arc[1:])
     yaw = np.interp(s, mid, seg_heading)
-    yaw[0] = start[2]
+    yaw[0] = start[YAW]
     reaches = s[-1] >= arc[-1] - 1e-6
     if reaches:
-        yaw[-1] = unwrap_near(goal[2], yaw[-2] if yaw.size > 2 else yaw[0])
+        yaw[-1] = unwrap_near(goal[YAW], yaw[-2] if yaw.size > 2 else yaw[0])
     omega = np.clip(np.gradient(yaw, times), -vehicle.omega_max, vehicle.omega_max)
     x_guess = np.column_stack([xs, ys, yaw, np.clip(v, vehicle.speed_min, vehicle.v_max), omega])
     x_guess[0] = start
@@ -218,8 +218,8 @@ def straight_guess(
         x_guess[-1, 3:] = goal[3:]
     u_guess = np.column_stack(
         [
-            np.clip(np.gradient(x_guess[:, 3], times), -vehicle.accel_max, vehicle.accel_max),
-            np.clip(np.gradient(x_guess[:, 4], times), -vehicle.alpha_max, vehicle.alpha_max),
+            np.clip(np.gradient(x_guess[:, V], times), -vehicle.accel_max, vehicle.accel_max),
+            np.clip(np.gradient(x_guess[:, OMEGA], times), -vehicle.alpha_max, vehicle.alpha_max),
         ]
     )
     return duration, x_guess, u_guess

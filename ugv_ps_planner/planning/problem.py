@@ -53,7 +53,7 @@ from .problem_config import check_nlp_size, UGVProblemConfig
 from .verification import FEASIBLE_TOL, UGVSolution
 from ..core.angles import unwrap_near
 from ..core.datatypes import FloatArray, Goal, Workspace
-from ..models.vehicle import DiffDriveModel, N_STATE, VehicleParams
+from ..models.vehicle import DiffDriveModel, N_STATE, VehicleParams, YAW
 from ..obstacles.base import Obstacle, SlotFamily, split_by_family
 from ..obstacles.circle import CIRCLE_SLOTS
 from ..obstacles.polygon import POLYGON_SLOTS
@@ -262,11 +262,11 @@ class UGVTrajectoryOptimizer:
         b = self._default_bounds(workspace)
         veh = self.vehicle
         b.x0_lb = b.x0_ub = np.asarray(start, dtype=float)
-        yaw_ends = [start[2]] if goal is None else [start[2], goal[2]]
+        yaw_ends = [start[YAW]] if goal is None else [start[YAW], goal[YAW]]
         yaw_lb, yaw_ub = min(yaw_ends) - math.pi, max(yaw_ends) + math.pi
         x_lb = np.array(b.x_lb, dtype=float)
         x_ub = np.array(b.x_ub, dtype=float)
-        x_lb[2], x_ub[2] = yaw_lb, yaw_ub
+        x_lb[YAW], x_ub[YAW] = yaw_lb, yaw_ub
         # Let the start sit outside the velocity box (e.g. a noisy odometry reading).
         b.x_lb, b.x_ub = x_lb, x_ub
         b.x0_lb = b.x0_ub = np.asarray(start, dtype=float)
@@ -363,7 +363,7 @@ class UGVTrajectoryOptimizer:
             start_point = None
             guess = self.initial_guess(
                 x0,
-                xf if xf is not None else np.r_[target, x0[2], 0.0, 0.0],
+                xf if xf is not None else np.r_[target, x0[YAW], 0.0, 0.0],
                 obstacles,
                 horizon,
                 route,
@@ -479,10 +479,10 @@ class UGVTrajectoryOptimizer:
             raise ValueError(f"goal must be (x, y, yaw[, v, omega]) finite numbers, got {goal!r}")
         xf = xf.copy()
         dx, dy = xf[0] - start[0], xf[1] - start[1]
-        reference = start[2]
+        reference = start[YAW]
         if math.hypot(dx, dy) > 1e-6:
-            reference = unwrap_near(math.atan2(dy, dx), start[2])
-        xf[2] = unwrap_near(xf[2], reference)
+            reference = unwrap_near(math.atan2(dy, dx), start[YAW])
+        xf[YAW] = unwrap_near(xf[YAW], reference)
         return xf
 
     def initial_guess(

@@ -64,7 +64,7 @@ from .tracking_law import kanayama, offset_point, TrackingGains
 from .verification import UGVSolution
 from ..core.angles import unwrap_near, wrap_angle
 from ..core.datatypes import FloatArray, Goal, ObstacleObservation, StateEstimate, Workspace
-from ..models.vehicle import VehicleParams
+from ..models.vehicle import OMEGA, V, VehicleParams, YAW
 from ..obstacles.base import Obstacle
 from ..obstacles.circle import CircleObstacle
 from ..obstacles.queries import (
@@ -353,7 +353,7 @@ class RecedingHorizonPlanner:
         # Lead the reference by the actuation delay, so the base arrives where the plan is.
         ref = plan.state(now + self.config.command_latency + self.config.feedforward_lead)
         if plan.is_fallback or state is None or not state.is_finite():
-            v, w = float(ref[3]), float(ref[4])
+            v, w = float(ref[V]), float(ref[OMEGA])
         else:
             v, w = self._track(ref, state)
         veh = self.vehicle
@@ -591,7 +591,7 @@ class RecedingHorizonPlanner:
         x0 = self._predict_start(t_apply)
         if self.last_solution is not None:
             # Estimates wrap at +-pi, plans do not: keep the heading continuous with the plan.
-            x0[2] = unwrap_near(x0[2], float(self.last_solution.state(t_apply)[2]))
+            x0[YAW] = unwrap_near(x0[YAW], float(self.last_solution.state(t_apply)[YAW]))
         predicted = self.tracker.predict(t_apply)
         statics = [o for o in predicted if not o.moving]
         route = self.horizon.route(x0, self.goal, statics)
@@ -732,7 +732,7 @@ class RecedingHorizonPlanner:
         """Feedback on the tracking error (:mod:`~ugv_ps_planner.planning.tracking_law`)."""
         cfg = self.config
         d = self.vehicle.offset_d
-        yaw, v, omega = float(ref[2]), float(ref[3]), float(ref[4])
+        yaw, v, omega = float(ref[YAW]), float(ref[V]), float(ref[OMEGA])
         if d > 1e-3:
             velocity = np.array(
                 [v * math.cos(yaw) - d * omega * math.sin(yaw),

@@ -45,6 +45,7 @@ from visualization_msgs.msg import Marker, MarkerArray
 
 from ..core.angles import axle_to_reference, reference_to_axle
 from ..core.datatypes import Goal, ObstacleObservation, StateEstimate
+from ..models.vehicle import OMEGA, V, X, Y, YAW
 from ..obstacles.base import Obstacle
 from ..obstacles.circle import CircleObstacle
 from ..obstacles.polygon import PolygonObstacle
@@ -416,9 +417,9 @@ def odometry_message(
     msg.header.frame_id = frame
     msg.header.stamp = stamp
     msg.child_frame_id = child
-    ax, ay = reference_to_axle(float(x[0]), float(x[1]), float(x[2]), offset_d)
+    ax, ay = reference_to_axle(float(x[X]), float(x[Y]), float(x[YAW]), offset_d)
     msg.pose.pose.position.x, msg.pose.pose.position.y = ax, ay
-    msg.pose.pose.orientation = quaternion_from_yaw(float(x[2]))
-    msg.twist.twist.linear.x = float(x[3])
-    msg.twist.twist.angular.z = float(x[4])
+    msg.pose.pose.orientation = quaternion_from_yaw(float(x[YAW]))
+    msg.twist.twist.linear.x = float(x[V])
+    msg.twist.twist.angular.z = float(x[OMEGA])
     return msg

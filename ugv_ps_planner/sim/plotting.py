@@ -28,6 +28,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from ..core.datatypes import Workspace  # noqa: E402
+from ..models.vehicle import OMEGA, V
 from ..obstacles.base import Obstacle  # noqa: E402
 from ..planning.verification import UGVSolution  # noqa: E402
 
@@ -142,10 +143,10 @@ def plot_solution(
     )
 
     ax_v = fig.add_subplot(grid[0, 1])
-    ax_v.plot(times, xs[:, 3], label="v [m/s]")
-    ax_v.plot(times, xs[:, 4], label="omega [rad/s]")
-    ax_v.plot(solution.t, solution.x[:, 3], ".", color="tab:blue")
-    ax_v.plot(solution.t, solution.x[:, 4], ".", color="tab:orange")
+    ax_v.plot(times, xs[:, V], label="v [m/s]")
+    ax_v.plot(times, xs[:, OMEGA], label="omega [rad/s]")
+    ax_v.plot(solution.t, solution.x[:, V], ".", color="tab:blue")
+    ax_v.plot(solution.t, solution.x[:, OMEGA], ".", color="tab:orange")
     ax_v.legend(fontsize=8)
     ax_v.grid(alpha=0.3)
     ax_v.set_ylabel("speeds")
@@ -284,13 +285,13 @@ def plot_run(result: "SimResult", scenario: "Scenario", path: str) -> str:
     ax_c.set_ylabel("clearance [m]")
     ax_c.grid(alpha=0.3)
     ax_v = fig.add_subplot(grid[1, 1], sharex=ax_c)
-    ax_v.plot(times, states[:, 3], label="v")
+    ax_v.plot(times, states[:, V], label="v")
     ax_v.plot(times, result.commands[:, 0], "--", lw=0.8, label="v command")
     ax_v.set_ylabel("m/s")
     ax_v.legend(fontsize=8)
     ax_v.grid(alpha=0.3)
     ax_w = fig.add_subplot(grid[2, 1], sharex=ax_c)
-    ax_w.plot(times, states[:, 4], label="omega")
+    ax_w.plot(times, states[:, OMEGA], label="omega")
     ax_w.plot(times, result.commands[:, 1], "--", lw=0.8, label="omega command")
     ax_w.set_ylabel("rad/s")
     ax_w.set_xlabel("t [s]")

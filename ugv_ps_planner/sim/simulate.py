@@ -45,6 +45,7 @@ from .scenario import Scenario
 from .world import DiffDriveBase, observe, odometry, World
 from .. import registry
 from ..core.datatypes import FloatArray, ObstacleObservation
+from ..models.vehicle import V, YAW
 from ..planning.protocol import LocalPlanner
 
 
@@ -252,7 +253,7 @@ class RunRecorder:
         """Append one trace row; note when the true state entered the goal tolerances."""
         gx, gy, gyaw = self.goals[-1][1]
         inside = math.hypot(x[0] - gx, x[1] - gy) <= self.goal_tolerance and abs(
-            math.remainder(float(x[2]) - gyaw, 2.0 * math.pi)
+            math.remainder(float(x[YAW]) - gyaw, 2.0 * math.pi)
         ) <= self.yaw_tolerance
         if not inside:
             self.entered_at = None
@@ -271,7 +272,7 @@ class RunRecorder:
             return False
         if self.reached_at is None:
             self.reached_at = t
-        return abs(float(x[3])) < 0.02 or t - self.reached_at > 3.0
+        return abs(float(x[V])) < 0.02 or t - self.reached_at > 3.0
 
     def result(self, planner_name: str, stats: Any, goal_tolerance: float) -> SimResult:
         """Return the metrics and traces of the run."""

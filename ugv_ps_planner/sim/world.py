@@ -34,7 +34,7 @@ import numpy as np
 
 from .scenario import ObstacleSpec
 from ..core.datatypes import FloatArray, ObstacleObservation, StateEstimate
-from ..models.vehicle import step_toward, VehicleParams
+from ..models.vehicle import OMEGA, step_toward, V, VehicleParams, X, Y, YAW
 
 
 class DiffDriveBase:
@@ -45,7 +45,7 @@ class DiffDriveBase:
         self.vehicle = vehicle
         self.latency = latency
         self._queue: Deque[Tuple[float, float, float]] = collections.deque()
-        self._cmd = (float(self.x[3]), float(self.x[4]))
+        self._cmd = (float(self.x[V]), float(self.x[OMEGA]))
 
     def send(self, v: float, omega: float, now: float) -> None:
         """Queue a command; it takes effect ``latency`` seconds later."""
@@ -132,10 +132,10 @@ def observe(
 
 def odometry(x: FloatArray, t: float, noise: Any, rng: np.random.Generator) -> StateEstimate:
     """Return a noisy state estimate (position and yaw noise; speeds exact, as from odometry)."""
-    px, py, yaw = float(x[0]), float(x[1]), float(x[2])
+    px, py, yaw = float(x[X]), float(x[Y]), float(x[YAW])
     if noise.odom_pos > 0:
         px += rng.normal(0.0, noise.odom_pos)
         py += rng.normal(0.0, noise.odom_pos)
     if noise.odom_yaw > 0:
         yaw += rng.normal(0.0, noise.odom_yaw)
-    return StateEstimate(t, px, py, yaw, float(x[3]), float(x[4]))
+    return StateEstimate(t, px, py, yaw, float(x[V]), float(x[OMEGA]))
