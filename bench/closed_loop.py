@@ -155,10 +155,10 @@ def _optimizer(scenario: Scenario, nodes: int, slots: int, objective: str, w_eff
 
 def _oracle_problem(scenario: Scenario, nodes: int) -> Tuple[Any, List[Any], Any, int]:
     """Return the minimum-time oracle NLP, its obstacles, the planner settings and slot count."""
-    obstacles = scenario.circle_obstacles()
+    obstacles = scenario.obstacles_at_start()
     slots = max(4, 4 * math.ceil(len(obstacles) / 4))
     config = scenario.planner_config()
-    fastest = _optimizer(scenario, nodes, slots, "time", config.w_effort)
+    fastest = _optimizer(scenario, nodes, slots, "time", config.problem.w_effort)
     return fastest, obstacles, config, slots
 
 
@@ -179,7 +179,7 @@ def oracle(scenario: Scenario, nodes: int = 30) -> Optional[float]:
         return None
     fastest, obstacles, config, slots = _oracle_problem(scenario, nodes)
     args = (scenario.start, scenario.goal, obstacles, scenario.workspace)
-    own = _optimizer(scenario, nodes, slots, config.objective, config.w_effort)
+    own = _optimizer(scenario, nodes, slots, config.problem.objective, config.problem.w_effort)
     statics = [o for o in obstacles if not o.moving]
     route = GridRouter(scenario.workspace, config.route_resolution).route(
         scenario.start[:2], (scenario.goal.x, scenario.goal.y), statics

@@ -48,7 +48,8 @@ import rclpy  # noqa: E402
 from rclpy.context import Context  # noqa: E402
 from rclpy.executors import SingleThreadedExecutor  # noqa: E402
 from rclpy.node import Node  # noqa: E402
-from ugv_ps_planner.ros.fault_injection import CATALOGUE, Fault, FaultRun  # noqa: E402
+from ugv_ps_planner.ros.fault_injection import Fault, FaultRun  # noqa: E402
+from ugv_ps_planner.ros.faults import CATALOGUE  # noqa: E402
 
 HEADERS = ["fault", "expected", "contact", "min clearance m", "cmd p99 ms", "exceptions",
            "drops", "observed", "node RSS MiB (start -> end)", "verdict"]

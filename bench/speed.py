@@ -44,7 +44,7 @@ SHIFT = 0.1
 def run_scenario(name: str, repeats: int, ref_repeats: int) -> dict:
     """Time cold, warm and reference solves on one scenario."""
     scenario = load_scenario(str(ROOT / "scenarios" / f"{name}.yaml"))
-    obstacles = scenario.circle_obstacles()
+    obstacles = scenario.obstacles_at_start()
     moved = [o.shifted(SHIFT) for o in obstacles]
     opt = UGVTrajectoryOptimizer(scenario.vehicle, scenario.problem_config(nodes=20, slots=8))
     opt.solve(

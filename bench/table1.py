@@ -57,7 +57,7 @@ def fmt(value: float, digits: int = 3) -> str:
 def table1(repeats: int, ref_repeats: int) -> Dict[str, Any]:
     """Run the Table 1 comparison."""
     scenario = load_scenario(str(ROOT / "scenarios" / "thesis_multiple_obstacles.yaml"))
-    obstacles = scenario.circle_obstacles()
+    obstacles = scenario.obstacles_at_start()
     rows: List[Dict[str, Any]] = []
     for n in NODES:
         opt = UGVTrajectoryOptimizer(
@@ -107,7 +107,7 @@ def no_cut_sweep() -> Dict[str, Any]:
     rows = []
     for path in sorted((ROOT / "scenarios").glob("thesis_*.yaml")):
         scenario = load_scenario(str(path))
-        obstacles = scenario.circle_obstacles()
+        obstacles = scenario.obstacles_at_start()
         for n in NODES:
             opt = UGVTrajectoryOptimizer(scenario.vehicle, scenario.problem_config(nodes=n))
             s = opt.solve(scenario.start, scenario.goal, obstacles, scenario.workspace)

@@ -25,7 +25,8 @@ fault's own check (a counted drop, a refused parameter, an evasion, a kept comma
 import pytest
 from rclpy.parameter import Parameter
 from ros_helpers import RosHarness
-from ugv_ps_planner.ros.fault_injection import CATALOGUE, FaultRun
+from ugv_ps_planner.ros.fault_injection import FaultRun
+from ugv_ps_planner.ros.faults import CATALOGUE
 from ugv_ps_planner.ros.planner_node import PlannerNode
 
 

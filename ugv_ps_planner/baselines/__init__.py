@@ -15,7 +15,8 @@
 """
 Baseline local planners for the closed-loop benchmark.
 
-Both implement :class:`ugv_ps_planner.interfaces.LocalPlanner`, like the pseudospectral planner,
+Both implement :class:`ugv_ps_planner.planning.protocol.LocalPlanner`, like the pseudospectral
+planner,
 so the simulator can drive any of them:
 
 * :class:`YuanShimPlanner` (``yuan_shim``): a parametric polynomial replanner after Yuan & Shim
@@ -27,7 +28,8 @@ so the simulator can drive any of them:
 Both derive from :class:`~ugv_ps_planner.baselines.base.BaselinePlanner` (goal bookkeeping, the
 inputs without a state, holds, the brake and the in-place turn) and estimate obstacle velocities
 themselves from position-only observations with
-:class:`ugv_ps_planner.obstacles.ObstacleTracker`. :func:`make` builds either by name, taking the
+:class:`ugv_ps_planner.obstacles.tracking.ObstacleTracker`. :func:`make` builds either by name,
+taking the
 settings they share with the PS planner's configuration.
 """
 

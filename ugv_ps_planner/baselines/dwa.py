@@ -19,7 +19,8 @@ Every ``replan_period`` the planner samples ``(v, omega)`` pairs in the *dynamic
 velocities the base can reach within one period under ``accel_max`` / ``alpha_max``, intersected
 with the velocity limits (and, near the goal, with a slow-down cap ``sqrt(2 approach_decel
 distance)``). Each pair is rolled out over ``sim_time`` with the reference-point kinematics of
-:mod:`ugv_ps_planner.model` (the velocities ramp from the current ones to the sample at the
+:mod:`ugv_ps_planner.models.vehicle` (the velocities ramp from the current ones to the sample at
+the
 acceleration limits, then stay constant, as DWB's standard trajectory generator does), against the
 tracked obstacles predicted *at the same times* at constant velocity.
 

@@ -121,7 +121,7 @@ def run(argv: Optional[List[str]] = None) -> int:
         return 2
     optimizer = UGVTrajectoryOptimizer(scenario.vehicle, config)
     solution = optimizer.solve(
-        scenario.start, scenario.goal, scenario.circle_obstacles(), scenario.workspace
+        scenario.start, scenario.goal, scenario.obstacles_at_start(), scenario.workspace
     )
     doc = solution_to_dict(solution, scenario)
     doc["objective"] = config.objective

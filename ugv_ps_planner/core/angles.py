@@ -13,17 +13,12 @@
 # limitations under the License.
 
 """
-Differential-drive vehicle model: limits and the kinematics of the offset reference point.
+Angles and the two points of the vehicle: wrapping, unwrapping, axle midpoint and reference point.
 
-State ``X = (x, y, yaw, v, omega)``, control ``U = (u1, u2) = (dv/dt, domega/dt)``. ``(x, y)`` is
-the reference point C at distance ``d`` ahead of the wheel-axle midpoint A:
-
-    dx/dt = v cos(yaw) - d omega sin(yaw)
-    dy/dt = v sin(yaw) + d omega cos(yaw)     (the seed prints "- d omega cos": a sign error;
-    dyaw/dt = omega, dv/dt = u1, domega/dt = u2   differentiate y_C = y_A + d sin(yaw) to check)
-
-The node converts between the odometry frame (base_link at A) and C with :func:`axle_to_reference`
-and :func:`reference_to_axle`.
+``(x, y)`` of a plan is the reference point C at distance ``d`` ahead of the wheel-axle midpoint
+A (``base_link``): C = A + d (cos yaw, sin yaw). :func:`axle_to_reference` and
+:func:`reference_to_axle` convert between them; :func:`wrap_angle` and :func:`unwrap_near` keep
+headings continuous.
 """
 
 from __future__ import annotations

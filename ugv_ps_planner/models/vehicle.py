@@ -22,8 +22,10 @@ the reference point C at distance ``d`` ahead of the wheel-axle midpoint A:
     dy/dt = v sin(yaw) + d omega cos(yaw)     (the seed prints "- d omega cos": a sign error;
     dyaw/dt = omega, dv/dt = u1, domega/dt = u2   differentiate y_C = y_A + d sin(yaw) to check)
 
-The node converts between the odometry frame (base_link at A) and C with :func:`axle_to_reference`
-and :func:`reference_to_axle`.
+:class:`DiffDriveModel` owns the state and control names, the dimensions, the one right-hand
+side (:func:`kinematics`, for CasADi symbols and numpy rows alike), the bounds and "at rest";
+``X, Y, YAW, V, OMEGA`` name the state indices. The node converts between the odometry frame
+(base_link at A) and C with :func:`~ugv_ps_planner.core.angles.axle_to_reference`.
 """
 
 from __future__ import annotations

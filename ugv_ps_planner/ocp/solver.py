@@ -13,30 +13,11 @@
 # limitations under the License.
 
 """
-Generic Chebyshev pseudospectral (PS) transcription of optimal control problems.
+Settings and results of the PS transcription's solves.
 
-The problem is
-
-    minimise    M(x(0), x(tf), tf, p) + integral_0^tf L(x, u, t, p) dt
-    subject to  dx/dt = f(x, u, p)
-                g_lb <= g(x, u, t, tf, p) <= g_ub     (path constraints)
-                b_lb <= b(x(0), u(0), x(tf), u(tf), tf, p) <= b_ub     (boundary constraints)
-                box bounds on x, u, on the first and last node, and on tf.
-
-It is transcribed on ``n + 1`` Chebyshev-Gauss-Lobatto nodes (``n`` is the polynomial degree)
-with the defect ``D X = (tf / 2) f(X, U)`` at every node and Clenshaw-Curtis quadrature for the
-Lagrange term. Path constraints are enforced at the nodes *and*, optionally, at ``check_points``
-extra points inside each node interval, where the states and controls are obtained with the
-barycentric interpolation matrix (linear in the node values). That is what stops a solution from
-cutting a corner of an obstacle between two nodes.
-
-The NLP is built once with CasADi (SX graph, exact Hessian) for a given problem, degree and
-check-point density. Everything that changes from solve to solve is a runtime input: the
-parameter vector ``p``, all box bounds (hence boundary conditions and free/fixed final time:
-``tf_lb == tf_ub`` fixes it), path-constraint bounds, the initial guess and the warm start.
-
-A failed solve is a :class:`OCPResult` with ``success=False`` and IPOPT's status string; it never
-raises. Misuse (wrong shapes, non-finite inputs) raises :class:`ValueError`.
+:class:`OCPBounds` (box bounds of one solve), :class:`SolverOptions` (IPOPT, with the warm-start
+pushes and a passthrough of any further option), :class:`OCPGuess` and :class:`WarmStart`
+(starting points) and :class:`OCPResult` (one solve, evaluable at any time).
 """
 
 from __future__ import annotations

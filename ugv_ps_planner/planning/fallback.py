@@ -13,45 +13,14 @@
 # limitations under the License.
 
 """
-Receding-horizon planner: repeated, warm-started PS solves with tracking, fallbacks and safety.
+Fallback manoeuvres: a straight stop, or an evasion when the stop would be run into.
 
-:class:`RecedingHorizonPlanner` is the one planner object that the ROS 2 node, the ROS-free
-simulator and the benchmarks all drive through the :class:`~ugv_ps_planner.interfaces.LocalPlanner`
-protocol. It imports no ROS.
-
-Inputs: time-stamped state estimates of the planning reference point, a goal, and raw obstacle
-observations (identity, centre, radius, stamp). An
-:class:`~ugv_ps_planner.obstacles.ObstacleTracker` estimates obstacle velocities; predictions
-are constant-velocity circles whose radius grows with prediction time by a multiple of the
-velocity uncertainty.
-
-Outputs: the current plan (a timed trajectory, evaluable at any time) and the command ``(v,
-omega)`` for any time: the plan's feed-forward plus a trajectory-tracking feedback term.
-
-**Replanning.** Every ``replan_period``, and at once on events: a new goal, a new obstacle track,
-a prediction under which the current plan would collide, a tracking deviation beyond
-``deviation_threshold``, or the end of the plan. Each solve plans from the state *predicted at
-the moment the plan will be applied* (``now + solve_budget + command_latency``: latency
-compensation), obtained by propagating the latest estimate through the commands the current
-plan will issue until then; obstacles are predicted to the same instant. Each solve is
-warm-started from the previous one shifted in time (primal and dual).
-
-**Horizon policy.** A route to the goal around the static obstacles is kept on a grid
-(:mod:`ugv_ps_planner.route`). When the estimated time to go along it, ``L / v_max + v_max /
-a_max``, is at most ``max_free_time``, the NLP has a free final time and the goal as its terminal
-state: a true minimum-time plan to the goal. Beyond that, the NLP has a fixed horizon of
-``horizon`` seconds, a free terminal state, and a time-to-go cost toward a target point on the
-route ``v_max * horizon`` ahead, so the solve size never grows with the distance. The switch
-between the two modes (either way) is a cold solve.
-
-**Time budget and fallback.** IPOPT runs with a wall-time cap of ``solve_budget``. When a solve
-fails or is rejected by the dense check, the previous plan is kept if it is still collision-free
-under the new prediction; otherwise the vehicle brakes at its deceleration limit, turning (among
-a few candidate yaw rates) the way that keeps the most clearance. Every failure and fallback is
-counted in :class:`~ugv_ps_planner.interfaces.PlannerStats`.
-
-**Goal reached.** Within ``goal_tolerance`` (m) and ``yaw_tolerance`` (rad): the plan is cleared
-and the command is zero until a new goal arrives.
+:func:`brake_plan` returns the safest fallback from a state against obstacles described at its
+start: the straight brake at the deceleration limits (speed and yaw rate only ever decrease)
+when it keeps the margin for the look-ahead, standing still included; otherwise the evasive
+manoeuvre (turning stops, or speed x yaw-rate moves held and then braked, inside the workspace)
+with the most clearance, when it beats the straight stop. The profiles integrate the vehicle
+model at its limits.
 """
 
 from __future__ import annotations

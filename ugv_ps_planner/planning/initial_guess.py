@@ -176,7 +176,8 @@ def straight_guess(
     drives the whole path and stops at the goal, and ``tf`` is its duration. With ``tf`` shorter
     than that (a bounded horizon) it drives the same profile for ``tf`` seconds and ends short of
     the goal; with ``tf`` longer, the profile is slowed down uniformly to last ``tf``.
-    ``route`` (a polyline from start to goal, e.g. :class:`~ugv_ps_planner.route.Route`) replaces
+    ``route`` (a polyline from start to goal, e.g. :class:`~ugv_ps_planner.planning.route.Route`)
+    replaces
     the straight segment as the path to bend.
     """
     start = np.asarray(start, dtype=float)

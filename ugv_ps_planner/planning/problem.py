@@ -17,21 +17,23 @@ The UGV minimum-time trajectory problem on top of the generic PS transcription.
 
 :class:`UGVTrajectoryOptimizer` builds one NLP for a vehicle, a node count, a number of obstacle
 slots and a check-point density, and then solves it for any start, goal, obstacle set and box
-bounds without rebuilding. It adds to :mod:`ugv_ps_planner.ocp`:
+bounds without rebuilding. It adds to :mod:`ugv_ps_planner.ocp.pseudospectral`:
 
-* the offset-point kinematics of :mod:`ugv_ps_planner.model` and the seed limits;
+* the offset-point kinematics of :mod:`ugv_ps_planner.models.vehicle` and the seed limits;
 * objectives ``time`` (J = tf), ``time_effort`` (J = integral of 1 + w_u |U|^2) and
   ``time_effort_clearance`` (plus w_c sum_i integral 1 / (d_i - r_i));
 * optional fixed terminal controls and an optional lateral-acceleration limit ``|v omega| <=
   a_lat``;
-* ``slots`` circular obstacles moving at constant velocity, each a block of runtime parameters
-  ``(x, y, vx, vy, R, growth, active, cap)``. Unused slots are parked far away with ``active = 0``,
-  which turns their constraint into the constant ``1 >= 0``;
+* obstacle slots of every shape (``slots`` circles, ``polygon_slots`` convex polygons): each
+  shape's :class:`~ugv_ps_planner.obstacles.base.SlotFamily` writes its constraint and packs
+  its runtime parameters, named in the :class:`~ugv_ps_planner.ocp.layout.ParameterLayout`.
+  Unused slots are parked far away with ``active = 0``, which turns their constraint into the
+  constant ``1 >= 0``;
 * clearance ``|p(t) - o(t)| - R(t) >= 0`` at the nodes *and* at ``check_points`` interpolated
   points per node interval;
 * dense verification of every solution: minimum surface clearance on a fine grid against the
   obstacles at the same times, and the position error of re-integrating the interpolated
-  controls with RK45. When the dense check finds the trajectory cutting an obstacle between check
+  controls with CVODES. When the dense check finds the trajectory cutting an obstacle between check
   points, the solve is repeated (warm) with the clearance raised by the deficit, so a reported
   solution never cuts a corner;
 * a bounded-horizon mode (fixed ``tf``, free terminal state, cost-to-go ``w_terminal |p(tf) -

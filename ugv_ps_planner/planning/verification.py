@@ -13,29 +13,14 @@
 # limitations under the License.
 
 """
-The UGV minimum-time trajectory problem on top of the generic PS transcription.
+Verified solutions of the UGV trajectory problem.
 
-:class:`UGVTrajectoryOptimizer` builds one NLP for a vehicle, a node count, a number of obstacle
-slots and a check-point density, and then solves it for any start, goal, obstacle set and box
-bounds without rebuilding. It adds to :mod:`ugv_ps_planner.ocp`:
-
-* the offset-point kinematics of :mod:`ugv_ps_planner.model` and the seed limits;
-* objectives ``time`` (J = tf), ``time_effort`` (J = integral of 1 + w_u |U|^2) and
-  ``time_effort_clearance`` (plus w_c sum_i integral 1 / (d_i - r_i));
-* optional fixed terminal controls and an optional lateral-acceleration limit ``|v omega| <=
-  a_lat``;
-* ``slots`` circular obstacles moving at constant velocity, each a block of runtime parameters
-  ``(x, y, vx, vy, R, growth, active, cap)``. Unused slots are parked far away with ``active = 0``,
-  which turns their constraint into the constant ``1 >= 0``;
-* clearance ``|p(t) - o(t)| - R(t) >= 0`` at the nodes *and* at ``check_points`` interpolated
-  points per node interval;
-* dense verification of every solution: minimum surface clearance on a fine grid against the
-  obstacles at the same times, and the position error of re-integrating the interpolated
-  controls with RK45. When the dense check finds the trajectory cutting an obstacle between check
-  points, the solve is repeated (warm) with the clearance raised by the deficit, so a reported
-  solution never cuts a corner;
-* a bounded-horizon mode (fixed ``tf``, free terminal state, cost-to-go ``w_terminal |p(tf) -
-  target| / v_max`` toward a target point) for the receding-horizon planner.
+:class:`UGVSolution` is what a solve returns: the PS result, evaluable at any time, with the
+verdicts of its dense check (``verified``: clearance against the inflated predictions on a fine
+grid, at the same times), of IPOPT (``success``) and of feasibility (``feasible``: every NLP
+constraint within ``FEASIBLE_TOL``), the minimum dense clearance and the position error of
+re-integrating its controls (CVODES). A budget-stopped but feasible and verified iterate is
+``usable``.
 """
 
 from __future__ import annotations

@@ -27,7 +27,7 @@ no tf2 on the target machine, so goals and obstacles must already be expressed i
 anything else is rejected (an empty ``frame_id`` is taken to mean the planning frame).
 
 Points: odometry and goals describe ``base_link`` (the wheel-axle midpoint A). The planner works
-with the reference point C = A + d (cos yaw, sin yaw) (:mod:`ugv_ps_planner.model`); the
+with the reference point C = A + d (cos yaw, sin yaw) (:mod:`ugv_ps_planner.models.vehicle`); the
 conversions here apply that offset in both directions, so published paths are base_link poses.
 """
 

@@ -15,9 +15,11 @@
 """
 ROS parameters declared from the settings dataclasses' field metadata, in one loop.
 
-Each parameter is one :func:`~ugv_ps_planner.settings.setting` field of a settings dataclass
-(node, planner, tracker, vehicle, bounds): its description, range and read-only flag come from
-the field's :class:`~ugv_ps_planner.settings.Spec`, and validation is the dataclass's own, so a
+Each parameter is one :func:`~ugv_ps_planner.core.settings.setting` field of a settings dataclass
+(node, planner with its NLP, solver and tracker blocks, vehicle, bounds): its description, range
+and read-only flag come from
+the field's :class:`~ugv_ps_planner.core.settings.Spec`, and validation is the dataclass's own, so
+a
 rejected value comes back with the dataclass's reason. Optional fields are mapped to plain ROS
 values by their ``none_as`` stand-in: ``check_points`` -1 means automatic, ``vehicle.a_lat`` 0
 means no lateral-acceleration limit; ``vehicle.v_min`` is declared as ``-vehicle.v_max``.

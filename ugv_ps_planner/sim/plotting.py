@@ -28,7 +28,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from ..core.datatypes import Workspace  # noqa: E402
-from ..models.vehicle import OMEGA, V
+from ..models.vehicle import OMEGA, V  # noqa: E402
 from ..obstacles.base import Obstacle  # noqa: E402
 from ..planning.verification import UGVSolution  # noqa: E402
 

@@ -31,7 +31,8 @@ Version 1 (open-loop solve)::
 Required: ``start`` and ``goal`` (``x``, ``y``, ``yaw``; ``v`` and ``omega`` default to 0). The
 other sections are optional with the seed defaults. ``vehicle`` also accepts ``v_min`` and
 ``a_lat``; obstacles accept ``name``. An optional ``ocp:`` block overrides
-:class:`~ugv_ps_planner.ugv_problem.UGVProblemConfig` fields (``nodes``, ``check_points``,
+:class:`~ugv_ps_planner.planning.problem_config.UGVProblemConfig` fields (``nodes``,
+``check_points``,
 ``margin``, ...), and an optional ``description`` is free text.
 
 Version 2 (closed-loop simulation) adds, all optional::
@@ -65,17 +66,32 @@ from __future__ import annotations
 from dataclasses import dataclass, field, fields
 import math
 from pathlib import Path
-from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple
+from typing import Any, Dict, List, Optional, Tuple
 
 import numpy as np
 import yaml
 
+from .scenario_fields import (
+    check_placement,
+    Checker,
+    OBSTACLE_KEYS,
+    parse_boolean,
+    parse_goal_changes,
+    parse_obstacle,
+    parse_ocp_block,
+    parse_planner_block,
+    parse_state,
+    parse_vehicle,
+    planner_config_of,
+    ScenarioError,
+    STATE_KEYS,
+)
 from ..core.datatypes import Goal, Workspace
 from ..core.settings import settings_from_mapping
 from ..models.vehicle import VehicleParams
 from ..obstacles.base import Obstacle
 from ..obstacles.circle import CircleObstacle
-from ..obstacles.polygon import convex_outline, PolygonObstacle
+from ..obstacles.polygon import PolygonObstacle
 from ..planning.config import PlannerConfig
 from ..planning.problem_config import OBJECTIVES, UGVProblemConfig
 
@@ -104,10 +120,6 @@ latency: 0.03
 noise: {odom_pos: 0.01, odom_yaw: 0.005, obstacle_pos: 0.05}
 """
 )
-
-
-class ScenarioError(ValueError):
-    """A scenario file is invalid; the message names the file and the field."""
 
 
 @dataclass
@@ -247,7 +259,7 @@ class Scenario:
         """
         values = {"objective": self.objective, **self.planner}
         values.update({k: v for k, v in overrides.items() if v is not None})
-        return _planner_config(values)
+        return planner_config_of(values)
 
     @property
     def all_static(self) -> List["ObstacleSpec"]:
@@ -275,68 +287,8 @@ class Scenario:
         """Return the obstacles present at ``t = 0``, described at ``t = 0``."""
         return [ob.at_start() for ob in self.obstacles if ob.appear_at <= 0.0]
 
-    def circle_obstacles(self) -> List[Obstacle]:
-        """Return the obstacles present at ``t = 0`` (the name predates polygons)."""
-        return self.obstacles_at_start()
-
 
 # ---------------------------------------------------------------------------- field checks
-class _Checker:
-    """Validation helpers that prefix every error with the file name."""
-
-    def __init__(self, source: str) -> None:
-        self.source = source
-
-    def fail(self, where: str, message: str) -> ScenarioError:
-        """Return an error for field ``where``."""
-        return ScenarioError(f"{self.source}: {where}: {message}")
-
-    def mapping(
-        self, value: Any, where: str, allowed: Sequence[str], required: Sequence[str] = ()
-    ) -> Mapping[str, Any]:
-        """Check that ``value`` is a mapping with only ``allowed`` keys and all ``required``."""
-        if not isinstance(value, Mapping):
-            raise self.fail(where, f"must be a mapping, got {type(value).__name__}")
-        for key in value:
-            if key not in allowed:
-                raise self.fail(
-                    f"{where}.{key}" if where else str(key),
-                    f"unknown key (allowed: {', '.join(allowed)})",
-                )
-        for key in required:
-            if key not in value:
-                raise self.fail(f"{where}.{key}" if where else str(key), "missing required key")
-        return value
-
-    def number(
-        self, value: Any, where: str, positive: bool = False, non_negative: bool = False
-    ) -> float:
-        """Check a finite real number; booleans are not numbers here."""
-        if isinstance(value, bool) or not isinstance(value, (int, float)):
-            raise self.fail(where, f"must be a number, got {value!r}")
-        if not math.isfinite(value):
-            raise self.fail(where, f"must be finite, got {value!r}")
-        if positive and value <= 0:
-            raise self.fail(where, f"must be > 0, got {value!r}")
-        if non_negative and value < 0:
-            raise self.fail(where, f"must be >= 0, got {value!r}")
-        return float(value)
-
-    def interval(self, value: Any, where: str) -> Tuple[float, float]:
-        """Check a ``[low, high]`` pair with ``low < high``."""
-        if not isinstance(value, (list, tuple)) or len(value) != 2:
-            raise self.fail(where, f"must be a pair [low, high], got {value!r}")
-        low = self.number(value[0], f"{where}[0]")
-        high = self.number(value[1], f"{where}[1]")
-        if low >= high:
-            raise self.fail(where, f"inverted or empty bounds: low {low} must be < high {high}")
-        return low, high
-
-    def text(self, value: Any, where: str) -> str:
-        """Check a string."""
-        if not isinstance(value, str):
-            raise self.fail(where, f"must be a string, got {value!r}")
-        return value
 
 
 TOP_LEVEL_KEYS = (
@@ -358,237 +310,23 @@ TOP_LEVEL_KEYS = (
     "sim",
     "goal_changes",
 )
-VEHICLE_KEYS = tuple(f.name for f in fields(VehicleParams))
-STATE_KEYS = ("x", "y", "yaw", "v", "omega")
-OBSTACLE_KEYS = ("x", "y", "radius", "vx", "vy", "name", "waypoints", "appear_at", "polygon")
-POLYGON_KEYS = ("polygon", "name", "appear_at")
 NOISE_KEYS = tuple(f.name for f in fields(NoiseSpec))
 SIM_KEYS = tuple(f.name for f in fields(SimSpec))
-OCP_KEYS = tuple(n for n in UGVProblemConfig.field_names())
-
-
-def _vehicle(chk: _Checker, raw: Any) -> VehicleParams:
-    """Parse the ``vehicle`` block."""
-    data = chk.mapping(raw, "vehicle", VEHICLE_KEYS)
-    values: Dict[str, Optional[float]] = {}
-    for key, value in data.items():
-        if value is None and key in ("v_min", "a_lat"):
-            values[key] = None
-            continue
-        positive = key not in ("offset_d", "v_min")
-        values[key] = chk.number(value, f"vehicle.{key}", positive=positive)
-    try:
-        return VehicleParams(**values)
-    except ValueError as exc:
-        raise ScenarioError(f"{chk.source}: {exc}") from None
-
-
-def _state(chk: _Checker, raw: Any, where: str, allowed: Sequence[str]) -> Dict[str, float]:
-    """Parse a ``start`` or ``goal`` pose."""
-    data = chk.mapping(raw, where, allowed, required=("x", "y", "yaw"))
-    return {key: chk.number(value, f"{where}.{key}") for key, value in data.items()}
-
-
-def _polygon(chk: _Checker, raw: Any, where: str) -> Dict[str, Any]:
-    """Parse a static convex polygon ``{polygon: [[x, y], ...], name, appear_at}``."""
-    data = chk.mapping(raw, where, POLYGON_KEYS, required=("polygon",))
-    value = data["polygon"]
-    if not isinstance(value, list) or len(value) < 3:
-        raise chk.fail(f"{where}.polygon", "must be a list of at least 3 [x, y] vertices")
-    vertices = []
-    for k, row in enumerate(value):
-        if not isinstance(row, (list, tuple)) or len(row) != 2:
-            raise chk.fail(f"{where}.polygon[{k}]", f"must be [x, y], got {row!r}")
-        vertices.append(
-            tuple(chk.number(v, f"{where}.polygon[{k}][{i}]") for i, v in enumerate(row))
-        )
-    try:
-        convex_outline(vertices, f"{where}.polygon")
-    except ValueError as exc:
-        raise ScenarioError(f"{chk.source}: {exc}") from None
-    out: Dict[str, Any] = {"polygon": tuple(vertices)}
-    if "name" in data:
-        out["name"] = chk.text(data["name"], f"{where}.name")
-    if "appear_at" in data:
-        out["appear_at"] = chk.number(data["appear_at"], f"{where}.appear_at", non_negative=True)
-    return out
-
-
-def _obstacle(chk: _Checker, raw: Any, where: str, allowed: Sequence[str]) -> Dict[str, Any]:
-    """Parse one obstacle (constant velocity, a waypoint track, or a polygon)."""
-    if isinstance(raw, Mapping) and "polygon" in raw:
-        return _polygon(chk, raw, where)
-    data = chk.mapping(raw, where, tuple(k for k in allowed if k != "polygon"),
-                       required=("radius",))
-    has_track = "waypoints" in data
-    if has_track:
-        for key in ("x", "y", "vx", "vy"):
-            if key in data:
-                raise chk.fail(
-                    f"{where}.{key}", "not allowed with waypoints (the track gives the position)"
-                )
-    else:
-        for key in ("x", "y"):
-            if key not in data:
-                raise chk.fail(f"{where}.{key}", "missing required key")
-    out: Dict[str, Any] = {}
-    for key, value in data.items():
-        if key == "name":
-            out[key] = chk.text(value, f"{where}.name")
-        elif key in ("x", "y", "vx", "vy"):
-            out[key] = chk.number(value, f"{where}.{key}")
-        elif key == "radius":
-            out[key] = chk.number(value, f"{where}.radius", positive=True)
-        elif key == "appear_at":
-            out[key] = chk.number(value, f"{where}.appear_at", non_negative=True)
-        elif key == "waypoints":
-            out[key] = _waypoints(chk, value, f"{where}.waypoints")
-    return out
-
-
-def _waypoints(chk: _Checker, value: Any, where: str) -> List[Tuple[float, float, float]]:
-    """Parse ``[[t, x, y], ...]`` with strictly increasing times."""
-    if not isinstance(value, list) or not value:
-        raise chk.fail(where, "must be a non-empty list of [t, x, y]")
-    out = []
-    for k, row in enumerate(value):
-        if not isinstance(row, (list, tuple)) or len(row) != 3:
-            raise chk.fail(f"{where}[{k}]", f"must be [t, x, y], got {row!r}")
-        t, x, y = (chk.number(v, f"{where}[{k}][{i}]") for i, v in enumerate(row))
-        if out and t <= out[-1][0]:
-            raise chk.fail(f"{where}[{k}][0]", f"times must increase (got {t} after {out[-1][0]})")
-        out.append((t, x, y))
-    return out
-
-
-def _boolean(chk: _Checker, value: Any, where: str) -> bool:
-    """Check a boolean."""
-    if not isinstance(value, bool):
-        raise chk.fail(where, f"must be true or false, got {value!r}")
-    return value
-
-
-def _planner_config(data: Mapping[str, Any]) -> PlannerConfig:
-    """Build a PlannerConfig from a ``planner:`` block (flat names, nested blocks allowed)."""
-    return PlannerConfig.from_mapping(data)
-
-
-def _planner_block(chk: _Checker, raw: Any) -> Dict[str, Any]:
-    """Parse a ``planner:`` block, checking it against the planner's settings."""
-    allowed = tuple(dict.fromkeys(
-        [name.split(".")[0] for name in PlannerConfig.setting_names()] + ["problem"]
-    ))
-    data = dict(chk.mapping(raw, "planner", allowed))
-    if "sensing_range" in data and data["sensing_range"] is not None:
-        chk.number(data["sensing_range"], "planner.sensing_range", positive=True)
-    try:
-        _planner_config(data)
-    except (TypeError, ValueError) as exc:
-        raise chk.fail("planner", str(exc)) from None
-    return data
-
-
-def _goal_changes(
-    chk: _Checker,
-    raw: Any,
-    workspace: Workspace,
-    statics: Sequence[Tuple[str, Obstacle]],
-    vehicle: VehicleParams,
-) -> List[Tuple[float, Goal]]:
-    """Parse ``goal_changes: [{t, x, y, yaw[, v, omega]}, ...]``."""
-    if not isinstance(raw, list):
-        raise chk.fail("goal_changes", f"must be a list, got {type(raw).__name__}")
-    out: List[Tuple[float, Goal]] = []
-    for k, item in enumerate(raw):
-        where = f"goal_changes[{k}]"
-        data = chk.mapping(item, where, ("t",) + STATE_KEYS, required=("t", "x", "y", "yaw"))
-        values = {key: chk.number(v, f"{where}.{key}") for key, v in data.items()}
-        if values["t"] <= (out[-1][0] if out else 0.0):
-            raise chk.fail(f"{where}.t", "must be > 0 and increase")
-        if not workspace.contains(values["x"], values["y"]):
-            raise chk.fail(where, f"({values['x']}, {values['y']}) is outside the bounds")
-        for name, ob in statics:
-            if _gap(ob, values) < vehicle.radius:
-                raise chk.fail(where, f"inside static obstacle {name}")
-        out.append(
-            (
-                values["t"],
-                Goal(
-                    values["x"],
-                    values["y"],
-                    values["yaw"],
-                    values.get("v", 0.0),
-                    values.get("omega", 0.0),
-                ),
-            )
-        )
-    return out
-
-
-def _ocp_block(chk: _Checker, raw: Any, where: str = "ocp") -> Dict[str, Any]:
-    """Parse an ``ocp:`` override block, checking it against :class:`UGVProblemConfig`."""
-    data = dict(chk.mapping(raw, where, OCP_KEYS))
-    try:
-        settings_from_mapping(UGVProblemConfig, data)
-    except (TypeError, ValueError) as exc:
-        raise chk.fail(where, str(exc)) from None
-    return data
-
-
-def check_placement(
-    chk: _Checker,
-    workspace: Workspace,
-    vehicle: VehicleParams,
-    start: Dict[str, float],
-    goal: Dict[str, float],
-    obstacles: Sequence[Tuple[str, Obstacle, bool]],
-) -> None:
-    """
-    Reject a start or goal outside the bounds, or inside an obstacle.
-
-    ``obstacles`` holds ``(name, obstacle at t = 0, present at t = 0)``; the start is checked
-    against the obstacles present at ``t = 0``, the goal against the static ones.
-    """
-    for where, pose in (("start", start), ("goal", goal)):
-        if not workspace.contains(pose["x"], pose["y"]):
-            raise chk.fail(
-                where,
-                f"({pose['x']}, {pose['y']}) is outside the bounds x [{workspace.x_min}, "
-                f"{workspace.x_max}], "
-                f"y [{workspace.y_min}, {workspace.y_max}]",
-            )
-    for name, ob, present in obstacles:
-        gap = _gap(ob, start) - vehicle.radius
-        if gap < 0 and present:
-            raise chk.fail(
-                "start", f"inside obstacle {name} (surface clearance {gap:.3f} m at t = 0)"
-            )
-        if not ob.moving:
-            gap = _gap(ob, goal) - vehicle.radius
-            if gap < 0:
-                raise chk.fail(
-                    "goal", f"inside static obstacle {name} (surface clearance {gap:.3f} m)"
-                )
-
-
-def _gap(ob: Obstacle, pose: Mapping[str, float]) -> float:
-    """Surface distance from a pose's position to an obstacle at ``t = 0``."""
-    return float(ob.clearance(np.array([[pose["x"], pose["y"]]]), np.zeros(1))[0])
 
 
 def parse_scenario(data: Any, source: str = "<scenario>") -> Scenario:
     """Validate a parsed YAML document and return a :class:`Scenario`."""
-    chk = _Checker(source)
+    chk = Checker(source)
     top = chk.mapping(data, "", TOP_LEVEL_KEYS, required=("start", "goal"))
     name = chk.text(top.get("name", Path(source).stem), "name")
     description = chk.text(top.get("description", ""), "description")
-    vehicle = _vehicle(chk, top.get("vehicle", {}))
+    vehicle = parse_vehicle(chk, top.get("vehicle", {}))
     bounds = chk.mapping(top.get("bounds", {}), "bounds", ("x", "y"))
     x_min, x_max = chk.interval(bounds.get("x", [-50.0, 50.0]), "bounds.x")
     y_min, y_max = chk.interval(bounds.get("y", [-50.0, 50.0]), "bounds.y")
     workspace = Workspace(x_min, x_max, y_min, y_max)
-    start = _state(chk, top["start"], "start", STATE_KEYS)
-    goal = _state(chk, top["goal"], "goal", STATE_KEYS)
+    start = parse_state(chk, top["start"], "start", STATE_KEYS)
+    goal = parse_state(chk, top["goal"], "goal", STATE_KEYS)
     objective = top.get("objective", "time_effort")
     if objective not in OBJECTIVES:
         raise chk.fail("objective", f"must be one of {', '.join(OBJECTIVES)}, got {objective!r}")
@@ -598,10 +336,10 @@ def parse_scenario(data: Any, source: str = "<scenario>") -> Scenario:
     obstacles = []
     for i, raw in enumerate(raw_obstacles):
         where = f"obstacles[{i}]"
-        values = _obstacle(chk, raw, where, OBSTACLE_KEYS)
+        values = parse_obstacle(chk, raw, where, OBSTACLE_KEYS)
         values.setdefault("name", f"#{i}")
         obstacles.append(ObstacleSpec(**values))
-    ocp = _ocp_block(chk, top.get("ocp", {}) or {})
+    ocp = parse_ocp_block(chk, top.get("ocp", {}) or {})
     placed = []
     for i, o in enumerate(obstacles):
         circle = o.at_start()
@@ -630,7 +368,7 @@ def parse_scenario(data: Any, source: str = "<scenario>") -> Scenario:
     sim_raw = chk.mapping(top.get("sim", {}) or {}, "sim", SIM_KEYS)
     sim = SimSpec(
         **{
-            k: (_boolean(chk, v, f"sim.{k}") if k == "stop_at_goal"
+            k: (parse_boolean(chk, v, f"sim.{k}") if k == "stop_at_goal"
                 else chk.number(v, f"sim.{k}", positive=True))
             for k, v in sim_raw.items()
         }
@@ -640,9 +378,9 @@ def parse_scenario(data: Any, source: str = "<scenario>") -> Scenario:
             "sim.dt",
             f"must not exceed the control period 1/control_rate = {1.0 / sim.control_rate}",
         )
-    planner = _planner_block(chk, top.get("planner", {}) or {})
+    planner = parse_planner_block(chk, top.get("planner", {}) or {})
     statics = [(name, c) for name, c, _ in placed if not c.moving]
-    goal_changes = _goal_changes(
+    goal_changes = parse_goal_changes(
         chk, top.get("goal_changes", []) or [], workspace, statics, vehicle
     )
     start_state = np.array([start[k] if k in start else 0.0 for k in STATE_KEYS])

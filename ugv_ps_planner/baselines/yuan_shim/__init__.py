@@ -50,7 +50,8 @@ Adaptation to the differential drive (whose flat outputs are also ``(x, y)``, th
   checked against every disk and the admissible one of least norm is returned. The circles come
   from samples every ``select_dt``; the choice is then checked every ``check_dt`` and violated
   samples are added until it holds there too (constraint generation).
-* **Predictions.** Obstacles come from :class:`~ugv_ps_planner.obstacles.ObstacleTracker` (never
+* **Predictions.** Obstacles come from :class:`~ugv_ps_planner.obstacles.tracking.ObstacleTracker`
+  (never
   ground truth) and move at their estimated constant velocity, except that a statistically
   insignificant or very small velocity is taken as zero (over a 20 s plan, a few cm/s of noise
   on a standing post would close a corridor). The tracker's radius inflation is applied for one
