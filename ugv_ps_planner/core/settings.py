@@ -292,8 +292,9 @@ def settings_from_mapping(cls: type, data: Mapping[str, Any], where: str = "") -
             raise ValueError(f"{where}{key}: unknown setting (accepted: {', '.join(accepted)})")
     for name, inner in nested.items():
         f, spec, _ = kinds[name]
-        base = values.get(name)
-        merged = {**(settings_to_mapping(base) if base is not None else {}), **inner}
+        # Unset inner fields keep the outer field's default (its factory), not the inner class's.
+        base = values.get(name, default_of(f))
+        merged = {**settings_to_mapping(base), **inner}
         inner_where = where if spec.flatten else f"{where}{name}."
         values[name] = settings_from_mapping(type(default_of(f)), merged, inner_where)
     try:
@@ -320,8 +321,45 @@ def settings_to_mapping(obj: Any) -> Dict[str, Any]:
 
 
 def updated(obj: Any, **changes: Any) -> Any:
-    """Return a copy of a settings object with changes given by public (flattened) names."""
-    return settings_from_mapping(type(obj), {**settings_to_mapping(obj), **changes})
+    """
+    Return a copy of a settings object with changes given by public (flattened) names.
+
+    A mapping given for a nested settings block changes only the fields it names
+    (``tracker={"timeout": 2}`` keeps the rest of the tracker block); a mapping-valued setting
+    (``solver.ipopt``) is replaced whole, so options can be removed.
+    """
+    return settings_from_mapping(
+        type(obj), merged_mapping(type(obj), settings_to_mapping(obj), changes)
+    )
+
+
+def nested_blocks(cls: type) -> Dict[str, type]:
+    """Return ``{public name: settings class}`` of the nested blocks (through flattened ones)."""
+    blocks: Dict[str, type] = {}
+    for f in fields(cls):
+        spec = spec_of(f)
+        if spec is None or kind_of(f, spec) != "nested":
+            continue
+        inner = type(default_of(f))
+        if spec.flatten:
+            blocks.update(nested_blocks(inner))
+        else:
+            blocks[f.name] = inner
+    return blocks
+
+
+def merged_mapping(
+    cls: type, base: Mapping[str, Any], changes: Mapping[str, Any]
+) -> Dict[str, Any]:
+    """Return ``base`` with ``changes`` applied, merging the blocks of nested settings."""
+    blocks = nested_blocks(cls)
+    out = dict(base)
+    for key, value in changes.items():
+        if key in blocks and isinstance(value, Mapping) and isinstance(out.get(key), Mapping):
+            out[key] = merged_mapping(blocks[key], out[key], value)
+        else:
+            out[key] = value
+    return out
 
 
 def describe(cls: type) -> Dict[str, str]:

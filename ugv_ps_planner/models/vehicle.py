@@ -131,7 +131,9 @@ class Backend:
 
     def stack(self, parts: Sequence[Any]) -> Any:
         """Stack components back into a vector (rows numerically)."""
-        return ca.vertcat(*parts) if self.symbolic else np.stack(parts, axis=-1)
+        if self.symbolic:
+            return ca.vertcat(*parts)
+        return np.stack(np.broadcast_arrays(*parts), axis=-1)
 
 
 SYMBOLIC = Backend(True)

@@ -99,8 +99,13 @@ class Obstacle(Protocol):
     def bounding_circle(self) -> Any:
         """Return the smallest-known enclosing :class:`CircleObstacle` (same motion)."""
 
-    def segment_distance(self, p: FloatArray, q: FloatArray) -> float:
-        """Return the smallest distance from the segment ``p -> q`` to the obstacle (t = 0)."""
+    def segment_distance(self, p: FloatArray, q: FloatArray) -> Any:
+        """
+        Return the smallest distance from the segment ``p -> q`` to the obstacle (t = 0).
+
+        ``p`` and ``q`` are points ``(2,)`` (a float is returned) or rows of points ``(n, 2)``
+        (an array ``(n,)``, one distance per segment).
+        """
 
     def occupancy(self, gx: FloatArray, gy: FloatArray, pad: float) -> np.ndarray:
         """Return a boolean grid: True where a grid point is inside the obstacle grown by pad."""

@@ -113,13 +113,14 @@ class CircleObstacle:
         """Return the circle itself."""
         return self
 
-    def segment_distance(self, p: FloatArray, q: FloatArray) -> float:
-        """Smallest distance from the segment ``p -> q`` to the circle (at ``t = 0``)."""
-        d = np.asarray(q, dtype=float) - p
-        length2 = float(d @ d)
-        c = np.array([self.x, self.y])
-        s = float(np.clip(((c - p) @ d) / length2, 0.0, 1.0)) if length2 > 0 else 0.0
-        return float(np.hypot(*(c - (p + s * d)))) - self.radius
+    def segment_distance(self, p: FloatArray, q: FloatArray) -> Any:
+        """Smallest distance from segments ``p -> q`` to the circle (at ``t = 0``)."""
+        pa, qa = np.asarray(p, dtype=float), np.asarray(q, dtype=float)
+        gaps = segment_circle_gaps(
+            pa.reshape(-1, 2), qa.reshape(-1, 2), np.array([[self.x, self.y]]),
+            np.array([self.radius]),
+        )[:, 0]
+        return float(gaps[0]) if pa.ndim == 1 else gaps
 
     def occupancy(self, gx: FloatArray, gy: FloatArray, pad: float) -> np.ndarray:
         """Boolean grid: True where a grid point is inside the circle grown by ``pad``."""
@@ -175,6 +176,25 @@ def inflation(times: FloatArray, growth: float, cap: float) -> FloatArray:
     if not math.isfinite(cap):
         return growth * times
     return cap * np.tanh(growth * times / cap)
+
+
+def segment_circle_gaps(
+    starts: FloatArray, ends: FloatArray, centres: FloatArray, radii: FloatArray
+) -> FloatArray:
+    """
+    Return the distances from segments to circle surfaces: shape ``(segments, circles)``.
+
+    ``starts`` and ``ends`` are ``(n, 2)``, ``centres`` ``(m, 2)``, ``radii`` ``(m,)``; a
+    negative distance means the segment enters the circle.
+    """
+    d = ends - starts
+    length2 = np.einsum("ni,ni->n", d, d)
+    rel = centres[None, :, :] - starts[:, None, :]
+    safe = np.where(length2 > 0.0, length2, 1.0)
+    s = np.clip(np.einsum("nmi,ni->nm", rel, d) / safe[:, None], 0.0, 1.0)
+    s = np.where(length2[:, None] > 0.0, s, 0.0)
+    off = rel - s[:, :, None] * d[:, None, :]
+    return np.hypot(off[..., 0], off[..., 1]) - radii[None, :]
 
 
 def circle_arrays(obstacles: Sequence[CircleObstacle]) -> FloatArray:

@@ -37,7 +37,7 @@ from typing import Any, Hashable, Sequence, Tuple
 import casadi as ca
 import numpy as np
 import shapely
-from shapely.geometry import LineString, Polygon
+from shapely.geometry import Polygon
 
 from .base import parked_position
 from .circle import CircleObstacle
@@ -60,12 +60,14 @@ def convex_outline(points: Sequence[Sequence[float]], where: str = "polygon") ->
     positive area (fewer than 3 distinct points, self-intersecting, or concave).
     """
     pts = np.asarray(points, dtype=float)
-    if pts.ndim != 2 or pts.shape[1] != 2 or len(pts) < 3:
+    if pts.ndim != 2 or pts.shape[1] != 2:
         raise ValueError(f"{where}: needs at least 3 [x, y] vertices, got {points!r}")
     if not np.all(np.isfinite(pts)):
         raise ValueError(f"{where}: vertices must be finite numbers")
-    if np.allclose(pts[0], pts[-1]):
+    if len(pts) > 1 and np.allclose(pts[0], pts[-1]):
         pts = pts[:-1]
+    if len(pts) < 3:
+        raise ValueError(f"{where}: needs at least 3 distinct [x, y] vertices, got {points!r}")
     poly = Polygon(pts)
     if not poly.is_valid or poly.area <= 1e-9:
         raise ValueError(f"{where}: not a simple polygon of positive area (self-intersecting?)")
@@ -165,9 +167,12 @@ class PolygonObstacle:
         far = max(math.hypot(x - c.x, y - c.y) for x, y in self.vertices)
         return CircleObstacle(float(c.x), float(c.y), max(far, 1e-3), ident=self.ident)
 
-    def segment_distance(self, p: FloatArray, q: FloatArray) -> float:
-        """Smallest distance from the segment ``p -> q`` to the polygon (0 when it crosses)."""
-        return float(shapely.distance(self.shape, LineString([tuple(p), tuple(q)])))
+    def segment_distance(self, p: FloatArray, q: FloatArray) -> Any:
+        """Smallest distance from segments ``p -> q`` to the polygon (0 when one crosses)."""
+        pa, qa = np.asarray(p, dtype=float), np.asarray(q, dtype=float)
+        lines = shapely.linestrings(np.stack([pa.reshape(-1, 2), qa.reshape(-1, 2)], axis=1))
+        gaps = np.asarray(shapely.distance(self.shape, lines), dtype=float)
+        return float(gaps[0]) if pa.ndim == 1 else gaps
 
     def occupancy(self, gx: FloatArray, gy: FloatArray, pad: float) -> np.ndarray:
         """Boolean grid: True where a grid point is inside the polygon grown by ``pad``."""

@@ -107,6 +107,6 @@ class ParameterLayout:
             for row in rows:
                 row = np.asarray(row, dtype=float)
                 if row.shape != (size,):
-                    raise ValueError(f"block {name}: a slot has {row.size} values, not {size}")
+                    raise ValueError(f"block {name}: a slot has shape {row.shape}, not ({size},)")
                 parts.append(row)
         return np.concatenate(parts)

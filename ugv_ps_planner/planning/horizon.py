@@ -75,12 +75,19 @@ class HorizonPolicy:
     def route(
         self, start: FloatArray, goal: Goal, statics: Sequence[Obstacle]
     ) -> Optional[Route]:
-        """Return the grid route to the goal (recomputed when goal or static map change)."""
+        """
+        Return the grid route to the goal (recomputed when goal or static map change).
+
+        None (no route: the goal is walled off) is remembered like a route, so a blocked goal
+        costs one grid search per map change, not one per cycle.
+        """
         key = (round(goal.x, 2), round(goal.y, 2), tuple(sorted(o.signature() for o in statics)))
-        if key != self._route_key or self._route is None:
+        if key != self._route_key:
             self._route = self.router.route(start[:2], (goal.x, goal.y), statics)
             self._route_key = key
             return self._route
+        if self._route is None:
+            return None
         # Same map: re-anchor the cached route at the current start.
         pts = self._route.points
         dist = np.hypot(pts[:, 0] - start[X], pts[:, 1] - start[Y])

@@ -37,7 +37,7 @@ from scipy.sparse.csgraph import dijkstra
 
 from ..core.datatypes import FloatArray, Workspace
 from ..obstacles.base import Obstacle
-from ..obstacles.circle import CircleObstacle
+from ..obstacles.circle import CircleObstacle, segment_circle_gaps
 
 
 @dataclass
@@ -62,36 +62,47 @@ class Route:
         return max(self.length - distance, 0.0)
 
 
+#: Segments checked against the circles per batch (bounds the (segments, circles) arrays).
+SEGMENT_BATCH = 4096
+
+
+def segments_clear(
+    starts: FloatArray, ends: FloatArray, obstacles: Sequence[Obstacle], clearance: float
+) -> NDArray[np.bool_]:
+    """Return, per segment ``starts[k] -> ends[k]``, whether it keeps ``clearance`` from all."""
+    p = np.asarray(starts, dtype=float).reshape(-1, 2)
+    q = np.asarray(ends, dtype=float).reshape(-1, 2)
+    ok = np.ones(len(p), dtype=bool)
+    circles = [o for o in obstacles if isinstance(o, CircleObstacle)]
+    if circles:
+        centres = np.array([[o.x, o.y] for o in circles])
+        radii = np.array([o.radius for o in circles])
+        for k in range(0, len(p), SEGMENT_BATCH):
+            gaps = segment_circle_gaps(
+                p[k:k + SEGMENT_BATCH], q[k:k + SEGMENT_BATCH], centres, radii
+            )
+            ok[k:k + SEGMENT_BATCH] = np.all(gaps >= clearance, axis=1)
+    for ob in obstacles:
+        if not isinstance(ob, CircleObstacle) and ok.any():
+            ok[ok] = np.asarray(ob.segment_distance(p[ok], q[ok])) >= clearance
+    return ok
+
+
 def segment_clear(
     p: FloatArray, q: FloatArray, obstacles: Sequence[Obstacle], clearance: float
 ) -> bool:
     """Return True when the segment ``p -> q`` keeps ``clearance`` from every obstacle."""
-    if not obstacles:
-        return True
-    circles = [o for o in obstacles if isinstance(o, CircleObstacle)]
-    if circles:
-        centres = np.array([[o.x, o.y] for o in circles])
-        radii = np.array([o.radius for o in circles]) + clearance
-        d = q - p
-        length2 = float(d @ d)
-        s = (
-            np.clip(((centres - p) @ d) / length2, 0.0, 1.0)
-            if length2 > 0
-            else np.zeros(len(circles))
-        )
-        closest = p[None, :] + s[:, None] * d[None, :]
-        if not np.all(np.hypot(*(centres - closest).T) >= radii):
-            return False
-    return all(
-        o.segment_distance(p, q) >= clearance
-        for o in obstacles
-        if not isinstance(o, CircleObstacle)
-    )
+    return bool(segments_clear(p, q, obstacles, clearance)[0]) if obstacles else True
 
 
 class GridRouter:
     """
-    Shortest routes on an occupancy grid of static circles.
+    Shortest routes on an 8-connected occupancy grid of static obstacles.
+
+    Every leg between two neighbouring grid points keeps the clearance, not only the grid
+    points: legs near an obstacle (an end within ``clearance + resolution / sqrt(2)``) are
+    checked exactly; farther legs are clear because each point of a leg is within half a
+    diagonal of one of its ends.
 
     Parameters
     ----------
@@ -135,16 +146,52 @@ class GridRouter:
         j = int(round((point[1] - self.workspace.y_min) / self.resolution))
         return min(max(i, 0), self.nx - 1), min(max(j, 0), self.ny - 1)
 
-    def occupancy(self, obstacles: Sequence[Obstacle]) -> NDArray[np.bool_]:
-        """Boolean grid: True where a cell centre is inside an obstacle grown by the clearance."""
+    def occupancy(
+        self, obstacles: Sequence[Obstacle], pad: Optional[float] = None
+    ) -> NDArray[np.bool_]:
+        """Boolean grid: True where a grid point is inside an obstacle grown by ``pad``."""
+        grow = self.clearance if pad is None else pad
         occ = np.zeros((self.nx, self.ny), dtype=bool)
         for ob in obstacles:
-            occ |= ob.occupancy(self._gx, self._gy, self.clearance)
+            occ |= ob.occupancy(self._gx, self._gy, grow)
         return occ
 
-    def distance_field(self, goal: Sequence[float], occupied: NDArray[np.bool_]) -> FloatArray:
-        """Geodesic distance to ``goal`` over free cells (inf where unreachable)."""
+    def _nearest_reachable(
+        self, start: FloatArray, field: FloatArray
+    ) -> Optional[Tuple[int, int]]:
+        """
+        Return the reachable grid point nearest ``start`` when the start is in the inflation.
+
+        A start inside the grown obstacles (the vehicle closer than the clearance) routes from
+        the nearest point that reaches the goal, if that point is within the inflation's reach
+        (twice the clearance plus a diagonal). A start in free space whose region does not
+        reach the goal (a wall across the workspace) gets None: there is no route.
+        """
+        reachable = np.argwhere(np.isfinite(field))
+        if reachable.size == 0:
+            return None
+        points = np.column_stack([self._gx[tuple(reachable.T)], self._gy[tuple(reachable.T)]])
+        gaps = np.hypot(*(points - start[None, :]).T)
+        best = int(np.argmin(gaps))
+        if gaps[best] > 2.0 * self.clearance + math.sqrt(2.0) * self.resolution:
+            return None
+        return int(reachable[best][0]), int(reachable[best][1])
+
+    def distance_field(
+        self,
+        goal: Sequence[float],
+        occupied: NDArray[np.bool_],
+        near: Optional[NDArray[np.bool_]] = None,
+        obstacles: Sequence[Obstacle] = (),
+    ) -> FloatArray:
+        """
+        Geodesic distance to ``goal`` over free cells (inf where unreachable).
+
+        A leg with an end in ``near`` is kept only if it keeps the clearance from
+        ``obstacles`` (see the class docstring).
+        """
         free = ~occupied
+        gx, gy = self._gx.ravel(), self._gy.ravel()
         gi, gj = self._cell(goal)
         free[gi, gj] = True
         index = np.arange(self.nx * self.ny).reshape(self.nx, self.ny)
@@ -157,6 +204,12 @@ class GridRouter:
             fa = free.ravel()[a.ravel()]
             fb = free.ravel()[b.ravel()]
             ok = fa & fb
+            if near is not None and obstacles:
+                ia, ib = a.ravel(), b.ravel()
+                check = ok & (near.ravel()[ia] | near.ravel()[ib])
+                starts = np.column_stack([gx[ia[check]], gy[ia[check]]])
+                ends = np.column_stack([gx[ib[check]], gy[ib[check]]])
+                ok[check] = segments_clear(starts, ends, obstacles, self.clearance)
             rows.append(a.ravel()[ok])
             cols.append(b.ravel()[ok])
             weights.append(np.full(int(ok.sum()), self.resolution * math.hypot(di, dj)))
@@ -181,15 +234,13 @@ class GridRouter:
         if segment_clear(p0, p1, statics, self.clearance):
             return Route(np.array([p0, p1]), float(np.hypot(*(p1 - p0))), blocked=False)
         occupied = self.occupancy(statics)
-        field = self.distance_field(p1, occupied)
+        near = self.occupancy(statics, self.clearance + self.resolution / math.sqrt(2.0))
+        field = self.distance_field(p1, occupied, near, statics)
         cell = self._cell(p0)
         if not np.isfinite(field[cell]):
-            # The start cell may sit inside an inflated circle: start from the nearest free cell.
-            free = np.argwhere(np.isfinite(field))
-            if free.size == 0:
+            cell = self._nearest_reachable(p0, field)
+            if cell is None:
                 return None
-            d2 = (free[:, 0] - cell[0]) ** 2 + (free[:, 1] - cell[1]) ** 2
-            cell = tuple(free[int(np.argmin(d2))])
         cells = [cell]
         goal_cell = self._cell(p1)
         for _ in range(self.nx * self.ny):

@@ -37,6 +37,21 @@ from ..models.vehicle import VehicleParams
 MAX_ROUTE_CELLS = 250_000
 
 
+def finest_route_resolution(workspace: Workspace) -> float:
+    """
+    Return the finest route resolution (rounded up to cm) whose grid stays within the bound.
+
+    The grid has ``ceil(size / resolution) + 1`` points per axis, so the bound is met a little
+    above ``sqrt(area / MAX_ROUTE_CELLS)``.
+    """
+    width = workspace.x_max - workspace.x_min
+    height = workspace.y_max - workspace.y_min
+    resolution = math.ceil(100.0 * math.sqrt(width * height / MAX_ROUTE_CELLS)) / 100.0
+    while GridRouter.cell_count(workspace, resolution) > MAX_ROUTE_CELLS:
+        resolution = round(resolution + 0.01, 2)
+    return resolution
+
+
 def check_planner_setup(
     config: PlannerConfig, vehicle: VehicleParams, workspace: Workspace
 ) -> None:
@@ -52,7 +67,7 @@ def check_planner_setup(
     if cells > MAX_ROUTE_CELLS:
         width = workspace.x_max - workspace.x_min
         height = workspace.y_max - workspace.y_min
-        finest = math.sqrt(width * height / MAX_ROUTE_CELLS)
+        finest = finest_route_resolution(workspace)
         raise ValueError(
             f"route_resolution: {config.route_resolution:g} m gives {cells:,} route cells over "
             f"the {width:g} x {height:g} m workspace, above the bound of {MAX_ROUTE_CELLS:,} "

@@ -1,0 +1,144 @@
+# Copyright 2026 ugv_ps_planner developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""The fallback manoeuvres: a straight stop, evasions, the workspace, the clearance reported."""
+
+import math
+
+import numpy as np
+import pytest
+from ugv_ps_planner.core.datatypes import Workspace
+from ugv_ps_planner.models.vehicle import OMEGA, V, VehicleParams, X, Y, YAW
+from ugv_ps_planner.obstacles.circle import CircleObstacle
+from ugv_ps_planner.obstacles.queries import surface_clearance
+from ugv_ps_planner.planning.fallback import brake_plan
+from ugv_ps_planner.planning.plans import FALLBACK_LOOKAHEAD, PlanKind
+
+VEHICLE = VehicleParams()  # radius 0.42, v_max 3, accel 5, alpha 5
+#: A mover coming head-on at 3 m/s, 7 m ahead of a vehicle driving at 1 m/s.
+HEAD_ON = CircleObstacle(7.0, 0.0, 0.5, vx=-3.0)
+CRUISE = np.array([0.0, 0.0, 0.0, 1.0, 0.0])
+
+
+def dense(plan, t0=0.0, count=4000):
+    times = np.linspace(t0, t0 + max(plan.duration, FALLBACK_LOOKAHEAD), count)
+    return times, plan.states(times)
+
+
+def dense_clearance(plan, obstacles, t0=0.0):
+    times, states = dense(plan, t0)
+    return float(surface_clearance(states, times - t0, obstacles, VEHICLE.radius).min())
+
+
+@pytest.mark.parametrize("v0, omega0", [(3.0, 1.0), (1.0, -4.0), (-2.0, 0.5), (0.0, 2.0)])
+def test_the_straight_brake_is_monotone_in_speed_and_yaw_rate(v0, omega0):
+    x0 = np.array([1.0, 2.0, 0.3, v0, omega0])
+    plan = brake_plan(x0, 5.0, VEHICLE, [])
+    assert plan.kind == PlanKind.BRAKE and plan.is_fallback
+    assert plan.t0 == 5.0 and plan.clearance == math.inf
+    times, states = dense(plan, 5.0)
+    speed, rate = np.abs(states[:, V]), np.abs(states[:, OMEGA])
+    assert np.all(np.diff(speed) <= 1e-12) and np.all(np.diff(rate) <= 1e-12)
+    np.testing.assert_allclose(states[0], x0)
+    # Stopped at the deceleration limits (+ one step), then standing for the look-ahead.
+    stop = max(abs(v0) / VEHICLE.accel_max, abs(omega0) / VEHICLE.alpha_max)
+    after = times >= 5.0 + stop + 0.021
+    assert np.all(states[after, V] == 0.0) and np.all(states[after, OMEGA] == 0.0)
+    assert v0 == 0.0 or np.all(speed[times < 5.0 + abs(v0) / VEHICLE.accel_max - 0.05] > 0.0)
+    assert omega0 == 0.0 or np.all(rate[times < 5.0 + abs(omega0) / VEHICLE.alpha_max - 0.05] > 0)
+    assert plan.duration >= FALLBACK_LOOKAHEAD - 1e-9
+    # The stop is straight: distance v^2 / (2 a) along the initial heading (d = 0).
+    travelled = math.hypot(states[-1, X] - 1.0, states[-1, Y] - 2.0)
+    assert travelled == pytest.approx(v0**2 / (2 * VEHICLE.accel_max), abs=0.02 + 0.01 * abs(v0))
+    # The yaw turns by about omega0^2 / (2 alpha) in the direction of omega0.
+    turned = states[-1, YAW] - 0.3
+    assert turned == pytest.approx(math.copysign(omega0**2 / (2 * VEHICLE.alpha_max), omega0),
+                                   abs=0.02 * abs(omega0) + 1e-9)
+    # Before t0 and after the end the plan holds its ends.
+    np.testing.assert_allclose(plan.state(0.0), x0)
+    np.testing.assert_allclose(plan.state(100.0), states[-1])
+
+
+def test_a_brake_that_keeps_the_margin_is_the_plan_and_reports_its_clearance():
+    ahead = CircleObstacle(3.0, 0.0, 0.3)
+    plan = brake_plan(np.array([0.0, 0.0, 0.0, 3.0, 0.0]), 0.0, VEHICLE, [ahead], margin=0.05)
+    assert plan.kind == PlanKind.BRAKE
+    # It stops after 0.9 m: 3.0 - 0.3 - 0.42 - 0.9 = 1.38 m left.
+    assert plan.clearance == pytest.approx(1.38, abs=1e-6)
+    assert dense_clearance(plan, [ahead]) == pytest.approx(plan.clearance, abs=1e-6)
+
+
+def test_with_a_mover_ahead_it_evades():
+    straight = brake_plan(CRUISE, 0.0, VEHICLE, [HEAD_ON], margin=-math.inf)
+    assert straight.kind == PlanKind.BRAKE and straight.clearance < 0.0
+    assert dense_clearance(straight, [HEAD_ON]) < 0.0  # standing still, it would be hit
+    plan = brake_plan(CRUISE, 0.0, VEHICLE, [HEAD_ON], margin=0.1)
+    assert plan.kind == PlanKind.EVADE and plan.is_fallback
+    assert plan.clearance >= 0.1
+    assert dense_clearance(plan, [HEAD_ON]) > 0.1
+    times, states = dense(plan)
+    assert np.abs(states[:, Y]).max() > 1.0  # it left the mover's lane
+    assert states[-1, V] == 0.0 and states[-1, OMEGA] == 0.0
+    assert np.all(np.abs(states[:, V]) <= VEHICLE.v_max + 1e-9)
+    assert np.all(np.abs(states[:, OMEGA]) <= VEHICLE.omega_max + 1e-9)
+
+
+def test_evasions_never_reverse_a_vehicle_that_may_not():
+    forward_only = VehicleParams(v_min=0.0)
+    plan = brake_plan(CRUISE, 0.0, forward_only, [HEAD_ON], margin=0.1)
+    _, states = dense(plan)
+    assert np.all(states[:, V] >= -1e-12)
+
+
+@pytest.mark.parametrize("workspace, side", [(Workspace(-10, 10, -10, 0.5), -1.0),
+                                             (Workspace(-10, 10, -0.5, 10), 1.0)])
+def test_evasions_stay_in_the_workspace(workspace, side):
+    free = brake_plan(CRUISE, 0.0, VEHICLE, [HEAD_ON], margin=0.1)
+    plan = brake_plan(CRUISE, 0.0, VEHICLE, [HEAD_ON], margin=0.1, workspace=workspace)
+    assert plan.kind == PlanKind.EVADE
+    _, states = dense(plan)
+    assert all(workspace.contains(x, y) for x, y in states[:, :2])
+    assert np.sign(states[np.argmax(np.abs(states[:, Y])), Y]) == side
+    # The mirror image of the best free evasion is as good.
+    assert plan.clearance == pytest.approx(free.clearance, abs=1e-9)
+
+
+def test_a_stop_that_would_leave_the_workspace_is_replaced():
+    workspace = Workspace(-10.0, 0.5, -10.0, 10.0)  # the straight stop ends at x = 0.9
+    plan = brake_plan(np.array([0.0, 0.0, 0.0, 3.0, 0.0]), 0.0, VEHICLE, [], workspace=workspace)
+    _, states = dense(plan)
+    straight = brake_plan(np.array([0.0, 0.0, 0.0, 3.0, 0.0]), 0.0, VEHICLE, [])
+    assert straight.state(10.0)[X] == pytest.approx(0.9, abs=1e-9)
+    # Nothing can stop inside 0.5 m from 3 m/s: every candidate leaves, the straight stop stays.
+    assert plan.kind == PlanKind.BRAKE and plan.clearance == -math.inf
+    inside = Workspace(-10.0, 1.0, -10.0, 10.0)
+    plan = brake_plan(np.array([0.0, 0.0, 0.0, 3.0, 0.0]), 0.0, VEHICLE, [], workspace=inside)
+    assert plan.kind == PlanKind.BRAKE and plan.clearance == math.inf
+
+
+@pytest.mark.parametrize(
+    "x0, obstacles",
+    [
+        (CRUISE, [HEAD_ON]),
+        (np.array([0.0, 0.0, 0.0, 3.0, 0.0]), [CircleObstacle(1.3, 0.0, 0.2)]),
+        (np.array([0.0, 0.0, 0.5, 2.0, 1.0]), [CircleObstacle(1.0, 1.5, 0.4, vx=0.5),
+                                               CircleObstacle(-1.0, 0.0, 0.3, vy=0.2)]),
+    ],
+)
+def test_the_clearance_attribute_equals_a_recomputation(x0, obstacles):
+    plan = brake_plan(x0, 2.0, VEHICLE, obstacles, margin=0.1)
+    recomputed = dense_clearance(plan, obstacles, t0=2.0)
+    # The plan samples its manoeuvre every 20-50 ms; the dense check interpolates between.
+    assert recomputed == pytest.approx(plan.clearance, abs=5e-3)
+    assert recomputed <= plan.clearance + 1e-6
