@@ -20,6 +20,8 @@
   <exec_depend>python3-scipy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
+  <exec_depend>python3-shapely</exec_depend>
+  <!-- casadi and rosbags have no rosdep keys: they come from PyPI (setup.py). -->
 
   <test_depend>ament_copyright</test_depend>
   <test_depend>ament_flake8</test_depend>

@@ -39,6 +39,8 @@ setup(
         "casadi>=3.6",
         "pyyaml>=6",
         "matplotlib>=3.6",
+        # Polygon obstacles: validity, convex hulls, distances, grid rasterising (GEOS).
+        "shapely>=2.0",
         # Pure-Python CDR decoding of large obstacle arrays (and, later, bag files).
         "rosbags>=0.10",
     ],

@@ -147,7 +147,7 @@ def test_cylinders_and_spheres_are_circles():
     assert (deleted, delete_all, rejected) == ([], False, [])
     (a, life_a), (b, life_b) = obs
     assert (a.ident, a.x, a.y, a.radius, a.stamp) == ("obs/1", 3.0, 4.0, 1.0, 7.0)
-    assert a.polygon is None and b.polygon is None
+    assert a.shape is None and b.shape is None
     assert (b.ident, b.x, b.y, b.radius, b.stamp) == ("people/2", -1.0, 0.5, 0.3, 20.0)
     assert life_a == life_b == 0.0
 
@@ -159,8 +159,8 @@ def test_a_cube_is_a_rotated_rectangle_polygon():
     c, s = math.cos(yaw), math.sin(yaw)
     corners = {(round(5.0 + c * dx - s * dy, 9), round(3.0 + s * dx + c * dy, 9))
                for dx, dy in ((2, 1), (-2, 1), (-2, -1), (2, -1))}
-    assert {(round(x, 9), round(y, 9)) for x, y in ob.polygon} == corners
-    assert Polygon(ob.polygon).area == pytest.approx(8.0)
+    assert {(round(x, 9), round(y, 9)) for x, y in ob.shape.vertices} == corners
+    assert Polygon(ob.shape.vertices).area == pytest.approx(8.0)
     assert (ob.x, ob.y) == pytest.approx((5.0, 3.0))
     assert ob.radius == pytest.approx(math.sqrt(5.0))
     assert ob.ident == "obs/7" and ob.is_valid()
@@ -173,9 +173,9 @@ def test_a_line_strip_is_a_polygon_placed_by_the_marker_pose():
     (ob, _), = conv.markers_to_observations(msg, FRAME, 1.0)[0]
     # Rotated by 90 degrees about the pose, then moved to (10, -2).
     expected = {(10.0, -2.0), (10.0, 0.0), (9.0, 0.0), (9.0, -2.0)}
-    assert {(round(x, 9) + 0.0, round(y, 9) + 0.0) for x, y in ob.polygon} == expected
+    assert {(round(x, 9) + 0.0, round(y, 9) + 0.0) for x, y in ob.shape.vertices} == expected
     assert (ob.x, ob.y) == pytest.approx((9.5, -1.0))
-    shape = PolygonObstacle(ob.polygon)
+    shape = PolygonObstacle(ob.shape.vertices)
     assert shape.contains(9.5, -1.0) and not shape.contains(10.5, -1.0)
 
 
@@ -270,7 +270,7 @@ def test_obstacle_markers_draw_circles_predictions_and_polygons():
                                                                (4.0, 4.5), (6.0, 4.5)}
     # The outline parses back to the same polygon.
     back = conv.markers_to_observations(array(strip), FRAME, 1.0)[0][0][0]
-    assert Polygon(back.polygon).equals(box.shape)
+    assert Polygon(back.shape.vertices).equals(box.shape)
 
 
 def test_diagnostics_message_formats_values():
@@ -334,7 +334,8 @@ def test_offer_and_drain_give_the_observations():
     batch = box.drain(10.1, origin=(0.0, 0.0))
     assert [(o.ident, o.x, o.y, o.radius, o.stamp) for o in batch.observations[:1]] == [
         ("obs/1", 3.0, 4.0, 1.0, 10.0)]
-    assert batch.observations[1].polygon is not None and len(batch.observations[1].polygon) == 4
+    shape = batch.observations[1].shape
+    assert shape is not None and len(shape.vertices) == 4
     assert not batch.delete_all and batch.deleted == [] and batch.expired == []
     assert drops.kinds() == ["bad_marker"]  # the arrow
     # The circle's 0.5 s lifetime runs out (from its arrival).

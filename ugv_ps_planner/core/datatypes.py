@@ -23,7 +23,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 import math
-from typing import Optional, Tuple
+from typing import Any, Optional
 
 import numpy as np
 from numpy.typing import NDArray
@@ -60,9 +60,12 @@ class ObstacleObservation:
     """
     One sighting of an obstacle: identity, centre, radius and time stamp.
 
-    A circle is its centre and radius. A static convex polygon also carries its vertices in
-    ``polygon``; its ``x, y, radius`` are then its bounding circle (what the sensing range and
-    the relevance ranking use).
+    A moving obstacle is seen as a circle (centre and radius; the tracker estimates its
+    motion). A static obstacle of another shape (a convex polygon from a map, a wall from a
+    scan) also carries the shape itself in ``shape``: an object of the obstacle protocol
+    (:class:`ugv_ps_planner.obstacles.base.Obstacle`), validated when it was built, that the
+    tracker keeps as it is. ``x, y, radius`` are then its bounding circle (what the sensing
+    range and the relevance ranking use).
     """
 
     ident: str
@@ -70,13 +73,11 @@ class ObstacleObservation:
     y: float
     radius: float
     stamp: float
-    polygon: Optional[Tuple[Tuple[float, float], ...]] = None
+    shape: Optional[Any] = None
 
     def is_valid(self) -> bool:
-        """Return True when finite, with a positive radius (and finite vertices)."""
+        """Return True when finite, with a positive radius."""
         finite = all(math.isfinite(v) for v in (self.x, self.y, self.radius, self.stamp))
-        if self.polygon is not None:
-            finite = finite and all(math.isfinite(c) for p in self.polygon for c in p)
         return finite and self.radius > 0
 
 

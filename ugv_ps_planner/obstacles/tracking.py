@@ -32,7 +32,6 @@ import numpy as np
 
 from .base import Obstacle
 from .circle import CircleObstacle
-from .polygon import PolygonObstacle
 from .queries import ObstacleObservationLike
 from ..core.datatypes import FloatArray
 from ..core.settings import setting, validate_settings
@@ -251,12 +250,12 @@ class ObstacleTracker:
         r = cfg.position_noise**2
         circles = []
         for ob in observations:
-            if getattr(ob, "polygon", None) is None:
+            if getattr(ob, "shape", None) is None:
                 circles.append(ob)
                 continue
             if ob.ident not in self.shapes:
                 created.append(ob.ident)
-            self.shapes[ob.ident] = (PolygonObstacle(ob.polygon, ob.ident), now)
+            self.shapes[ob.ident] = (ob.shape, now)
         for stamp, ident, ob in self._admit(circles, now):
             track = self.tracks.get(ident)
             if track is None:

@@ -37,6 +37,11 @@ parameter vector ``p``, all box bounds (hence boundary conditions and free/fixed
 
 A failed solve is a :class:`OCPResult` with ``success=False`` and IPOPT's status string; it never
 raises. Misuse (wrong shapes, non-finite inputs) raises :class:`ValueError`.
+
+Size: about 670 lines, one cohesive responsibility (the transcription, its decision-vector
+layout, solving, warm shifting and re-integration of one NLP share the same index maps);
+splitting them would spread the layout over modules. The Chebyshev algebra lives in
+:mod:`~ugv_ps_planner.ocp.chebyshev` and solver options in :mod:`~ugv_ps_planner.ocp.solver`.
 """
 
 from __future__ import annotations

@@ -29,12 +29,13 @@ are filled with the most relevant obstacles of that shape along the expected pat
 from __future__ import annotations
 
 import math
-from typing import Dict, Hashable, List, Optional, Sequence, Tuple
+from typing import Hashable, List, Optional, Sequence, Tuple
 
 import numpy as np
 
 from .config import PlannerConfig
 from .plans import TimedPlan
+from .problem_config import slot_counts
 from .route import GridRouter, Route
 from ..core.datatypes import FloatArray, Goal
 from ..models.vehicle import VehicleParams, X, Y
@@ -158,8 +159,7 @@ class HorizonPolicy:
         A shape without slots in the NLP is represented by its bounding circles in the circle
         slots (conservative), so it is still avoided.
         """
-        counts: Dict[str, int] = {"circle": config.problem.slots,
-                                  "polygon": config.problem.polygon_slots}
+        counts = {family.name: n for family, n in slot_counts(config.problem)}
         groups = split_by_family(predicted)
         for name in [n for n in groups if n != "circle" and not counts.get(n, 0)]:
             groups.setdefault("circle", []).extend(o.bounding_circle() for o in groups.pop(name))

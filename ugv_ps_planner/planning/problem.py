@@ -51,14 +51,12 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from .initial_guess import straight_guess
-from .problem_config import check_nlp_size, UGVProblemConfig
+from .problem_config import check_nlp_size, slot_counts, UGVProblemConfig
 from .verification import FEASIBLE_TOL, UGVSolution
 from ..core.angles import unwrap_near
 from ..core.datatypes import FloatArray, Goal, Workspace
 from ..models.vehicle import DiffDriveModel, N_STATE, VehicleParams, YAW
 from ..obstacles.base import Obstacle, SlotFamily, split_by_family
-from ..obstacles.circle import CIRCLE_SLOTS
-from ..obstacles.polygon import POLYGON_SLOTS
 from ..obstacles.queries import surface_clearance
 from ..ocp import chebyshev as cheb
 from ..ocp.layout import ParameterLayout
@@ -124,7 +122,7 @@ class UGVTrajectoryOptimizer:
     @property
     def families(self) -> Tuple[Tuple[SlotFamily, int], ...]:
         """Return the obstacle slot families of the NLP and their slot counts (circles first)."""
-        return ((CIRCLE_SLOTS, self.config.slots), (POLYGON_SLOTS, self.config.polygon_slots))
+        return slot_counts(self.config)
 
     def _definition(self) -> OCPDefinition:
         """Return the continuous problem handed to the transcription."""
@@ -176,7 +174,7 @@ class UGVTrajectoryOptimizer:
                 rows.append(model.lateral_acceleration(x))
             return ca.vertcat(*rows) if rows else ca.SX.zeros(0)
 
-        n_path = cfg.slots + cfg.polygon_slots + (1 if cfg.lateral_accel_limit else 0)
+        n_path = sum(n for _, n in self.families) + (1 if cfg.lateral_accel_limit else 0)
         path_lb = np.zeros(n_path)
         path_ub = np.full(n_path, np.inf)
         if cfg.lateral_accel_limit:

@@ -31,6 +31,9 @@ from typing import List, Optional, Tuple
 
 from ..core.settings import setting, validate_settings
 from ..models.vehicle import N_CONTROL, N_STATE
+from ..obstacles.base import SlotFamily
+from ..obstacles.circle import CIRCLE_SLOTS
+from ..obstacles.polygon import POLYGON_SLOTS
 from ..ocp.solver import SolverOptions
 
 OBJECTIVES = ("time", "time_effort", "time_effort_clearance")
@@ -38,6 +41,12 @@ OBJECTIVES = ("time", "time_effort", "time_effort_clearance")
 #: about 10-15 s and 250 MB to build; beyond it the build cost grows quadratically.
 MAX_NLP_VARIABLES = 800
 MAX_NLP_CONSTRAINTS = 6000
+#: The obstacle shapes the NLP has slots for, each with the setting that counts its slots
+#: (circles first). A new shape adds its family here and its count field below.
+SLOT_FAMILIES: Tuple[Tuple[SlotFamily, str], ...] = (
+    (CIRCLE_SLOTS, "slots"),
+    (POLYGON_SLOTS, "polygon_slots"),
+)
 
 
 @dataclass
@@ -127,6 +136,11 @@ class UGVProblemConfig:
         return [f.name for f in fields(cls)]
 
 
+def slot_counts(config: "UGVProblemConfig") -> Tuple[Tuple[SlotFamily, int], ...]:
+    """Return each obstacle slot family of the NLP with its slot count (circles first)."""
+    return tuple((family, int(getattr(config, name))) for family, name in SLOT_FAMILIES)
+
+
 def nlp_size(config: UGVProblemConfig) -> Tuple[int, int]:
     """
     Return ``(variables, constraints)`` of the NLP that ``config`` builds, without building it.
@@ -138,8 +152,9 @@ def nlp_size(config: UGVProblemConfig) -> Tuple[int, int]:
     """
     n1 = config.nodes + 1
     lateral = 1 if config.lateral_accel_limit else 0
-    n_path = config.slots + config.polygon_slots + lateral
-    lifted = (2 if config.slots + config.polygon_slots else 0) + 2 * lateral
+    shape_slots = sum(count for _, count in slot_counts(config))
+    n_path = shape_slots + lateral
+    lifted = (2 if shape_slots else 0) + 2 * lateral
     lifted += N_CONTROL if config.limits_between_nodes else 0
     n_check = config.nodes * config.effective_check_points if lifted else 0
     variables = n1 * (N_STATE + N_CONTROL) + n_check * lifted + 1

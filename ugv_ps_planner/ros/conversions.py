@@ -229,7 +229,7 @@ def _marker_obstacle(marker: Marker, ident: str, stamp: float) -> ObstacleObserv
         except ValueError as exc:
             raise MessageError(f"marker {ident}: {exc}") from None
     circle = shape.bounding_circle()
-    return ObstacleObservation(ident, circle.x, circle.y, circle.radius, stamp, shape.vertices)
+    return ObstacleObservation(ident, circle.x, circle.y, circle.radius, stamp, shape)
 
 
 def path_message(samples: Optional[np.ndarray], frame: str, offset_d: float, stamp: Time) -> Path:

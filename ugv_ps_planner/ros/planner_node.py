@@ -22,8 +22,10 @@ Topics (relative names, so they follow the node's namespace):
 
 * subscribes ``odom`` (nav_msgs/Odometry, sensor-data QoS; its frame is the planning frame),
   ``goal_pose`` (geometry_msgs/PoseStamped, as RViz's 2D Goal Pose publishes) and ``obstacles``
-  (visualization_msgs/MarkerArray: each CYLINDER or SPHERE marker is a circle of radius
-  ``scale.x / 2``, ``(ns, id)`` is its identity, DELETE / DELETEALL / lifetime are honoured);
+  (visualization_msgs/MarkerArray: a CYLINDER or SPHERE marker is a circle of radius
+  ``scale.x / 2``, a CUBE a rotated rectangle, a closed LINE_STRIP a convex polygon; ``(ns,
+  id)`` is its identity, DELETE / DELETEALL / lifetime are honoured; see
+  :mod:`~ugv_ps_planner.ros.conversions`);
 * publishes ``plan`` (nav_msgs/Path, each pose stamped with its time along the trajectory),
   ``cmd_vel`` (geometry_msgs/Twist, or TwistStamped with ``cmd_vel_stamped: true``),
   ``~/predicted_obstacles`` (MarkerArray) and ``/diagnostics`` (diagnostic_msgs/DiagnosticArray).
@@ -32,7 +34,7 @@ Threads: the planner belongs to a planning thread of the node's own, woken by ea
 odometry message and by a planning timer. The executor's callbacks never touch planner state:
 they put inputs into the obstacle inbox or under the node's lock, ask the planner for the
 command (which only reads the current plan, under its lock), and read the planner's latest
-frozen :class:`~ugv_ps_planner.planner.PlannerSnapshot` for goal checks, markers and
+frozen :class:`~ugv_ps_planner.planning.plans.PlannerSnapshot` for goal checks, markers and
 diagnostics. A parameter change that needs a new NLP is built in a builder thread while the
 current planner keeps planning, and adopted when ready. ``planner_node`` spins a
 SingleThreadedExecutor: rclpy 7.1's MultiThreadedExecutor busy-waits on queued callbacks
@@ -42,6 +44,13 @@ Time: all times come from the node clock (``use_sim_time`` works; it is read-onl
 start-up). A watchdog on the steady clock publishes zero commands whenever the node clock stops
 driving the control timer (simulated time without a ``/clock``), so the base is never left
 with its last command.
+
+Size: about 650 lines, one responsibility (wiring ROS inputs and outputs to the planner and
+its planning thread). Everything that is not wiring lives elsewhere: parameters
+(:mod:`~ugv_ps_planner.ros.parameters`), process runtime (:mod:`~ugv_ps_planner.ros.runtime`),
+the obstacle inbox (:mod:`~ugv_ps_planner.ros.inbox`), diagnostics
+(:mod:`~ugv_ps_planner.ros.diagnostics`) and reconfiguration
+(:mod:`~ugv_ps_planner.ros.reconfiguration`).
 
 Safety: every input fault (stale, future, backwards or physically impossible odometry; an
 obstacle array too large to decode; NaN/inf, zero quaternions or a foreign frame) is dropped,

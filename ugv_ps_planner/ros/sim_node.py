@@ -16,14 +16,14 @@
 Simulated base and obstacles as a ROS 2 node, driven by a scenario file.
 
 It integrates ``cmd_vel`` (Twist, or TwistStamped with ``cmd_vel_stamped``) through the same base
-model as the ROS-free simulator (:class:`~ugv_ps_planner.sim.DiffDriveBase`, acceleration limits,
-latency), publishes ``odom`` (nav_msgs/Odometry of base_link in ``odom``), the scenario's
+model as the ROS-free simulator (:class:`~ugv_ps_planner.sim.world.DiffDriveBase`, acceleration
+limits, latency), publishes ``odom`` (nav_msgs/Odometry of base_link in ``odom``), the scenario's
 obstacles within the sensing range as ``obstacles`` (MarkerArray, noisy positions), and the goal
 (and its scheduled changes) on ``goal_pose``. With ``publish_clock`` it owns time: it advances
 ``dt`` per step and publishes ``/clock``, so nodes with ``use_sim_time`` follow it. With
 ``planner_node`` this closes the loop over DDS. It records the run with the same
-:class:`~ugv_ps_planner.sim.RunRecorder` as the ROS-free simulator, so its metrics have the
-same schema.
+:class:`~ugv_ps_planner.sim.simulate.RunRecorder` as the ROS-free simulator, so its metrics have
+the same schema.
 
     ros2 run ugv_ps_planner sim_node --ros-args -p scenario:=<file.yaml> [-p publish_clock:=true]
 """

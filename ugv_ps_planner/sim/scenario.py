@@ -93,7 +93,7 @@ from ..obstacles.base import Obstacle
 from ..obstacles.circle import CircleObstacle
 from ..obstacles.polygon import PolygonObstacle
 from ..planning.config import PlannerConfig
-from ..planning.problem_config import OBJECTIVES, UGVProblemConfig
+from ..planning.problem_config import OBJECTIVES, SLOT_FAMILIES, UGVProblemConfig
 
 #: The scenario the CLIs use when none is given: the seed's large obstacle with a mover.
 DEFAULT_SCENARIO = """\
@@ -273,12 +273,12 @@ class Scenario:
         Obstacle slots default to the number of obstacles of each shape (at least one circle
         slot).
         """
-        polygons = sum(1 for o in self.obstacles if o.polygon is not None)
-        values: Dict[str, Any] = {
-            "objective": self.objective,
-            "slots": max(1, len(self.obstacles) - polygons),
-            "polygon_slots": polygons,
-        }
+        shapes = [o.at_start().slot_family.name for o in self.obstacles]
+        values: Dict[str, Any] = {"objective": self.objective}
+        for family, name in SLOT_FAMILIES:
+            values[name] = shapes.count(family.name)
+        circles = SLOT_FAMILIES[0][1]
+        values[circles] = max(1, values[circles])
         values.update(self.ocp)
         values.update({k: v for k, v in overrides.items() if v is not None})
         return settings_from_mapping(UGVProblemConfig, values)

@@ -122,7 +122,7 @@ def observe(
             continue
         if ob.polygon is not None:  # a map-like static shape: reported exactly
             out.append(ObstacleObservation(world.names[i], float(cx), float(cy), ob.radius, t,
-                                           ob.polygon))
+                                           ob.shape()))
             continue
         if noise > 0:
             cx, cy = cx + rng.normal(0.0, noise), cy + rng.normal(0.0, noise)
