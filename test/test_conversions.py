@@ -15,6 +15,7 @@
 """Message conversions and the obstacle inbox, on messages only (no DDS, no rclpy.init)."""
 
 import math
+from pathlib import Path
 
 from builtin_interfaces.msg import Duration, Time
 from diagnostic_msgs.msg import DiagnosticStatus
@@ -28,7 +29,12 @@ from ugv_ps_planner.obstacles.circle import CircleObstacle
 from ugv_ps_planner.obstacles.polygon import PolygonObstacle
 from ugv_ps_planner.ros import conversions as conv
 from ugv_ps_planner.ros.inbox import cdr_sequence_length, EMPTY_ARRAY, ObstacleInbox
+from ugv_ps_planner.ros.sim_node import sighting_markers
+from ugv_ps_planner.sim.scenario import load_scenario
+from ugv_ps_planner.sim.world import observe, World
 from visualization_msgs.msg import Marker, MarkerArray
+
+ROOT = Path(__file__).resolve().parents[1]
 
 FRAME = "odom"
 
@@ -381,3 +387,19 @@ def test_a_backlog_of_arrays_drops_the_oldest():
     assert drops.kinds() == ["obstacles_backlog"] * 2
     batch = box.drain(10.0, None)
     assert [o.ident for o in batch.observations] == [f"obs/{k}" for k in range(2, 10)]
+
+
+def test_the_simulators_sightings_of_a_polygon_world_round_trip_through_markers():
+    scenario = load_scenario(str(ROOT / "scenarios" / "closed_loop" / "walls.yaml"))
+    world = World(scenario.obstacles)
+    state = np.array([*scenario.start[:2], 0.0, 0.0, 0.0])
+    seen = observe(world, state, 0.0, 1e3, 0.0, np.random.default_rng(0))
+    msg = sighting_markers(seen, world.names, FRAME, Time(sec=1))
+    assert len(msg.markers) == len(seen) == len(scenario.obstacles)
+    obs, _, _, rejected = conv.markers_to_observations(msg, FRAME, 1.0)
+    assert not rejected
+    shapes = [ob.shape for ob, _ in obs if ob.shape is not None]
+    truth = [o.static_shape for o in scenario.obstacles if o.static_shape is not None]
+    assert len(shapes) == len(truth) > 0
+    for shape in shapes:
+        assert any(Polygon(shape.vertices).equals(Polygon(t.vertices)) for t in truth)

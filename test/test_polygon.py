@@ -244,7 +244,7 @@ def test_a_scenario_polygon_parses():
     scenario = parse_scenario(yaml.safe_load(SCENARIO), "poly.yaml")
     spec = scenario.obstacles[1]
     assert spec.name == "wall" and not spec.moving
-    assert signed_area(spec.polygon) == pytest.approx(12.0)
+    assert signed_area(spec.static_shape.vertices) == pytest.approx(12.0)
     assert (spec.x, spec.y) == pytest.approx((10.0, 0.0))
     assert spec.radius == pytest.approx(math.hypot(1.0, 3.0))
     shape = spec.shape()
@@ -281,7 +281,7 @@ def test_bad_scenario_polygons_are_rejected_naming_the_field(obstacle, needle):
 
 def test_walls_closed_loop_reaches_the_goal_without_contact_and_plots(tmp_path):
     scenario = load_scenario(str(ROOT / "scenarios" / "closed_loop" / "walls.yaml"))
-    assert sum(o.polygon is not None for o in scenario.obstacles) == 3
+    assert sum(o.static_shape is not None for o in scenario.obstacles) == 3
     result = simulate(scenario)
     m = result.metrics
     assert m["reached"], m
@@ -290,7 +290,7 @@ def test_walls_closed_loop_reaches_the_goal_without_contact_and_plots(tmp_path):
     final = result.states[-1]
     assert math.hypot(final[0] - 24.0, final[1]) <= 0.3 + 0.05
     # The executed path keeps clear of every wall (exact distance, vehicle radius).
-    walls = [o.shape() for o in scenario.obstacles if o.polygon is not None]
+    walls = [o.shape() for o in scenario.obstacles if o.static_shape is not None]
     assert surface_clearance(result.states, result.times, walls,
                              scenario.vehicle.radius).min() > 0.0
     out = plot_run(result, scenario, str(tmp_path / "walls.png"))

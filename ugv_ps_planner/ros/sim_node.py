@@ -33,8 +33,9 @@ from __future__ import annotations
 import collections
 import math
 import time
-from typing import Any, Deque, List, Optional
+from typing import Any, Deque, List, Optional, Sequence
 
+from builtin_interfaces.msg import Time
 from geometry_msgs.msg import PoseStamped, Twist, TwistStamped
 from nav_msgs.msg import Odometry
 import numpy as np
@@ -47,8 +48,7 @@ from visualization_msgs.msg import MarkerArray
 from . import conversions as conv
 from .runtime import run_node, warn_unknown_overrides
 from ..core.angles import reference_to_axle
-from ..core.datatypes import Goal
-from ..obstacles.polygon import PolygonObstacle
+from ..core.datatypes import Goal, ObstacleObservation
 from ..sim.scenario import load_scenario, Scenario
 from ..sim.simulate import RunRecorder, SimResult
 from ..sim.world import DiffDriveBase, observe, odometry, World
@@ -237,21 +237,7 @@ class SimNode(Node):
             self.scenario.noise.obstacle_pos,
             self.rng,
         )
-        msg = MarkerArray()
-        stamp = self.stamp()
-        for ob in seen:
-            index = self.world.names.index(ob.ident)
-            if ob.polygon is not None:
-                shape = PolygonObstacle(ob.polygon, ob.ident)
-                msg.markers.append(
-                    conv.outline_marker(shape, "sim", index, self.frame, stamp, lifetime=1.0)
-                )
-                continue
-            msg.markers.append(
-                conv.obstacle_marker(
-                    "sim", index, ob.x, ob.y, ob.radius, self.frame, stamp, lifetime=1.0
-                )
-            )
+        msg = sighting_markers(seen, self.world.names, self.frame, self.stamp())
         for out in self.hooks.markers(msg, t):
             self._obs_pub.publish(out)
 
@@ -291,6 +277,29 @@ class SimNode(Node):
         ``reached`` uses half of ``goal_tolerance`` as the planner's tolerance.
         """
         return self.recorder.result(planner_name, stats, 0.5 * self.goal_tolerance)
+
+
+def sighting_markers(
+    seen: Sequence[ObstacleObservation], names: Sequence[str], frame: str, stamp: Time
+) -> MarkerArray:
+    """
+    Return the sightings as the ``obstacles`` MarkerArray (namespace ``sim``, id = world index).
+
+    A circle is a CYLINDER; a static shape is its closed outline (LINE_STRIP), as a map-based
+    detector would publish it. Markers live 1 s, so an obstacle that leaves the sensing range
+    disappears from the planner's view.
+    """
+    msg = MarkerArray()
+    for ob in seen:
+        index = list(names).index(ob.ident)
+        if ob.shape is not None:
+            marker = conv.outline_marker(ob.shape, "sim", index, frame, stamp, lifetime=1.0)
+        else:
+            marker = conv.obstacle_marker(
+                "sim", index, ob.x, ob.y, ob.radius, frame, stamp, lifetime=1.0
+            )
+        msg.markers.append(marker)
+    return msg
 
 
 def save_result(node: SimNode) -> None:

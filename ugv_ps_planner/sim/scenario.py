@@ -91,7 +91,6 @@ from ..core.settings import settings_from_mapping
 from ..models.vehicle import VehicleParams
 from ..obstacles.base import Obstacle
 from ..obstacles.circle import CircleObstacle
-from ..obstacles.polygon import PolygonObstacle
 from ..planning.config import PlannerConfig
 from ..planning.problem_config import OBJECTIVES, SLOT_FAMILIES, UGVProblemConfig
 
@@ -125,10 +124,11 @@ noise: {odom_pos: 0.01, odom_yaw: 0.005, obstacle_pos: 0.05}
 @dataclass
 class ObstacleSpec:
     """
-    One obstacle of a scenario: a circle (constant velocity or waypoints), or a static polygon.
+    One obstacle of a scenario: a circle (constant velocity or waypoints), or a static shape.
 
-    A polygon's ``x, y`` are its centroid and ``radius`` its bounding radius (what sensing
-    range and placement checks use); its true geometry is :meth:`shape`.
+    ``static_shape`` is a static obstacle of any shape of the protocol (a convex polygon from
+    ``{polygon: [...]}``); its ``x, y, radius`` are then its bounding circle (what sensing range
+    and placement checks use), and :meth:`shape` returns it.
     """
 
     x: float = 0.0
@@ -139,13 +139,11 @@ class ObstacleSpec:
     name: str = ""
     waypoints: Optional[List[Tuple[float, float, float]]] = None
     appear_at: float = 0.0
-    polygon: Optional[Tuple[Tuple[float, float], ...]] = None
+    static_shape: Optional[Obstacle] = None
 
     def __post_init__(self) -> None:
-        if self.polygon is not None:
-            shape = PolygonObstacle(tuple(self.polygon), self.name)
-            self.polygon = shape.vertices
-            circle = shape.bounding_circle()
+        if self.static_shape is not None:
+            circle = self.static_shape.bounding_circle()
             self.x, self.y, self.radius = circle.x, circle.y, circle.radius
 
     def shape(self, t: float = 0.0) -> Obstacle:
@@ -154,15 +152,15 @@ class ObstacleSpec:
 
         A waypoint track moves with its current segment's velocity.
         """
-        if self.polygon is not None:
-            return PolygonObstacle(self.polygon, self.name)
+        if self.static_shape is not None:
+            return self.static_shape
         (x, y), (vx, vy) = self.position(t)[0], self.velocity(t)
         return CircleObstacle(float(x), float(y), self.radius, vx, vy, ident=self.name)
 
     @property
     def moving(self) -> bool:
         """Return True when it ever moves."""
-        if self.polygon is not None:
+        if self.static_shape is not None:
             return False
         if self.waypoints is not None:
             pts = np.array(self.waypoints)[:, 1:]

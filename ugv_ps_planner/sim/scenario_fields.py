@@ -33,7 +33,7 @@ from ..core.datatypes import Goal, Workspace
 from ..core.settings import settings_from_mapping
 from ..models.vehicle import VehicleParams
 from ..obstacles.base import Obstacle
-from ..obstacles.polygon import convex_outline
+from ..obstacles.polygon import convex_outline, PolygonObstacle
 from ..planning.config import PlannerConfig
 from ..planning.problem_config import UGVProblemConfig
 
@@ -150,13 +150,15 @@ def parse_polygon(chk: Checker, raw: Any, where: str) -> Dict[str, Any]:
         vertices.append(
             tuple(chk.number(v, f"{where}.polygon[{k}][{i}]") for i, v in enumerate(row))
         )
+    name = chk.text(data["name"], f"{where}.name") if "name" in data else ""
     try:
         convex_outline(vertices, f"{where}.polygon")
+        shape = PolygonObstacle(tuple(vertices), name)
     except ValueError as exc:
         raise ScenarioError(f"{chk.source}: {exc}") from None
-    out: Dict[str, Any] = {"polygon": tuple(vertices)}
-    if "name" in data:
-        out["name"] = chk.text(data["name"], f"{where}.name")
+    out: Dict[str, Any] = {"static_shape": shape}
+    if name:
+        out["name"] = name
     if "appear_at" in data:
         out["appear_at"] = chk.number(data["appear_at"], f"{where}.appear_at", non_negative=True)
     return out

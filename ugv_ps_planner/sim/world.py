@@ -73,8 +73,8 @@ class World:
         self.names = [o.name or f"#{i}" for i, o in enumerate(self.obstacles)]
         self._tracks = [i for i, o in enumerate(self.obstacles) if o.waypoints is not None]
         self._shapes = [(i, o.shape()) for i, o in enumerate(self.obstacles)
-                        if o.polygon is not None]
-        self._circles = np.array([o.polygon is None for o in self.obstacles], dtype=bool)
+                        if o.static_shape is not None]
+        self._circles = np.array([o.static_shape is None for o in self.obstacles], dtype=bool)
         self._base = np.array([[o.x, o.y, o.vx, o.vy] for o in self.obstacles]).reshape(-1, 4)
         self._radii = np.array([o.radius for o in self.obstacles], dtype=float)
         self._appear = np.array([o.appear_at for o in self.obstacles], dtype=float)
@@ -120,7 +120,7 @@ def observe(
         cx, cy = ob.position(t)[0]
         if math.hypot(cx - x[0], cy - x[1]) - ob.radius > sensing_range:
             continue
-        if ob.polygon is not None:  # a map-like static shape: reported exactly
+        if ob.static_shape is not None:  # a map-like static shape: reported exactly
             out.append(ObstacleObservation(world.names[i], float(cx), float(cy), ob.radius, t,
                                            ob.shape()))
             continue
