@@ -28,6 +28,7 @@
     w_clearance: 1.0  # Weight of the 1/(d - r) clearance term (time_effort_clearance). [0, 100]
     slots: 8  # Circle slots of the NLP (the most relevant tracks fill them). [0, 64]
     polygon_slots: 0  # Convex-polygon slots of the NLP (static structure). [0, 16]
+    corridor_planes: 0  # Half-planes of each convex free region of static structure (0: no free-space corridor, static obstacles take slots; otherwise >= 4, the region's box included). [0, 16]
     check_points: 1  # Clearance check points inside each node interval (-1: automatic, max(3, ceil(64/N) - 1), so a coarse grid cannot jump over an obstacle). [0, 20]
     margin: 0.15  # Clearance kept at every node and check point, m. [0, 2]
     verified_clearance: 0.0  # Clearance the dense check guarantees everywhere (against the inflated predictions), m. [0, 1]

@@ -183,3 +183,40 @@ def test_misuse_raises_value_error_with_guidance():
     bad = OCPBounds(x_lb=[0, 0], x_ub=[1, 1], u_lb=[-1], u_ub=[1], tf_lb=2.0, tf_ub=1.0)
     with pytest.raises(ValueError, match="tf_lb <= tf_ub"):
         ocp.solve(bounds=bad)
+
+
+def bang_bang(n: int, check_points: int, n_q: int = 1) -> PseudospectralOCP:
+    """Rest-to-rest minimum time from 0 to 1 with |u| <= 1 (tf = 2), plus per-point caps."""
+    problem = OCPDefinition(
+        n_x=2,
+        n_u=1,
+        n_p=n_q * (n + 1 + n * check_points),
+        dynamics=lambda x, u, p: ca.vertcat(x[1], u[0]),
+        mayer=lambda x0, xf, tf, p: tf,
+        point=lambda x, u, q: x[0] - q[0],  # position <= this point's cap
+        n_q=n_q,
+    )
+    bounds = OCPBounds(
+        x_lb=[-10, -10], x_ub=[10, 10], u_lb=[-1], u_ub=[1], tf_lb=0.1, tf_ub=20,
+        x0_lb=[0, 0], x0_ub=[0, 0], xf_lb=[1, 0], xf_ub=[1, 0],
+    )
+    return PseudospectralOCP(problem, n, bounds, check_points=check_points)
+
+
+def test_point_constraints_take_a_row_of_parameters_per_point():
+    ocp = bang_bang(16, 1)
+    taus = ocp.point_taus
+    assert taus.shape == (17 + 16,) and ocp.point_matrix.shape == (33, 17)
+    free = ocp.solve(np.full(taus.size, 10.0), guess=OCPGuess(2.0, np.zeros((17, 2)),
+                                                              np.zeros((17, 1))))
+    assert free.success and free.tf == pytest.approx(2.0, abs=0.05)
+    # Cap the position at 0.3 over the first half of the (normalised) time (the free optimum is
+    # at 0.5 by then): slower, and every
+    # constrained point obeys its own cap.
+    caps = np.where(taus < 0.0, 0.3, 10.0)
+    capped = ocp.solve(caps, warm_start=free.warm)
+    assert capped.success, capped.status
+    assert capped.tf > free.tf + 0.1
+    positions = ocp.point_matrix @ capped.x[:, 0]
+    assert np.all(positions <= caps + 1e-6)
+    assert np.max(positions[taus < 0.0]) == pytest.approx(0.3, abs=1e-4)

@@ -65,6 +65,7 @@ LagrangeFn = Callable[[SX, SX, SX, SX], SX]
 MayerFn = Callable[[SX, SX, SX, SX], SX]
 PathFn = Callable[[SX, SX, SX, SX, SX], SX]
 BoundaryFn = Callable[[SX, SX, SX, SX, SX, SX], SX]
+PointFn = Callable[[SX, SX, SX], SX]
 
 
 def _vec(values: ArrayLike, size: int, name: str, allow_inf: bool = False) -> FloatArray:
@@ -107,6 +108,15 @@ class OCPDefinition:
         ``b(x0, u0, xf, uf, tf, p)``.
     boundary_lb, boundary_ub : array_like
         Bounds of ``boundary``.
+    point : callable, optional
+        ``h(x, u, q) <= 0`` at every node and check point, each with its own parameter row
+        ``q`` (``n_q`` values): constraints that differ from point to point, such as the
+        half-planes of the convex free region a point is assigned to.
+    n_q : int
+        Size of each point's parameter row.
+    point_offset : int
+        Where the point rows start in ``p``: one row per point, nodes first, then check points
+        (:attr:`PseudospectralOCP.point_taus`).
     state_names, control_names : sequence of str
         Used in messages and plots.
 
@@ -124,6 +134,9 @@ class OCPDefinition:
     boundary: Optional[BoundaryFn] = None
     boundary_lb: ArrayLike = ()
     boundary_ub: ArrayLike = ()
+    point: Optional[PointFn] = None
+    n_q: int = 0
+    point_offset: int = 0
     state_names: Sequence[str] = ()
     control_names: Sequence[str] = ()
 
@@ -213,6 +226,10 @@ class PseudospectralOCP:
         u = SX.sym("u", pr.n_u)
         used_x = set(self._bounded_between[0])
         used_u = set(self._bounded_between[1])
+        if pr.point is not None:
+            h = pr.point(x, u, SX.sym("q", pr.n_q))
+            used_x |= {i for i in range(pr.n_x) if ca.depends_on(h, x[i])}
+            used_u |= {i for i in range(pr.n_u) if ca.depends_on(h, u[i])}
         if pr.path is not None:
             g = pr.path(x, u, SX.sym("t"), SX.sym("tf"), SX.sym("p", pr.n_p))
             used_x |= {i for i in range(pr.n_x) if ca.depends_on(g, x[i])}
@@ -278,19 +295,9 @@ class PseudospectralOCP:
         if pr.path is not None:
             rows = []
             taus = []
-            for k in range(n1):
-                rows.append(pr.path(xs[k, :].T, us[k, :].T, t_nodes[k], tf, p))
-                taus.append(self.tau[k])
-            for j in range(n_check):
-                xc = [SX(0.0)] * nx
-                uc = [SX(0.0)] * nu
-                for col, i in enumerate(self._used_x):
-                    xc[i] = cs[j, col]
-                for col, i in enumerate(self._used_u):
-                    uc[i] = cs[j, self._used_x.size + col]
-                t_j = (self.tau_check[j] + 1.0) * tf / 2.0
-                rows.append(pr.path(ca.vertcat(*xc), ca.vertcat(*uc), t_j, tf, p))
-                taus.append(self.tau_check[j])
+            for xj, uj, tau_j in self._points(xs, us, cs):
+                rows.append(pr.path(xj, uj, (tau_j + 1.0) * tf / 2.0, tf, p))
+                taus.append(tau_j)
             npath = rows[0].numel()
             self._n_path = npath
             self._path_rows = len(rows)
@@ -300,6 +307,22 @@ class PseudospectralOCP:
                 (np.repeat(np.array(taus), npath), np.tile(np.arange(npath), len(taus)) + key)
             )
             key += npath
+
+        self._n_point = 0
+        if pr.point is not None:
+            rows, taus = [], []
+            for j, (xj, uj, tau_j) in enumerate(self._points(xs, us, cs)):
+                start = pr.point_offset + j * pr.n_q
+                rows.append(pr.point(xj, uj, p[start:start + pr.n_q]))
+                taus.append(tau_j)
+            n_h = rows[0].numel()
+            self._n_point = n_h * len(rows)
+            g_parts.append(ca.vertcat(*rows))
+            self._g_blocks.append((np.full(self._n_point, -np.inf), np.zeros(self._n_point)))
+            blocks.append(
+                (np.repeat(np.array(taus), n_h), np.tile(np.arange(n_h), len(taus)) + key)
+            )
+            key += n_h
 
         self._n_boundary = 0
         if pr.boundary is not None:
@@ -341,6 +364,35 @@ class PseudospectralOCP:
         self._g_fn = ca.Function("g", [z, p], [g])
         self._f_fn = ca.Function("f", [z, p], [cost])
         self.dynamics_fn = self._dynamics_function()
+
+    def _points(self, xs: SX, us: SX, cs: SX) -> List[Tuple[SX, SX, float]]:
+        """
+        Return ``(x, u, tau)`` at every constrained point: the nodes, then the check points.
+
+        At a check point only the lifted components are variables; the others are zero (the
+        path and point constraints do not depend on them).
+        """
+        pr = self.problem
+        out = [(xs[k, :].T, us[k, :].T, float(self.tau[k])) for k in range(self.n + 1)]
+        for j in range(self._n_check):
+            xc = [SX(0.0)] * pr.n_x
+            uc = [SX(0.0)] * pr.n_u
+            for col, i in enumerate(self._used_x):
+                xc[i] = cs[j, col]
+            for col, i in enumerate(self._used_u):
+                uc[i] = cs[j, self._used_x.size + col]
+            out.append((ca.vertcat(*xc), ca.vertcat(*uc), float(self.tau_check[j])))
+        return out
+
+    @property
+    def point_taus(self) -> FloatArray:
+        """Return the normalised times of the constrained points (nodes, then check points)."""
+        return np.concatenate([self.tau, self.tau_check[: self._n_check]])
+
+    @property
+    def point_matrix(self) -> FloatArray:
+        """Return the matrix mapping node values to the constrained points' values."""
+        return np.vstack([np.eye(self.n + 1), self._emat])
 
     def _dynamics_function(self) -> ca.Function:
         """Return ``f(x, u, p)`` as a CasADi function for re-integration."""

@@ -50,6 +50,7 @@ import casadi as ca
 import numpy as np
 from numpy.typing import ArrayLike
 
+from .freespace import Corridor, UNUSED_PLANE
 from .initial_guess import straight_guess
 from .problem_config import check_nlp_size, slot_counts, UGVProblemConfig
 from .verification import FEASIBLE_TOL, UGVSolution
@@ -71,6 +72,8 @@ BLEND_TIME = 1.0
 PENALTY_EPS = 0.05
 #: The NLP's scalar runtime parameters (its obstacle slots follow, one block per shape).
 SCALARS = ("offset_d", "w_effort", "w_clearance", "target_x", "target_y", "w_terminal")
+#: The parameter block of the corridor: per NLP point, two sets of half-planes (nx, ny, b).
+CORRIDOR_BLOCK = "corridor"
 
 
 def _clearance_penalty(gap: ca.SX) -> ca.SX:
@@ -100,9 +103,11 @@ class UGVTrajectoryOptimizer:
         self.model = DiffDriveModel(self.vehicle)
         self.config = config or UGVProblemConfig()
         self.config.validate()
-        self.layout = ParameterLayout(
-            SCALARS, tuple((f.name, f.size, n) for f, n in self.families)
-        )
+        blocks = tuple((f.name, f.size, n) for f, n in self.families)
+        if self.config.corridor_planes:
+            blocks += ((CORRIDOR_BLOCK, 6 * self.config.corridor_planes,
+                        self.config.corridor_points),)
+        self.layout = ParameterLayout(SCALARS, blocks)
         if self.config.lateral_accel_limit and self.vehicle.a_lat is None:
             raise ValueError("lateral_accel_limit: needs vehicle.a_lat to be set")
         check_nlp_size(self.config)
@@ -174,6 +179,14 @@ class UGVTrajectoryOptimizer:
                 rows.append(model.lateral_acceleration(x))
             return ca.vertcat(*rows) if rows else ca.SX.zeros(0)
 
+        def point(x: ca.SX, u: ca.SX, q: ca.SX) -> ca.SX:
+            # This point's region half-planes (and its successor's): n . p - b <= 0.
+            px, py = model.position(x)
+            return ca.vertcat(*[
+                q[3 * i] * px + q[3 * i + 1] * py - q[3 * i + 2]
+                for i in range(2 * cfg.corridor_planes)
+            ])
+
         n_path = sum(n for _, n in self.families) + (1 if cfg.lateral_accel_limit else 0)
         path_lb = np.zeros(n_path)
         path_ub = np.full(n_path, np.inf)
@@ -190,6 +203,9 @@ class UGVTrajectoryOptimizer:
             path=path if n_path else None,
             path_lb=path_lb,
             path_ub=path_ub,
+            point=point if cfg.corridor_planes else None,
+            n_q=6 * cfg.corridor_planes,
+            point_offset=layout.block_start(CORRIDOR_BLOCK) if cfg.corridor_planes else 0,
             state_names=model.state_names,
             control_names=model.control_names,
         )
@@ -216,8 +232,15 @@ class UGVTrajectoryOptimizer:
         extra_margin: float = 0.0,
         target: Optional[Tuple[float, float]] = None,
         w_terminal: float = 0.0,
+        corridor_rows: Optional[FloatArray] = None,
     ) -> FloatArray:
-        """Pack the runtime parameter vector (named, see :attr:`layout`); parks unused slots."""
+        """
+        Pack the runtime parameter vector (named, see :attr:`layout`); parks unused slots.
+
+        ``corridor_rows`` is ``(points, 2 H, 3)`` half-planes for the vehicle centre (see
+        :meth:`corridor_rows`); ``extra_margin`` moves every used one in. Without it, with a
+        corridor in the NLP, every point's half-planes are unused.
+        """
         cfg = self.config
         tx, ty = target if target is not None else (0.0, 0.0)
         scalars = {
@@ -243,7 +266,33 @@ class UGVTrajectoryOptimizer:
             ]
         if by_family:
             raise ValueError(f"no NLP slots for obstacle shapes {', '.join(by_family)}")
+        if cfg.corridor_planes:
+            slots[CORRIDOR_BLOCK] = list(self._corridor_block(corridor_rows, extra_margin))
         return self.layout.pack(scalars, slots)
+
+    def _corridor_block(self, rows: Optional[FloatArray], extra: float) -> FloatArray:
+        """Return the corridor block, one flattened row set per point, tightened by ``extra``."""
+        count, planes = self.config.corridor_points, 2 * self.config.corridor_planes
+        if rows is None:
+            out = np.tile(np.array(UNUSED_PLANE), (count, planes, 1))
+        else:
+            out = np.array(rows, dtype=float).reshape(count, planes, 3)
+            used = np.any(out[:, :, :2] != 0.0, axis=2)
+            out[:, :, 2] -= np.where(used, extra, 0.0)
+        return out.reshape(count, planes * 3)
+
+    def corridor_rows(self, corridor: Corridor, node_states: FloatArray) -> FloatArray:
+        """
+        Return each NLP point's half-planes from ``corridor``, assigned by the guessed path.
+
+        ``node_states`` are the guess's node values; the first node (the fixed start) gets
+        none.
+        """
+        taus = self.ocp.point_taus
+        positions = self.ocp.point_matrix @ np.asarray(node_states)[:, :2]
+        rows = corridor.point_rows(taus, positions)
+        rows[0] = np.array(UNUSED_PLANE)
+        return rows
 
     def bounds(
         self,
@@ -294,6 +343,8 @@ class UGVTrajectoryOptimizer:
         target: Optional[Tuple[float, float]] = None,
         w_terminal: float = 1.0,
         route: Optional[FloatArray] = None,
+        corridor: Optional[Corridor] = None,
+        statics: Sequence[Obstacle] = (),
     ) -> UGVSolution:
         """
         Solve for a trajectory from ``start`` to ``goal`` and verify it densely.
@@ -321,6 +372,13 @@ class UGVTrajectoryOptimizer:
             Cost-to-go weight in horizon mode.
         route : numpy.ndarray, optional
             Polyline ``(k, 2)`` from the start toward the goal that a cold-start guess follows.
+        corridor : Corridor, optional
+            Convex free regions of the static structure (needs ``corridor_planes``); each NLP
+            point is held in the region the guess assigns it to.
+        statics : sequence of Obstacle
+            Static structure behind ``corridor`` (point sets, posts, polygons): not in the
+            slots, but in the dense verification, so a plan that leaves free space is never
+            reported as a success.
 
         Returns
         -------
@@ -368,8 +426,13 @@ class UGVTrajectoryOptimizer:
                 horizon,
                 route,
             )
+        rows = None
+        if corridor is not None and self.config.corridor_planes:
+            nodes = guess.x if guess is not None else self.ocp.unpack(start_point.z)[1]
+            rows = self.corridor_rows(corridor, nodes)
         return self._solve_verified(
-            x0, obstacles, bounds, guess, start_point, target, p_weight, horizon is not None, extra
+            x0, obstacles, bounds, guess, start_point, target, p_weight, horizon is not None,
+            extra, rows, tuple(statics),
         )
 
     def _solve_verified(
@@ -383,6 +446,8 @@ class UGVTrajectoryOptimizer:
         w_terminal: float,
         horizon: bool,
         extra: float = 0.0,
+        corridor_rows: Optional[FloatArray] = None,
+        statics: Tuple[Obstacle, ...] = (),
     ) -> UGVSolution:
         """Solve, verify densely and re-solve with a raised clearance while a corner is cut."""
         total = 0.0
@@ -394,12 +459,12 @@ class UGVTrajectoryOptimizer:
         inflated = float("inf")
         while True:
             attempts += 1
-            p = self.parameters(obstacles, extra, target, w_terminal)
+            p = self.parameters(obstacles, extra, target, w_terminal, corridor_rows)
             result = self.ocp.solve(p, bounds, guess=guess, warm_start=start_point)
             total += result.solve_time
             iterations += result.iterations
             t0 = time.perf_counter()
-            clearance, inflated = self._dense_clearance(result, obstacles)
+            clearance, inflated = self._dense_clearance(result, obstacles + statics)
             verify_total += time.perf_counter() - t0
             deficit = self.config.verified_clearance - inflated
             cut = result.success and deficit > self.config.solver.constr_viol_tol
@@ -437,7 +502,7 @@ class UGVTrajectoryOptimizer:
             iterations=iterations,
             attempts=attempts,
             extra_margin=extra,
-            obstacles=obstacles,
+            obstacles=obstacles + statics,
             vehicle_radius=self.vehicle.radius,
             horizon=horizon,
             verified=verified,

@@ -65,6 +65,11 @@ class UGVProblemConfig:
                          low=0, high=64, rebuild=True)
     polygon_slots: int = setting(0, "Convex-polygon slots of the NLP (static structure).",
                                  low=0, high=16, rebuild=True)
+    corridor_planes: int = setting(
+        0, "Half-planes of each convex free region of static structure (0: no free-space "
+        "corridor, static obstacles take slots; otherwise >= 4, the region's box included).",
+        low=0, high=16, rebuild=True,
+    )
     check_points: Optional[int] = setting(
         None,
         "Clearance check points inside each node interval (-1: automatic, max(3, ceil(64/N) - "
@@ -107,6 +112,11 @@ class UGVProblemConfig:
     def validate(self) -> None:
         """Raise ``ValueError`` naming the first invalid field."""
         validate_settings(self)
+        if 0 < self.corridor_planes < 4:
+            raise ValueError(
+                f"corridor_planes: must be 0 or at least 4 (the region's box), got "
+                f"{self.corridor_planes}"
+            )
         if not self.tf_min < self.tf_max:
             raise ValueError(
                 f"tf_min, tf_max: need tf_min < tf_max, got {self.tf_min}, {self.tf_max}"
@@ -130,6 +140,13 @@ class UGVProblemConfig:
             return int(self.check_points)
         return max(3, math.ceil(64 / self.nodes) - 1)
 
+    @property
+    def corridor_points(self) -> int:
+        """Return how many NLP points carry corridor constraints (nodes and check points)."""
+        if not self.corridor_planes:
+            return 0
+        return self.nodes + 1 + self.nodes * self.effective_check_points
+
     @classmethod
     def field_names(cls) -> List[str]:
         """Names of the configurable fields."""
@@ -147,18 +164,21 @@ def nlp_size(config: UGVProblemConfig) -> Tuple[int, int]:
 
     Node states and controls, the lifted check-point values (positions when there are obstacle
     slots, plus the controls with ``limits_between_nodes``, plus speeds with
-    ``lateral_accel_limit``) and ``tf``; defects, lifting equalities, and one clearance row per
-    slot at every node and check point.
+    ``lateral_accel_limit``) and ``tf``; defects, lifting equalities, one clearance row per
+    slot at every node and check point, and ``2 corridor_planes`` rows per point with a
+    corridor.
     """
     n1 = config.nodes + 1
     lateral = 1 if config.lateral_accel_limit else 0
     shape_slots = sum(count for _, count in slot_counts(config))
     n_path = shape_slots + lateral
-    lifted = (2 if shape_slots else 0) + 2 * lateral
+    lifted = (2 if shape_slots or config.corridor_planes else 0) + 2 * lateral
     lifted += N_CONTROL if config.limits_between_nodes else 0
     n_check = config.nodes * config.effective_check_points if lifted else 0
     variables = n1 * (N_STATE + N_CONTROL) + n_check * lifted + 1
     constraints = n1 * N_STATE + n_check * lifted + ((n1 + n_check) * n_path if n_path else 0)
+    if config.corridor_planes:
+        constraints += (n1 + n_check) * 2 * config.corridor_planes
     return variables, constraints
 
 
