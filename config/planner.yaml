@@ -58,6 +58,8 @@
     command_latency: 0.0  # Known delay between a command and its effect: added to the look-ahead, and the command leads the plan by it, s. [0, 1]
     feedforward_lead: 0.025  # Further lead of the command's reference, s (half a control period: a command holds for a whole period). [0, 1]
     sensing_range: .inf  # Observations whose circle is farther than this are ignored, m (inf: no limit). (0, inf]
+    corridor_box: 1.5  # Half-width of the box of each convex free region around a route piece, and its reach beyond the piece's ends, m (with corridor_planes > 0). [0.2, 20]
+    corridor_piece: 1.5  # Longest route piece one free region is built around, m (pieces are split further in clutter). [0.5, 20]
     route_resolution: 0.5  # Cell size of the route grid, m (the grid is bounded: see MAX_ROUTE_CELLS). [0.05, 10]
     control_authority: 0.9  # Fraction of the base's acceleration limits the plans may use (the rest is left to the feedback). [0.1, 1]
     state_limit_factor: 1.5  # A state estimate faster than this multiple of the vehicle's speed or yaw-rate limit (plus 0.1) is a fault and ignored, like stale odometry. [1, 10]

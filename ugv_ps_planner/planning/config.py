@@ -161,6 +161,20 @@ class PlannerConfig:
         strict=True,
         finite=False,
     )
+    corridor_box: float = setting(
+        1.5,
+        "Half-width of the box of each convex free region around a route piece, and its reach "
+        "beyond the piece's ends, m (with corridor_planes > 0).",
+        low=0.2,
+        high=20.0,
+    )
+    corridor_piece: float = setting(
+        1.5,
+        "Longest route piece one free region is built around, m (pieces are split further in "
+        "clutter).",
+        low=0.5,
+        high=20.0,
+    )
     route_resolution: float = setting(
         0.5,
         "Cell size of the route grid, m (the grid is bounded: see MAX_ROUTE_CELLS).",

@@ -34,6 +34,7 @@ from typing import Hashable, List, Optional, Sequence, Tuple
 import numpy as np
 
 from .config import PlannerConfig
+from .freespace import build_corridor, Corridor
 from .plans import TimedPlan
 from .problem_config import slot_counts
 from .route import GridRouter, Route
@@ -132,6 +133,31 @@ class HorizonPolicy:
         target = tuple(route.point_at(ahead)) if route is not None else (goal.x, goal.y)
         return "horizon", horizon, target
 
+    def corridor(
+        self,
+        config: PlannerConfig,
+        x0: FloatArray,
+        goal: Goal,
+        route: Optional[Route],
+        statics: Sequence[Obstacle],
+        span: float,
+    ) -> Optional[Corridor]:
+        """
+        Return the convex free regions of the static structure along the route (or None).
+
+        None when the NLP has no corridor (``corridor_planes`` 0). The regions follow the grid
+        route (the straight line when there is none) for as far as the vehicle can drive in
+        ``span`` seconds, plus one piece.
+        """
+        planes = config.problem.corridor_planes
+        if not planes:
+            return None
+        path = route.points if route is not None else np.array([x0[:2], [goal.x, goal.y]])
+        reach = self.vehicle.v_max * span + config.corridor_piece
+        pad = self.vehicle.radius + config.problem.margin
+        return build_corridor(path, statics, planes, pad, config.corridor_box,
+                              config.corridor_piece, reach, start=x0[:2])
+
     def select(
         self,
         config: PlannerConfig,
@@ -139,7 +165,14 @@ class HorizonPolicy:
         expected: "ExpectedPath",
         span: float,
     ) -> List[Obstacle]:
-        """Return the most relevant obstacles of each shape along the expected path."""
+        """
+        Return the most relevant obstacles of each shape along the expected path.
+
+        With a corridor in the NLP, static obstacles are in the corridor, and only the moving
+        ones compete for slots.
+        """
+        if config.problem.corridor_planes:
+            predicted = [o for o in predicted if o.moving]
         chosen: List[Obstacle] = []
         for _, obstacles, slots in self._families(config, predicted):
             if len(obstacles) <= slots:

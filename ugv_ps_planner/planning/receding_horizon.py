@@ -53,6 +53,7 @@ import numpy as np
 
 from .config import PlannerConfig
 from .fallback import brake_plan
+from .freespace import Corridor
 from .horizon import ExpectedPath, HorizonPolicy, soften
 from .plans import FALLBACK_LOOKAHEAD, optimal_plan, PlannerSnapshot, TimedPlan
 from .problem import UGVTrajectoryOptimizer
@@ -601,8 +602,11 @@ class RecedingHorizonPlanner:
         mode, horizon, target = self.horizon.choose(
             cfg, self.goal, x0, predicted, route, expected
         )
-        obstacles = self.horizon.select(cfg, predicted, expected, horizon or cfg.max_free_time)
+        span = horizon or cfg.max_free_time
+        obstacles = self.horizon.select(cfg, predicted, expected, span)
         obstacles = soften(obstacles, x0, self.vehicle.radius + cfg.problem.margin)
+        corridor = self.horizon.corridor(cfg, x0, self.goal, route, statics, span)
+        structure = statics if corridor is not None else []
         warm = self.last_solution
         use_warm = (
             warm is not None
@@ -612,7 +616,8 @@ class RecedingHorizonPlanner:
         )
         try:
             solution = self._solve(
-                x0, obstacles, mode, horizon, target, route, warm if use_warm else None, t_apply
+                x0, obstacles, mode, horizon, target, route, warm if use_warm else None, t_apply,
+                corridor, structure,
             )
         except (ValueError, ArithmeticError, RuntimeError) as exc:
             # A solve must never take the planner down: count it as a failure and fall back.
@@ -630,7 +635,10 @@ class RecedingHorizonPlanner:
             and time.perf_counter() - wall < 0.3 * cfg.solve_budget
         ):
             try:
-                solution = self._solve(x0, obstacles, mode, horizon, target, route, None, t_apply)
+                solution = self._solve(
+                    x0, obstacles, mode, horizon, target, route, None, t_apply, corridor,
+                    structure,
+                )
             except (ValueError, ArithmeticError, RuntimeError):
                 pass
         self.last_result = solution
@@ -680,8 +688,10 @@ class RecedingHorizonPlanner:
         route: Optional[Route],
         warm: Optional[TimedPlan],
         t_apply: float,
+        corridor: Optional[Corridor] = None,
+        structure: Sequence[Obstacle] = (),
     ) -> UGVSolution:
-        """Call the optimiser (warm when ``warm`` is given)."""
+        """Call the optimiser (warm when ``warm`` is given; static structure via ``corridor``)."""
         assert self.goal is not None
         return self.optimizer.solve(
             x0,
@@ -694,6 +704,8 @@ class RecedingHorizonPlanner:
             target=target,
             w_terminal=self.config.w_terminal,
             route=self.horizon.guess_route(self.goal, x0, route),
+            corridor=corridor,
+            statics=structure,
         )
 
     def _fallback(self, now: float, t_apply: float) -> None:
