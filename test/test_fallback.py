@@ -22,8 +22,8 @@ from ugv_ps_planner.core.datatypes import Workspace
 from ugv_ps_planner.models.vehicle import OMEGA, V, VehicleParams, X, Y, YAW
 from ugv_ps_planner.obstacles.circle import CircleObstacle
 from ugv_ps_planner.obstacles.queries import surface_clearance
-from ugv_ps_planner.planning.fallback import brake_plan
-from ugv_ps_planner.planning.plans import FALLBACK_LOOKAHEAD, PlanKind
+from ugv_ps_planner.planning.fallback import brake_plan, safe_continuation
+from ugv_ps_planner.planning.plans import FALLBACK_LOOKAHEAD, PlanKind, TimedPlan
 
 VEHICLE = VehicleParams()  # radius 0.42, v_max 3, accel 5, alpha 5
 #: A mover coming head-on at 3 m/s, 7 m ahead of a vehicle driving at 1 m/s.
@@ -142,3 +142,54 @@ def test_the_clearance_attribute_equals_a_recomputation(x0, obstacles):
     # The plan samples its manoeuvre every 20-50 ms; the dense check interpolates between.
     assert recomputed == pytest.approx(plan.clearance, abs=5e-3)
     assert recomputed <= plan.clearance + 1e-6
+
+
+def cruise_plan(speed: float, duration: float, t0: float = 0.0) -> TimedPlan:
+    """A plan that drives straight along x at ``speed`` and ends in motion (like a horizon)."""
+
+    def evaluate(rel):
+        rel = np.atleast_1d(rel)
+        out = np.zeros((len(rel), 5))
+        out[:, X] = speed * rel
+        out[:, V] = speed
+        return out
+
+    return TimedPlan(t0, "optimal", duration, evaluate, None, "horizon")
+
+
+@pytest.mark.parametrize("post_x", [4.9, 5.2, 6.0])
+def test_a_plan_that_ends_in_motion_is_cut_at_its_last_safe_stop(post_x):
+    # 2 m/s for 2 s ends at x = 4 in motion; a stop from there needs 0.4 m more. The post is
+    # off the plan itself but in front of its end, so stopping at the end would be too late.
+    post = CircleObstacle(post_x, 0.0, 0.3)
+    plan = cruise_plan(2.0, 2.0)
+    margin = 0.05
+    kept = safe_continuation(plan, 0.0, VEHICLE, [post], margin)
+    assert kept is not None and kept.t_end > plan.t_end - 1e-9
+    times, states = dense(kept)
+    assert abs(states[-1, V]) < 1e-6
+    clear = surface_clearance(states, times, [post], VEHICLE.radius)
+    assert clear.min() >= margin - 1e-9
+    # Speed never grows after the plan's cruise, and the plan is followed as long as it can be:
+    # the stop begins within one candidate spacing of the latest safe point.
+    assert np.all(np.diff(states[:, V]) <= 1e-9)
+    stop_distance = 2.0 ** 2 / (2 * VEHICLE.accel_max)
+    latest = min(4.0, post_x - post.radius - VEHICLE.radius - margin - stop_distance)
+    start_of_stop = times[np.argmax(states[:, V] < 2.0 - 1e-6)] * 2.0
+    assert latest - 0.2 * 2.0 - 0.05 <= start_of_stop <= latest + 0.01
+
+
+def test_a_plan_that_ends_at_rest_or_with_a_clear_stop_is_kept_whole():
+    plan = cruise_plan(2.0, 2.0)
+    far = CircleObstacle(20.0, 0.0, 0.3)
+    kept = safe_continuation(plan, 0.0, VEHICLE, [far], 0.05)
+    assert kept is not None
+    t = np.linspace(0.0, 2.0, 50)
+    assert np.allclose(kept.states(t), plan.states(t))
+    assert kept.t_end > plan.t_end and abs(kept.state(kept.t_end)[V]) < 1e-9
+
+
+def test_no_safe_stop_anywhere_is_none():
+    # Already inside the stopping distance of a post on the line.
+    post = CircleObstacle(0.9, 0.0, 0.3)
+    assert safe_continuation(cruise_plan(2.0, 2.0), 0.0, VEHICLE, [post], 0.05) is None

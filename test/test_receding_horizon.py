@@ -25,6 +25,7 @@ from ugv_ps_planner.planning.config import PlannerConfig
 from ugv_ps_planner.planning.fallback import brake_plan
 from ugv_ps_planner.planning.protocol import PlannerStats, SOLVE_WINDOW
 from ugv_ps_planner.planning.receding_horizon import check_planner_setup, RecedingHorizonPlanner
+from ugv_ps_planner.sim.clutter import FieldSpec, post_field
 from ugv_ps_planner.sim.scenario import parse_scenario
 from ugv_ps_planner.sim.simulate import simulate
 import yaml
@@ -204,3 +205,16 @@ def test_hold_stops_along_a_verified_manoeuvre_from_the_dead_reckoned_state():
     assert v_end == 0.0 and w_end == 0.0
     planner.hold(hold_at + 0.1, "stale_odometry")  # a stop under way is kept
     assert planner.plan is plan
+
+
+def test_in_a_post_field_a_failed_solve_never_leaves_the_vehicle_without_a_safe_stop():
+    # Dense posts and solves that often run out of time: whatever is kept must end in a stop
+    # that keeps the margin. Before, seeds 0 and 3 of this family drove into a post when a kept
+    # horizon plan ran out in motion and the stop from its end was too late.
+    driven = 0.0
+    for seed in range(4):
+        doc = post_field(seed, FieldSpec(posts=45, gap=1.35), time_limit=12.0)
+        m = simulate(parse_scenario(doc, "posts")).metrics
+        assert m["collisions"] == 0 and m["min_clearance"] > 0.0, (seed, m["min_clearance"])
+        driven += m["path_length"]
+    assert driven > 20.0  # the family is not one of standing vehicles

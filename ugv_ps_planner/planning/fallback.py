@@ -21,6 +21,11 @@ when it keeps the margin for the look-ahead, standing still included; otherwise 
 manoeuvre (turning stops, or speed x yaw-rate moves held and then braked, inside the workspace)
 with the most clearance, when it beats the straight stop. The profiles integrate the vehicle
 model at its limits.
+
+:func:`safe_continuation` is the verified continuation of a plan: the plan followed up to its
+latest point from which a straight stop keeps the margin, then that stop. A plan that is kept
+when a solve fails, or that ends in motion (a horizon plan), is executed through it, so the
+vehicle never runs out of a plan at a speed it cannot stop from.
 """
 
 from __future__ import annotations
@@ -31,6 +36,7 @@ from typing import Optional, Sequence, Tuple
 import numpy as np
 
 from .plans import EVADE_HOLD, EVADE_SPEEDS, FALLBACK_LOOKAHEAD, TimedPlan
+from .safety import first_collision
 from ..core.datatypes import FloatArray, Workspace
 from ..models.vehicle import OMEGA, step_toward, V, VehicleParams
 from ..obstacles.circle import CircleObstacle
@@ -102,6 +108,106 @@ def brake_plan(
         return np.stack([np.interp(rel, times, states[:, i]) for i in range(5)], axis=-1)
 
     return TimedPlan(t0, kind, float(times[-1]), evaluate, None, "", clear)
+
+
+def stop_clearance(
+    x: FloatArray,
+    t_rel: float,
+    vehicle: VehicleParams,
+    obstacles: Sequence[CircleObstacle],
+    workspace: Optional[Workspace] = None,
+    step: float = 0.04,
+) -> Tuple[float, FloatArray, FloatArray]:
+    """
+    Return the clearance of a straight stop from ``x`` starting ``t_rel`` s after ``obstacles``.
+
+    The stop is followed by ``FALLBACK_LOOKAHEAD`` seconds standing still. Returns the minimum
+    surface clearance (-inf when the stop leaves ``workspace``, inf without obstacles) and the
+    stop's times (from its start) and states.
+    """
+    times, states = _brake_profile(x, vehicle, 0.0, step)
+    times, states = _hold_still(times, states, FALLBACK_LOOKAHEAD, 5 * step)
+    if workspace is not None and not all(workspace.contains(px, py) for px, py in states[:, :2]):
+        return -math.inf, times, states
+    if not obstacles:
+        return math.inf, times, states
+    clear = surface_clearance(states, times + t_rel, list(obstacles), vehicle.radius)
+    return float(clear.min()), times, states
+
+
+def safe_continuation(
+    plan: TimedPlan,
+    now: float,
+    vehicle: VehicleParams,
+    obstacles: Sequence[CircleObstacle],
+    margin: float,
+    hit: Optional[float] = None,
+    workspace: Optional[Workspace] = None,
+    spacing: float = 0.2,
+) -> Optional[TimedPlan]:
+    """
+    Return ``plan`` followed to its latest safe stopping point, then stopped; or None.
+
+    Parameters
+    ----------
+    plan
+        The plan to continue (collision-free from ``now`` until ``hit``).
+    now
+        Absolute time at which ``obstacles`` are described.
+    vehicle, obstacles, margin, workspace
+        The stop from a candidate point must keep ``margin`` against ``obstacles`` and stay
+        inside ``workspace`` (see :func:`stop_clearance`).
+    hit
+        Absolute time of the plan's first predicted contact (inf when none; computed when
+        None): candidate points lie before it.
+    spacing
+        Spacing of the candidate stopping points, s (the plan's end is always a candidate).
+
+    Returns
+    -------
+    TimedPlan or None
+        The same plan (kind, mode and solution) until the stopping point and the straight stop
+        after it; ``plan`` itself when it ends at rest without contact (standing at its end is
+        the parked vehicle's business) or its end is a safe stop; None when no point from
+        ``now`` on is a safe stopping point.
+    """
+    if hit is None:
+        hit = first_collision(plan, now, obstacles, vehicle.radius)
+    if math.isinf(hit) and abs(plan.state(plan.t_end)[V]) < 1e-3:
+        return plan
+    end = min(plan.t_end, hit - spacing)
+    if end < now:
+        return None
+    candidates = np.append(np.arange(end, now, -spacing), now) if end > now else np.array([now])
+    for tau in candidates:
+        clear, times, states = stop_clearance(
+            plan.state(float(tau)), float(tau) - now, vehicle, obstacles, workspace
+        )
+        if clear >= margin:
+            if tau >= plan.t_end - 1e-9 and abs(states[0, V]) < 1e-3:
+                return plan
+            return _spliced(plan, float(tau), times, states)
+    return None
+
+
+def _spliced(plan: TimedPlan, tau: float, times: FloatArray, states: FloatArray) -> TimedPlan:
+    """Return ``plan`` until absolute time ``tau``, then the stop ``(times, states)``."""
+    cut = tau - plan.t0
+    inner = plan.evaluate_fn
+
+    def evaluate(rel: FloatArray) -> FloatArray:
+        rel = np.atleast_1d(np.asarray(rel, dtype=float))
+        out = inner(np.minimum(rel, cut))
+        after = rel > cut
+        if np.any(after):
+            r = rel[after] - cut
+            out = np.array(out, dtype=float, copy=True)
+            out[after] = np.stack([np.interp(r, times, states[:, i]) for i in range(5)], axis=-1)
+        return out
+
+    return TimedPlan(
+        plan.t0, plan.kind, cut + float(times[-1]), evaluate, plan.solution, plan.mode, plan.clearance
+    )
 
 
 def _brake_profile(

@@ -51,6 +51,18 @@ CROWD_DISTANCE = 1.5
 MIN_HORIZON = 2.0
 
 
+def competing(config: PlannerConfig, predicted: Sequence[Obstacle]) -> List[Obstacle]:
+    """
+    Return the obstacles that compete for the NLP's slots.
+
+    All of them; only the moving ones when the NLP has a corridor (``corridor_planes`` > 0),
+    which holds the static structure.
+    """
+    if config.problem.corridor_planes:
+        return [o for o in predicted if o.moving]
+    return list(predicted)
+
+
 class HorizonPolicy:
     """
     The horizon policy of one planner (see the module docstring).
@@ -115,6 +127,7 @@ class HorizonPolicy:
         whose slots it would overflow, so every obstacle the plan can reach is in the NLP.
         """
         veh = self.vehicle
+        predicted = competing(config, predicted)
         length = route.length if route is not None else math.hypot(goal.x - x0[X], goal.y - x0[Y])
         time_to_go = length / veh.v_max + veh.v_max / veh.accel_max
         horizon = None if time_to_go <= config.max_free_time else config.horizon
@@ -171,8 +184,7 @@ class HorizonPolicy:
         With a corridor in the NLP, static obstacles are in the corridor, and only the moving
         ones compete for slots.
         """
-        if config.problem.corridor_planes:
-            predicted = [o for o in predicted if o.moving]
+        predicted = competing(config, predicted)
         chosen: List[Obstacle] = []
         for _, obstacles, slots in self._families(config, predicted):
             if len(obstacles) <= slots:

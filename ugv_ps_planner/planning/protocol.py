@@ -64,6 +64,9 @@ class PlannerStats:
         Of those, evasive moves (a stop would have been run into).
     kept_plans : int
         Periodic replans not taken because they arrived much later than the safe plan in use.
+    safe_stops : int
+        Plans (new, or kept after a failed solve) cut at their last point from which a straight
+        stop keeps the margin, and stopped there: their end was not a safe stop.
     reasons : dict
         Replans by trigger (``periodic``, ``goal``, ``new_obstacle``, ``predicted_collision``,
         ...).
@@ -80,6 +83,7 @@ class PlannerStats:
     brakes: int = 0
     evasions: int = 0
     kept_plans: int = 0
+    safe_stops: int = 0
     reasons: Dict[str, int] = field(default_factory=dict)
     failure_statuses: Dict[str, int] = field(default_factory=dict)
 
@@ -102,6 +106,7 @@ class PlannerStats:
             "brakes": int(self.brakes),
             "evasions": int(self.evasions),
             "kept_plans": int(self.kept_plans),
+            "safe_stops": int(self.safe_stops),
             "replan_reasons": dict(self.reasons),
             "failure_statuses": dict(self.failure_statuses),
         }

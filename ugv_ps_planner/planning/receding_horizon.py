@@ -52,7 +52,7 @@ from typing import Dict, List, Optional, Sequence, Tuple
 import numpy as np
 
 from .config import PlannerConfig
-from .fallback import brake_plan
+from .fallback import brake_plan, safe_continuation
 from .freespace import Corridor
 from .horizon import ExpectedPath, HorizonPolicy, soften
 from .plans import FALLBACK_LOOKAHEAD, optimal_plan, PlannerSnapshot, TimedPlan
@@ -660,6 +660,7 @@ class RecedingHorizonPlanner:
             # answers with a loop). Warm starts go on from the kept plan.
             self.stats.kept_plans += 1
         elif usable:
+            attempt = self._continue_safely(attempt, t_apply) or attempt
             with self._swap:
                 self.pending = attempt
             self.last_solution = attempt
@@ -723,7 +724,14 @@ class RecedingHorizonPlanner:
         if current is not None and current.kind == "optimal" and now < current.t_end:
             hit = self._first_collision(current, now)
             stop_time = abs(self.state.v) / self.vehicle.accel_max
-            if hit - now > stop_time + BRAKE_RESERVE:
+            kept = self._continue_safely(current, now, hit)
+            if kept is not None and (math.isinf(hit) or hit - now > stop_time + BRAKE_RESERVE):
+                if kept is not current:
+                    with self._swap:
+                        if current is self.pending:
+                            self.pending = kept
+                        else:
+                            self.plan = kept
                 self._kept = True
                 return
         x_now = self._predict_start(now) if self.state.t < now else self.state.vector()
@@ -739,6 +747,24 @@ class RecedingHorizonPlanner:
         self.stats.brakes += 1
         if plan.kind == "evade":
             self.stats.evasions += 1
+
+    def _continue_safely(
+        self, plan: TimedPlan, now: float, hit: Optional[float] = None
+    ) -> Optional[TimedPlan]:
+        """
+        Return ``plan`` cut at its last safe stopping point (see :func:`safe_continuation`).
+
+        Counted in ``safe_stops`` when it is cut. None when no point of it is a safe stop.
+        """
+        obstacles = self._predict_now(now) if self.tracker.count else []
+        if hit is None:
+            hit = self._first_collision(plan, now, obstacles)
+        kept = safe_continuation(
+            plan, now, self.vehicle, obstacles, self.config.problem.margin, hit, self.workspace
+        )
+        if kept is not None and kept is not plan:
+            self.stats.safe_stops += 1
+        return kept
 
     def _track(self, ref: FloatArray, state: StateEstimate) -> Tuple[float, float]:
         """Feedback on the tracking error (:mod:`~ugv_ps_planner.planning.tracking_law`)."""
