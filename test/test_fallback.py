@@ -145,7 +145,7 @@ def test_the_clearance_attribute_equals_a_recomputation(x0, obstacles):
 
 
 def cruise_plan(speed: float, duration: float, t0: float = 0.0) -> TimedPlan:
-    """A plan that drives straight along x at ``speed`` and ends in motion (like a horizon)."""
+    """Return a plan that drives along x at ``speed`` and ends in motion (like a horizon)."""
 
     def evaluate(rel):
         rel = np.atleast_1d(rel)

@@ -170,6 +170,7 @@ def safe_continuation(
         after it; ``plan`` itself when it ends at rest without contact (standing at its end is
         the parked vehicle's business) or its end is a safe stop; None when no point from
         ``now`` on is a safe stopping point.
+
     """
     if hit is None:
         hit = first_collision(plan, now, obstacles, vehicle.radius)
@@ -205,8 +206,9 @@ def _spliced(plan: TimedPlan, tau: float, times: FloatArray, states: FloatArray)
             out[after] = np.stack([np.interp(r, times, states[:, i]) for i in range(5)], axis=-1)
         return out
 
+    duration = cut + float(times[-1])
     return TimedPlan(
-        plan.t0, plan.kind, cut + float(times[-1]), evaluate, plan.solution, plan.mode, plan.clearance
+        plan.t0, plan.kind, duration, evaluate, plan.solution, plan.mode, plan.clearance
     )
 
 

@@ -64,6 +64,7 @@ def post_field(
         (after 200 rejections per post).
     sensing_range, time_limit, name
         Scenario fields (time limit default: 4x the straight-line time at 1 m/s plus 10 s).
+
     """
     rng = np.random.default_rng(seed)
     posts: List[Tuple[float, float, float]] = []
