@@ -112,8 +112,9 @@ class PointSetObstacle:
         return POINT_SLOTS
 
     def distances(self, points: FloatArray) -> FloatArray:
-        """Return the distance from each query point to the nearest disc surface."""
-        query = np.asarray(points, dtype=float).reshape(-1, 2)
+        """Return the distance from each query point (``x, y`` first) to the nearest disc."""
+        query = np.asarray(points, dtype=float)
+        query = query.reshape(-1, query.shape[-1])[:, :2]
         d, _ = self._tree.query(query)
         return np.asarray(d, dtype=float) - self.radius
 

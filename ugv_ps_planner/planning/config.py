@@ -39,6 +39,7 @@ from ..core.settings import (
     validate_settings,
 )
 from ..obstacles.tracking import TrackerConfig
+from ..perception.world_model import WorldModelConfig
 
 
 def planner_problem() -> UGVProblemConfig:
@@ -198,6 +199,10 @@ class PlannerConfig:
     )
     tracker: TrackerConfig = setting(
         description="Obstacle tracker settings.", factory=TrackerConfig
+    )
+    world: WorldModelConfig = setting(
+        description="World model settings (scans and maps in, static structure and movers out).",
+        factory=WorldModelConfig,
     )
 
     def __post_init__(self) -> None:

@@ -63,7 +63,7 @@ planner settings the planner rejects.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field, fields
+from dataclasses import dataclass, field, fields, replace
 import math
 from pathlib import Path
 from typing import Any, Dict, List, Optional, Tuple
@@ -71,6 +71,8 @@ from typing import Any, Dict, List, Optional, Tuple
 import numpy as np
 import yaml
 
+from .map_file import load_map, MapError
+from .raycast import ScanSpec
 from .scenario_fields import (
     check_placement,
     Checker,
@@ -91,6 +93,7 @@ from ..core.settings import settings_from_mapping
 from ..models.vehicle import VehicleParams
 from ..obstacles.base import Obstacle
 from ..obstacles.circle import CircleObstacle
+from ..perception.occupancy import map_obstacle, OccupancyGrid, occupied_centres
 from ..planning.config import PlannerConfig
 from ..planning.problem_config import OBJECTIVES, SLOT_FAMILIES, UGVProblemConfig
 
@@ -247,6 +250,9 @@ class Scenario:
     planner: Dict[str, Any] = field(default_factory=dict)
     sim: SimSpec = field(default_factory=SimSpec)
     goal_changes: List[Tuple[float, Goal]] = field(default_factory=list)
+    perception: str = "objects"
+    scan: ScanSpec = field(default_factory=ScanSpec)
+    map_grid: Optional[OccupancyGrid] = None
 
     def planner_config(self, **overrides: Any) -> PlannerConfig:
         """
@@ -307,7 +313,13 @@ TOP_LEVEL_KEYS = (
     "planner",
     "sim",
     "goal_changes",
+    "version",
+    "perception",
+    "scan",
+    "map",
 )
+PERCEPTION_MODES = ("objects", "scan")
+SCAN_KEYS = tuple(f.name for f in fields(ScanSpec))
 NOISE_KEYS = tuple(f.name for f in fields(NoiseSpec))
 SIM_KEYS = tuple(f.name for f in fields(SimSpec))
 
@@ -376,7 +388,27 @@ def parse_scenario(data: Any, source: str = "<scenario>") -> Scenario:
             "sim.dt",
             f"must not exceed the control period 1/control_rate = {1.0 / sim.control_rate}",
         )
+    version = top.get("version", 3)
+    if version not in (1, 2, 3):
+        raise chk.fail("version", f"must be 1, 2 or 3 (or absent), got {version!r}")
+    perception = top.get("perception", "objects")
+    if perception not in PERCEPTION_MODES:
+        raise chk.fail("perception", f"must be one of {', '.join(PERCEPTION_MODES)}, "
+                       f"got {perception!r}")
+    scan = parse_scan_block(chk, top.get("scan", {}) or {})
+    map_grid = None
+    if top.get("map") is not None:
+        map_grid = read_map_field(chk, top["map"], source)
+        check_map_placement(chk, map_grid, vehicle, start, goal)
+    if perception == "scan":
+        sensing_range = scan.range_max
+        noise = replace(noise, obstacle_pos=scan.range_noise)
+        sim = replace(sim, sensing_rate=scan.rate)
     planner = parse_planner_block(chk, top.get("planner", {}) or {})
+    if perception == "scan" or map_grid is not None:
+        # Scan returns and map cells are point sets: the NLP keeps away from them through the
+        # corridor (they have no slots), unless the scenario says otherwise.
+        planner.setdefault("corridor_planes", SCAN_CORRIDOR_PLANES)
     statics = [(name, c) for name, c, _ in placed if not c.moving]
     goal_changes = parse_goal_changes(
         chk, top.get("goal_changes", []) or [], workspace, statics, vehicle
@@ -402,7 +434,67 @@ def parse_scenario(data: Any, source: str = "<scenario>") -> Scenario:
         planner=planner,
         sim=sim,
         goal_changes=goal_changes,
+        perception=perception,
+        scan=scan,
+        map_grid=map_grid,
     )
+
+
+#: Half-planes per free region in scan or map scenarios that do not set ``corridor_planes``.
+SCAN_CORRIDOR_PLANES = 8
+
+
+def parse_scan_block(chk: Checker, raw: Any) -> ScanSpec:
+    """Parse the ``scan:`` block (see :class:`~ugv_ps_planner.sim.raycast.ScanSpec`)."""
+    data = chk.mapping(raw, "scan", SCAN_KEYS)
+    values: Dict[str, Any] = {}
+    for key, value in data.items():
+        where = f"scan.{key}"
+        if key == "beams":
+            if isinstance(value, bool) or not isinstance(value, int) or not 2 <= value <= 100000:
+                raise chk.fail(where, f"must be an integer in [2, 100000], got {value!r}")
+            values[key] = value
+        elif key == "mount":
+            if not isinstance(value, list) or len(value) != 3:
+                raise chk.fail(where, f"must be [x, y, yaw], got {value!r}")
+            values[key] = tuple(chk.number(v, f"{where}[{i}]") for i, v in enumerate(value))
+        elif key in ("range_noise", "range_min"):
+            values[key] = chk.number(value, where, non_negative=True)
+        else:
+            values[key] = chk.number(value, where, positive=True)
+    spec = ScanSpec(**values)
+    if spec.fov > 2 * math.pi + 1e-9:
+        raise chk.fail("scan.fov", f"must be at most 2 pi, got {spec.fov}")
+    if spec.range_min >= spec.range_max:
+        raise chk.fail("scan.range_min", f"must be below range_max ({spec.range_max})")
+    return spec
+
+
+def read_map_field(chk: Checker, raw: Any, source: str) -> OccupancyGrid:
+    """Read the ``map:`` field: a map_server YAML path relative to the scenario file."""
+    if not isinstance(raw, str) or not raw:
+        raise chk.fail("map", f"must be the path of a map_server YAML file, got {raw!r}")
+    base = Path(source).parent if Path(source).exists() else Path.cwd()
+    try:
+        return load_map(str(base / raw))
+    except MapError as exc:
+        raise chk.fail("map", str(exc)) from None
+
+
+def check_map_placement(
+    chk: Checker, grid: OccupancyGrid, vehicle: VehicleParams, start: Dict[str, float],
+    goal: Dict[str, float],
+) -> None:
+    """Refuse a start or goal whose footprint overlaps an occupied map cell."""
+    centres = occupied_centres(grid, 65, False)
+    if not len(centres):
+        return
+    cells = map_obstacle(centres, grid.resolution)
+    for name, pose in (("start", start), ("goal", goal)):
+        gap = float(cells.clearance(np.array([[pose["x"], pose["y"]]]), np.zeros(1))[0])
+        if gap < vehicle.radius:
+            raise chk.fail(name, f"the vehicle there overlaps an occupied map cell "
+                                 f"(clearance {gap - vehicle.radius:.2f} m)")
 
 
 def read_yaml(path: Optional[str]) -> Tuple[Any, str]:

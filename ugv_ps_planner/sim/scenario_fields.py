@@ -110,6 +110,9 @@ OBSTACLE_KEYS = ("x", "y", "radius", "vx", "vy", "name", "waypoints", "appear_at
 
 
 POLYGON_KEYS = ("polygon", "name", "appear_at")
+SEGMENT_KEYS = ("segment", "width", "name", "appear_at")
+#: Thickness of a segment obstacle without a ``width``, m (a wall seen by a scanner).
+SEGMENT_WIDTH = 0.05
 
 
 OCP_KEYS = tuple(n for n in UGVProblemConfig.field_names())
@@ -164,10 +167,38 @@ def parse_polygon(chk: Checker, raw: Any, where: str) -> Dict[str, Any]:
     return out
 
 
+def parse_segment(chk: Checker, raw: Any, where: str) -> Dict[str, Any]:
+    """
+    Parse a static segment ``{segment: [[x0, y0], [x1, y1]], width, name, appear_at}``.
+
+    It becomes the thin rectangle of ``width`` (default ``SEGMENT_WIDTH``) around the segment.
+    """
+    data = chk.mapping(raw, where, SEGMENT_KEYS, required=("segment",))
+    value = data["segment"]
+    if not isinstance(value, list) or len(value) != 2:
+        raise chk.fail(f"{where}.segment", "must be [[x0, y0], [x1, y1]]")
+    ends = []
+    for k, row in enumerate(value):
+        if not isinstance(row, (list, tuple)) or len(row) != 2:
+            raise chk.fail(f"{where}.segment[{k}]", f"must be [x, y], got {row!r}")
+        ends.append([chk.number(v, f"{where}.segment[{k}][{i}]") for i, v in enumerate(row)])
+    width = chk.number(data.get("width", SEGMENT_WIDTH), f"{where}.width", positive=True)
+    (x0, y0), (x1, y1) = ends
+    length = math.hypot(x1 - x0, y1 - y0)
+    if length < 1e-6:
+        raise chk.fail(f"{where}.segment", "its two ends coincide")
+    nx, ny = -(y1 - y0) / length * width / 2, (x1 - x0) / length * width / 2
+    polygon = [[x0 + nx, y0 + ny], [x1 + nx, y1 + ny], [x1 - nx, y1 - ny], [x0 - nx, y0 - ny]]
+    rest = {k: v for k, v in data.items() if k in ("name", "appear_at")}
+    return parse_polygon(chk, {"polygon": polygon, **rest}, where)
+
+
 def parse_obstacle(chk: Checker, raw: Any, where: str, allowed: Sequence[str]) -> Dict[str, Any]:
-    """Parse one obstacle (constant velocity, a waypoint track, or a polygon)."""
+    """Parse one obstacle (constant velocity, a waypoint track, a polygon or a segment)."""
     if isinstance(raw, Mapping) and "polygon" in raw:
         return parse_polygon(chk, raw, where)
+    if isinstance(raw, Mapping) and "segment" in raw:
+        return parse_segment(chk, raw, where)
     data = chk.mapping(raw, where, tuple(k for k in allowed if k != "polygon"),
                        required=("radius",))
     has_track = "waypoints" in data

@@ -41,6 +41,7 @@ from typing import Any, Callable, Dict, List, Optional, Tuple
 import numpy as np
 from numpy.typing import NDArray
 
+from .perceive import ScanPerception
 from .scenario import Scenario
 from .world import DiffDriveBase, observe, odometry, World
 from .. import registry
@@ -136,7 +137,7 @@ def simulate(
     planner = planner or make_planner(planner_kind, scenario)
     rng = np.random.default_rng(scenario.seed)
     base = DiffDriveBase(scenario.start, scenario.vehicle, scenario.latency)
-    world = World(scenario.obstacles)
+    world = World(scenario.obstacles, scenario.map_grid)
     spec = scenario.sim
     dt = spec.dt
     ctrl_period = 1.0 / spec.control_rate
@@ -154,6 +155,7 @@ def simulate(
     ctrl_every = max(int(round(ctrl_period / dt)), 1)
     sense_every = max(int(round(sense_period / dt)), 1)
     pending_obs: List[ObstacleObservation] = []
+    perceiver = ScanPerception.for_scenario(scenario, config)
     plans: List[Tuple[float, FloatArray]] = []
     last_plan_record = -math.inf
     for k in range(steps + 1):
@@ -163,9 +165,13 @@ def simulate(
             planner.set_goal(new_goal, t)
             recorder.goal_changed(t, new_goal)
         if k % sense_every == 0:
-            pending_obs.extend(
-                observe(world, base.x, t, scenario.sensing_range, scenario.noise.obstacle_pos, rng)
-            )
+            if perceiver is not None:
+                scanning = scenario.perception == "scan"
+                pending_obs.extend(perceiver.sense(world, base.x, t, rng, scanning))
+            else:
+                pending_obs.extend(observe(
+                    world, base.x, t, scenario.sensing_range, scenario.noise.obstacle_pos, rng
+                ))
         recorder.physics(t, base.x)
         if k % ctrl_every == 0:
             if on_control is not None:

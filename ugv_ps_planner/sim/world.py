@@ -21,20 +21,24 @@ piecewise-linear waypoint tracks (optionally appearing late), and static convex 
 commanded speeds reached at the acceleration limits, after an optional command latency.
 :func:`observe` gives the noisy positions of the circles within the sensing range (never their
 velocities or future waypoints) and the polygons as they are; :func:`odometry` a noisy state
-estimate. Clearances use the true geometry.
+estimate. Clearances use the true geometry, occupied map cells included; :meth:`World.scan`
+ray-casts a simulated laser scan against all of it (:mod:`~ugv_ps_planner.sim.raycast`).
 """
 
 from __future__ import annotations
 
 import collections
 import math
-from typing import Any, Deque, List, Sequence, Tuple
+from typing import Any, Deque, List, Optional, Sequence, Tuple
 
 import numpy as np
 
+from .raycast import ScanSpec, simulated_scan
 from .scenario import ObstacleSpec
 from ..core.datatypes import FloatArray, ObstacleObservation, StateEstimate
 from ..models.vehicle import OMEGA, step_toward, V, VehicleParams, X, Y, YAW
+from ..perception.occupancy import map_obstacle, OccupancyGrid, occupied_centres
+from ..perception.scan import LaserScan
 
 
 class DiffDriveBase:
@@ -68,8 +72,18 @@ class DiffDriveBase:
 class World:
     """The true obstacles of a scenario (positions vectorised over the constant-velocity ones)."""
 
-    def __init__(self, obstacles: Sequence[ObstacleSpec]) -> None:
+    def __init__(
+        self, obstacles: Sequence[ObstacleSpec], grid: Optional[OccupancyGrid] = None
+    ) -> None:
         self.obstacles = list(obstacles)
+        self.grid = grid
+        self._occupied = None
+        self._cells = None
+        if grid is not None:
+            cells = np.asarray(grid.data).reshape(grid.height, grid.width)
+            self._occupied = cells >= 65
+            centres = occupied_centres(grid, 65, False)
+            self._cells = map_obstacle(centres, grid.resolution) if len(centres) else None
         self.names = [o.name or f"#{i}" for i, o in enumerate(self.obstacles)]
         self._tracks = [i for i, o in enumerate(self.obstacles) if o.waypoints is not None]
         self._shapes = [(i, o.shape()) for i, o in enumerate(self.obstacles)
@@ -102,7 +116,27 @@ class World:
         for i, shape in self._shapes:
             if present[i]:
                 best = min(best, float(shape.clearance(position[None, :2], np.zeros(1))[0]))
+        if self._cells is not None:
+            best = min(best, float(self._cells.clearance(position[None, :2], np.zeros(1))[0]))
         return best - vehicle_radius
+
+    def scan(
+        self, spec: ScanSpec, x: FloatArray, t: float, rng: np.random.Generator
+    ) -> LaserScan:
+        """Return the scan the vehicle at ``x`` sees at ``t`` (true geometry, noisy ranges)."""
+        present = self._appear <= t
+        circles_mask = present & self._circles
+        centres = self.centres(t)[circles_mask]
+        circles = np.column_stack([centres, self._radii[circles_mask]]) if len(centres) else \
+            np.zeros((0, 3))
+        edges = []
+        for i, shape in self._shapes:
+            if present[i] and hasattr(shape, "vertices"):
+                v = np.asarray(shape.vertices, dtype=float)
+                edges.append(np.hstack([v, np.roll(v, -1, axis=0)]))
+        edge_rows = np.vstack(edges) if edges else np.zeros((0, 4))
+        grid = (self.grid, self._occupied) if self.grid is not None else None
+        return simulated_scan(spec, spec.sensor_pose(x), t, circles, edge_rows, grid, rng)
 
 
 def observe(

@@ -1,0 +1,361 @@
+# Copyright 2026 ugv_ps_planner developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+"""
+The world model: laser scans and a map in, static structure and tracked movers out.
+
+Each scan is placed in the planning frame with the sensor's pose at its stamp. Then:
+
+1. **Carving and memory.** Cells of ``cell`` metres along every free stretch of a beam lose a
+   hit, cells of returns gain one (capped at ``max_hits``). A cell with ``static_hits`` or more
+   is static structure. The memory is bounded: cells farther than ``memory_radius`` from the
+   vehicle are forgotten first, and at most ``max_static_cells`` are kept.
+2. **Clusters.** The returns are segmented (adaptive breakpoints, :mod:`.segmentation`). A
+   cluster wider than ``max_mover_size`` (a wall) or mostly on static cells is structure; the
+   others are movers seen as circles.
+3. **Association.** Mover circles are matched to the previous scan's by the Hungarian method
+   (``scipy.optimize.linear_sum_assignment``) on the distance to their predicted positions,
+   gated by ``gate``; a match keeps its identity, so the planner's Kalman tracker estimates its
+   velocity; the rest get new identities.
+
+:meth:`WorldModel.observations` returns the obstacles for the planner: the movers of the last
+scan, the static memory as one point set (discs covering the cells), and the map's occupied
+cells as another. The static ones are re-issued at every call, so what was once established is
+kept while the scanner is silent; a replaced map replaces the old one.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+import math
+from typing import Dict, List, Optional, Tuple
+
+import numpy as np
+from scipy.optimize import linear_sum_assignment
+
+from .occupancy import check_grid, map_obstacle, OccupancyGrid, occupied_centres
+from .pose_history import Pose
+from .scan import beam_points, bounded, check_scan, LaserScan, MAX_BEAMS
+from .segmentation import fit_circle, segment
+from ..core.datatypes import FloatArray, ObstacleObservation
+from ..core.settings import setting
+from ..obstacles.points import PointSetObstacle
+
+_SHIFT = 32
+_BIAS = 1 << 24  # cells of +-16.7 M (1,677 km at 0.1 m); keys stay below 2^57
+
+
+@dataclass
+class WorldModelConfig:
+    """Settings of the world model (see the module docstring; ROS parameters ``world.*``)."""
+
+    cell: float = setting(0.1, "Cell size of the static scan memory, m.", low=0.02, high=1.0)
+    static_hits: int = setting(
+        3, "Net returns (returns minus carvings) for a memory cell to be static.", low=1,
+        high=50,
+    )
+    max_hits: int = setting(10, "Cap on a memory cell's net returns.", low=1, high=1000)
+    range_noise: float = setting(
+        0.02, "Range noise of the scanner, m (segmentation threshold and circle padding).",
+        low=0.0, high=1.0,
+    )
+    incidence: float = setting(
+        0.17, "Most grazing incidence of a surface still seen as one cluster, rad.",
+        low=0.02, high=1.5,
+    )
+    min_cluster_points: int = setting(
+        1, "Fewest returns of a mover cluster.", low=1, high=100
+    )
+    max_mover_size: float = setting(
+        1.2, "Clusters wider than this are structure, not movers, m.", low=0.1, high=10.0
+    )
+    gate: float = setting(
+        0.8, "Largest distance of a mover from its predicted position to keep its identity, m.",
+        low=0.05, high=10.0,
+    )
+    memory_radius: float = setting(
+        30.0, "Static memory cells farther than this from the vehicle are forgotten, m.",
+        low=1.0, high=1000.0,
+    )
+    max_static_cells: int = setting(
+        200_000, "Most static memory cells kept (nearest first).", low=100, high=5_000_000
+    )
+    map_threshold: int = setting(
+        65, "Occupancy (0..100) at and above which a map cell is occupied.", low=1, high=100
+    )
+    unknown_occupied: bool = setting(
+        True, "Treat unknown map cells (-1) as occupied (true) or free (false)."
+    )
+    max_scan_age: float = setting(
+        0.5, "Scans older than this against the clock are dropped, s.", low=0.01, high=10.0
+    )
+    max_scan_lead: float = setting(
+        0.1, "Scans stamped more than this in the future are dropped, s.", low=0.0, high=10.0
+    )
+
+
+@dataclass
+class _Mover:
+    """A mover of the last scan: identity, position and velocity estimate."""
+
+    ident: str
+    x: float
+    y: float
+    vx: float
+    vy: float
+    t: float
+
+
+class WorldModel:
+    """
+    Scans and a map in, obstacles of the protocol out (see the module docstring).
+
+    ``counters`` counts what was dropped and why (``scan_refused``, ``scan_stale``,
+    ``scan_future``, ``scan_no_pose``, ``beams_thinned``, ``map_refused``).
+    """
+
+    def __init__(self, config: Optional[WorldModelConfig] = None):
+        self.config = config or WorldModelConfig()
+        self.memory: Dict[int, int] = {}
+        self.movers: List[_Mover] = []
+        self.mover_obs: List[ObstacleObservation] = []
+        self.map_points: Optional[PointSetObstacle] = None
+        self._static: Optional[PointSetObstacle] = None
+        self._static_dirty = False
+        self._next_id = 0
+        self.counters: Dict[str, int] = {}
+        self.scans = 0
+        self.last_reason = ""
+
+    # ------------------------------------------------------------------ inputs
+    def add_scan(
+        self, scan: LaserScan, sensor_pose: Optional[Pose], now: float,
+        max_beams: int = MAX_BEAMS,
+    ) -> bool:
+        """
+        Take one scan seen from ``sensor_pose`` (world x, y, yaw at its stamp).
+
+        Returns False (and counts why in ``counters``, the reason in ``last_reason``) when the
+        scan is refused: inconsistent, too old or in the future against ``now``, or without a
+        pose. Nothing established before is changed then.
+        """
+        cfg = self.config
+        reason = check_scan(scan)
+        if reason is not None:
+            return self._refuse("scan_refused", reason)
+        if scan.stamp < now - cfg.max_scan_age:
+            return self._refuse("scan_stale", f"stamp {now - scan.stamp:.2f} s old")
+        if scan.stamp > now + cfg.max_scan_lead:
+            return self._refuse("scan_future", f"stamp {scan.stamp - now:.2f} s ahead")
+        if sensor_pose is None or not all(math.isfinite(v) for v in sensor_pose):
+            return self._refuse("scan_no_pose", "no odometry pose at the scan's stamp")
+        scan, thinned = bounded(scan, max_beams)
+        if thinned:
+            self._count("beams_thinned", thinned)
+        hits, ranges, beams, free_ends = beam_points(scan, sensor_pose)
+        origin = np.array(sensor_pose[:2], dtype=float)
+        self._carve(origin, free_ends)
+        self._add_hits(hits)
+        self._forget(origin)
+        self._update_movers(hits, ranges, beams, scan, origin)
+        self.scans += 1
+        return True
+
+    def set_map(
+        self, grid: OccupancyGrid, offset: Tuple[float, float, float] = (0.0, 0.0, 0.0)
+    ) -> bool:
+        """Take a map (replacing the previous one); False, counted, when it is refused."""
+        reason = check_grid(grid)
+        if reason is not None:
+            return self._refuse("map_refused", reason)
+        centres = occupied_centres(
+            grid, self.config.map_threshold, self.config.unknown_occupied, offset
+        )
+        self.map_points = map_obstacle(centres, grid.resolution) if len(centres) else None
+        return True
+
+    def clear(self) -> None:
+        """Forget the scan memory and the movers (the map is kept)."""
+        self.memory.clear()
+        self.movers = []
+        self.mover_obs = []
+        self._static = None
+        self._static_dirty = False
+
+    # ----------------------------------------------------------------- outputs
+    def observations(self, now: float) -> List[ObstacleObservation]:
+        """Return the movers of the last scan and the static sets, stamped ``now``."""
+        out = list(self.mover_obs)
+        static = self.static_points()
+        for shape in (static, self.map_points):
+            if shape is not None:
+                out.append(_as_observation(shape, now))
+        return out
+
+    def static_points(self) -> Optional[PointSetObstacle]:
+        """Return the static scan memory as one point set (None when empty)."""
+        if self._static_dirty:
+            cells = np.array([k for k, n in self.memory.items() if n >= self.config.static_hits],
+                             dtype=np.int64)
+            if len(cells):
+                centres = (_decode(cells) + 0.5) * self.config.cell
+                self._static = PointSetObstacle(
+                    centres, self.config.cell / math.sqrt(2.0), ident="scan:static"
+                )
+            else:
+                self._static = None
+            self._static_dirty = False
+        return self._static
+
+    # --------------------------------------------------------------- internals
+    def _carve(self, origin: FloatArray, ends: FloatArray) -> None:
+        """Take a hit from every memory cell a free stretch of a beam passes through."""
+        if not self.memory or not len(ends):
+            return
+        cell = self.config.cell
+        delta = ends - origin
+        length = np.hypot(*delta.T)
+        # Stop a cell short of the return, so a surface never carves itself.
+        usable = np.maximum(length - 1.5 * cell, 0.0)
+        steps = int(math.ceil(float(usable.max()) / (0.5 * cell))) if len(usable) else 0
+        if steps <= 0:
+            return
+        frac = np.linspace(0.0, 1.0, steps + 1)
+        unit = delta / np.maximum(length, 1e-9)[:, None]
+        samples = origin + unit[:, None, :] * (usable[:, None, None] * frac[None, :, None])
+        keys = np.unique(_encode(np.floor(samples.reshape(-1, 2) / cell).astype(np.int64)))
+        known = np.fromiter(self.memory.keys(), dtype=np.int64, count=len(self.memory))
+        for key in known[np.isin(known, keys)]:
+            k = int(key)
+            count = self.memory[k] - 1
+            if count <= 0:
+                del self.memory[k]
+            else:
+                self.memory[k] = count
+            self._static_dirty = True
+
+    def _add_hits(self, hits: FloatArray) -> None:
+        """Give every cell with a return one more hit (once per scan)."""
+        if not len(hits):
+            return
+        keys = np.unique(_encode(np.floor(hits / self.config.cell).astype(np.int64)))
+        cap = self.config.max_hits
+        for key in keys:
+            k = int(key)
+            self.memory[k] = min(self.memory.get(k, 0) + 1, cap)
+        self._static_dirty = True
+
+    def _forget(self, origin: FloatArray) -> None:
+        """Drop memory cells beyond ``memory_radius``, then the farthest over the cap."""
+        cfg = self.config
+        if not self.memory:
+            return
+        keys = np.fromiter(self.memory.keys(), dtype=np.int64, count=len(self.memory))
+        centres = (_decode(keys) + 0.5) * cfg.cell
+        dist = np.hypot(*(centres - origin).T)
+        drop = dist > cfg.memory_radius
+        if len(keys) - int(drop.sum()) > cfg.max_static_cells:
+            order = np.argsort(dist)
+            drop[order[cfg.max_static_cells:]] = True
+        if drop.any():
+            for key in keys[drop]:
+                del self.memory[int(key)]
+            self._static_dirty = True
+
+    def _update_movers(
+        self, hits: FloatArray, ranges: FloatArray, beams: FloatArray, scan: LaserScan,
+        origin: FloatArray,
+    ) -> None:
+        """Cluster the returns, keep the mover circles, and give them identities."""
+        cfg = self.config
+        clusters = segment(hits, ranges, beams, scan.angle_increment, cfg.incidence,
+                           cfg.range_noise)
+        circles = []
+        for points in clusters:
+            if len(points) < cfg.min_cluster_points:
+                continue
+            circle = fit_circle(points, cfg.range_noise, origin)
+            if circle.extent > cfg.max_mover_size or self._mostly_static(points):
+                continue
+            circles.append(circle)
+        idents = self._associate(circles, scan.stamp)
+        movers, obs = [], []
+        previous = {m.ident: m for m in self.movers}
+        for circle, ident in zip(circles, idents):
+            old = previous.get(ident)
+            vx = vy = 0.0
+            if old is not None and scan.stamp > old.t:
+                dt = scan.stamp - old.t
+                vx, vy = (circle.x - old.x) / dt, (circle.y - old.y) / dt
+            movers.append(_Mover(ident, circle.x, circle.y, vx, vy, scan.stamp))
+            obs.append(ObstacleObservation(ident, circle.x, circle.y, circle.radius, scan.stamp))
+        self.movers = movers
+        self.mover_obs = obs
+
+    def _mostly_static(self, points: FloatArray) -> bool:
+        """Whether at least half of ``points`` fall in static memory cells."""
+        keys = _encode(np.floor(points / self.config.cell).astype(np.int64))
+        need = self.config.static_hits
+        static = sum(1 for k in keys if self.memory.get(int(k), 0) >= need)
+        return 2 * static >= len(points)
+
+    def _associate(self, circles: list, stamp: float) -> List[str]:
+        """Return an identity per circle: the matched previous mover's, or a new one."""
+        idents: List[str] = [""] * len(circles)
+        if circles and self.movers:
+            cost = np.empty((len(circles), len(self.movers)))
+            for j, m in enumerate(self.movers):
+                dt = max(stamp - m.t, 0.0)
+                px, py = m.x + m.vx * dt, m.y + m.vy * dt
+                for i, c in enumerate(circles):
+                    cost[i, j] = math.hypot(c.x - px, c.y - py)
+            rows, cols = linear_sum_assignment(cost)
+            for i, j in zip(rows, cols):
+                if cost[i, j] <= self.config.gate:
+                    idents[i] = self.movers[j].ident
+        for i, ident in enumerate(idents):
+            if not ident:
+                idents[i] = f"scan:{self._next_id}"
+                self._next_id += 1
+        return idents
+
+    def _refuse(self, counter: str, reason: str) -> bool:
+        """Count a refused input and remember why."""
+        self._count(counter)
+        self.last_reason = reason
+        return False
+
+    def _count(self, counter: str, amount: int = 1) -> None:
+        """Increment a counter."""
+        self.counters[counter] = self.counters.get(counter, 0) + amount
+
+
+def _as_observation(shape: PointSetObstacle, now: float) -> ObstacleObservation:
+    """Return a static point set as an observation (its bounding circle, the set as shape)."""
+    pts = np.asarray(shape.points, dtype=float).reshape(-1, 2)
+    centre = pts.mean(axis=0)
+    radius = float(np.max(np.hypot(*(pts - centre).T))) + shape.radius + 1e-6
+    return ObstacleObservation(shape.ident, float(centre[0]), float(centre[1]), radius, now,
+                               shape)
+
+
+def _encode(cells: np.ndarray) -> np.ndarray:
+    """Return one int64 key per integer cell ``(n, 2)``."""
+    return ((cells[:, 0] + _BIAS) << _SHIFT) | (cells[:, 1] + _BIAS)
+
+
+def _decode(keys: np.ndarray) -> FloatArray:
+    """Return the integer cells ``(n, 2)`` of keys (as floats)."""
+    ix = (keys >> _SHIFT) - _BIAS
+    iy = (keys & ((1 << _SHIFT) - 1)) - _BIAS
+    return np.stack([ix, iy], axis=1).astype(float)
