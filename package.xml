@@ -15,12 +15,14 @@
   <exec_depend>nav_msgs</exec_depend>
   <exec_depend>rcl_interfaces</exec_depend>
   <exec_depend>rosgraph_msgs</exec_depend>
+  <exec_depend>sensor_msgs</exec_depend>
   <exec_depend>visualization_msgs</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-scipy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
   <exec_depend>python3-shapely</exec_depend>
+  <exec_depend>python3-pil</exec_depend>
   <!-- casadi and rosbags have no rosdep keys: they come from PyPI (setup.py). -->
 
   <test_depend>ament_copyright</test_depend>

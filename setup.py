@@ -41,6 +41,8 @@ setup(
         "matplotlib>=3.6",
         # Polygon obstacles: validity, convex hulls, distances, grid rasterising (GEOS).
         "shapely>=2.0",
+        # map_server map images (PGM, PNG) for scenario maps.
+        "pillow>=9",
         # Pure-Python CDR decoding of large obstacle arrays (and, later, bag files).
         "rosbags>=0.10",
     ],

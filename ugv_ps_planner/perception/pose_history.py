@@ -86,3 +86,11 @@ class PoseHistory:
                 return (older.x + w * (newer.x - older.x), older.y + w * (newer.y - older.y),
                         float(wrap_angle(older.yaw + w * dyaw)))
         return None
+
+
+def mounted(base: Pose, mount: Pose) -> Pose:
+    """Return the world pose of a sensor at ``mount`` (x, y, yaw on the base) on ``base``."""
+    c, s = math.cos(base[2]), math.sin(base[2])
+    mx, my, myaw = mount
+    return (base[0] + c * mx - s * my, base[1] + s * mx + c * my,
+            float(wrap_angle(base[2] + myaw)))

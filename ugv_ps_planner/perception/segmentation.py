@@ -26,7 +26,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 import math
-from typing import List, Optional
+from typing import List, Optional, Tuple
 
 import numpy as np
 
@@ -94,16 +94,45 @@ def fit_circle(points: FloatArray, noise: float = 0.01, sensor: Optional[FloatAr
     Return the cluster with its enclosing circle.
 
     A laser sees the near side of a body only, so the centroid of the returns lies in front of
-    the body's centre. With the ``sensor`` position, the centre is moved away from it by 2/pi of
-    the cluster's half-width (a disc seen from one side); the radius then covers every return
-    from that centre, plus ``noise``.
+    the body's centre. With three returns or more, an algebraic least-squares circle (Kasa's
+    fit) gives the centre when it lies behind the returns as seen from ``sensor`` and its
+    radius is plausible (at most the cluster's width); otherwise the centroid is moved away
+    from the sensor by 2/pi of the cluster's half-width (a disc seen from one side) and the
+    radius grows by the rest of it. The radius covers every return and the fitted circle, plus
+    ``noise``.
     """
-    centre = points.mean(axis=0)
-    half_width = float(np.max(np.hypot(*(points - centre).T)))
+    centroid = points.mean(axis=0)
+    half_width = float(np.max(np.hypot(*(points - centroid).T)))
+    centre, fitted = centroid, 0.0
+    away = None
     if sensor is not None:
-        away = centre - np.asarray(sensor, dtype=float)
-        norm = float(np.hypot(*away))
+        direction = centroid - np.asarray(sensor, dtype=float)
+        norm = float(np.hypot(*direction))
         if norm > 1e-9:
-            centre = centre + (2.0 / math.pi) * half_width * away / norm
-    radius = float(np.max(np.hypot(*(points - centre).T))) + noise
+            away = direction / norm
+    circle = _kasa(points) if len(points) >= 3 else None
+    if circle is not None and away is not None:
+        c, r = circle
+        behind = float(np.dot(c - centroid, away)) >= -noise
+        if behind and r <= 2.0 * half_width + 3.0 * noise:
+            centre, fitted = c, r
+    slack = 0.0
+    if fitted == 0.0 and away is not None:
+        centre = centroid + (2.0 / math.pi) * half_width * away
+        slack = (1.0 - 2.0 / math.pi) * half_width  # the unseen far side, conservatively
+    radius = max(float(np.max(np.hypot(*(points - centre).T))) + slack, fitted) + noise
     return Cluster(points, float(centre[0]), float(centre[1]), max(radius, noise))
+
+
+def _kasa(points: FloatArray) -> Optional[Tuple[FloatArray, float]]:
+    """Return the least-squares circle ``(centre, radius)`` through ``points`` (or None)."""
+    a = np.column_stack([2.0 * points, np.ones(len(points))])
+    b = np.einsum("ij,ij->i", points, points)
+    try:
+        sol, *_ = np.linalg.lstsq(a, b, rcond=None)
+    except np.linalg.LinAlgError:
+        return None
+    r2 = sol[2] + sol[0] ** 2 + sol[1] ** 2
+    if not np.isfinite(r2) or r2 <= 0.0:
+        return None
+    return sol[:2], float(math.sqrt(r2))

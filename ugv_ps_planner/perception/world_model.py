@@ -164,8 +164,9 @@ class WorldModel:
             self._count("beams_thinned", thinned)
         hits, ranges, beams, free_ends = beam_points(scan, sensor_pose)
         origin = np.array(sensor_pose[:2], dtype=float)
-        self._carve(origin, free_ends)
-        self._add_hits(hits)
+        hit_keys = self._keys(hits)
+        self._carve(origin, free_ends, hit_keys)
+        self._add_hits(hit_keys)
         self._forget(origin)
         self._update_movers(hits, ranges, beams, scan, origin)
         self.scans += 1
@@ -218,8 +219,19 @@ class WorldModel:
         return self._static
 
     # --------------------------------------------------------------- internals
-    def _carve(self, origin: FloatArray, ends: FloatArray) -> None:
-        """Take a hit from every memory cell a free stretch of a beam passes through."""
+    def _keys(self, points: FloatArray) -> np.ndarray:
+        """Return the unique memory keys of the cells of ``points``."""
+        if not len(points):
+            return np.zeros(0, dtype=np.int64)
+        return np.unique(_encode(np.floor(points / self.config.cell).astype(np.int64)))
+
+    def _carve(self, origin: FloatArray, ends: FloatArray, hit_keys: np.ndarray) -> None:
+        """
+        Take a hit from every memory cell a free stretch of a beam passes through.
+
+        Cells with a return in the same scan are not carved: at grazing incidence the rays to
+        a wall pass through the cells of the wall's other returns.
+        """
         if not self.memory or not len(ends):
             return
         cell = self.config.cell
@@ -233,7 +245,7 @@ class WorldModel:
         frac = np.linspace(0.0, 1.0, steps + 1)
         unit = delta / np.maximum(length, 1e-9)[:, None]
         samples = origin + unit[:, None, :] * (usable[:, None, None] * frac[None, :, None])
-        keys = np.unique(_encode(np.floor(samples.reshape(-1, 2) / cell).astype(np.int64)))
+        keys = np.setdiff1d(self._keys(samples.reshape(-1, 2)), hit_keys, assume_unique=True)
         known = np.fromiter(self.memory.keys(), dtype=np.int64, count=len(self.memory))
         for key in known[np.isin(known, keys)]:
             k = int(key)
@@ -244,11 +256,10 @@ class WorldModel:
                 self.memory[k] = count
             self._static_dirty = True
 
-    def _add_hits(self, hits: FloatArray) -> None:
+    def _add_hits(self, keys: np.ndarray) -> None:
         """Give every cell with a return one more hit (once per scan)."""
-        if not len(hits):
+        if not len(keys):
             return
-        keys = np.unique(_encode(np.floor(hits / self.config.cell).astype(np.int64)))
         cap = self.config.max_hits
         for key in keys:
             k = int(key)
@@ -303,11 +314,11 @@ class WorldModel:
         self.mover_obs = obs
 
     def _mostly_static(self, points: FloatArray) -> bool:
-        """Whether at least half of ``points`` fall in static memory cells."""
-        keys = _encode(np.floor(points / self.config.cell).astype(np.int64))
+        """Whether at least half of the cells of ``points`` are static memory cells."""
+        keys = self._keys(points)
         need = self.config.static_hits
         static = sum(1 for k in keys if self.memory.get(int(k), 0) >= need)
-        return 2 * static >= len(points)
+        return 2 * static >= len(keys)
 
     def _associate(self, circles: list, stamp: float) -> List[str]:
         """Return an identity per circle: the matched previous mover's, or a new one."""

@@ -34,7 +34,7 @@ conversions here apply that offset in both directions, so published paths are ba
 from __future__ import annotations
 
 import math
-from typing import Iterable, List, Optional, Sequence, Tuple
+from typing import Any, Iterable, List, Optional, Sequence, Tuple
 
 from builtin_interfaces.msg import Duration, Time
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
@@ -49,6 +49,8 @@ from ..models.vehicle import OMEGA, V, X, Y, YAW
 from ..obstacles.base import Obstacle
 from ..obstacles.circle import CircleObstacle
 from ..obstacles.polygon import PolygonObstacle
+from ..perception.occupancy import OccupancyGrid
+from ..perception.scan import LaserScan
 
 
 class MessageError(ValueError):
@@ -422,4 +424,84 @@ def odometry_message(
     msg.pose.pose.orientation = quaternion_from_yaw(float(x[YAW]))
     msg.twist.twist.linear.x = float(x[V])
     msg.twist.twist.angular.z = float(x[OMEGA])
+    return msg
+
+
+def laser_scan_from_message(msg: Any) -> LaserScan:
+    """
+    Return the ROS-free form of a ``sensor_msgs/LaserScan`` (nothing checked yet).
+
+    The checks (angles, length, limits) are :func:`~ugv_ps_planner.perception.scan.check_scan`'s.
+    """
+    ranges = np.asarray(msg.ranges, dtype=float)
+    return LaserScan(
+        stamp=stamp_to_seconds(msg.header.stamp),
+        angle_min=float(msg.angle_min),
+        angle_increment=float(msg.angle_increment),
+        range_min=float(msg.range_min),
+        range_max=float(msg.range_max),
+        ranges=ranges,
+        frame_id=str(msg.header.frame_id),
+        angle_max=float(msg.angle_max),
+    )
+
+
+def grid_header(msg: Any) -> Tuple[float, int, int]:
+    """Return an OccupancyGrid's resolution, width and height (before its data is touched)."""
+    info = msg.info
+    return float(info.resolution), int(info.width), int(info.height)
+
+
+def occupancy_grid_from_message(msg: Any) -> OccupancyGrid:
+    """Return the ROS-free form of a decoded ``nav_msgs/OccupancyGrid`` (checked later)."""
+    info = msg.info
+    o = info.origin
+    yaw = yaw_from_quaternion(o.orientation) if _nonzero(o.orientation) else 0.0
+    return OccupancyGrid(
+        resolution=float(info.resolution),
+        width=int(info.width),
+        height=int(info.height),
+        origin=(float(o.position.x), float(o.position.y), yaw),
+        data=np.asarray(msg.data, dtype=np.int8),
+        stamp=stamp_to_seconds(msg.header.stamp),
+        frame_id=str(msg.header.frame_id),
+    )
+
+
+def _nonzero(q: Any) -> bool:
+    """Whether a quaternion is not all zeros (a default-constructed orientation)."""
+    return any(abs(float(getattr(q, k))) > 0.0 for k in ("x", "y", "z", "w"))
+
+
+def laser_scan_message(scan: LaserScan, stamp: Time) -> Any:
+    """Return a ``sensor_msgs/LaserScan`` of a (simulated) scan."""
+    from sensor_msgs.msg import LaserScan as LaserScanMsg
+
+    msg = LaserScanMsg()
+    msg.header.stamp = stamp
+    msg.header.frame_id = scan.frame_id
+    msg.angle_min = float(scan.angle_min)
+    msg.angle_increment = float(scan.angle_increment)
+    msg.angle_max = float(scan.angle_min + scan.angle_increment * (len(scan.ranges) - 1))
+    msg.range_min = float(scan.range_min)
+    msg.range_max = float(scan.range_max)
+    msg.ranges = np.asarray(scan.ranges, dtype=np.float32).tolist()
+    return msg
+
+
+def occupancy_grid_message(grid: OccupancyGrid, frame: str, stamp: Time) -> Any:
+    """Return a ``nav_msgs/OccupancyGrid`` of a map."""
+    from nav_msgs.msg import OccupancyGrid as OccupancyGridMsg
+
+    msg = OccupancyGridMsg()
+    msg.header.stamp = stamp
+    msg.header.frame_id = frame
+    msg.info.map_load_time = stamp
+    msg.info.resolution = float(grid.resolution)
+    msg.info.width = int(grid.width)
+    msg.info.height = int(grid.height)
+    msg.info.origin.position.x = float(grid.origin[0])
+    msg.info.origin.position.y = float(grid.origin[1])
+    msg.info.origin.orientation = quaternion_from_yaw(float(grid.origin[2]))
+    msg.data = np.asarray(grid.data, dtype=np.int8).tolist()
     return msg

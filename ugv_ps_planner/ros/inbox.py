@@ -79,14 +79,23 @@ def cdr_sequence_length(data: bytes) -> Optional[int]:
 _TYPESTORE: Any = None
 
 
-def decode_marker_array(data: bytes) -> Any:
-    """Decode a serialized MarkerArray with rosbags (pure Python: it yields the GIL)."""
+#: rosbags name of the map message type.
+OCCUPANCY_GRID = "nav_msgs/msg/OccupancyGrid"
+
+
+def decode_message(data: bytes, type_name: str) -> Any:
+    """Decode a serialized message with rosbags (pure Python: it yields the GIL)."""
     global _TYPESTORE
     if _TYPESTORE is None:
         from rosbags.typesys import get_typestore, Stores
 
         _TYPESTORE = get_typestore(Stores.ROS2_JAZZY)
-    return _TYPESTORE.deserialize_cdr(data, MARKER_ARRAY)
+    return _TYPESTORE.deserialize_cdr(data, type_name)
+
+
+def decode_marker_array(data: bytes) -> Any:
+    """Decode a serialized MarkerArray (see :func:`decode_message`)."""
+    return decode_message(data, MARKER_ARRAY)
 
 
 class ObstacleInbox:

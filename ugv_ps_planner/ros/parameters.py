@@ -41,6 +41,7 @@ from ..core.settings import (
     kind_of,
     range_text,
     setting,
+    settings_from_mapping,
     settings_paths,
     Spec,
     spec_of,
@@ -223,6 +224,37 @@ def declared_names(specs: Sequence[ParamSpec]) -> Tuple[str, ...]:
 
 
 @dataclass
+class ScanInput:
+    """Where the laser scanner is (no tf2: its pose on the base is a parameter)."""
+
+    frame_id: str = setting(
+        "", "Expected frame_id of scans; others are dropped (empty: accept any)."
+    )
+    mount_x: float = setting(0.0, "Scanner x on the base (axle midpoint), m.", low=-10.0,
+                             high=10.0)
+    mount_y: float = setting(0.0, "Scanner y on the base, m.", low=-10.0, high=10.0)
+    mount_yaw: float = setting(0.0, "Scanner yaw on the base, rad.", low=-7.0, high=7.0)
+    history: float = setting(
+        2.0, "Odometry kept to place scans at their stamps, s (older scans are dropped).",
+        low=0.1, high=30.0,
+    )
+    extrapolation: float = setting(
+        0.1, "Longest extrapolation of odometry to a scan stamped after it, s.", low=0.0,
+        high=1.0,
+    )
+
+
+@dataclass
+class MapInput:
+    """Where the map is in the planning frame."""
+
+    offset_x: float = setting(0.0, "Map frame x in the planning frame, m.", low=-1e6, high=1e6)
+    offset_y: float = setting(0.0, "Map frame y in the planning frame, m.", low=-1e6, high=1e6)
+    offset_yaw: float = setting(0.0, "Map frame yaw in the planning frame, rad.", low=-7.0,
+                                high=7.0)
+
+
+@dataclass
 class NodeConfig:
     """Node-level settings (see the field metadata)."""
 
@@ -281,6 +313,9 @@ class NodeConfig:
         high=100000,
     )
 
+    scan: ScanInput = setting(description="The laser scanner input.", factory=ScanInput)
+    map: MapInput = setting(description="The map input.", factory=MapInput)
+
     def __post_init__(self) -> None:
         validate_settings(self)
         if self.max_markers > self.max_array_markers:
@@ -330,6 +365,7 @@ GROUP_TITLES = {
     "planner": "receding-horizon planner and its NLP",
     "solver": "IPOPT (changes rebuild the NLP; solver.ipopt: any further option, YAML mapping)",
     "tracker": "obstacle tracker",
+    "world": "world model (scans and maps in, static structure and movers out)",
     "vehicle": "vehicle (read-only)",
     "bounds": "workspace bounds of the reference point (read-only)",
 }
@@ -354,9 +390,10 @@ def build_configs(
     """
     try:
         groups = group_values(values, specs)
-        node = NodeConfig(**groups["node"])
+        node = settings_from_mapping(NodeConfig, groups["node"], "node")
         planner = PlannerConfig.from_mapping(
-            {**groups["planner"], **groups.get("tracker", {}), **groups.get("solver", {})}
+            {**groups["planner"], **groups.get("tracker", {}), **groups.get("solver", {}),
+             **groups.get("world", {})}
         )
         vehicle = VehicleParams(**groups["vehicle"])
         bounds = Workspace(**groups["bounds"])

@@ -69,7 +69,7 @@ from typing import Any, Dict, List, Optional
 
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseStamped, Twist, TwistStamped
-from nav_msgs.msg import Odometry, Path
+from nav_msgs.msg import OccupancyGrid as OccupancyGridMsg, Odometry, Path
 import numpy as np
 from rcl_interfaces.msg import ParameterDescriptor, ParameterType, SetParametersResult
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
@@ -77,18 +77,23 @@ from rclpy.clock import Clock, ClockType
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
-from rclpy.qos import qos_profile_sensor_data
+from rclpy.qos import DurabilityPolicy, qos_profile_sensor_data, QoSProfile, ReliabilityPolicy
+from sensor_msgs.msg import LaserScan as LaserScanMsg
 from visualization_msgs.msg import MarkerArray
 
 from . import conversions as conv
 from .diagnostics import CommandPeriods, NodeCounts, planner_status
-from .inbox import ObstacleInbox
+from .inbox import decode_message, ObstacleInbox, OCCUPANCY_GRID
 from .parameters import build_configs, descriptor, parameter_file, parameter_specs, to_ros_value
 from .reconfiguration import Reconfigurator, settle_memory
 from .runtime import run_node, Throttle, warn_unknown_overrides
 from ..core.datatypes import Goal, StateEstimate
 from ..core.settings import get_setting, settings_paths
 from ..obstacles.base import Obstacle
+from ..perception.occupancy import MAX_MAP_CELLS
+from ..perception.pose_history import mounted, PoseHistory
+from ..perception.scan import MAX_BEAMS
+from ..perception.world_model import WorldModel
 from ..planning.config import PlannerConfig
 from ..planning.plans import PlannerSnapshot
 from ..planning.protocol import ReconfigurablePlanner
@@ -135,6 +140,10 @@ class PlannerNode(Node):
         self.inbox = ObstacleInbox(
             self._drop, cfg.max_markers, cfg.max_array_markers, planner_config.tracker.timeout
         )
+        self.world = WorldModel(planner_config.world)
+        self.poses = PoseHistory(cfg.scan.history, cfg.scan.extrapolation)
+        self._world_lock = threading.Lock()
+        self._map_received = False
         self._state: Optional[StateEstimate] = None
         self._odom_rx = -math.inf
         self._frame = ""
@@ -163,6 +172,18 @@ class PlannerNode(Node):
         )
         self.create_subscription(
             MarkerArray, "obstacles", self._on_obstacles, 10, callback_group=control, raw=True
+        )
+        perception = MutuallyExclusiveCallbackGroup()
+        self.create_subscription(
+            LaserScanMsg, "scan", self._on_scan, qos_profile_sensor_data,
+            callback_group=perception,
+        )
+        latched = QoSProfile(
+            depth=1, reliability=ReliabilityPolicy.RELIABLE,
+            durability=DurabilityPolicy.TRANSIENT_LOCAL,
+        )
+        self.create_subscription(
+            OccupancyGridMsg, "map", self._on_map, latched, callback_group=perception, raw=True
         )
         self._cmd_pub = self.create_publisher(
             TwistStamped if cfg.cmd_vel_stamped else Twist, "cmd_vel", 10
@@ -298,6 +319,7 @@ class PlannerNode(Node):
                 self._frame = planning or frame or "odom"
                 self._state = state
                 self._odom_rx = now
+                self.poses.add(state)
         if backwards:
             self._drop("odom_backwards", f"dropped odometry stamped {last.t - state.t:.3g} s "
                        "before the previous one")
@@ -345,6 +367,65 @@ class PlannerNode(Node):
             if ob.contains(goal.x, goal.y, self.vehicle.radius):
                 return f"inside obstacle {ob.ident}"
         return ""
+
+    def _on_scan(self, msg: LaserScanMsg) -> None:
+        self._guard("scan", self._handle_scan, msg)
+
+    def _handle_scan(self, msg: LaserScanMsg) -> None:
+        """Place a scan with the odometry at its stamp and give it to the world model."""
+        now = self.now()
+        cfg = self.node_config.scan
+        frame = str(msg.header.frame_id)
+        if cfg.frame_id and frame != cfg.frame_id:
+            self._drop("scan_frame", f"dropped a scan in frame '{frame[:40]}': scan.frame_id "
+                       f"is '{cfg.frame_id}'")
+            return
+        scan = conv.laser_scan_from_message(msg)
+        with self._lock:
+            base = self.poses.at(scan.stamp)
+        if base is None:
+            self._drop("scan_no_pose", f"dropped a scan stamped {now - scan.stamp:+.3g} s before "
+                       "the clock: no odometry at its stamp (older than scan.history, ahead by "
+                       "more than scan.extrapolation, or no odometry yet)")
+            return
+        pose = mounted(base, (cfg.mount_x, cfg.mount_y, cfg.mount_yaw))
+        with self._world_lock:
+            before = dict(self.world.counters)
+            accepted = self.world.add_scan(scan, pose, now)
+            reason = self.world.last_reason
+            thinned = self.world.counters.get("beams_thinned", 0) - before.get("beams_thinned", 0)
+        if not accepted:
+            self._drop("scan_refused", f"dropped a scan: {reason}")
+        elif thinned:
+            self._drop("scan_thinned", f"a scan of {len(scan.ranges)} beams was thinned to "
+                       f"at most {MAX_BEAMS} ({thinned} beams dropped)", 1)
+
+    def _on_map(self, data: bytes) -> None:
+        self._guard("map", self._handle_map, data)
+
+    def _handle_map(self, data: bytes) -> None:
+        """Decode a map (bounded), check it, and replace the world model's map."""
+        msg = decode_message(data, OCCUPANCY_GRID)
+        resolution, width, height = conv.grid_header(msg)
+        if width * height > MAX_MAP_CELLS:
+            self._drop("map_refused", f"map refused: {width} x {height} cells is over the bound "
+                       f"of {MAX_MAP_CELLS} cells; the previous map is kept")
+            return
+        grid = conv.occupancy_grid_from_message(msg)
+        offset = self.node_config.map
+        with self._world_lock:
+            accepted = self.world.set_map(grid, (offset.offset_x, offset.offset_y,
+                                                 offset.offset_yaw))
+            reason = self.world.last_reason
+        if not accepted:
+            self._drop("map_refused", f"map refused: {reason}; the previous map is kept")
+            return
+        replaced = self._map_received
+        self._map_received = True
+        self.get_logger().info(
+            f"{'replaced the' if replaced else 'received a'} map: {width} x {height} cells of "
+            f"{resolution:g} m"
+        )
 
     def _on_obstacles(self, data: bytes) -> None:
         self._guard("obstacles", self._handle_obstacles, data)
@@ -449,6 +530,9 @@ class PlannerNode(Node):
             goal, self._goal_request = self._goal_request, None
             config, self._pending_config = self._pending_config, None
         batch = self.inbox.drain(now, (state.x, state.y) if state is not None else None)
+        with self._world_lock:
+            perceived = self.world.observations(now)
+        batch.observations.extend(perceived)
         planner = self.planner
         self.reconfigurator.step(config)
         if batch.delete_all:

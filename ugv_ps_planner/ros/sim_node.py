@@ -18,7 +18,9 @@ Simulated base and obstacles as a ROS 2 node, driven by a scenario file.
 It integrates ``cmd_vel`` (Twist, or TwistStamped with ``cmd_vel_stamped``) through the same base
 model as the ROS-free simulator (:class:`~ugv_ps_planner.sim.world.DiffDriveBase`, acceleration
 limits, latency), publishes ``odom`` (nav_msgs/Odometry of base_link in ``odom``), the scenario's
-obstacles within the sensing range as ``obstacles`` (MarkerArray, noisy positions), and the goal
+obstacles within the sensing range as ``obstacles`` (MarkerArray, noisy positions) -- or, under
+``perception: scan``, ray-cast laser scans on ``scan`` instead -- the scenario's map on ``map``
+(latched), and the goal
 (and its scheduled changes) on ``goal_pose``. With ``publish_clock`` it owns time: it advances
 ``dt`` per step and publishes ``/clock``, so nodes with ``use_sim_time`` follow it. With
 ``planner_node`` this closes the loop over DDS. It records the run with the same
@@ -37,12 +39,13 @@ from typing import Any, Deque, List, Optional, Sequence
 
 from builtin_interfaces.msg import Time
 from geometry_msgs.msg import PoseStamped, Twist, TwistStamped
-from nav_msgs.msg import Odometry
+from nav_msgs.msg import OccupancyGrid as OccupancyGridMsg, Odometry
 import numpy as np
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
-from rclpy.qos import qos_profile_sensor_data
+from rclpy.qos import DurabilityPolicy, qos_profile_sensor_data, QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import LaserScan as LaserScanMsg
 from visualization_msgs.msg import MarkerArray
 
 from . import conversions as conv
@@ -60,7 +63,7 @@ class WorldHooks:
 
     The default passes everything through unchanged. ``odometry`` may return None to send
     nothing; ``markers`` returns the messages (or serialized bytes) to publish instead of one
-    array; ``tick`` runs every simulation step (extra traffic, parameter changes).
+    array; ``scans`` likewise for a laser scan; ``tick`` runs every simulation step (extra traffic, parameter changes).
     """
 
     def odometry(self, msg: Odometry, t: float) -> Optional[Odometry]:
@@ -69,6 +72,10 @@ class WorldHooks:
 
     def markers(self, msg: MarkerArray, t: float) -> List[Any]:
         """Return the obstacle messages to publish at ``t`` instead of ``msg``."""
+        return [msg]
+
+    def scans(self, msg: LaserScanMsg, t: float) -> List[Any]:
+        """Return the scan messages to publish instead of ``msg`` (default: ``msg`` itself)."""
         return [msg]
 
     def tick(self, node: "SimNode", t: float) -> None:
@@ -113,7 +120,8 @@ class SimNode(Node):
         self._waiting = bool(self.get_parameter("wait_for_subscribers").value)
         self.rng = np.random.default_rng(scenario.seed)
         self.base = DiffDriveBase(scenario.start, scenario.vehicle, scenario.latency)
-        self.world = World(scenario.obstacles)
+        self.world = World(scenario.obstacles, scenario.map_grid)
+        self.scanning = scenario.perception == "scan"
         self.recorder = RunRecorder(scenario, self.world, 0.5 * self.goal_tolerance)
         self.goal: Goal = scenario.goal
         self._goal_queue = list(scenario.goal_changes)
@@ -135,6 +143,12 @@ class SimNode(Node):
         self._odom_pub = self.create_publisher(Odometry, "odom", qos_profile_sensor_data)
         self._obs_pub = self.create_publisher(MarkerArray, "obstacles", 10)
         self._goal_pub = self.create_publisher(PoseStamped, "goal_pose", 10)
+        self._scan_pub = self.create_publisher(LaserScanMsg, "scan", qos_profile_sensor_data)
+        latched = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                             durability=DurabilityPolicy.TRANSIENT_LOCAL)
+        self._map_pub = self.create_publisher(OccupancyGridMsg, "map", latched)
+        if scenario.map_grid is not None:
+            self.publish_map(scenario.map_grid)
         self._clock_pub = (
             self.create_publisher(Clock, "/clock", 10) if self.publish_clock else None
         )
@@ -213,7 +227,10 @@ class SimNode(Node):
             if msg is not None:
                 self._odom_pub.publish(msg)
         if k % self._sense_every == 0:
-            self._publish_obstacles(t)
+            if self.scanning:
+                self._publish_scan(t)
+            else:
+                self._publish_obstacles(t)
         if t - self._last_goal_pub >= self.goal_repeat:
             self._publish_goal()
             self._last_goal_pub = t
@@ -240,6 +257,17 @@ class SimNode(Node):
         msg = sighting_markers(seen, self.world.names, self.frame, self.stamp())
         for out in self.hooks.markers(msg, t):
             self._obs_pub.publish(out)
+
+    def _publish_scan(self, t: float) -> None:
+        """Ray-cast the scan of this instant and publish it (through the ``scans`` hook)."""
+        scan = self.world.scan(self.scenario.scan, self.base.x, t, self.rng)
+        msg = conv.laser_scan_message(scan, self.stamp())
+        for out in self.hooks.scans(msg, t):
+            self._scan_pub.publish(out)
+
+    def publish_map(self, grid: Any) -> None:
+        """Publish a map (latched: late subscribers get it too)."""
+        self._map_pub.publish(conv.occupancy_grid_message(grid, self.frame, self.stamp()))
 
     def _publish_goal(self) -> None:
         self.publish_goal_pose(self.goal.x, self.goal.y, self.goal.yaw)
