@@ -137,24 +137,39 @@ def test_occupied_cells_in_the_planning_frame_and_unknown_as_configured():
 
 def test_static_structure_persists_and_a_mover_keeps_its_identity():
     model = WorldModel()
-    wall_and_post = lambda px: scan_of(  # noqa: E731
-        np.minimum(world_ranges([], WALL), world_ranges([(px, 1.0, 0.2)])))
+    wall_and_post = lambda px, k: scan_of(  # noqa: E731
+        np.minimum(world_ranges([], WALL), world_ranges([(px, 1.0, 0.2)])), 0.1 * k)
     for k in range(4):
-        assert model.add_scan(wall_and_post(1.5), (0.0, 0.0, 0.0), 0.1 * k)
+        assert model.add_scan(wall_and_post(1.5, k), (0.0, 0.0, 0.0), 0.1 * k)
     static = model.static_points()
     assert static is not None
     # The wall is static structure: every wall return is within a cell of a static point.
     wall_hits, *_ = beam_points(scan_of(world_ranges([], WALL)), (0.0, 0.0, 0.0))
     seen = (np.abs(wall_hits[:, 1]) < 5) & ~((wall_hits[:, 1] > 1.0) & (wall_hits[:, 1] < 3.0))
     assert np.max(static.distances(wall_hits[seen])) < 0.1  # (the post's shadow excluded)
-    # The post walks away: it is a mover with one identity over the scans.
+    # The post walks away (into its own shadow, never seen free): once it has moved
+    # min_motion from where it was first seen it is a mover, with one identity from then on.
     idents = []
-    for k in range(4, 10):
-        model.add_scan(wall_and_post(1.5 + 0.1 * (k - 3)), (0.0, 0.0, 0.0), 0.1 * k)
+    for k in range(4, 12):
+        assert model.add_scan(wall_and_post(1.5 + 0.1 * (k - 3), k), (0.0, 0.0, 0.0), 0.1 * k)
         movers = [o for o in model.observations(0.1 * k) if o.shape is None]
-        assert len(movers) == 1
-        idents.append(movers[0].ident)
+        if k >= 7:
+            assert len(movers) == 1, k
+            idents.append(movers[0].ident)
     assert len(set(idents)) == 1
+
+
+def test_a_body_entering_known_free_space_is_a_mover_at_once():
+    model = WorldModel()
+    for k in range(3):
+        model.add_scan(scan_of(world_ranges([], WALL), 0.1 * k), (0.0, 0.0, 0.0), 0.1 * k)
+    # A person steps into the seen-free space between the scanner and the wall.
+    ranges = np.minimum(world_ranges([], WALL), world_ranges([(1.5, -0.5, 0.25)]))
+    assert model.add_scan(scan_of(ranges, 0.3), (0.0, 0.0, 0.0), 0.3)
+    movers = [o for o in model.observations(0.3) if o.shape is None]
+    assert len(movers) == 1 and math.hypot(movers[0].x - 1.5, movers[0].y + 0.5) < 0.1
+    # ... and it is not static structure.
+    assert model.static_points().distances(np.array([[1.5, -0.5]]))[0] > 0.2
     # Its old cells are carved away by the rays that now pass through them.
     assert model.static_points().distances(np.array([[1.3, 1.0]]))[0] > 0.1
 

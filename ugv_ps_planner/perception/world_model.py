@@ -16,13 +16,17 @@ The world model: laser scans and a map in, static structure and tracked movers o
 
 Each scan is placed in the planning frame with the sensor's pose at its stamp. Then:
 
-1. **Carving and memory.** Cells of ``cell`` metres along every free stretch of a beam lose a
-   hit, cells of returns gain one (capped at ``max_hits``). A cell with ``static_hits`` or more
-   is static structure. The memory is bounded: cells farther than ``memory_radius`` from the
-   vehicle are forgotten first, and at most ``max_static_cells`` are kept.
-2. **Clusters.** The returns are segmented (adaptive breakpoints, :mod:`.segmentation`). A
-   cluster wider than ``max_mover_size`` (a wall) or mostly on static cells is structure; the
-   others are movers seen as circles.
+1. **Clusters and classification.** The returns are segmented (adaptive breakpoints,
+   :mod:`.segmentation`) and each cluster gets its enclosing circle. A cluster no wider than
+   ``max_mover_size`` whose cells were mostly seen free in the last ``free_memory`` scans
+   (something entered known free space), or that continues a mover of the previous scan, is a
+   mover. Everything else -- walls, and new structure coming into view -- is structure at
+   once: a post first seen is never mistaken for a mover of unknown velocity.
+2. **Carving and memory.** Memory cells of ``cell`` metres along every free stretch of a beam
+   lose a hit; cells of structure returns gain one (capped at ``max_hits``; movers add none).
+   A cell with ``static_hits`` or more is static structure. The memory is bounded: cells
+   farther than ``memory_radius`` from the vehicle are forgotten first, and at most
+   ``max_static_cells`` are kept.
 3. **Association.** Mover circles are matched to the previous scan's by the Hungarian method
    (``scipy.optimize.linear_sum_assignment``) on the distance to their predicted positions,
    gated by ``gate``; a match keeps its identity, so the planner's Kalman tracker estimates its
@@ -36,9 +40,10 @@ kept while the scanner is silent; a replaced map replaces the old one.
 
 from __future__ import annotations
 
+from collections import deque
 from dataclasses import dataclass
 import math
-from typing import Dict, List, Optional, Tuple
+from typing import Deque, Dict, List, Optional, Tuple
 
 import numpy as np
 from scipy.optimize import linear_sum_assignment
@@ -46,7 +51,7 @@ from scipy.optimize import linear_sum_assignment
 from .occupancy import check_grid, map_obstacle, OccupancyGrid, occupied_centres
 from .pose_history import Pose
 from .scan import beam_points, bounded, check_scan, LaserScan, MAX_BEAMS
-from .segmentation import fit_circle, segment
+from .segmentation import Cluster, fit_circle, segment
 from ..core.datatypes import FloatArray, ObstacleObservation
 from ..core.settings import setting
 from ..obstacles.points import PointSetObstacle
@@ -61,7 +66,7 @@ class WorldModelConfig:
 
     cell: float = setting(0.1, "Cell size of the static scan memory, m.", low=0.02, high=1.0)
     static_hits: int = setting(
-        3, "Net returns (returns minus carvings) for a memory cell to be static.", low=1,
+        2, "Net returns (returns minus carvings) for a memory cell to be static.", low=1,
         high=50,
     )
     max_hits: int = setting(10, "Cap on a memory cell's net returns.", low=1, high=1000)
@@ -78,6 +83,14 @@ class WorldModelConfig:
     )
     max_mover_size: float = setting(
         1.2, "Clusters wider than this are structure, not movers, m.", low=0.1, high=10.0
+    )
+    free_memory: int = setting(
+        10, "Scans for which a cell seen free stays known free (a return there is a mover).",
+        low=1, high=100,
+    )
+    min_motion: float = setting(
+        0.25, "A followed cluster that moved this far from where it was first seen is a mover, m.",
+        low=0.01, high=10.0,
     )
     gate: float = setting(
         0.8, "Largest distance of a mover from its predicted position to keep its identity, m.",
@@ -105,8 +118,8 @@ class WorldModelConfig:
 
 
 @dataclass
-class _Mover:
-    """A mover of the last scan: identity, position and velocity estimate."""
+class _Track:
+    """A small cluster followed over scans: identity, position, velocity, where first seen."""
 
     ident: str
     x: float
@@ -114,6 +127,9 @@ class _Mover:
     vx: float
     vy: float
     t: float
+    x0: float
+    y0: float
+    moving: bool = False
 
 
 class WorldModel:
@@ -127,8 +143,9 @@ class WorldModel:
     def __init__(self, config: Optional[WorldModelConfig] = None):
         self.config = config or WorldModelConfig()
         self.memory: Dict[int, int] = {}
-        self.movers: List[_Mover] = []
+        self.tracks: List[_Track] = []
         self.mover_obs: List[ObstacleObservation] = []
+        self._recent_free: Deque[np.ndarray] = deque(maxlen=self.config.free_memory)
         self.map_points: Optional[PointSetObstacle] = None
         self._static: Optional[PointSetObstacle] = None
         self._static_dirty = False
@@ -165,10 +182,12 @@ class WorldModel:
         hits, ranges, beams, free_ends = beam_points(scan, sensor_pose)
         origin = np.array(sensor_pose[:2], dtype=float)
         hit_keys = self._keys(hits)
-        self._carve(origin, free_ends, hit_keys)
-        self._add_hits(hit_keys)
+        free_keys = self._free_cells(origin, free_ends, hit_keys)
+        movers, structure = self._classify(hits, ranges, beams, scan, origin)
+        self._carve(free_keys)
+        self._add_hits(self._keys(structure))
         self._forget(origin)
-        self._update_movers(hits, ranges, beams, scan, origin)
+        self._recent_free.append(free_keys)
         self.scans += 1
         return True
 
@@ -188,8 +207,9 @@ class WorldModel:
     def clear(self) -> None:
         """Forget the scan memory and the movers (the map is kept)."""
         self.memory.clear()
-        self.movers = []
+        self.tracks = []
         self.mover_obs = []
+        self._recent_free.clear()
         self._static = None
         self._static_dirty = False
 
@@ -225,15 +245,16 @@ class WorldModel:
             return np.zeros(0, dtype=np.int64)
         return np.unique(_encode(np.floor(points / self.config.cell).astype(np.int64)))
 
-    def _carve(self, origin: FloatArray, ends: FloatArray, hit_keys: np.ndarray) -> None:
+    def _free_cells(self, origin: FloatArray, ends: FloatArray, hit_keys: np.ndarray) -> np.ndarray:
         """
-        Take a hit from every memory cell a free stretch of a beam passes through.
+        Return the keys of the cells the free stretches of the beams pass through.
 
-        Cells with a return in the same scan are not carved: at grazing incidence the rays to
-        a wall pass through the cells of the wall's other returns.
+        Cells with a return in the same scan are not free: at grazing incidence the rays to a
+        wall pass through the cells of the wall's other returns.
         """
-        if not self.memory or not len(ends):
-            return
+        empty = np.zeros(0, dtype=np.int64)
+        if not len(ends):
+            return empty
         cell = self.config.cell
         delta = ends - origin
         length = np.hypot(*delta.T)
@@ -241,11 +262,16 @@ class WorldModel:
         usable = np.maximum(length - 1.5 * cell, 0.0)
         steps = int(math.ceil(float(usable.max()) / (0.5 * cell))) if len(usable) else 0
         if steps <= 0:
-            return
+            return empty
         frac = np.linspace(0.0, 1.0, steps + 1)
         unit = delta / np.maximum(length, 1e-9)[:, None]
         samples = origin + unit[:, None, :] * (usable[:, None, None] * frac[None, :, None])
-        keys = np.setdiff1d(self._keys(samples.reshape(-1, 2)), hit_keys, assume_unique=True)
+        return np.setdiff1d(self._keys(samples.reshape(-1, 2)), hit_keys, assume_unique=True)
+
+    def _carve(self, keys: np.ndarray) -> None:
+        """Take a hit from every memory cell seen free (dropping cells at zero)."""
+        if not self.memory or not len(keys):
+            return
         known = np.fromiter(self.memory.keys(), dtype=np.int64, count=len(self.memory))
         for key in known[np.isin(known, keys)]:
             k = int(key)
@@ -283,35 +309,74 @@ class WorldModel:
                 del self.memory[int(key)]
             self._static_dirty = True
 
-    def _update_movers(
+    def _classify(
         self, hits: FloatArray, ranges: FloatArray, beams: FloatArray, scan: LaserScan,
         origin: FloatArray,
-    ) -> None:
-        """Cluster the returns, keep the mover circles, and give them identities."""
+    ) -> Tuple[List[Cluster], FloatArray]:
+        """
+        Split the returns into mover circles and static structure.
+
+        Every cluster no wider than ``max_mover_size`` is followed over scans (Hungarian
+        association within ``gate``). It is a mover once it has moved ``min_motion`` from
+        where it was first seen, or when most of its cells were seen free during the last
+        ``free_memory`` scans (it came into known free space: an approaching body is a mover
+        at its first return there); a mover stays one while it is followed. Everything else --
+        walls, posts, new structure coming into view -- is structure at once.
+        """
         cfg = self.config
         clusters = segment(hits, ranges, beams, scan.angle_increment, cfg.incidence,
                            cfg.range_noise)
-        circles = []
+        recent = (np.concatenate(list(self._recent_free))
+                  if self._recent_free else np.zeros(0, dtype=np.int64))
+        small: List[Cluster] = []
+        structure = []
         for points in clusters:
-            if len(points) < cfg.min_cluster_points:
-                continue
             circle = fit_circle(points, cfg.range_noise, origin)
-            if circle.extent > cfg.max_mover_size or self._mostly_static(points):
-                continue
-            circles.append(circle)
-        idents = self._associate(circles, scan.stamp)
-        movers, obs = [], []
-        previous = {m.ident: m for m in self.movers}
-        for circle, ident in zip(circles, idents):
-            old = previous.get(ident)
-            vx = vy = 0.0
-            if old is not None and scan.stamp > old.t:
-                dt = scan.stamp - old.t
-                vx, vy = (circle.x - old.x) / dt, (circle.y - old.y) / dt
-            movers.append(_Mover(ident, circle.x, circle.y, vx, vy, scan.stamp))
-            obs.append(ObstacleObservation(ident, circle.x, circle.y, circle.radius, scan.stamp))
-        self.movers = movers
-        self.mover_obs = obs
+            if circle.extent > cfg.max_mover_size or len(points) < cfg.min_cluster_points:
+                structure.append(points)
+            else:
+                small.append(circle)
+        matched = dict(self._matches(small, scan.stamp))
+        entered = self._entered_free_space(small, recent)
+        tracks: List[_Track] = []
+        movers: List[Cluster] = []
+        self.mover_obs = []
+        for i, circle in enumerate(small):
+            old = self.tracks[matched[i]] if i in matched else None
+            track = self._follow(old, circle, scan.stamp)
+            displaced = math.hypot(track.x - track.x0, track.y - track.y0) > cfg.min_motion
+            track.moving = track.moving or displaced or (
+                bool(entered[i]) and not self._mostly_static(circle.points))
+            tracks.append(track)
+            if track.moving:
+                movers.append(circle)
+                self.mover_obs.append(ObstacleObservation(
+                    track.ident, circle.x, circle.y, circle.radius, scan.stamp))
+            else:
+                structure.append(circle.points)
+        self.tracks = tracks
+        points = np.vstack(structure) if structure else np.zeros((0, 2))
+        return movers, points
+
+    def _entered_free_space(self, circles: List[Cluster], recent: np.ndarray) -> np.ndarray:
+        """Return, per circle, whether most of its cells were seen free recently (one sort)."""
+        if not circles:
+            return np.zeros(0, dtype=bool)
+        keys = [self._keys(c.points) for c in circles]
+        owner = np.repeat(np.arange(len(circles)), [len(k) for k in keys])
+        inside = np.isin(np.concatenate(keys), recent)
+        free = np.bincount(owner, weights=inside, minlength=len(circles))
+        return 2 * free >= np.array([len(k) for k in keys])
+
+    def _follow(self, old: Optional[_Track], circle: Cluster, stamp: float) -> _Track:
+        """Return the track of ``circle``: ``old`` moved on, or a new one."""
+        if old is None:
+            ident = f"scan:{self._next_id}"
+            self._next_id += 1
+            return _Track(ident, circle.x, circle.y, 0.0, 0.0, stamp, circle.x, circle.y)
+        dt = stamp - old.t
+        vx, vy = ((circle.x - old.x) / dt, (circle.y - old.y) / dt) if dt > 1e-6 else (0.0, 0.0)
+        return _Track(old.ident, circle.x, circle.y, vx, vy, stamp, old.x0, old.y0, old.moving)
 
     def _mostly_static(self, points: FloatArray) -> bool:
         """Whether at least half of the cells of ``points`` are static memory cells."""
@@ -320,25 +385,22 @@ class WorldModel:
         static = sum(1 for k in keys if self.memory.get(int(k), 0) >= need)
         return 2 * static >= len(keys)
 
-    def _associate(self, circles: list, stamp: float) -> List[str]:
-        """Return an identity per circle: the matched previous mover's, or a new one."""
-        idents: List[str] = [""] * len(circles)
-        if circles and self.movers:
-            cost = np.empty((len(circles), len(self.movers)))
-            for j, m in enumerate(self.movers):
-                dt = max(stamp - m.t, 0.0)
-                px, py = m.x + m.vx * dt, m.y + m.vy * dt
-                for i, c in enumerate(circles):
-                    cost[i, j] = math.hypot(c.x - px, c.y - py)
-            rows, cols = linear_sum_assignment(cost)
-            for i, j in zip(rows, cols):
-                if cost[i, j] <= self.config.gate:
-                    idents[i] = self.movers[j].ident
-        for i, ident in enumerate(idents):
-            if not ident:
-                idents[i] = f"scan:{self._next_id}"
-                self._next_id += 1
-        return idents
+    def _matches(self, circles: List[Cluster], stamp: float) -> List[Tuple[int, int]]:
+        """
+        Return ``(circle, previous mover)`` index pairs matched within ``gate``.
+
+        Hungarian assignment on the distance of each circle to each mover's predicted
+        position.
+        """
+        if not circles or not self.tracks:
+            return []
+        centres = np.array([[c.x, c.y] for c in circles])
+        dt = np.array([max(stamp - m.t, 0.0) for m in self.tracks])
+        predicted = np.array([[m.x + m.vx * d, m.y + m.vy * d]
+                              for m, d in zip(self.tracks, dt)])
+        cost = np.hypot(*(centres[:, None, :] - predicted[None, :, :]).transpose(2, 0, 1))
+        rows, cols = linear_sum_assignment(cost)
+        return [(int(i), int(j)) for i, j in zip(rows, cols) if cost[i, j] <= self.config.gate]
 
     def _refuse(self, counter: str, reason: str) -> bool:
         """Count a refused input and remember why."""

@@ -99,6 +99,25 @@ class FreeRegion:
         """Return the half-planes as rows ``(nx, ny, b)``, shape ``(H, 3)``."""
         return np.column_stack([self.normals, self.offsets])
 
+    def clear_of(self, primitives: "Primitives", pad: float) -> bool:
+        """
+        Whether every primitive is at least ``pad`` from the region (so it is still free).
+
+        Sufficient test: each disc or polygon lies beyond one half-plane by ``pad`` (plus the
+        disc's radius). A primitive near a corner may fail it while clear: the region is then
+        called occupied, which is the safe side.
+        """
+        used = np.any(self.normals != 0.0, axis=1)
+        n, b = self.normals[used], self.offsets[used]
+        if len(primitives.centres):
+            beyond = primitives.centres @ n.T - b[None, :] - primitives.radii[:, None]
+            if not np.all(np.max(beyond, axis=1) >= pad - 1e-9):
+                return False
+        for ring in primitives.polygons:
+            if not np.max(np.min(ring @ n.T - b[None, :], axis=0)) >= pad - 1e-9:
+                return False
+        return True
+
     def relaxed_to(self, point: FloatArray) -> "FreeRegion":
         """Return the region with each half-plane moved out just enough to hold ``point``."""
         p = np.asarray(point, dtype=float)
@@ -354,6 +373,40 @@ class Corridor:
         """Return the half-planes per region."""
         return int(self.regions[0].normals.shape[0])
 
+    def advanced(
+        self, start: FloatArray, statics: Sequence[Obstacle], pad: float, box: float,
+        reach: float,
+    ) -> Optional["Corridor"]:
+        """
+        Return this corridor from the region holding ``start`` on, if it is still good; or None.
+
+        Good: some region holds ``start`` (the vehicle has not left the corridor), the regions
+        from there on still cover ``reach`` metres of the route (or its end), and each is still
+        clear of ``statics`` by ``pad`` (:meth:`FreeRegion.clear_of`; newly seen structure
+        inside a region invalidates the corridor). Keeping the same regions from one replan to
+        the next keeps the warm start feasible.
+        """
+        start = np.asarray(start, dtype=float)
+        inside = [i for i, reg in enumerate(self.regions) if reg.contains(start[None, :2])[0]]
+        if not inside:
+            return None
+        first = inside[0]
+        total = float(np.hypot(*np.diff(self.route, axis=0).T).sum())
+        here = float(self.arc_of(start[None, :2])[0])
+        last = self.regions[-1].seed
+        end = float(self.arcs[-1] + np.hypot(*(last[1] - last[0])))
+        if end < total - 1e-6 and end - here < reach:
+            return None  # short of the look-ahead and of the route's end: extend it
+        for reg in self.regions[first:]:
+            seed = reg.seed
+            centre = 0.5 * (seed[0] + seed[1])
+            near = gather(statics, centre, 0.5 * float(np.hypot(*(seed[1] - seed[0])))
+                          + box * math.sqrt(2.0) + pad)
+            if not reg.clear_of(near, pad):
+                return None
+        regions = (self.regions[first].relaxed_to(start[:2]),) + self.regions[first + 1:]
+        return Corridor(regions, self.arcs[first:], self.route)
+
     def arc_of(self, points: FloatArray) -> FloatArray:
         """Return the arc length of each point's projection onto the route."""
         pts = np.asarray(points, dtype=float).reshape(-1, 2)
@@ -378,6 +431,17 @@ class Corridor:
         arcs = np.maximum.accumulate(self.arc_of(points)[order])
         index = np.clip(np.searchsorted(self.arcs, arcs, side="right") - 1, 0,
                         len(self.regions) - 1)
+        # One region at a time: a point whose successor skipped a region would have to lie in
+        # two regions that need not meet. The points then lag the guess (a slower plan), and
+        # the last ones catch up with the last region where the guess ends there.
+        for k in range(1, len(index)):
+            index[k] = min(index[k], index[k - 1] + 1)
+        tail = len(self.regions) - 1
+        if index[-1] < tail <= int(np.max(np.searchsorted(self.arcs, arcs, side="right") - 1)):
+            for k in range(len(index) - 1, 0, -1):
+                index[k] = max(index[k], tail - (len(index) - 1 - k))
+                if index[k] - index[k - 1] <= 1:
+                    break
         out = np.empty(len(taus), dtype=int)
         out[order] = index
         return out

@@ -81,9 +81,11 @@ class HorizonPolicy:
         self.router = router
         self._route: Optional[Route] = None
         self._route_key: Optional[Hashable] = None
+        self._corridor: Optional[Tuple[Tuple[float, float], Corridor]] = None
 
     def forget_route(self) -> None:
-        """Drop the cached route (new settings)."""
+        """Drop the cached route and corridor (new settings)."""
+        self._corridor = None
         self._route_key = None
 
     def route(
@@ -165,11 +167,31 @@ class HorizonPolicy:
         planes = config.problem.corridor_planes
         if not planes:
             return None
-        path = route.points if route is not None else np.array([x0[:2], [goal.x, goal.y]])
         reach = self.vehicle.v_max * span + config.corridor_piece
         pad = self.vehicle.radius + config.problem.margin
-        return build_corridor(path, statics, planes, pad, config.corridor_box,
-                              config.corridor_piece, reach, start=x0[:2])
+        key = (goal.x, goal.y)
+        if self._corridor is not None and self._corridor[0] == key:
+            previous = self._corridor[1]
+            if previous.planes == planes:
+                kept = previous.advanced(x0, statics, pad, config.corridor_box, reach)
+                if kept is not None:
+                    return kept
+        path = route.points if route is not None else np.array([x0[:2], [goal.x, goal.y]])
+        built = build_corridor(path, statics, planes, pad, config.corridor_box,
+                               config.corridor_piece, reach, start=x0[:2])
+        self._corridor = (key, built)
+        return built
+
+    @staticmethod
+    def corridor_route(corridor: Corridor, x0: FloatArray) -> FloatArray:
+        """Return the corridor's route from the vehicle's projection on, starting at ``x0``."""
+        pts = corridor.route
+        arc = float(corridor.arc_of(np.asarray(x0)[None, :2])[0])
+        lengths = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(pts, axis=0).T))])
+        ahead = pts[lengths > arc + 1e-6]
+        if not len(ahead):
+            ahead = pts[-1:]
+        return np.vstack([np.asarray(x0)[:2], ahead])
 
     def select(
         self,
@@ -211,14 +233,21 @@ class HorizonPolicy:
         return [(name, obs, counts.get(name, 0)) for name, obs in groups.items()]
 
     @staticmethod
-    def guess_route(goal: Goal, x0: FloatArray, route: Optional[Route]) -> Optional[FloatArray]:
+    def guess_route(
+        goal: Goal, x0: FloatArray, route: Optional[Route], corridor: bool = False
+    ) -> Optional[FloatArray]:
         """
         Return the route polyline for a cold-start guess, when the straight line will not do.
 
-        Bending the straight line around each obstacle is the better guess (fewer IPOPT
-        iterations: its corners are round) unless the route is substantially longer, which
-        means the straight line is walled off.
+        With a corridor, always the route: the corridor's regions follow it, and the guess's
+        points are assigned to regions by their arc along it (a straight-line guess through
+        the clutter the corridor goes round skips regions). Otherwise bending the straight
+        line around each obstacle is the better guess (fewer IPOPT iterations: its corners are
+        round) unless the route is substantially longer, which means the straight line is
+        walled off.
         """
+        if corridor and route is not None:
+            return route.points
         if route is None or not route.blocked:
             return None
         straight = math.hypot(goal.x - x0[X], goal.y - x0[Y])

@@ -704,7 +704,8 @@ class RecedingHorizonPlanner:
             horizon=horizon,
             target=target,
             w_terminal=self.config.w_terminal,
-            route=self.horizon.guess_route(self.goal, x0, route),
+            route=(self.horizon.corridor_route(corridor, x0) if corridor is not None
+                   else self.horizon.guess_route(self.goal, x0, route)),
             corridor=corridor,
             statics=structure,
         )
