@@ -35,6 +35,8 @@ and the distribution of planning times.
 
     python bench/closed_loop.py [--count 200] [--seed 0] [--planners ps,yuan_shim,dwa] [--named]
                                 [--jobs 2]
+    python bench/closed_loop.py --perception scan [--fields 5] [--posts 260]  (the perception
+                                suite: bench/perception.py)
 """
 
 from __future__ import annotations
@@ -422,6 +424,21 @@ def main() -> None:
     parser.add_argument(
         "--jobs", type=int, default=os.cpu_count() or 1, help="worker processes (default: cores)"
     )
+    parser.add_argument(
+        "--perception", choices=("objects", "scan"), default="objects",
+        help="objects: this benchmark; scan: the perception suite (bench/perception.py)",
+    )
+    known, rest = parser.parse_known_args()
+    if known.perception == "scan":
+        import perception
+
+        scan_parser = argparse.ArgumentParser(prog="closed_loop.py --perception scan")
+        perception.add_arguments(scan_parser)
+        scan_parser.add_argument("--perception", default="scan")
+        perception.run_suite(scan_parser.parse_args(
+            rest + [f"--jobs={known.jobs}"] + ([f"--name={known.name}"]
+                                               if known.name != "closed_loop" else [])))
+        return
     args = parser.parse_args()
     planners = [p for p in args.planners.split(",") if p]
     info = machine()

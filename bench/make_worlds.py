@@ -40,6 +40,8 @@ SCAN = {"beams": 720, "fov": 4.71, "range_max": 10.0, "range_noise": 0.01, "rate
         "mount": [0.1, 0.0, 0.0]}
 SMALL = {"radius": 0.25, "v_max": 2.0, "omega_max": 3.0, "accel_max": 3.0, "alpha_max": 6.0}
 RES = 0.05
+#: Door width, m: the route search keeps radius + margin + 0.1 m from the jambs (0.5 m here).
+DOOR = 1.5
 
 
 def office_map() -> np.ndarray:
@@ -54,12 +56,12 @@ def office_map() -> np.ndarray:
         img[h - 1 - (r1 + t):h - r0, c0:c1 + t] = 0
 
     wall(0, 0, 30, 0), wall(0, 15.85, 30, 15.85), wall(0, 0, 0, 16), wall(29.85, 0, 29.85, 16)
-    # A corridor along y = 7..9 between two rows of rooms, with 1.2 m doors.
+    # A corridor along y = 7..9 between two rows of rooms, with doors of DOOR metres.
     for y in (7.0, 9.0):
         x = 0.0
         for door in (4.0, 11.0, 18.0, 25.0):
             wall(x, y, door, y)
-            x = door + 1.2
+            x = door + DOOR
         wall(x, y, 30, y)
     for x in (8.0, 15.0, 22.0):
         wall(x, 0, x, 7), wall(x, 9, x, 16)
@@ -93,7 +95,7 @@ def main() -> None:
     ]
     office = {
         "name": "office", "version": 3,
-        "description": "A 30 m x 16 m office map (rooms, a corridor, 1.2 m doors) and two "
+        "description": "A 30 m x 16 m office map (rooms, a corridor, 1.5 m doors) and two "
                        "people; from a room to the room across the corridor.",
         "bounds": {"x": [0.5, 29.5], "y": [0.5, 15.5]},
         "vehicle": SMALL,

@@ -158,3 +158,50 @@ def test_the_nlp_holds_every_point_in_its_region_and_verifies_against_the_posts(
     # Without the corridor the same NLP ignores the posts and the dense check catches it.
     blind = opt.solve([0, 0, 0, 0, 0], Goal(30, 0, 0), [], workspace, statics=posts)
     assert not blind.success or blind.min_clearance >= 0.0
+
+
+def test_a_corridor_is_kept_while_clear_and_dropped_when_structure_appears_in_it():
+    posts = post_field(3)
+    route = np.array([[0.0, 0.0], [30.0, 0.0]])
+    router = GridRouter(Workspace(-5, 35, -10, 10), 0.25, PAD + 0.1)
+    found = router.route((0.0, 0.0), (30.0, 0.0), posts)
+    assert found is not None
+    route = found.points
+    corridor = build_corridor(route, posts, 8, PAD, 1.5, 1.5, 40.0, start=route[0])
+    assert corridor.sound()
+    start = np.array([0.3, 0.0])
+    kept = corridor.advanced(start, posts, PAD, 1.5, 10.0)
+    assert kept is not None and kept.regions[1:] == corridor.regions[1:len(kept.regions)]
+    # A new post in the middle of the third region: that region is not free any more.
+    seed = corridor.regions[2].seed
+    new = CircleObstacle(*(0.5 * (seed[0] + seed[1])), 0.05)
+    assert corridor.advanced(start, posts + [new], PAD, 1.5, 10.0) is None
+    # Away from the corridor it changes nothing.
+    far = CircleObstacle(15.0, 9.5, 0.05)
+    assert corridor.advanced(start, posts + [far], PAD, 1.5, 10.0) is not None
+
+
+def test_a_corridor_along_a_route_through_structure_is_not_sound():
+    # The straight line through a wall: its regions cannot hold their seeds.
+    wall = [CircleObstacle(5.0, y, 0.1) for y in np.arange(-3.0, 3.01, 0.15)]
+    corridor = build_corridor(np.array([[0.0, 0.0], [10.0, 0.0]]), wall, 8, PAD, 1.5, 1.5,
+                              20.0, start=np.zeros(2))
+    assert not corridor.sound()
+
+
+def test_the_route_search_refines_its_grid_for_a_narrow_door():
+    from ugv_ps_planner.planning.horizon import HorizonPolicy
+
+    # A wall of posts at x = 5 with a 1 m door (y -0.25..0.75): the centre must pass with
+    # y in [0.1, 0.4], between the points of a 0.5 m grid.
+    wall = [CircleObstacle(5.0, y, 0.05) for y in np.arange(-6.0, 6.01, 0.1)
+            if abs(y - 0.25) > 0.5]
+    workspace = Workspace(-2, 12, -6, 6)
+    coarse = GridRouter(workspace, 0.5, 0.35)
+    assert coarse.route((0.0, 3.0), (10.0, 3.0), wall) is None
+    policy = HorizonPolicy(VehicleParams(radius=0.25), coarse)
+    route = policy.route(np.array([0.0, 3.0, 0.0, 0.0, 0.0]), Goal(10.0, 3.0, 0.0), wall)
+    assert route is not None
+    gaps = surface_clearance(np.linspace(route.points[:-1], route.points[1:], 20).reshape(-1, 2),
+                             np.zeros(20 * (len(route.points) - 1)), wall, 0.0)
+    assert gaps.min() >= 0.35 - 1e-6

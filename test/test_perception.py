@@ -43,9 +43,9 @@ WALL = np.array([[3.0, -10.0, 3.0, 10.0]])
 
 
 @pytest.mark.parametrize("change, needle", [
-    (dict(inc=0.0), "angle_increment"),
-    (dict(inc=-0.01), "angle_increment"),
-    (dict(angle_max=0.3), "ranges for"),
+    ({"inc": 0.0}, "angle_increment"),
+    ({"inc": -0.01}, "angle_increment"),
+    ({"angle_max": 0.3}, "ranges for"),
 ])
 def test_inconsistent_scans_are_refused_with_the_reason(change, needle):
     reason = check_scan(scan_of(np.ones(361), **change))

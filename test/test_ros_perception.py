@@ -21,10 +21,10 @@ import time
 from nav_msgs.msg import OccupancyGrid as OccupancyGridMsg
 import numpy as np
 from rclpy.parameter import Parameter
-from rclpy.qos import DurabilityPolicy, QoSProfile, qos_profile_sensor_data, ReliabilityPolicy
+from rclpy.qos import DurabilityPolicy, qos_profile_sensor_data, QoSProfile, ReliabilityPolicy
 from ros_helpers import RosHarness, wait_for
 from sensor_msgs.msg import LaserScan as LaserScanMsg
-from test_ros_node import moving, Probe, run_closed_loop, twist_of
+from test_ros_node import Probe, run_closed_loop, twist_of
 from ugv_ps_planner.perception.occupancy import OccupancyGrid
 from ugv_ps_planner.perception.scan import LaserScan
 from ugv_ps_planner.ros import conversions as conv

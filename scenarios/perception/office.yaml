@@ -1,6 +1,6 @@
 name: office
 version: 3
-description: A 30 m x 16 m office map (rooms, a corridor, 1.2 m doors) and two people; from a room to
+description: A 30 m x 16 m office map (rooms, a corridor, 1.5 m doors) and two people; from a room to
   the room across the corridor.
 bounds:
   x:

@@ -89,7 +89,9 @@ def segment(
     return [c for c in np.split(hits, cuts) if len(c)]
 
 
-def fit_circle(points: FloatArray, noise: float = 0.01, sensor: Optional[FloatArray] = None) -> Cluster:
+def fit_circle(
+    points: FloatArray, noise: float = 0.01, sensor: Optional[FloatArray] = None
+) -> Cluster:
     """
     Return the cluster with its enclosing circle.
 

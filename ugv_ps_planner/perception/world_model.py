@@ -245,7 +245,9 @@ class WorldModel:
             return np.zeros(0, dtype=np.int64)
         return np.unique(_encode(np.floor(points / self.config.cell).astype(np.int64)))
 
-    def _free_cells(self, origin: FloatArray, ends: FloatArray, hit_keys: np.ndarray) -> np.ndarray:
+    def _free_cells(
+        self, origin: FloatArray, ends: FloatArray, hit_keys: np.ndarray
+    ) -> np.ndarray:
         """
         Return the keys of the cells the free stretches of the beams pass through.
 

@@ -373,6 +373,19 @@ class Corridor:
         """Return the half-planes per region."""
         return int(self.regions[0].normals.shape[0])
 
+    def sound(self, tol: float = 1e-6) -> bool:
+        """
+        Whether every region holds its own seed.
+
+        A region can lose its seed when the route passes closer to the structure than the pad
+        (box sides shrunk around leftovers); the NLP's points assigned to it would then have no
+        feasible position, so such a corridor is not used.
+        """
+        for reg in self.regions[1:]:  # the first is relaxed to the vehicle
+            if not np.all(reg.contains(reg.seed, tol)):
+                return False
+        return True
+
     def advanced(
         self, start: FloatArray, statics: Sequence[Obstacle], pad: float, box: float,
         reach: float,

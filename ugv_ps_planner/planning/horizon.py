@@ -38,6 +38,7 @@ from .freespace import build_corridor, Corridor
 from .plans import TimedPlan
 from .problem_config import slot_counts
 from .route import GridRouter, Route
+from .setup import MAX_ROUTE_CELLS
 from ..core.datatypes import FloatArray, Goal
 from ..models.vehicle import VehicleParams, X, Y
 from ..obstacles.base import Obstacle, split_by_family
@@ -61,6 +62,10 @@ def competing(config: PlannerConfig, predicted: Sequence[Obstacle]) -> List[Obst
     if config.problem.corridor_planes:
         return [o for o in predicted if o.moving]
     return list(predicted)
+
+
+#: Finest grid a route search is retried on when it finds no route, m.
+FINEST_RETRY = 0.1
 
 
 class HorizonPolicy:
@@ -99,7 +104,7 @@ class HorizonPolicy:
         """
         key = (round(goal.x, 2), round(goal.y, 2), tuple(sorted(o.signature() for o in statics)))
         if key != self._route_key:
-            self._route = self.router.route(start[:2], (goal.x, goal.y), statics)
+            self._route = self._search(start, goal, statics)
             self._route_key = key
             return self._route
         if self._route is None:
@@ -110,6 +115,27 @@ class HorizonPolicy:
         k = int(np.argmin(dist))
         tail = np.vstack([start[:2], pts[k + 1:] if k + 1 < len(pts) else pts[-1:]])
         return Route(tail, float(np.hypot(*np.diff(tail, axis=0).T).sum()), self._route.blocked)
+
+    def _search(
+        self, start: FloatArray, goal: Goal, statics: Sequence[Obstacle]
+    ) -> Optional[Route]:
+        """
+        Return the grid route, refining the grid when the goal looks walled off.
+
+        A door or a gap narrower than about two cells past the clearance can fall between the
+        grid points: when the search finds no route, it is repeated with cells of half the size
+        (down to ``FINEST_RETRY`` m, within ``MAX_ROUTE_CELLS``) before the goal is called
+        walled off.
+        """
+        router = self.router
+        while True:
+            route = router.route(start[:2], (goal.x, goal.y), statics)
+            finer = router.resolution / 2.0
+            if route is not None or finer < FINEST_RETRY:
+                return route
+            if GridRouter.cell_count(router.workspace, finer) > MAX_ROUTE_CELLS:
+                return route
+            router = GridRouter(router.workspace, finer, router.clearance)
 
     def choose(
         self,
@@ -160,9 +186,11 @@ class HorizonPolicy:
         """
         Return the convex free regions of the static structure along the route (or None).
 
-        None when the NLP has no corridor (``corridor_planes`` 0). The regions follow the grid
-        route (the straight line when there is none) for as far as the vehicle can drive in
-        ``span`` seconds, plus one piece.
+        None when the NLP has no corridor (``corridor_planes`` 0), when there is no route, or
+        when a region does not hold its own piece of the route (:meth:`Corridor.sound`). The
+        regions follow the grid route for as far as the vehicle can drive in ``span`` seconds,
+        plus one piece; the previous corridor is kept while it is still good
+        (:meth:`Corridor.advanced`).
         """
         planes = config.problem.corridor_planes
         if not planes:
@@ -176,9 +204,16 @@ class HorizonPolicy:
                 kept = previous.advanced(x0, statics, pad, config.corridor_box, reach)
                 if kept is not None:
                     return kept
-        path = route.points if route is not None else np.array([x0[:2], [goal.x, goal.y]])
-        built = build_corridor(path, statics, planes, pad, config.corridor_box,
+        if route is None:
+            # Walled off (as far as the route grid sees): no corridor to build. The NLP then
+            # ignores the static structure, and its plans fail verification against it.
+            self._corridor = None
+            return None
+        built = build_corridor(route.points, statics, planes, pad, config.corridor_box,
                                config.corridor_piece, reach, start=x0[:2])
+        if not built.sound():
+            self._corridor = None
+            return None
         self._corridor = (key, built)
         return built
 

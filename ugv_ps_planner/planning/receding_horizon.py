@@ -608,6 +608,13 @@ class RecedingHorizonPlanner:
         corridor = self.horizon.corridor(cfg, x0, self.goal, route, statics, span)
         structure = statics if corridor is not None else []
         warm = self.last_solution
+        if warm is None and corridor is not None:
+            # With a corridor, a failed solve continues from the plan being executed (kept or
+            # cut at its safe stop): it already lies in the corridor's regions, which a cold
+            # guess along the route need not (measured in the README's perception section).
+            current = self.pending or self.plan
+            if current is not None and current.kind == "optimal":
+                warm = current
         use_warm = (
             warm is not None
             and warm.mode == mode

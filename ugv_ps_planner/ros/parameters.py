@@ -314,7 +314,9 @@ class NodeConfig:
     )
 
     scan: ScanInput = setting(description="The laser scanner input.", factory=ScanInput)
-    map: MapInput = setting(description="The map input.", factory=MapInput)
+    map: MapInput = setting(  # noqa: A003 - the parameters are map.*
+        description="The map input.", factory=MapInput
+    )
 
     def __post_init__(self) -> None:
         validate_settings(self)

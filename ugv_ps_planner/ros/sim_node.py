@@ -63,7 +63,8 @@ class WorldHooks:
 
     The default passes everything through unchanged. ``odometry`` may return None to send
     nothing; ``markers`` returns the messages (or serialized bytes) to publish instead of one
-    array; ``scans`` likewise for a laser scan; ``tick`` runs every simulation step (extra traffic, parameter changes).
+    array; ``scans`` likewise for a laser scan; ``tick`` runs every simulation step (extra
+    traffic, parameter changes).
     """
 
     def odometry(self, msg: Odometry, t: float) -> Optional[Odometry]:

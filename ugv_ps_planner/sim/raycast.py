@@ -84,6 +84,8 @@ def cast_rays(
         Ray origin (x, y).
     angles
         World angles of the rays, rad.
+    range_max
+        Largest range, m: anything farther is no return.
     circles
         ``(n, 3)`` rows ``x, y, radius``.
     edges
