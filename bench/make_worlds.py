@@ -53,7 +53,8 @@ def office_map() -> np.ndarray:
     def wall(x0: float, y0: float, x1: float, y1: float) -> None:
         c0, c1 = sorted((int(x0 / RES), int(x1 / RES)))
         r0, r1 = sorted((int(y0 / RES), int(y1 / RES)))
-        img[h - 1 - (r1 + t):h - r0, c0:c1 + t] = 0
+        top = max(h - 1 - (r1 + t), 0)
+        img[top:h - r0, max(c0, 0):min(c1 + t, w)] = 0
 
     wall(0, 0, 30, 0), wall(0, 15.85, 30, 15.85), wall(0, 0, 0, 16), wall(29.85, 0, 29.85, 16)
     # A corridor along y = 7..9 between two rows of rooms, with doors of DOOR metres.
@@ -107,9 +108,9 @@ def main() -> None:
     write("office.yaml", office)
     box = dict(office, name="office_box",
                description="The office with a box on the floor in the corridor that is not "
-                           "in the map: only the scan sees it.",
-               obstacles=[{"name": "box", "polygon": [[13.0, 7.6], [13.8, 7.6], [13.8, 8.4],
-                                                      [13.0, 8.4]]}])
+                           "in the map: only the scan sees it (1.4 m left beside it).",
+               obstacles=[{"name": "box", "polygon": [[13.0, 7.2], [13.8, 7.2], [13.8, 7.6],
+                                                      [13.0, 7.6]]}])
     write("office_box.yaml", box)
     corridor = yaml.safe_load((ROOT.parent / "closed_loop" / "corridor.yaml").read_text())
     corridor.update(name="corridor_scan", perception="scan", scan=SCAN, version=3)

@@ -19,8 +19,9 @@ Worlds: ``--fields`` seeded post fields (``--posts`` posts of 5-10 cm in a 20 m 
 0.25 m vehicle; :func:`~ugv_ps_planner.sim.clutter.post_field`), plus every scenario in
 ``scenarios/perception`` (office map, office with an unmapped box, corridor). Each world runs
 with ``perception: scan`` (the planner sees only ray-cast scans, and the map if any) and, for
-comparison, with ``perception: objects`` (exact circles and polygons; map worlds excluded,
-since a map has no objects form).
+comparison, with ``perception: objects`` as the planner ran before this benchmark existed
+(exact circles and polygons in the NLP's slots, no corridor; map worlds excluded, since a map
+has no objects form).
 
 Per run: reached, contact, time to goal, replans, fallbacks (% of replans), replan ms p95, and
 the BARN benchmark's score ``success x T_opt / clip(T, 2 T_opt, 8 T_opt)`` (at most 0.5) with
@@ -83,7 +84,9 @@ def run(task: Tuple[str, Scenario, str, float]) -> Dict[str, Any]:
     """Run one world in one perception mode and return its row."""
     name, scenario, mode, t_opt = task
     if mode == "objects":
-        scenario = replace(scenario, perception="objects")
+        # Today's behaviour: exact obstacles in the NLP's slots, no corridor.
+        planner = {k: v for k, v in scenario.planner.items() if k != "corridor_planes"}
+        scenario = replace(scenario, perception="objects", planner=planner)
     m = simulate(scenario).metrics
     reached = bool(m["reached"]) and not m["collided"]
     replans = max(int(m["replans"]), 1)

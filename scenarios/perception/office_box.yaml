@@ -1,7 +1,7 @@
 name: office_box
 version: 3
 description: 'The office with a box on the floor in the corridor that is not in the map: only the scan
-  sees it.'
+  sees it (1.4 m left beside it).'
 bounds:
   x:
   - 0.5
@@ -39,12 +39,12 @@ obstacles:
 - name: box
   polygon:
   - - 13.0
-    - 7.6
+    - 7.2
+  - - 13.8
+    - 7.2
   - - 13.8
     - 7.6
-  - - 13.8
-    - 8.4
   - - 13.0
-    - 8.4
+    - 7.6
 time_limit: 90.0
 seed: 4

@@ -37,7 +37,7 @@ from .config import PlannerConfig
 from .freespace import build_corridor, Corridor
 from .plans import TimedPlan
 from .problem_config import slot_counts
-from .route import GridRouter, Route
+from .route import GridRouter, Route, segments_clear
 from .setup import MAX_ROUTE_CELLS
 from ..core.datatypes import FloatArray, Goal
 from ..models.vehicle import VehicleParams, X, Y
@@ -66,6 +66,8 @@ def competing(config: PlannerConfig, predicted: Sequence[Obstacle]) -> List[Obst
 
 #: Finest grid a route search is retried on when it finds no route, m.
 FINEST_RETRY = 0.1
+#: A cached route is kept while its legs keep the route clearance less this, m.
+ROUTE_KEEP_SLACK = 0.05
 
 
 class HorizonPolicy:
@@ -87,10 +89,12 @@ class HorizonPolicy:
         self._route: Optional[Route] = None
         self._route_key: Optional[Hashable] = None
         self._corridor: Optional[Tuple[Tuple[float, float], Corridor]] = None
+        self._fine_router: Optional[GridRouter] = None
 
     def forget_route(self) -> None:
         """Drop the cached route and corridor (new settings)."""
         self._corridor = None
+        self._fine_router = None
         self._route_key = None
 
     def route(
@@ -104,16 +108,64 @@ class HorizonPolicy:
         """
         key = (round(goal.x, 2), round(goal.y, 2), tuple(sorted(o.signature() for o in statics)))
         if key != self._route_key:
-            self._route = self._search(start, goal, statics)
+            kept = self._still_clear(start, goal, statics)
+            self._route = kept if kept is not None else self._search(start, goal, statics)
             self._route_key = key
+            if kept is not None:
+                return self._anchored(start)
             return self._route
         if self._route is None:
             return None
-        # Same map: re-anchor the cached route at the current start.
+        return self._anchored(start)
+
+    def _still_clear(
+        self, start: FloatArray, goal: Goal, statics: Sequence[Obstacle]
+    ) -> Optional[Route]:
+        """
+        Return the cached route if it is still good for the new static map, else None.
+
+        Good: it leads to the same goal and every leg ahead of the vehicle keeps the
+        clearance, less ``ROUTE_KEEP_SLACK``, from the new static map (the same wall seen by the
+        scanner is a little fatter than in the map it was searched on). A map that grows while the vehicle drives (scan memory) changes its signature at
+        almost every scan; searching the grid again each time would cost the search's time
+        per cycle and move the corridor around. The route is searched again only once new
+        structure blocks it (or the goal moves).
+        """
+        route = self._route
+        if route is None or self._route_key is None:
+            return None
+        if self._route_key[:2] != (round(goal.x, 2), round(goal.y, 2)):
+            return None
+        # The legs of the route itself, from the first point ahead of the vehicle on (the link
+        # from the vehicle to it is the NLP's to shape, and may cut a corner).
+        pts = self._anchored(start).points[1:]
+        keep = self.router.clearance - ROUTE_KEEP_SLACK
+        clear = segments_clear(pts[:-1], pts[1:], statics, keep)
+        return route if bool(np.all(clear)) else None
+
+    def _anchored(self, start: FloatArray) -> Route:
+        """
+        Return the cached route re-anchored at ``start``.
+
+        The vehicle is joined to the nearest point of the route (its projection on the nearest
+        leg), then the route goes on from there: the joining leg is the vehicle's offset from
+        the route, not a chord that may cut a corner past a door jamb.
+        """
+        assert self._route is not None
         pts = self._route.points
-        dist = np.hypot(pts[:, 0] - start[X], pts[:, 1] - start[Y])
-        k = int(np.argmin(dist))
-        tail = np.vstack([start[:2], pts[k + 1:] if k + 1 < len(pts) else pts[-1:]])
+        if len(pts) < 2:
+            return Route(np.vstack([start[:2], pts]), 0.0, self._route.blocked)
+        a, b = pts[:-1], pts[1:]
+        d = b - a
+        length2 = np.maximum(np.einsum("ij,ij->i", d, d), 1e-12)
+        s = np.clip(np.einsum("ij,ij->i", start[None, :2] - a, d) / length2, 0.0, 1.0)
+        foot = a + s[:, None] * d
+        k = int(np.argmin(np.hypot(*(foot - start[None, :2]).T)))
+        rest = pts[k + 1:]
+        joint = foot[k]
+        middle = [joint[None, :]] if np.hypot(*(joint - start[:2])) > 1e-3 and \
+            np.hypot(*(joint - rest[0])) > 1e-3 else []
+        tail = np.vstack([start[None, :2]] + middle + [rest])
         return Route(tail, float(np.hypot(*np.diff(tail, axis=0).T).sum()), self._route.blocked)
 
     def _search(
@@ -127,11 +179,13 @@ class HorizonPolicy:
         (down to ``FINEST_RETRY`` m, within ``MAX_ROUTE_CELLS``) before the goal is called
         walled off.
         """
-        router = self.router
+        router = self._fine_router or self.router
         while True:
             route = router.route(start[:2], (goal.x, goal.y), statics)
             finer = router.resolution / 2.0
             if route is not None or finer < FINEST_RETRY:
+                if route is not None and router is not self.router:
+                    self._fine_router = router  # the next searches start this fine
                 return route
             if GridRouter.cell_count(router.workspace, finer) > MAX_ROUTE_CELLS:
                 return route

@@ -30,17 +30,33 @@ import numpy as np  # noqa: E402
 from ..core.datatypes import Workspace  # noqa: E402
 from ..models.vehicle import OMEGA, V  # noqa: E402
 from ..obstacles.base import Obstacle  # noqa: E402
+from ..obstacles.points import PointSetObstacle  # noqa: E402
 from ..planning.verification import UGVSolution  # noqa: E402
 
 if TYPE_CHECKING:  # pragma: no cover
     from .scenario import Scenario
     from .simulate import SimResult
+    from ..perception.occupancy import OccupancyGrid
 
 
 def draw_static(ax: plt.Axes, obstacle: Obstacle, **style: object) -> None:
-    """Draw a static obstacle of any shape, filled, from its outline."""
+    """Draw a static obstacle of any shape: filled from its outline, a point set as dots."""
     style = {"color": "0.35", "alpha": 0.8, "zorder": 2, **style}
+    if isinstance(obstacle, PointSetObstacle):
+        pts = np.asarray(obstacle.points, dtype=float).reshape(-1, 2)
+        ax.scatter(pts[:, 0], pts[:, 1], s=2.0, marker="s", linewidths=0, **style)
+        return
     ax.add_patch(PolygonPatch(obstacle.outline(), closed=True, **style))
+
+
+def draw_map(ax: plt.Axes, grid: "OccupancyGrid") -> None:
+    """Draw an occupancy grid: occupied cells dark, unknown ones light (map frame = world)."""
+    cells = np.asarray(grid.data).reshape(grid.height, grid.width).astype(float)
+    shade = np.where(cells < 0, 0.25, np.clip(cells / 100.0, 0.0, 1.0))
+    x0, y0 = grid.origin[0], grid.origin[1]
+    extent = (x0, x0 + grid.width * grid.resolution, y0, y0 + grid.height * grid.resolution)
+    ax.imshow(shade, origin="lower", extent=extent, cmap="Greys", vmin=0.0, vmax=1.0,
+              interpolation="nearest", zorder=1, alpha=0.85)
 
 
 def draw_obstacles(
@@ -203,6 +219,11 @@ def plot_run(result: "SimResult", scenario: "Scenario", path: str) -> str:
             ax.plot(track[alive, 0], track[alive, 1], color="tab:red", lw=0.8, ls=":")
         else:
             draw_static(ax, ob.shape())
+    if scenario.map_grid is not None:
+        draw_map(ax, scenario.map_grid)
+    if result.perceived is not None and len(result.perceived):
+        ax.scatter(result.perceived[:, 0], result.perceived[:, 1], s=1.5, color="tab:orange",
+                   zorder=3, label="scan memory at the end (what the planner saw)")
     for n, k in enumerate(snaps):
         colour = cmap(n / max(len(snaps) - 1, 1))
         for j, ob in enumerate(scenario.obstacles):
@@ -251,7 +272,7 @@ def plot_run(result: "SimResult", scenario: "Scenario", path: str) -> str:
             Circle(states[0, :2], scenario.sensing_range, fill=False, ls="--", ec="0.6", lw=0.8)
         )
     ax.set_aspect("equal")
-    everything = [states[:, :2]]
+    everything = [states[:, :2], np.array([[g[0], g[1]] for _, g in result.goals])]
     for j in range(result.obstacle_centres.shape[1]):
         alive = result.obstacle_present[:, j]
         if alive.any():

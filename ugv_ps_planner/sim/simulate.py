@@ -64,6 +64,8 @@ class SimResult:
     plans: List[Tuple[float, FloatArray]] = field(default_factory=list)
     goals: List[Tuple[float, Tuple[float, float, float]]] = field(default_factory=list)
     solve_times: List[float] = field(default_factory=list)
+    #: Under scan perception: the world model's static memory at the end (what the planner saw).
+    perceived: Optional[FloatArray] = None
 
     def save(self, path: str) -> None:
         """
@@ -195,6 +197,9 @@ def simulate(
         base.step(t, dt)
     result = recorder.result(planner.name, planner.stats, recorder.goal_tolerance)
     result.plans = plans
+    if perceiver is not None:
+        static = perceiver.model.static_points()
+        result.perceived = None if static is None else np.asarray(static.points, dtype=float)
     return result
 
 
