@@ -94,15 +94,19 @@ def moving(probe) -> bool:
     return any(twist_of(m).linear.x > 0.05 for _, m in probe.commands())
 
 
-def run_closed_loop(scenario, wall_limit: float, sim_time: bool = False, probe=None):
+def run_closed_loop(scenario, wall_limit: float, sim_time: bool = False, probe=None,
+                    parameters=None):
     """
     planner_node + sim_node in one process; return the sim's result and the planner node.
 
     With ``sim_time`` the sim node publishes /clock and the planner runs on it
-    (``use_sim_time``). ``probe(planner_node)`` is called while the loop runs.
+    (``use_sim_time``). ``probe(planner_node)`` is called while the loop runs; ``parameters``
+    (name: value) are given to the planner node.
     """
+    overrides = [Parameter(k, value=v) for k, v in (parameters or {}).items()
+                 if k not in ("sensing_range", "use_sim_time")]
     with RosHarness() as ros:
-        planner = ros.add(PlannerNode(context=ros.context, parameter_overrides=[
+        planner = ros.add(PlannerNode(context=ros.context, parameter_overrides=overrides + [
             Parameter("sensing_range", value=float(scenario.sensing_range)),
             Parameter("use_sim_time", value=sim_time)]))
         sim = ros.add(SimNode(scenario, context=ros.context, parameter_overrides=[

@@ -28,6 +28,7 @@ from test_ros_node import Probe, run_closed_loop, twist_of
 from ugv_ps_planner.perception.occupancy import OccupancyGrid
 from ugv_ps_planner.perception.scan import LaserScan
 from ugv_ps_planner.ros import conversions as conv
+from ugv_ps_planner.ros.parameters import parameter_values
 from ugv_ps_planner.ros.planner_node import PlannerNode
 from ugv_ps_planner.sim.raycast import cast_rays
 from ugv_ps_planner.sim.scenario import load_scenario
@@ -93,7 +94,7 @@ def test_bad_scans_and_maps_are_dropped_counted_and_the_node_keeps_its_period():
         huge = scan_message(node, np.full(100_000, 3.0), inc=2 * math.pi / 100_000)
         huge.angle_min = -math.pi
         huge.angle_max = math.pi
-        bad.append(huge)
+        bad += [huge, huge, huge]  # 400 kB, best effort: sent three times
         for msg in bad:
             probe.scan_pub.publish(msg)
             time.sleep(0.05)
@@ -146,7 +147,9 @@ def test_a_good_map_blocks_goals_inside_it_and_can_be_replaced():
 
 def test_scan_only_closed_loop_over_dds():
     scenario = load_scenario(str(ROOT / "scenarios" / "perception" / "corridor_scan.yaml"))
-    result, node = run_closed_loop(scenario, wall_limit=90.0)
+    # The node runs the scenario's planner settings (the corridor among them), as the demo does.
+    values = parameter_values(scenario.planner_config(), scenario.vehicle, scenario.workspace)
+    result, node = run_closed_loop(scenario, wall_limit=90.0, parameters=values)
     m = result.metrics
     assert m["collisions"] == 0 and m["min_clearance"] > 0.0
     assert m["reached"], m["final_position_error"]

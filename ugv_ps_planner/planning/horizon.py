@@ -126,10 +126,10 @@ class HorizonPolicy:
 
         Good: it leads to the same goal and every leg ahead of the vehicle keeps the
         clearance, less ``ROUTE_KEEP_SLACK``, from the new static map (the same wall seen by the
-        scanner is a little fatter than in the map it was searched on). A map that grows while the vehicle drives (scan memory) changes its signature at
-        almost every scan; searching the grid again each time would cost the search's time
-        per cycle and move the corridor around. The route is searched again only once new
-        structure blocks it (or the goal moves).
+        scanner is a little fatter than in the map it was searched on). A map that grows while the
+        vehicle drives (scan memory) changes its signature at almost every scan; searching the grid
+        again each time would cost the search's time per cycle and move the corridor around. The
+        route is searched again only once new structure blocks it (or the goal moves).
         """
         route = self._route
         if route is None or self._route_key is None:

@@ -414,8 +414,8 @@ def parameter_values(
     The inverse of :func:`build_configs` for the planner, vehicle and bounds groups (the node
     group keeps its defaults): what the demo and the fault-injection runs pass to planner_node.
     """
-    sources = {"planner": planner, "solver": planner, "tracker": planner, "vehicle": vehicle,
-               "bounds": workspace}
+    sources = {"planner": planner, "solver": planner, "tracker": planner, "world": planner,
+               "vehicle": vehicle, "bounds": workspace}
     out: Dict[str, Any] = {}
     for spec in parameter_specs():
         source = sources.get(spec.group)
