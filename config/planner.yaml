@@ -121,6 +121,12 @@
     world.unknown_occupied: true  # Treat unknown map cells (-1) as occupied (true) or free (false).
     world.max_scan_age: 0.5  # Scans older than this against the clock are dropped, s. [0.01, 10]
     world.max_scan_lead: 0.1  # Scans stamped more than this in the future are dropped, s. [0, 10]
+    # --- collision monitor on every command (independent of the optimiser)
+    monitor.enabled: true  # Check every command against the raw obstacles.
+    monitor.horizon: 1.0  # Rollout of a command, s (Nav2's time_before_collision). [0.1, 10]
+    monitor.stop_margin: 0.02  # Clearance the rollout must keep, m (beyond the vehicle radius). [0, 2]
+    monitor.obstacle_speed: 1.5  # A moving circle grows at this speed over the age of its observation, m/s. [0, 20]
+    monitor.steps: 5  # Speed fractions tried before a stop. [1, 50]
     # --- vehicle (read-only)
     vehicle.radius: 0.42  # Radius of the circle that covers the vehicle, m. [0.01, 20]
     vehicle.offset_d: 0.0  # Distance of the reference point ahead of the wheel-axle midpoint, m. [0, 10]

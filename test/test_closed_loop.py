@@ -31,10 +31,12 @@ from ugv_ps_planner.planning.config import PlannerConfig
 from ugv_ps_planner.planning.fallback import brake_plan
 from ugv_ps_planner.planning.plans import TimedPlan
 from ugv_ps_planner.planning.problem import UGVTrajectoryOptimizer
+from ugv_ps_planner.planning.protocol import PlannerStats
 from ugv_ps_planner.planning.receding_horizon import RecedingHorizonPlanner
 from ugv_ps_planner.planning.route import GridRouter
 from ugv_ps_planner.sim.scenario import load_scenario, parse_scenario, ScenarioError
-from ugv_ps_planner.sim.simulate import simulate
+from ugv_ps_planner.sim.simulate import RunRecorder, simulate
+from ugv_ps_planner.sim.world import World
 import yaml
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -331,3 +333,23 @@ def test_sim_cli_json_has_every_key(tmp_path):
     assert len(doc["trajectory"]["t"]) == len(doc["trajectory"]["x"]) > 100
     assert png.read_bytes()[:4] == b"\x89PNG"
     assert "REACHED" in proc.stdout
+
+
+def test_contacts_are_split_into_while_moving_and_while_stopped():
+    doc = {
+        "name": "contacts", "start": {"x": 0.0, "y": 0.0, "yaw": 0.0},
+        "goal": {"x": 10.0, "y": 0.0, "yaw": 0.0},
+        "obstacles": [{"x": 5.0, "y": 0.0, "radius": 0.5},
+                      {"name": "runner", "x": -8.0, "y": 0.0, "vx": 2.0, "radius": 0.5}],
+    }
+    scenario = parse_scenario(doc, "contacts")
+    recorder = RunRecorder(scenario, World(scenario.obstacles))
+    # Standing at the origin while the runner arrives (t = 3.5 s: 1 m from it), then clear.
+    for t in np.arange(0.0, 4.0, 0.01):
+        recorder.physics(float(t), np.array([0.0, 0.0, 0.0, 0.0, 0.0]))
+    recorder.physics(4.01, np.array([0.0, -3.0, 0.0, 0.0, 0.0]))
+    # Driving into the post.
+    recorder.physics(5.0, np.array([4.2, 0.0, 0.0, 1.0, 0.0]))
+    m = recorder.result("test", PlannerStats(), 0.3).metrics
+    assert m["collisions"] == 2
+    assert m["collisions_stopped"] == 1 and m["collisions_moving"] == 1

@@ -156,6 +156,9 @@ class Track:
     first_seen: float
     last_seen: float = -math.inf
     updates: int = 1
+    #: The last raw observation (centre) and its stamp: what the collision monitor uses.
+    z: Tuple[float, float] = (math.nan, math.nan)
+    z_stamp: float = -math.inf
 
     def is_static(self, speed: float, age: float) -> bool:
         """Slower than ``speed`` and observed for at least ``age`` seconds."""
@@ -261,7 +264,8 @@ class ObstacleTracker:
             if track is None:
                 p0 = np.diag([cfg.position_noise**2] * 2 + [cfg.initial_speed_std**2] * 2)
                 self.tracks[ident] = Track(
-                    ident, np.array([ob.x, ob.y, 0.0, 0.0]), p0, ob.radius, stamp, stamp, now
+                    ident, np.array([ob.x, ob.y, 0.0, 0.0]), p0, ob.radius, stamp, stamp, now,
+                    z=(float(ob.x), float(ob.y)), z_stamp=stamp,
                 )
                 created.append(ident)
                 continue
@@ -272,6 +276,7 @@ class ObstacleTracker:
             _fuse(track, float(ob.x), float(ob.y), dt, cfg.accel_noise, r)
             track.radius = ob.radius
             track.stamp = stamp
+            track.z, track.z_stamp = (float(ob.x), float(ob.y)), stamp
             track.updates += 1
         self.prune(now)
         self._limit(now, origin)
@@ -393,6 +398,27 @@ class ObstacleTracker:
         for name in [n for n in self.tracks if n == ident or n.startswith(prefix)]:
             del self.tracks[name]
         self.shapes.pop(ident, None)
+
+    def raw(self, t: float, speed: float) -> List[Tuple[Obstacle, float]]:
+        """
+        Return the latest raw observations as ``(obstacle, age at t)`` (no filter estimate).
+
+        Tracks classified static are circles where last seen; the others are circles where
+        last seen growing at ``speed`` (how far they could have come); static shapes are as
+        they are (age 0).
+        """
+        cfg = self.config
+        out: List[Tuple[Obstacle, float]] = []
+        for track in self.tracks.values():
+            zx, zy = track.z if math.isfinite(track.z[0]) else (track.s[0], track.s[1])
+            age = max(t - track.z_stamp, 0.0) if math.isfinite(track.z_stamp) else 0.0
+            if track.is_static(cfg.static_speed, cfg.static_age):
+                out.append((CircleObstacle(zx, zy, track.radius, ident=track.ident), 0.0))
+            else:
+                out.append((CircleObstacle(zx, zy, track.radius, growth=speed,
+                                           ident=track.ident), age))
+        out.extend((shape, 0.0) for shape, _ in self.shapes.values())
+        return out
 
     def predict(self, t: float, inflate: bool = True) -> List[Obstacle]:
         """

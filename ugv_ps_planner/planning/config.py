@@ -28,6 +28,7 @@ from dataclasses import dataclass, replace
 import math
 from typing import Any, List, Mapping, Tuple
 
+from .collision_monitor import MonitorConfig
 from .problem_config import UGVProblemConfig
 from ..core.settings import (
     get_setting,
@@ -199,6 +200,10 @@ class PlannerConfig:
     )
     tracker: TrackerConfig = setting(
         description="Obstacle tracker settings.", factory=TrackerConfig
+    )
+    monitor: MonitorConfig = setting(
+        description="Collision monitor on every command (independent of the optimiser).",
+        factory=MonitorConfig,
     )
     world: WorldModelConfig = setting(
         description="World model settings (scans and maps in, static structure and movers out).",

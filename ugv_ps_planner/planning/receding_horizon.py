@@ -51,6 +51,7 @@ from typing import Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 
+from .collision_monitor import CollisionMonitor
 from .config import PlannerConfig
 from .fallback import brake_plan, safe_continuation
 from .freespace import Corridor
@@ -142,6 +143,8 @@ class RecedingHorizonPlanner:
         self.tracker = ObstacleTracker(self.config.tracker)
         self.horizon = HorizonPolicy(self.vehicle, self._make_router(self.config))
         self.stats = PlannerStats()
+        self.monitor = CollisionMonitor(self.vehicle, self.config.monitor, self.stats)
+        self._raw: Tuple[Tuple[Tuple[Obstacle, float], ...], float] = ((), -math.inf)
         self.goal: Optional[Goal] = None
         self._swap = threading.Lock()
         self.plan: Optional[TimedPlan] = None
@@ -186,6 +189,7 @@ class RecedingHorizonPlanner:
         """Forget the goal, the plans and every obstacle (a restart)."""
         self.clear_goal()
         self.tracker.reset()
+        self._raw = ((), self._raw[1])
         self.state = None
         self._take_snapshot(self.snapshot.t)
 
@@ -205,6 +209,7 @@ class RecedingHorizonPlanner:
         rebuild = self.needs_rebuild(config)
         self.config = config
         self.tracker.config = config.tracker
+        self.monitor.config = config.monitor
         self.horizon = HorizonPolicy(self.vehicle, self._make_router(config))
         if rebuild:
             self.optimizer = optimizer or build_optimizer(self.vehicle, config)
@@ -233,6 +238,8 @@ class RecedingHorizonPlanner:
     def forget(self, ident: str) -> None:
         """Forget one obstacle track (and its duplicate twins), e.g. on a DELETE marker."""
         self.tracker.remove(ident)
+        self._raw = (tuple(o for o in self._raw[0] if getattr(o[0], "ident", "") != ident),
+                     self._raw[1])
 
     def forget_all(self) -> None:
         """Forget every obstacle track (a DELETEALL marker)."""
@@ -261,6 +268,8 @@ class RecedingHorizonPlanner:
             seen = in_sensing_range(seen, origin[0], origin[1], self.config.sensing_range)
         created = self.tracker.update(seen, now, origin)
         self._predicted = (math.nan, [])
+        # Frozen for the command path (another thread in the node): one tuple assignment.
+        self._raw = (tuple(self.tracker.raw(now, self.config.monitor.obstacle_speed)), now)
         return created
 
     def update(
@@ -365,6 +374,11 @@ class RecedingHorizonPlanner:
             w = _no_faster(w, self._last_command[1])
         if not (math.isfinite(v) and math.isfinite(w)):
             v, w = 0.0, 0.0
+        raw, seen = self._raw
+        if raw and state is not None and state.is_finite():
+            late = max(now - seen, 0.0)
+            v, w = self.monitor.filter(state.vector(), (v, w),
+                                       [(ob, age + late) for ob, age in raw])
         self._last_command = (v, w)
         return v, w
 

@@ -368,6 +368,7 @@ GROUP_TITLES = {
     "solver": "IPOPT (changes rebuild the NLP; solver.ipopt: any further option, YAML mapping)",
     "tracker": "obstacle tracker",
     "world": "world model (scans and maps in, static structure and movers out)",
+    "monitor": "collision monitor on every command (independent of the optimiser)",
     "vehicle": "vehicle (read-only)",
     "bounds": "workspace bounds of the reference point (read-only)",
 }
@@ -395,7 +396,7 @@ def build_configs(
         node = settings_from_mapping(NodeConfig, groups["node"], "node")
         planner = PlannerConfig.from_mapping(
             {**groups["planner"], **groups.get("tracker", {}), **groups.get("solver", {}),
-             **groups.get("world", {})}
+             **groups.get("world", {}), **groups.get("monitor", {})}
         )
         vehicle = VehicleParams(**groups["vehicle"])
         bounds = Workspace(**groups["bounds"])
@@ -415,7 +416,7 @@ def parameter_values(
     group keeps its defaults): what the demo and the fault-injection runs pass to planner_node.
     """
     sources = {"planner": planner, "solver": planner, "tracker": planner, "world": planner,
-               "vehicle": vehicle, "bounds": workspace}
+               "monitor": planner, "vehicle": vehicle, "bounds": workspace}
     out: Dict[str, Any] = {}
     for spec in parameter_specs():
         source = sources.get(spec.group)

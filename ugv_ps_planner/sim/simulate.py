@@ -22,7 +22,9 @@ at every physics step (default 10 ms). A run ends when the planner reports the f
 reached (unless ``sim.stop_at_goal`` is false), or at the time limit. :class:`RunRecorder`
 accumulates a run (the ROS sim node uses it too) and :class:`SimResult` holds it.
 
-Metrics (JSON keys): ``reached``, ``collided``, ``collisions`` (contact events),
+Metrics (JSON keys): ``reached``, ``collided``, ``collisions`` (contact events; of them
+``collisions_moving`` began while the vehicle moved faster than ``MOVING_SPEED``, and
+``collisions_stopped`` while it stood: something ran into it),
 ``min_clearance`` (m, surface to surface, whole run), ``time_to_goal`` (s, null if not reached),
 ``path_length`` (m), ``replans``, ``solve_ms`` {``median``, ``p95``, ``max``},
 ``solver_failures``, ``fallbacks``, ``trajectory`` (``t, x, y, yaw, v, omega, v_cmd, omega_cmd,
@@ -46,8 +48,11 @@ from .scenario import Scenario
 from .world import DiffDriveBase, observe, odometry, World
 from .. import registry
 from ..core.datatypes import FloatArray, ObstacleObservation
-from ..models.vehicle import V, YAW
+from ..models.vehicle import OMEGA, V, YAW
 from ..planning.protocol import LocalPlanner
+
+#: Speed (m/s, or rad/s of yaw rate) above which a contact counts as made while moving.
+MOVING_SPEED = 0.05
 
 
 @dataclass
@@ -234,6 +239,7 @@ class RunRecorder:
         self.present: List[List[bool]] = []
         self.min_clear = math.inf
         self.contacts = 0
+        self.contacts_moving = 0
         self.in_contact = False
         self.path_length = 0.0
         self.reached_at: Optional[float] = None
@@ -256,6 +262,8 @@ class RunRecorder:
         touching = clearance < 0.0
         if touching and not self.in_contact:
             self.contacts += 1
+            if abs(float(x[V])) > MOVING_SPEED or abs(float(x[OMEGA])) > MOVING_SPEED:
+                self.contacts_moving += 1
         self.in_contact = touching
         self._clearance = clearance
         return clearance
@@ -303,6 +311,8 @@ class RunRecorder:
             "reached": bool(reached),
             "collided": self.contacts > 0,
             "collisions": int(self.contacts),
+            "collisions_moving": int(self.contacts_moving),
+            "collisions_stopped": int(self.contacts - self.contacts_moving),
             "min_clearance": float(self.min_clear) if math.isfinite(self.min_clear) else None,
             # Entering the tolerances for good, as the benchmark's oracle is timed; "reached"
             # itself needs the planner to report arrival at rest (``time_at_rest``).
