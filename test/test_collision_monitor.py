@@ -39,30 +39,30 @@ def rollout_clear(mon, v, w, raw, span):
 def test_a_clear_command_passes_unchanged():
     mon = monitor()
     raw = [(CircleObstacle(5.0, 3.0, 0.5), 0.0)]
-    assert mon.filter(HOME, (2.0, 0.3), raw) == (2.0, 0.3)
+    assert mon.check(HOME, (2.0, 0.3), raw) == (2.0, 0.3)
     assert mon.stats.monitor_slowdowns == mon.stats.monitor_stops == 0
 
 
 def test_a_post_ahead_slows_then_stops_and_counts():
     mon = monitor()
     post = [(CircleObstacle(2.4, 0.0, 0.3), 0.0)]  # 1.68 m of free way at 2 m/s: too close
-    v, w = mon.filter(HOME, (2.0, 0.0), post)
+    v, w = mon.check(HOME, (2.0, 0.0), post)
     assert 0.0 <= v < 2.0
     # What it lets through keeps the margin until the vehicle could stop.
     if v > 0:
         assert rollout_clear(mon, v, w, post, v / VEHICLE.accel_max + 0.2) >= 0.02
     near = [(CircleObstacle(0.75, 0.0, 0.3), 0.0)]  # 3 cm of free way: no speed keeps it
-    assert mon.filter(HOME, (2.0, 0.0), near)[0] == 0.0
+    assert mon.check(HOME, (2.0, 0.0), near)[0] == 0.0
     assert mon.stats.monitor_stops >= 1
 
 
 def test_point_sets_count_and_stale_movers_grow_with_their_age():
     mon = monitor()
     wall = PointSetObstacle(np.column_stack([np.full(41, 1.6), np.linspace(-2, 2, 41)]), 0.05)
-    assert mon.filter(HOME, (2.0, 0.0), [(wall, 0.0)])[0] < 2.0
+    assert mon.check(HOME, (2.0, 0.0), [(wall, 0.0)])[0] < 2.0
     walker = CircleObstacle(0.0, 3.0, 0.3, growth=1.5)
-    fresh = monitor().filter(HOME, (2.0, 0.0), [(walker, 0.0)])
-    stale = monitor().filter(HOME, (2.0, 0.0), [(walker, 1.8)])  # anywhere within 3 m by now
+    fresh = monitor().check(HOME, (2.0, 0.0), [(walker, 0.0)])
+    stale = monitor().check(HOME, (2.0, 0.0), [(walker, 1.8)])  # anywhere within 3 m by now
     assert fresh == (2.0, 0.0) and stale[0] < 2.0
 
 
@@ -74,12 +74,12 @@ def test_commands_never_grow_and_stay_finite():
                                growth=rng.choice([0.0, 1.5])), rng.uniform(0, 1))
                for _ in range(rng.integers(1, 6))]
         cmd = (rng.uniform(-3, 3), rng.uniform(-3, 3))
-        v, w = mon.filter(HOME, cmd, raw)
+        v, w = mon.check(HOME, cmd, raw)
         assert math.isfinite(v) and math.isfinite(w)
         assert abs(v) <= abs(cmd[0]) + 1e-12 and abs(w) <= abs(cmd[1]) + 1e-12
 
 
 def test_disabled_or_without_obstacles_it_does_nothing():
     mon = CollisionMonitor(VEHICLE, MonitorConfig(enabled=False), PlannerStats())
-    assert mon.filter(HOME, (2.0, 0.0), [(CircleObstacle(1.0, 0.0, 0.3), 0.0)]) == (2.0, 0.0)
-    assert monitor().filter(HOME, (2.0, 0.0), []) == (2.0, 0.0)
+    assert mon.check(HOME, (2.0, 0.0), [(CircleObstacle(1.0, 0.0, 0.3), 0.0)]) == (2.0, 0.0)
+    assert monitor().check(HOME, (2.0, 0.0), []) == (2.0, 0.0)

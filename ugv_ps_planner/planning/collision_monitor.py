@@ -87,7 +87,7 @@ class CollisionMonitor:
         self.stats = stats if stats is not None else PlannerStats()
         self.last_clearance = math.inf
 
-    def filter(
+    def check(
         self,
         x: FloatArray,
         command: Tuple[float, float],

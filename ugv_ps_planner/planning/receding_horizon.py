@@ -377,7 +377,7 @@ class RecedingHorizonPlanner:
         raw, seen = self._raw
         if raw and state is not None and state.is_finite():
             late = max(now - seen, 0.0)
-            v, w = self.monitor.filter(state.vector(), (v, w),
+            v, w = self.monitor.check(state.vector(), (v, w),
                                        [(ob, age + late) for ob, age in raw])
         self._last_command = (v, w)
         return v, w
