@@ -378,7 +378,7 @@ class RecedingHorizonPlanner:
         if raw and state is not None and state.is_finite():
             late = max(now - seen, 0.0)
             v, w = self.monitor.check(state.vector(), (v, w),
-                                       [(ob, age + late) for ob, age in raw])
+                                      [(ob, age + late) for ob, age in raw])
         self._last_command = (v, w)
         return v, w
 
