@@ -103,6 +103,7 @@
     tracker.static_age: 1.0  # Age a track needs before it can be classified static, s. [0, 60]
     tracker.max_future: 0.05  # Observation stamps ahead of the clock are clamped to the clock; beyond this lead they are also counted as clock faults, s. [0, 10]
     tracker.max_lag: 3.0  # Observations stamped older than this are dropped and counted; younger lagging ones are predicted forward from their stamp, s. [0.1, 60]
+    tracker.maneuver_gate: 13.8  # Normalised innovation squared above which an observation is a maneuver (13.8: the 99.9 % point of chi-square with 2 degrees of freedom); the track's velocity is reset. [1, 1000]
     tracker.max_tracks: 256  # Most tracks kept; beyond it the farthest from the vehicle are dropped and counted. [1, 4096]
     # --- world model (scans and maps in, static structure and movers out)
     world.cell: 0.1  # Cell size of the static scan memory, m. [0.02, 1]

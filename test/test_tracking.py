@@ -161,3 +161,40 @@ def test_track_capacity_keeps_the_nearest():
     tracker.update(obs, 0.0, origin=(0.0, 0.0))
     assert sorted(tracker.tracks) == ["p0", "p1", "p2", "p3", "p4"]
     assert tracker.counters.over_capacity == 15
+
+
+def turning_walker(tracker, seed=0, turn_at=2.0, seconds=3.5, rate=10.0, noise=0.03):
+    """Feed a walker going +x at 1 m/s that turns to +y at 1.5 m/s; return (t, true pos)."""
+    rng = np.random.default_rng(seed)
+    t, pos = 0.0, np.array([0.0, 0.0])
+    while t <= seconds + 1e-9:
+        z = pos + rng.normal(0.0, noise, 2)
+        tracker.update([ObstacleObservation("w", float(z[0]), float(z[1]), 0.3, t)], t)
+        velocity = np.array([1.0, 0.0]) if t < turn_at else np.array([0.0, 1.5])
+        pos = pos + velocity / rate
+        t += 1.0 / rate
+    return t - 1.0 / rate, pos - velocity / rate
+
+
+@pytest.mark.parametrize("seed", range(5))
+def test_a_turn_is_a_maneuver_and_the_prediction_catches_up(seed):
+    config = TrackerConfig(position_noise=0.03)
+    detecting = ObstacleTracker(config)
+    t_end, true_pos = turning_walker(detecting, seed, seconds=2.4)
+    blind = ObstacleTracker(TrackerConfig(position_noise=0.03, maneuver_gate=1000.0))
+    turning_walker(blind, seed, seconds=2.4)
+    assert detecting.counters.maneuvers >= 1 and blind.counters.maneuvers == 0
+    # 0.4 s after the turn, predict 1 s ahead: the walker will be 1.5 m further up.
+    future = true_pos + np.array([0.0, 1.5])
+    errors = []
+    for tracker in (detecting, blind):
+        ob = tracker.predict(t_end + 1.0, inflate=False)[0]
+        errors.append(math.hypot(ob.x - future[0], ob.y - future[1]))
+    assert errors[0] < 0.35 and errors[0] < errors[1], errors
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_a_steady_walker_is_not_a_maneuver(seed):
+    tracker = ObstacleTracker(TrackerConfig(position_noise=0.05))
+    feed(tracker, (1.2, -0.4), 0.05, seconds=20.0, seed=seed)
+    assert tracker.counters.maneuvers <= 1  # 200 updates at a 0.1 % false-alarm rate

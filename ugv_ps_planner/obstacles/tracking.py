@@ -99,6 +99,13 @@ class TrackerConfig:
         low=0.1,
         high=60.0,
     )
+    maneuver_gate: float = setting(
+        13.8,
+        "Normalised innovation squared above which an observation is a maneuver (13.8: the "
+        "99.9 % point of chi-square with 2 degrees of freedom); the track's velocity is reset.",
+        low=1.0,
+        high=1000.0,
+    )
     max_tracks: int = setting(
         256,
         "Most tracks kept; beyond it the farthest from the vehicle are dropped and counted.",
@@ -126,6 +133,9 @@ class TrackerCounters:
         their own, ``ident~k``, instead of being fused into one estimate between them).
     over_capacity : int
         Tracks dropped because there were more than ``max_tracks`` (the farthest go).
+    maneuvers : int
+        Observations outside their track's predicted set (normalised innovation above
+        ``maneuver_gate``): the obstacle changed its mind, and the track's velocity was reset.
 
     """
 
@@ -133,6 +143,7 @@ class TrackerCounters:
     too_old: int = 0
     duplicates: int = 0
     over_capacity: int = 0
+    maneuvers: int = 0
 
     def as_dict(self) -> Dict[str, int]:
         """Return the counters by name."""
@@ -171,6 +182,36 @@ class Track:
     def position_at(self, t: float) -> FloatArray:
         """Predicted centre at time ``t`` (constant velocity)."""
         return self.s[:2] + self.s[2:] * max(t - self.stamp, 0.0)
+
+
+def _innovation(track: Track, zx: float, zy: float, dt: float, accel_noise: float,
+                r: float) -> float:
+    """Return the normalised innovation squared of (zx, zy) against the track's prediction."""
+    q = accel_noise * accel_noise
+    q11 = q * dt**3 / 3.0
+    s, cov = track.s, track.P
+    total = 0.0
+    for pos, vel, z in ((0, 2, zx), (1, 3, zy)):
+        pxx = cov[pos, pos] + 2.0 * dt * cov[pos, vel] + dt * dt * cov[vel, vel] + q11
+        nu = z - (s[pos] + dt * s[vel])
+        total += nu * nu / (pxx + r)
+    return total
+
+
+def _restart(track: Track, zx: float, zy: float, dt: float, r: float, speed_std: float) -> None:
+    """
+    Restart a track's motion at a maneuver: position at the observation, velocity unknown.
+
+    The new velocity guess is the displacement since the last estimate over ``dt`` (the
+    obstacle's latest motion), with the covariance of a new track.
+    """
+    s, cov = track.s, track.P
+    for pos, vel, z in ((0, 2, zx), (1, 3, zy)):
+        s[vel] = (z - s[pos]) / dt if dt > 1e-6 else 0.0
+        s[pos] = z
+        cov[pos, pos] = r
+        cov[pos, vel] = cov[vel, pos] = 0.0
+        cov[vel, vel] = speed_std * speed_std
 
 
 def _fuse(track: Track, zx: float, zy: float, dt: float, accel_noise: float, r: float) -> None:
@@ -225,6 +266,7 @@ class ObstacleTracker:
         #: Static shapes (polygons) by identity, with the clock time they were last seen.
         self.shapes: Dict[str, Tuple[Obstacle, float]] = {}
         self.counters = TrackerCounters()
+        self.maneuvered: List[str] = []
 
     def reset(self) -> None:
         """Forget every track and shape."""
@@ -249,6 +291,8 @@ class ObstacleTracker:
         than ``max_tracks``.
         """
         created: List[str] = []
+        #: Identities whose latest observation was a maneuver (this update).
+        self.maneuvered: List[str] = []
         cfg = self.config
         r = cfg.position_noise**2
         circles = []
@@ -273,7 +317,14 @@ class ObstacleTracker:
             dt = stamp - track.stamp
             if dt < 0:
                 continue
-            _fuse(track, float(ob.x), float(ob.y), dt, cfg.accel_noise, r)
+            if track.updates >= 2 and _innovation(
+                track, float(ob.x), float(ob.y), dt, cfg.accel_noise, r
+            ) > cfg.maneuver_gate:
+                _restart(track, float(ob.x), float(ob.y), dt, r, cfg.initial_speed_std)
+                self.counters.maneuvers += 1
+                self.maneuvered.append(ident)
+            else:
+                _fuse(track, float(ob.x), float(ob.y), dt, cfg.accel_noise, r)
             track.radius = ob.radius
             track.stamp = stamp
             track.z, track.z_stamp = (float(ob.x), float(ob.y)), stamp

@@ -528,6 +528,8 @@ class RecedingHorizonPlanner:
             return "no_plan"
         if created:
             return "new_obstacle"
+        if self.tracker.maneuvered:
+            return "maneuver"  # an observation left its predicted set: the plan is stale
         if current.kind == "optimal":
             hit = self._first_collision(current, now)
             speed = abs(self.state.v) if self.state is not None else 0.0
