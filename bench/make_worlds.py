@@ -89,8 +89,10 @@ def main() -> None:
         doc.update(vehicle=SMALL, perception="scan", scan=SCAN, version=3)
         write(f"posts_barn_{seed}.yaml", doc)
     people = [
+        # Keeps to one side of the corridor (a walker on its centre line, head-on and not
+        # giving way, leaves no room in a 1.85 m corridor: see the README's limitations).
         {"name": "walker_corridor", "radius": 0.3,
-         "waypoints": [[0.0, 27.0, 8.0], [12.0, 5.0, 8.0], [20.0, 27.0, 8.0]]},
+         "waypoints": [[0.0, 27.0, 7.6], [12.0, 5.0, 7.6], [20.0, 27.0, 7.6]]},
         {"name": "crosser", "radius": 0.3,
          "waypoints": [[0.0, 18.6, 12.0], [4.0, 18.6, 12.0], [8.0, 18.6, 4.0]]},
     ]

@@ -205,3 +205,18 @@ def test_the_route_search_refines_its_grid_for_a_narrow_door():
     gaps = surface_clearance(np.linspace(route.points[:-1], route.points[1:], 20).reshape(-1, 2),
                              np.zeros(20 * (len(route.points) - 1)), wall, 0.0)
     assert gaps.min() >= 0.35 - 1e-6
+
+
+def test_a_route_cached_before_structure_was_seen_is_searched_again_when_blocked():
+    from ugv_ps_planner.planning.horizon import HorizonPolicy
+
+    router = GridRouter(Workspace(-2, 12, -6, 6), 0.25, 0.6)
+    policy = HorizonPolicy(VehicleParams(), router)
+    start, goal = np.zeros(5), Goal(10.0, 0.0, 0.0)
+    assert len(policy.route(start, goal, []).points) == 2  # nothing known: the straight line
+    post = [CircleObstacle(5.0, 0.0, 0.3)]
+    route = policy.route(np.array([0.5, 0.0, 0.0, 1.0, 0.0]), goal, post)
+    pts = route.points
+    gaps = surface_clearance(np.linspace(pts[:-1], pts[1:], 20).reshape(-1, 2),
+                             np.zeros(20 * (len(pts) - 1)), post, 0.0)
+    assert gaps.min() >= 0.6 - 0.05 - 1e-6

@@ -41,13 +41,13 @@ obstacles:
   waypoints:
   - - 0.0
     - 27.0
-    - 8.0
+    - 7.6
   - - 12.0
     - 5.0
-    - 8.0
+    - 7.6
   - - 20.0
     - 27.0
-    - 8.0
+    - 7.6
 - name: crosser
   radius: 0.3
   waypoints:

@@ -136,9 +136,11 @@ class HorizonPolicy:
             return None
         if self._route_key[:2] != (round(goal.x, 2), round(goal.y, 2)):
             return None
-        # The legs of the route itself, from the first point ahead of the vehicle on (the link
-        # from the vehicle to it is the NLP's to shape, and may cut a corner).
-        pts = self._anchored(start).points[1:]
+        # The legs of the route itself, from the vehicle's projection on it on (the short link
+        # from the vehicle to its projection is the NLP's to shape).
+        pts, joined = self._anchor_points(start)
+        if joined:
+            pts = pts[1:]
         keep = self.router.clearance - ROUTE_KEEP_SLACK
         clear = segments_clear(pts[:-1], pts[1:], statics, keep)
         return route if bool(np.all(clear)) else None
@@ -152,9 +154,15 @@ class HorizonPolicy:
         the route, not a chord that may cut a corner past a door jamb.
         """
         assert self._route is not None
+        tail, _ = self._anchor_points(start)
+        return Route(tail, float(np.hypot(*np.diff(tail, axis=0).T).sum()), self._route.blocked)
+
+    def _anchor_points(self, start: FloatArray) -> Tuple[FloatArray, bool]:
+        """Return the re-anchored polyline, and whether a projection point was inserted."""
+        assert self._route is not None
         pts = self._route.points
         if len(pts) < 2:
-            return Route(np.vstack([start[:2], pts]), 0.0, self._route.blocked)
+            return np.vstack([start[:2], pts]), False
         a, b = pts[:-1], pts[1:]
         d = b - a
         length2 = np.maximum(np.einsum("ij,ij->i", d, d), 1e-12)
@@ -165,8 +173,7 @@ class HorizonPolicy:
         joint = foot[k]
         middle = [joint[None, :]] if np.hypot(*(joint - start[:2])) > 1e-3 and \
             np.hypot(*(joint - rest[0])) > 1e-3 else []
-        tail = np.vstack([start[None, :2]] + middle + [rest])
-        return Route(tail, float(np.hypot(*np.diff(tail, axis=0).T).sum()), self._route.blocked)
+        return np.vstack([start[None, :2]] + middle + [rest]), bool(middle)
 
     def _search(
         self, start: FloatArray, goal: Goal, statics: Sequence[Obstacle]
