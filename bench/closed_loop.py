@@ -42,6 +42,7 @@ and the distribution of planning times.
 from __future__ import annotations
 
 import argparse
+from dataclasses import replace
 import math
 import multiprocessing
 import os
@@ -236,6 +237,10 @@ def run_scenario(
                 "success": ok,
                 "reached": m["reached"],
                 "collisions": m["collisions"],
+                "collisions_moving": m.get("collisions_moving", m["collisions"]),
+                "collisions_stopped": m.get("collisions_stopped", 0),
+                "monitor_interventions": m.get("monitor_slowdowns", 0)
+                + m.get("monitor_stops", 0),
                 "min_clearance": m["min_clearance"],
                 "time_to_goal": m["time_to_goal"],
                 "solve_times_ms": [round(v * 1e3, 3) for v in result.solve_times],
@@ -389,6 +394,9 @@ def summarise(rows: List[Dict[str, Any]], planners: List[str]) -> List[Dict[str,
                 "success_rate": sum(r["success"] for r in mine) / max(len(mine), 1),
                 "runs_with_collision": sum(r["collisions"] > 0 for r in mine),
                 "collision_events": sum(r["collisions"] for r in mine),
+                "collisions_moving": sum(r.get("collisions_moving", 0) for r in mine),
+                "collisions_stopped": sum(r.get("collisions_stopped", 0) for r in mine),
+                "monitor_interventions": sum(r.get("monitor_interventions", 0) for r in mine),
                 "not_reached": sum(not r["reached"] for r in mine),
                 "ratio_median": float(np.median(ratios)) if ratios else None,
                 "ratio_p90": percentile(ratios, 90) if ratios else None,
@@ -425,6 +433,13 @@ def main() -> None:
         "--jobs", type=int, default=os.cpu_count() or 1, help="worker processes (default: cores)"
     )
     parser.add_argument(
+        "--timing", choices=("wall", "iterations"), default="wall",
+        help="the PS planner's solve bound: wall clock, or reproducible iteration counts",
+    )
+    parser.add_argument(
+        "--slowdown", type=float, default=1.0, help="emulate a computer this many times slower"
+    )
+    parser.add_argument(
         "--perception", choices=("objects", "scan"), default="objects",
         help="objects: this benchmark; scan: the perception suite (bench/perception.py)",
     )
@@ -451,7 +466,9 @@ def main() -> None:
             sc = load_scenario(str(path))
             named.append(sc)
             oracles[sc.name] = oracle(sc)
-    rows = run_all(scenarios + named, planners, oracles, args.jobs)
+    timing = {"timing": args.timing, "slowdown": args.slowdown}
+    suite = [replace(sc, planner={**sc.planner, **timing}) for sc in scenarios + named]
+    rows = run_all(suite, planners, oracles, args.jobs)
     random_rows = [r for r in rows if r["scenario"].startswith("random_")]
     named_rows = [r for r in rows if not r["scenario"].startswith("random_")]
     summary_random = summarise(random_rows, planners)
@@ -489,6 +506,13 @@ def main() -> None:
         "# Closed-loop benchmark",
         "",
         f"Machine: {info}; {args.jobs} worker processes",
+        "",
+        f"PS planner timing: {args.timing}, slowdown {args.slowdown:g}"
+        + (" (iterations: each solve capped at solve_budget / (iteration_cost x slowdown) "
+           "IPOPT iterations; the verdicts do not depend on the machine's load)"
+           if args.timing == "iterations" else " (wall clock: the verdicts depend on the load)")
+        + ". Collisions while moving / while stopped, and the collision monitor's "
+        "interventions, are in the JSON rows and summary.",
         "",
         f"{len(scenarios)} random scenarios (seeds from {args.seed}, density {args.density} "
         "posts / 100 m^2, "

@@ -51,6 +51,9 @@
     tighten_limit: 0.5  # Deepest dense-check deficit fixed by raising the margin (deeper: a jump over an obstacle, and the solve fails), m. [0, 5]
     replan_period: 0.2  # Period of the periodic replans, s. [0.02, 5]
     solve_budget: 0.1  # Wall-time cap of one solve, and the look-ahead of the latency compensation, s. [0.005, 2]
+    timing: "wall"  # How a solve is bounded: wall (IPOPT wall-time cap solve_budget / slowdown; the node's default) or iterations (reproducible on any machine: a cap of solve_budget / (iteration_cost x slowdown) iterations, and replans timed as iterations x iteration_cost x slowdown). (wall | iterations)
+    iteration_cost: 0.003  # Modelled cost of one IPOPT iteration with timing: iterations, s (about this machine's at N = 20: 2.5-3.5 ms). [1e-05, 1]
+    slowdown: 1.0  # Emulate a computer this many times slower: the solve cap (time or iterations) is divided by it. [1, 100]
     horizon: 8.0  # Length of the bounded horizon used when the goal is far, s. [1, 60]
     max_free_time: 20.0  # Largest estimated time to go for which the goal is planned with a free final time, s. [1, 120]
     w_terminal: 2.0  # Weight of the time-to-go cost in bounded-horizon mode. [0, 100]

@@ -218,3 +218,20 @@ def test_in_a_post_field_a_failed_solve_never_leaves_the_vehicle_without_a_safe_
         assert m["collisions"] == 0 and m["min_clearance"] > 0.0, (seed, m["min_clearance"])
         driven += m["path_length"]
     assert driven > 20.0  # the family is not one of standing vehicles
+
+
+def test_iteration_timing_caps_iterations_and_gives_the_same_run_twice():
+    config = PlannerConfig().updated(timing="iterations", iteration_cost=0.002, slowdown=4.0)
+    solver = config.problem_config().solver
+    assert math.isinf(solver.max_wall_time)
+    assert solver.max_iter == solver.warm_max_iter == int(0.1 / (0.002 * 4.0))
+    wall = PlannerConfig().updated(slowdown=2.0).problem_config().solver
+    assert math.isclose(wall.max_wall_time, 0.05)
+    scenario = parse_scenario(yaml.safe_load(PARKED), "parked")
+    runs = []
+    for _ in range(2):
+        sc = replace(scenario, planner={"timing": "iterations"}, time_limit=10.0)
+        m = simulate(sc).metrics
+        runs.append((m["replans"], m["fallbacks"], m["solve_ms"], m["min_clearance"],
+                     m["trajectory"]["x"][-1]))
+    assert runs[0] == runs[1]

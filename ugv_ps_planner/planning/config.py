@@ -90,6 +90,31 @@ class PlannerConfig:
         high=2.0,
         rebuild=True,
     )
+    timing: str = setting(
+        "wall",
+        "How a solve is bounded: wall (IPOPT wall-time cap solve_budget / slowdown; the node's "
+        "default) or iterations (reproducible on any machine: a cap of solve_budget / "
+        "(iteration_cost x slowdown) iterations, and replans timed as iterations x "
+        "iteration_cost x slowdown).",
+        choices=("wall", "iterations"),
+        rebuild=True,
+    )
+    iteration_cost: float = setting(
+        0.003,
+        "Modelled cost of one IPOPT iteration with timing: iterations, s (about this machine's "
+        "at N = 20: 2.5-3.5 ms).",
+        low=1e-5,
+        high=1.0,
+        rebuild=True,
+    )
+    slowdown: float = setting(
+        1.0,
+        "Emulate a computer this many times slower: the solve cap (time or iterations) is "
+        "divided by it.",
+        low=1.0,
+        high=100.0,
+        rebuild=True,
+    )
     horizon: float = setting(
         8.0, "Length of the bounded horizon used when the goal is far, s.", low=1.0, high=60.0
     )
@@ -246,7 +271,25 @@ class PlannerConfig:
         return tuple(key)
 
     def problem_config(self) -> UGVProblemConfig:
-        """Return the NLP settings: ``problem`` with the solver capped at ``solve_budget``."""
-        cap = min(self.problem.solver.max_wall_time, self.solve_budget)
-        solver = replace(self.problem.solver, max_wall_time=cap)
+        """
+        Return the NLP settings: ``problem`` with the solver capped by the solve budget.
+
+        ``timing: wall`` caps IPOPT's wall time at ``solve_budget / slowdown``; ``timing:
+        iterations`` caps its iterations at ``solve_budget / (iteration_cost x slowdown)`` and
+        lifts the wall-time cap, so the same inputs give the same plans on any machine.
+        """
+        solver = self.problem.solver
+        if self.timing == "iterations":
+            cap = max(int(self.solve_budget / (self.iteration_cost * self.slowdown)), 1)
+            solver = replace(solver, max_wall_time=math.inf, max_iter=min(solver.max_iter, cap),
+                             warm_max_iter=min(solver.warm_max_iter, cap))
+        else:
+            budget = self.solve_budget / self.slowdown
+            solver = replace(solver, max_wall_time=min(solver.max_wall_time, budget))
         return replace(self.problem, solver=solver)
+
+    def compute_time(self, wall: float, iterations: int) -> float:
+        """Return a replan's time: measured (``wall``) or modelled from its iterations."""
+        if self.timing == "iterations":
+            return iterations * self.iteration_cost * self.slowdown
+        return wall * self.slowdown

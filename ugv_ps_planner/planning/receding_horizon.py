@@ -649,13 +649,15 @@ class RecedingHorizonPlanner:
             self.last_solution = None
             self.stats.count_failure(f"error: {type(exc).__name__}: {exc}"[:120])
             self._fallback(now, t_apply)
-            self.stats.solve_times.append(time.perf_counter() - wall)
+            self.stats.solve_times.append(cfg.compute_time(time.perf_counter() - wall, 0))
             self.stats.solver_times.append(0.0)
             return
+        spent = solution.iterations
         if (
             not solution.usable
             and use_warm
-            and time.perf_counter() - wall < 0.3 * cfg.solve_budget
+            and cfg.compute_time(time.perf_counter() - wall, solution.iterations)
+            < 0.3 * cfg.solve_budget
         ):
             try:
                 solution = self._solve(
@@ -664,6 +666,8 @@ class RecedingHorizonPlanner:
                 )
             except (ValueError, ArithmeticError, RuntimeError):
                 pass
+            else:
+                spent += solution.iterations
         self.last_result = solution
         self._goal_changed = False
         self.last_replan = now
@@ -696,7 +700,7 @@ class RecedingHorizonPlanner:
             # (Warm-starting from the plan still being executed was worse still: 273.)
             self.last_solution = None
             self._fallback(now, t_apply)
-        elapsed = time.perf_counter() - wall
+        elapsed = cfg.compute_time(time.perf_counter() - wall, spent)
         self.stats.solve_times.append(elapsed)
         self.stats.solver_times.append(solution.solve_time)
         if elapsed > cfg.solve_budget:
