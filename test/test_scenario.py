@@ -205,3 +205,25 @@ def test_cli_obstacle_free_reports_null_clearance(tmp_path):
     doc = json.loads(out_json.read_text())
     assert doc["min_clearance"] is None
     assert doc["tf"] == pytest.approx(14.742, rel=5e-3)
+
+
+def test_cli_warm_timing_starts_from_the_shifted_start_and_reaches_the_goal(tmp_path):
+    out_json = tmp_path / "warm.json"
+    scenario_path = ROOT / "scenarios" / "thesis_moving_case1.yaml"
+    proc = run_cli(str(scenario_path), "--nodes", "20", "--repeat", "3", "--warm-shift", "0.3",
+                   "--json", str(out_json))
+    assert proc.returncode == 0, proc.stderr
+    doc = json.loads(out_json.read_text())
+    assert len(doc["cold_ms_all"]) == len(doc["warm_ms_all"]) == 3
+    assert doc["cold_ms"] > 0 and doc["warm_ms"] > 0
+    assert doc["warm_success"] is True and 1 <= doc["warm_iterations"] < doc["iterations"]
+    warm, cold = doc["warm_trajectory"], doc["trajectory"]
+    # It starts where the cold solution is 0.3 s in, and ends where the cold one ends.
+    k = min(range(len(cold["t"])), key=lambda i: abs(cold["t"][i] - 0.3))
+    assert abs(warm["x"][0] - cold["x"][k]) < 0.05 and abs(warm["y"][0] - cold["y"][k]) < 0.05
+    assert abs(warm["x"][-1] - cold["x"][-1]) < 0.05 and abs(warm["y"][-1] - cold["y"][-1]) < 0.05
+    assert abs(doc["warm_tf"] - (doc["tf"] - 0.3)) < 0.3
+    for bad in (["--repeat", "0"], ["--warm-shift", "-1"], ["--warm-shift", "1e9"]):
+        proc = run_cli(str(scenario_path), *bad)
+        assert proc.returncode == 2 and "Traceback" not in proc.stderr, proc.stderr
+        assert bad[0] in proc.stderr

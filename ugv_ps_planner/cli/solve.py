@@ -15,8 +15,8 @@
 """
 ``ugv_ps_solve``: one open-loop solve of a scenario from start to goal.
 
-    ugv_ps_solve [SCENARIO.yaml] [--nodes N] [--objective O]
-                 [--json OUT] [--plot OUT.png]
+    ugv_ps_solve [SCENARIO.yaml] [--nodes N] [--objective O] [--repeat K]
+                 [--warm-shift S] [--json OUT] [--plot OUT.png]
 
 Without a scenario it solves the embedded default (the seed's large obstacle with a mover).
 ``--nodes`` is the polynomial degree N (N + 1 CGL points). Exit codes: 0 when the solution is
@@ -28,6 +28,15 @@ JSON keys: ``success``, ``status``, ``tf``, ``cost``, ``solve_ms``, ``iterations
 ``integration_error`` (m, RK re-integration of the controls against the interpolated path),
 ``trajectory`` (sampled ``t, x, y, yaw, v, omega, u1, u2``), plus ``scenario``, ``objective``,
 ``check_points``, ``slots``, ``attempts``, ``verify_ms`` and the ``node_values``.
+
+Warm timing: ``--repeat K`` times K cold solves and K warm re-solves; a warm re-solve starts
+from the (first) cold solution with the start state moved ``--warm-shift`` S seconds along it
+(default 0.1 s) and the obstacles described S seconds later, the previous primal and dual
+given. The JSON gains ``cold_ms`` and ``warm_ms`` (medians of the whole call: solve and dense
+verification), ``warm_iterations`` (median), ``warm_success`` (every warm re-solve verified),
+``warm_status``, ``warm_tf``, ``warm_min_clearance`` and ``warm_trajectory`` (the same format as
+``trajectory``, from the shifted start to the goal), plus ``repeat``, ``warm_shift``,
+``cold_ms_all`` and ``warm_ms_all``.
 """
 
 from __future__ import annotations
@@ -37,7 +46,10 @@ import json
 import math
 from pathlib import Path
 import sys
-from typing import Any, Dict, List, Optional
+import time
+from typing import Any, Dict, List, Optional, Tuple
+
+import numpy as np
 
 from ..planning.problem import UGVTrajectoryOptimizer
 from ..planning.problem_config import OBJECTIVES
@@ -77,6 +89,55 @@ def solution_to_dict(
     }
 
 
+def _timed_cold(
+    optimizer: UGVTrajectoryOptimizer, scenario: Scenario, repeat: int
+) -> Tuple[UGVSolution, List[float]]:
+    """Return the first of ``repeat`` cold solves and the wall time of each, ms."""
+    first: Optional[UGVSolution] = None
+    times: List[float] = []
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        sol = optimizer.solve(
+            scenario.start, scenario.goal, scenario.obstacles_at_start(), scenario.workspace
+        )
+        times.append((time.perf_counter() - t0) * 1e3)
+        first = first or sol
+    assert first is not None
+    return first, times
+
+
+def _timed_warm(
+    optimizer: UGVTrajectoryOptimizer, scenario: Scenario, cold: UGVSolution, shift: float,
+    repeat: int,
+) -> Dict[str, Any]:
+    """Time ``repeat`` warm re-solves from ``cold`` with the start moved ``shift`` s along it."""
+    xs, _ = cold.evaluate(np.array([shift]))
+    start = np.asarray(xs[0], dtype=float)
+    obstacles = [ob.shape(shift) for ob in scenario.obstacles if ob.appear_at <= shift]
+    times: List[float] = []
+    iterations: List[int] = []
+    solutions: List[UGVSolution] = []
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        sol = optimizer.solve(start, scenario.goal, obstacles, scenario.workspace, warm=cold,
+                              shift=shift)
+        times.append((time.perf_counter() - t0) * 1e3)
+        iterations.append(int(sol.iterations))
+        solutions.append(sol)
+    last = solutions[-1]
+    return {
+        "warm_shift": shift,
+        "warm_ms": float(np.median(times)),
+        "warm_ms_all": times,
+        "warm_iterations": int(np.median(iterations)),
+        "warm_success": all(bool(s.success) for s in solutions),
+        "warm_status": last.status,
+        "warm_tf": float(last.tf),
+        "warm_min_clearance": _finite_or_none(last.min_clearance),
+        "warm_trajectory": last.trajectory(200),
+    }
+
+
 def build_parser() -> argparse.ArgumentParser:
     """Build the argument parser."""
     parser = argparse.ArgumentParser(
@@ -97,6 +158,14 @@ def build_parser() -> argparse.ArgumentParser:
         type=int,
         dest="check_points",
         help="clearance check points per node interval (default: max(3, ceil(64/N) - 1))",
+    )
+    parser.add_argument(
+        "--repeat", type=int, default=1,
+        help="cold solves and warm re-solves to time (medians reported); default 1",
+    )
+    parser.add_argument(
+        "--warm-shift", type=float, default=0.1, dest="warm_shift",
+        help="seconds the start moves along the cold solution for the warm re-solve (0.1)",
     )
     parser.add_argument("--json", dest="json_out", help="write the result as JSON here")
     parser.add_argument("--plot", dest="plot_out", help="write a PNG figure here")
@@ -119,11 +188,23 @@ def run(argv: Optional[List[str]] = None) -> int:
     except ValueError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
+    if args.repeat < 1 or args.repeat > 10000:
+        print(f"error: --repeat: must be in [1, 10000], got {args.repeat}", file=sys.stderr)
+        return 2
+    if not (math.isfinite(args.warm_shift) and args.warm_shift >= 0.0):
+        print(f"error: --warm-shift: must be a finite number >= 0 s, got {args.warm_shift}",
+              file=sys.stderr)
+        return 2
     optimizer = UGVTrajectoryOptimizer(scenario.vehicle, config)
-    solution = optimizer.solve(
-        scenario.start, scenario.goal, scenario.obstacles_at_start(), scenario.workspace
-    )
+    solution, cold_ms = _timed_cold(optimizer, scenario, args.repeat)
     doc = solution_to_dict(solution, scenario)
+    doc.update(repeat=args.repeat, cold_ms=float(np.median(cold_ms)), cold_ms_all=cold_ms)
+    if solution.success:
+        if args.warm_shift >= solution.tf:
+            print(f"error: --warm-shift: must be below the solution's final time "
+                  f"{solution.tf:.3f} s, got {args.warm_shift}", file=sys.stderr)
+            return 2
+        doc.update(_timed_warm(optimizer, scenario, solution, args.warm_shift, args.repeat))
     doc["objective"] = config.objective
     doc["check_points"] = config.effective_check_points
     doc["slots"] = config.slots
@@ -148,6 +229,11 @@ def run(argv: Optional[List[str]] = None) -> int:
             f"min_clearance={clearance} "
             f"integration_error={doc['integration_error'] or float('nan'):.2e} m"
         )
+        if "warm_ms" in doc:
+            print(f"  cold {doc['cold_ms']:.1f} ms, warm {doc['warm_ms']:.1f} ms "
+                  f"({doc['warm_iterations']} iterations, shift {args.warm_shift:g} s, "
+                  f"{'verified' if doc['warm_success'] else 'FAILED'}; medians of "
+                  f"{args.repeat})")
         for label, out in (("json", args.json_out), ("plot", args.plot_out)):
             if out:
                 print(f"  {label}: {out}")
