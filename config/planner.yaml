@@ -58,7 +58,7 @@
     max_free_time: 20.0  # Largest estimated time to go for which the goal is planned with a free final time, s. [1, 120]
     w_terminal: 2.0  # Weight of the time-to-go cost in bounded-horizon mode. [0, 100]
     goal_tolerance: 0.3  # Goal reached within this distance, m. [0.01, 5]
-    yaw_tolerance: 0.35  # Goal reached within this heading error, rad. [0.01, 3.14159]
+    yaw_tolerance: 0.35  # Goal reached within this heading error, rad; inf: a position-only goal (the NLP leaves the final heading free). [0.01, inf]
     rest_speed: 0.1  # Goal reached only when slower than this: at rest, not flying through, m/s. [0.001, 5]
     rest_yaw_rate: 0.3  # Goal reached only when turning slower than this, rad/s. [0.001, 10]
     deviation_threshold: 0.6  # Position error from the plan that triggers a replan, m. [0.05, 10]

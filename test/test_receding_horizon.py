@@ -235,3 +235,14 @@ def test_iteration_timing_caps_iterations_and_gives_the_same_run_twice():
         runs.append((m["replans"], m["fallbacks"], m["solve_ms"], m["min_clearance"],
                      m["trajectory"]["x"][-1]))
     assert runs[0] == runs[1]
+
+
+def test_position_only_goals_in_a_scenario_file_reach_without_turning_round():
+    doc = {"name": "free_heading", "start": {"x": 0.0, "y": 0.0, "yaw": 0.0},
+           "goal": {"x": 12.0, "y": 1.0, "yaw": 3.14}, "time_limit": 20.0,
+           "planner": {"yaw_tolerance": math.inf}}
+    free = simulate(parse_scenario(doc, "free")).metrics
+    fixed = simulate(parse_scenario(dict(doc, planner={}), "fixed")).metrics
+    assert free["reached"] and fixed["reached"] and free["collisions"] == 0
+    assert free["time_to_goal"] < fixed["time_to_goal"] - 0.5
+    assert abs(math.remainder(free["trajectory"]["yaw"][-1], 2 * math.pi)) < 0.6

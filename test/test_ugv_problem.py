@@ -228,3 +228,17 @@ def test_workspace_bounds_are_respected():
     solution = optimizer(nodes=16, slots=1).solve(START, GOAL, [obstacle], workspace=ws)
     assert solution.success
     assert solution.x[:, :2].min() >= -1.0 - 1e-6 and solution.x[:, :2].max() <= 31.0 + 1e-6
+
+
+def test_a_position_only_goal_leaves_the_final_heading_free():
+    from ugv_ps_planner.core.datatypes import Goal as GoalPose
+
+    optimizer = UGVTrajectoryOptimizer(VehicleParams(), UGVProblemConfig(nodes=16, slots=1))
+    behind = GoalPose(10.0, 0.0, math.pi)  # facing back: a fixed heading needs a turn
+    fixed = optimizer.solve(np.zeros(5), behind, [], None)
+    free = optimizer.solve(np.zeros(5), behind, [], None, free_heading=True)
+    assert fixed.success and free.success
+    assert abs(math.remainder(fixed.x[-1, 2] - math.pi, 2 * math.pi)) < 1e-3
+    assert abs(math.remainder(free.x[-1, 2], 2 * math.pi)) < 0.2  # it drives straight there
+    assert free.tf < fixed.tf - 0.5
+    assert math.hypot(free.x[-1, 0] - 10.0, free.x[-1, 1]) < 1e-3

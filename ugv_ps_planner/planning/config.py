@@ -131,7 +131,12 @@ class PlannerConfig:
         0.3, "Goal reached within this distance, m.", low=0.01, high=5.0
     )
     yaw_tolerance: float = setting(
-        0.35, "Goal reached within this heading error, rad.", low=0.01, high=math.pi
+        0.35,
+        "Goal reached within this heading error, rad; inf: a position-only goal (the NLP "
+        "leaves the final heading free).",
+        low=0.01,
+        high=math.inf,
+        finite=False,
     )
     rest_speed: float = setting(
         0.1,

@@ -300,9 +300,13 @@ class UGVTrajectoryOptimizer:
         goal: Optional[FloatArray],
         workspace: Optional[Workspace] = None,
         horizon: Optional[float] = None,
+        free_heading: bool = False,
     ) -> OCPBounds:
         """
         Bounds of one solve: fixed start, fixed goal (or free end with a horizon), yaw window.
+
+        With ``free_heading`` (a position-only goal) the final heading is left to the optimiser
+        within the yaw window; position, speed and yaw rate stay fixed.
 
         The yaw window is ``[min(yaw0, yawf) - pi, max(yaw0, yawf) + pi]``: any turn of up to half
         a revolution beyond the end headings is allowed, and the seed's wrap at +-pi is not
@@ -322,7 +326,10 @@ class UGVTrajectoryOptimizer:
         if horizon is None:
             if goal is None:
                 raise ValueError("a goal is required unless a horizon is given")
-            b.xf_lb = b.xf_ub = np.asarray(goal, dtype=float)
+            b.xf_lb = np.asarray(goal, dtype=float).copy()
+            b.xf_ub = np.asarray(goal, dtype=float).copy()
+            if free_heading:
+                b.xf_lb[YAW], b.xf_ub[YAW] = yaw_lb, yaw_ub
             if self.config.terminal_controls is not None:
                 b.uf_lb = b.uf_ub = np.asarray(self.config.terminal_controls, dtype=float)
         else:
@@ -345,6 +352,7 @@ class UGVTrajectoryOptimizer:
         route: Optional[FloatArray] = None,
         corridor: Optional[Corridor] = None,
         statics: Sequence[Obstacle] = (),
+        free_heading: bool = False,
     ) -> UGVSolution:
         """
         Solve for a trajectory from ``start`` to ``goal`` and verify it densely.
@@ -379,6 +387,8 @@ class UGVTrajectoryOptimizer:
             Static structure behind ``corridor`` (point sets, posts, polygons): not in the
             slots, but in the dense verification, so a plan that leaves free space is never
             reported as a success.
+        free_heading : bool
+            A position-only goal: the final heading is free (see :meth:`bounds`).
 
         Returns
         -------
@@ -399,7 +409,7 @@ class UGVTrajectoryOptimizer:
                     raise ValueError("horizon mode needs a target or a goal")
                 target = (float(xf[0]), float(xf[1]))
         obstacles = tuple(obstacles)
-        bounds = self.bounds(x0, xf, workspace, horizon)
+        bounds = self.bounds(x0, xf, workspace, horizon, free_heading)
         p_weight = w_terminal if horizon is not None else 0.0
         extra = 0.0
         if (

@@ -735,6 +735,7 @@ class RecedingHorizonPlanner:
                    else self.horizon.guess_route(self.goal, x0, route)),
             corridor=corridor,
             statics=structure,
+            free_heading=math.isinf(self.config.yaw_tolerance),
         )
 
     def _fallback(self, now: float, t_apply: float) -> None:
