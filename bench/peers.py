@@ -22,8 +22,8 @@ solver gets the same problem -- the same objective (``--objective``: ``time_effo
 planner's default, or pure minimum ``time``), the same bounds, the circles inflated by the same
 margin, IPOPT with MUMPS -- and is timed interleaved, in one process:
 
-* ``ps``: this project's optimiser at N = 20 (8 slots, or one per obstacle; between-node checks, dense verification
-  included in its time);
+* ``ps``: this project's optimiser at N = 20 (8 slots, or one per obstacle; between-node
+  checks, dense verification included in its time);
 * ``opti_ms_N``: multiple shooting with RK4 at N = 20 and 40, obstacle constraints at the
   shooting nodes only (what a hand-written script does); straight-line initial guess, as a
   user would write it.
@@ -53,7 +53,7 @@ SHIFT = 0.1
 
 
 def layouts() -> List[Scenario]:
-    """Return the benchmark's layouts (the thesis scenarios and a wall with a gap)."""
+    """Return the thesis scenarios and a wall of posts with one gap."""
     out = [load_scenario(str(p)) for p in sorted((ROOT / "scenarios").glob("thesis_*.yaml"))]
     wall = [{"x": 10.0, "y": float(y), "radius": 0.5} for y in np.arange(-10.0, 10.1, 1.0)
             if abs(y - 3.0) > 1.2]
@@ -137,8 +137,8 @@ class OptiPeer:
                 r = ob.radius + veh.radius + MARGIN
                 opti.subject_to((X[0, k] - ox) ** 2 + (X[1, k] - oy) ** 2 >= r * r)
         opti.minimize(T + w_effort * dt * ca.sumsqr(U))  # the PS objective's integral, MS form
-        opti.solver("ipopt", {"print_time": False}, {"print_level": 0, "sb": "yes",
-                                                      "max_iter": 500})
+        opti.solver("ipopt", {"print_time": False},
+                    {"print_level": 0, "sb": "yes", "max_iter": 500})
         self.opti, self.X, self.U, self.T = opti, X, U, T
         self.last: Optional[Any] = None
 
