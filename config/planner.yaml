@@ -129,7 +129,6 @@
     monitor.enabled: true  # Check every command against the raw obstacles.
     monitor.horizon: 1.0  # Rollout of a command, s (Nav2's time_before_collision). [0.1, 10]
     monitor.stop_margin: 0.02  # Clearance the rollout must keep, m (beyond the vehicle radius). [0, 2]
-    monitor.obstacle_speed: 1.5  # A moving circle grows at this speed over the age of its observation, m/s. [0, 20]
     monitor.steps: 5  # Speed fractions tried before a stop. [1, 50]
     # --- vehicle (read-only)
     vehicle.radius: 0.42  # Radius of the circle that covers the vehicle, m. [0.01, 20]

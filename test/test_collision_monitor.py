@@ -56,14 +56,15 @@ def test_a_post_ahead_slows_then_stops_and_counts():
     assert mon.stats.monitor_stops >= 1
 
 
-def test_point_sets_count_and_stale_movers_grow_with_their_age():
+def test_point_sets_count_and_movers_are_left_to_the_planner():
     mon = monitor()
     wall = PointSetObstacle(np.column_stack([np.full(41, 1.6), np.linspace(-2, 2, 41)]), 0.05)
     assert mon.check(HOME, (2.0, 0.0), [(wall, 0.0)])[0] < 2.0
-    walker = CircleObstacle(0.0, 3.0, 0.3, growth=1.5)
-    fresh = monitor().check(HOME, (2.0, 0.0), [(walker, 0.0)])
-    stale = monitor().check(HOME, (2.0, 0.0), [(walker, 1.8)])  # anywhere within 3 m by now
-    assert fresh == (2.0, 0.0) and stale[0] < 2.0
+    # A walker last seen right ahead: slowing in its path would be worse than the plan.
+    walker = CircleObstacle(1.5, 0.0, 0.3, growth=1.0)
+    assert monitor().check(HOME, (2.0, 0.0), [(walker, 0.0)]) == (2.0, 0.0)
+    assert monitor().check(HOME, (2.0, 0.0), [(CircleObstacle(1.5, 0.0, 0.3, 1.0), 0.0)]) \
+        == (2.0, 0.0)
 
 
 def test_commands_never_grow_and_stay_finite():

@@ -18,12 +18,14 @@ An independent collision monitor: the last check of a command before it leaves t
 Like Nav2's ``collision_monitor`` it knows nothing of the optimiser or its predictions. It takes
 the command about to be sent, rolls the vehicle forward at that command for ``horizon``
 seconds (unicycle, the command held), and measures the clearance of the rolled-out footprint
-to the latest *raw* obstacles: circles where they were last observed (a moving one grown by how
-far it could have come at ``obstacle_speed`` since that observation: no velocity estimate is
-used), and static points or shapes as they are. Like Nav2's monitor it checks the command
-against where things *are*; where they are going is the planner's business (a monitor that
-also grew movers over its rollout stopped the vehicle in front of a crossing walker, which
-then walked into it: measured on ``thesis_moving_case2``). Then, as Nav2's *approach* behaviour:
+to the latest *raw* observations of what stands still: tracks classified static where they
+were last observed, static shapes, scan and map points (no velocity estimate, no prediction).
+Movers are left to the planner, which anticipates them: a monitor that slows or stops in front
+of a mover makes contact *more* likely, since the planner's plan passed before the mover
+arrived. Measured: a first version that grew movers over its rollout stopped the vehicle in
+front of a crossing walker, which walked into it (``thesis_moving_case2``); a second that took
+movers where they were last seen slowed the vehicle into a mover's path on a random scenario
+at slowdown 2 (contact; none without the monitor). Then, as Nav2's *approach* behaviour:
 
 * if the rollout keeps ``stop_margin`` for the whole horizon, the command passes;
 * otherwise the speed is scaled down to the largest fraction (of ``steps`` tried) whose
@@ -65,11 +67,6 @@ class MonitorConfig:
         0.02, "Clearance the rollout must keep, m (beyond the vehicle radius).", low=0.0,
         high=2.0,
     )
-    obstacle_speed: float = setting(
-        1.5,
-        "A moving circle grows at this speed over the age of its observation, m/s.",
-        low=0.0, high=20.0,
-    )
     steps: int = setting(5, "Speed fractions tried before a stop.", low=1, high=50)
 
     def __post_init__(self) -> None:
@@ -97,14 +94,16 @@ class CollisionMonitor:
         Return the command to send from state ``x`` (``x, y, yaw``, ...).
 
         ``raw`` holds ``(obstacle, age)`` pairs: the latest raw observations and how old each
-        is (s). A circle with a growth rate (a mover, seen where it was) is grown by it over its
-        age; anything else is taken as it is.
+        is (s). Movers (circles with a growth rate) are skipped (module docstring); everything
+        else is taken as it is.
         """
         cfg = self.config
         v, omega = float(command[0]), float(command[1])
         if not cfg.enabled or not raw or not (math.isfinite(v) and math.isfinite(omega)):
             return v, omega
-        obstacles = [_aged(ob, age) for ob, age in raw]
+        obstacles = [ob for ob, _ in raw if not _moving(ob)]
+        if not obstacles:
+            return v, omega
         clear = self._rollout_clearance(x, v, omega, obstacles, cfg.horizon)
         self.last_clearance = clear
         if clear >= cfg.stop_margin or abs(v) < 1e-6:
@@ -137,9 +136,6 @@ class CollisionMonitor:
         return float(gaps.min()) if gaps.size else math.inf
 
 
-def _aged(ob: Obstacle, age: float) -> Obstacle:
-    """Return ``ob`` with a growing circle grown over ``age`` seconds (others unchanged)."""
-    if isinstance(ob, CircleObstacle) and ob.growth > 0.0:
-        return CircleObstacle(ob.x, ob.y, ob.radius + ob.growth * max(age, 0.0),
-                              ident=ob.ident)
-    return ob
+def _moving(ob: Obstacle) -> bool:
+    """Whether a raw observation is of a mover (a circle with a growth rate, or moving)."""
+    return isinstance(ob, CircleObstacle) and (ob.growth > 0.0 or ob.moving)

@@ -86,6 +86,8 @@ MIN_HORIZON = 2.0
 URGENT_LOOKAHEAD = 2.0
 #: Estimates stamped further than this from the planner's clock are ignored, s.
 MAX_STATE_AGE = 1.0
+#: Growth rate marking a raw observation as a mover's (the collision monitor skips those).
+MOVER_GROWTH = 1.0
 #: A failed replan keeps the old plan if its first predicted contact is this much further away
 #: than a full stop takes, s.
 BRAKE_RESERVE = 1.5
@@ -269,7 +271,7 @@ class RecedingHorizonPlanner:
         created = self.tracker.update(seen, now, origin)
         self._predicted = (math.nan, [])
         # Frozen for the command path (another thread in the node): one tuple assignment.
-        self._raw = (tuple(self.tracker.raw(now, self.config.monitor.obstacle_speed)), now)
+        self._raw = (tuple(self.tracker.raw(now, MOVER_GROWTH)), now)
         return created
 
     def update(
