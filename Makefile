@@ -28,6 +28,9 @@ bench: $(STAMP)
 	$(PY) bench/speed.py
 	$(PY) bench/convergence.py
 	$(PY) bench/closed_loop.py --named
+	$(PY) bench/closed_loop.py --perception scan
+	for k in 1 2 4; do $(PY) bench/closed_loop.py --planners ps --count 40 --named --timing iterations --slowdown $$k --name slowdown_$$k; done
+	$(PY) bench/peers.py
 	$(PY) bench/ros_timing.py
 	$(PY) bench/fault_injection.py
 	$(PY) bench/fuzz_soak.py --minutes 15
