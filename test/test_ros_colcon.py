@@ -69,6 +69,7 @@ def installed_env(install, domain):
     env["PYTHONPATH"] = os.pathsep.join([str(site), env.get("PYTHONPATH", "")])
     env["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
     env["ROS_DOMAIN_ID"] = str(domain)
+    env["PYTHONFAULTHANDLER"] = "1"  # a hang can be dumped with SIGABRT
     return env
 
 
@@ -88,7 +89,16 @@ def test_installed_planner_node_starts_and_stops_with_a_zero_command(install, tm
             assert wait_for(lambda: len(received) >= 5, 30.0), (tmp_path / "node.log").read_text()
             count = len(received)
             proc.send_signal(signal.SIGINT)
-            assert proc.wait(timeout=20) == 0
+            try:
+                code = proc.wait(timeout=20)
+            except subprocess.TimeoutExpired:
+                # Dump every thread's stack into the log (faulthandler), then fail with it.
+                proc.send_signal(signal.SIGABRT)
+                proc.wait(timeout=10)
+                log.flush()
+                raise AssertionError("planner_node did not exit 20 s after SIGINT:\n"
+                                     + (tmp_path / "node.log").read_text()[-6000:]) from None
+            assert code == 0
             time.sleep(0.3)
         finally:
             if proc.poll() is None:
