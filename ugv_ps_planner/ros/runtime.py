@@ -171,6 +171,10 @@ def run_node(
             print(f"error: {exc}", file=sys.stderr)
         sys.exit(2)
     signal.signal(signal.SIGTERM, raise_interrupt)
+    # A process started in the background of a non-interactive shell inherits SIGINT ignored
+    # (POSIX), and Python then installs no handler: a launcher's SIGINT would never stop the
+    # node. Ctrl-C and SIGINT are the documented stop, so take them back explicitly.
+    signal.signal(signal.SIGINT, signal.default_int_handler)
     node = None
     code = 0
     try:
