@@ -32,26 +32,25 @@ def monitor():
 
 
 def rollout_clear(mon, v, w, raw, span):
-    obstacles = [ob for ob, _ in raw]
-    return mon._rollout_clearance(HOME, v, w, obstacles, span)
+    return mon._rollout_clearance(HOME, v, w, raw, span)
 
 
 def test_a_clear_command_passes_unchanged():
     mon = monitor()
-    raw = [(CircleObstacle(5.0, 3.0, 0.5), 0.0)]
+    raw = [CircleObstacle(5.0, 3.0, 0.5)]
     assert mon.check(HOME, (2.0, 0.3), raw) == (2.0, 0.3)
     assert mon.stats.monitor_slowdowns == mon.stats.monitor_stops == 0
 
 
 def test_a_post_ahead_slows_then_stops_and_counts():
     mon = monitor()
-    post = [(CircleObstacle(2.4, 0.0, 0.3), 0.0)]  # 1.68 m of free way at 2 m/s: too close
+    post = [CircleObstacle(2.4, 0.0, 0.3)]  # 1.68 m of free way at 2 m/s: too close
     v, w = mon.check(HOME, (2.0, 0.0), post)
     assert 0.0 <= v < 2.0
     # What it lets through keeps the margin until the vehicle could stop.
     if v > 0:
         assert rollout_clear(mon, v, w, post, v / VEHICLE.accel_max + 0.2) >= 0.02
-    near = [(CircleObstacle(0.75, 0.0, 0.3), 0.0)]  # 3 cm of free way: no speed keeps it
+    near = [CircleObstacle(0.75, 0.0, 0.3)]  # 3 cm of free way: no speed keeps it
     assert mon.check(HOME, (2.0, 0.0), near)[0] == 0.0
     assert mon.stats.monitor_stops >= 1
 
@@ -59,11 +58,11 @@ def test_a_post_ahead_slows_then_stops_and_counts():
 def test_point_sets_count_and_movers_are_left_to_the_planner():
     mon = monitor()
     wall = PointSetObstacle(np.column_stack([np.full(41, 1.6), np.linspace(-2, 2, 41)]), 0.05)
-    assert mon.check(HOME, (2.0, 0.0), [(wall, 0.0)])[0] < 2.0
+    assert mon.check(HOME, (2.0, 0.0), [wall])[0] < 2.0
     # A walker last seen right ahead: slowing in its path would be worse than the plan.
     walker = CircleObstacle(1.5, 0.0, 0.3, growth=1.0)
-    assert monitor().check(HOME, (2.0, 0.0), [(walker, 0.0)]) == (2.0, 0.0)
-    assert monitor().check(HOME, (2.0, 0.0), [(CircleObstacle(1.5, 0.0, 0.3, 1.0), 0.0)]) \
+    assert monitor().check(HOME, (2.0, 0.0), [walker]) == (2.0, 0.0)
+    assert monitor().check(HOME, (2.0, 0.0), [CircleObstacle(1.5, 0.0, 0.3, 1.0)]) \
         == (2.0, 0.0)
 
 
@@ -71,8 +70,8 @@ def test_commands_never_grow_and_stay_finite():
     rng = np.random.default_rng(3)
     mon = monitor()
     for _ in range(300):
-        raw = [(CircleObstacle(*rng.uniform(-4, 4, 2), rng.uniform(0.05, 1.0),
-                               growth=rng.choice([0.0, 1.5])), rng.uniform(0, 1))
+        raw = [CircleObstacle(*rng.uniform(-4, 4, 2), rng.uniform(0.05, 1.0),
+                              growth=rng.choice([0.0, 1.5]))
                for _ in range(rng.integers(1, 6))]
         cmd = (rng.uniform(-3, 3), rng.uniform(-3, 3))
         v, w = mon.check(HOME, cmd, raw)
@@ -82,5 +81,5 @@ def test_commands_never_grow_and_stay_finite():
 
 def test_disabled_or_without_obstacles_it_does_nothing():
     mon = CollisionMonitor(VEHICLE, MonitorConfig(enabled=False), PlannerStats())
-    assert mon.check(HOME, (2.0, 0.0), [(CircleObstacle(1.0, 0.0, 0.3), 0.0)]) == (2.0, 0.0)
+    assert mon.check(HOME, (2.0, 0.0), [CircleObstacle(1.0, 0.0, 0.3)]) == (2.0, 0.0)
     assert monitor().check(HOME, (2.0, 0.0), []) == (2.0, 0.0)

@@ -167,9 +167,8 @@ class Track:
     first_seen: float
     last_seen: float = -math.inf
     updates: int = 1
-    #: The last raw observation (centre) and its stamp: what the collision monitor uses.
+    #: The last raw observation (centre): what the collision monitor uses.
     z: Tuple[float, float] = (math.nan, math.nan)
-    z_stamp: float = -math.inf
 
     def is_static(self, speed: float, age: float) -> bool:
         """Slower than ``speed`` and observed for at least ``age`` seconds."""
@@ -309,7 +308,7 @@ class ObstacleTracker:
                 p0 = np.diag([cfg.position_noise**2] * 2 + [cfg.initial_speed_std**2] * 2)
                 self.tracks[ident] = Track(
                     ident, np.array([ob.x, ob.y, 0.0, 0.0]), p0, ob.radius, stamp, stamp, now,
-                    z=(float(ob.x), float(ob.y)), z_stamp=stamp,
+                    z=(float(ob.x), float(ob.y)),
                 )
                 created.append(ident)
                 continue
@@ -327,7 +326,7 @@ class ObstacleTracker:
                 _fuse(track, float(ob.x), float(ob.y), dt, cfg.accel_noise, r)
             track.radius = ob.radius
             track.stamp = stamp
-            track.z, track.z_stamp = (float(ob.x), float(ob.y)), stamp
+            track.z = (float(ob.x), float(ob.y))
             track.updates += 1
         self.prune(now)
         self._limit(now, origin)
@@ -450,25 +449,26 @@ class ObstacleTracker:
             del self.tracks[name]
         self.shapes.pop(ident, None)
 
-    def raw(self, t: float, speed: float) -> List[Tuple[Obstacle, float]]:
+    def raw(self) -> List[Obstacle]:
         """
-        Return the latest raw observations as ``(obstacle, age at t)`` (no filter estimate).
+        Return the latest raw observations: every track where it was last observed.
 
-        Tracks classified static are circles where last seen; the others are circles where
-        last seen growing at ``speed`` (how far they could have come); static shapes are as
-        they are (age 0).
+        Tracks classified static are plain circles there; the others carry the filter's
+        velocity, only to mark them as movers (the collision monitor skips those); static
+        shapes are as they are.
         """
         cfg = self.config
-        out: List[Tuple[Obstacle, float]] = []
+        out: List[Obstacle] = []
         for track in self.tracks.values():
             zx, zy = track.z if math.isfinite(track.z[0]) else (track.s[0], track.s[1])
-            age = max(t - track.z_stamp, 0.0) if math.isfinite(track.z_stamp) else 0.0
             if track.is_static(cfg.static_speed, cfg.static_age):
-                out.append((CircleObstacle(zx, zy, track.radius, ident=track.ident), 0.0))
+                out.append(CircleObstacle(zx, zy, track.radius, ident=track.ident))
             else:
-                out.append((CircleObstacle(zx, zy, track.radius, growth=speed,
-                                           ident=track.ident), age))
-        out.extend((shape, 0.0) for shape, _ in self.shapes.values())
+                vx, vy = float(track.s[2]), float(track.s[3])
+                if vx == 0.0 and vy == 0.0:
+                    vx = 1e-9  # a mover at rest for an instant is still a mover
+                out.append(CircleObstacle(zx, zy, track.radius, vx, vy, ident=track.ident))
+        out.extend(shape for shape, _ in self.shapes.values())
         return out
 
     def predict(self, t: float, inflate: bool = True) -> List[Obstacle]:

@@ -88,20 +88,19 @@ class CollisionMonitor:
         self,
         x: FloatArray,
         command: Tuple[float, float],
-        raw: Sequence[Tuple[Obstacle, float]],
+        raw: Sequence[Obstacle],
     ) -> Tuple[float, float]:
         """
         Return the command to send from state ``x`` (``x, y, yaw``, ...).
 
-        ``raw`` holds ``(obstacle, age)`` pairs: the latest raw observations and how old each
-        is (s). Movers (circles with a growth rate) are skipped (module docstring); everything
-        else is taken as it is.
+        ``raw`` holds the latest raw observations. Movers (moving circles, or circles with a
+        growth rate) are skipped (module docstring); everything else is taken as it is.
         """
         cfg = self.config
         v, omega = float(command[0]), float(command[1])
         if not cfg.enabled or not raw or not (math.isfinite(v) and math.isfinite(omega)):
             return v, omega
-        obstacles = [ob for ob, _ in raw if not _moving(ob)]
+        obstacles = [ob for ob in raw if not _moving(ob)]
         if not obstacles:
             return v, omega
         clear = self._rollout_clearance(x, v, omega, obstacles, cfg.horizon)

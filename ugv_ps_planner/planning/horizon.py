@@ -329,21 +329,15 @@ class HorizonPolicy:
         return [(name, obs, counts.get(name, 0)) for name, obs in groups.items()]
 
     @staticmethod
-    def guess_route(
-        goal: Goal, x0: FloatArray, route: Optional[Route], corridor: bool = False
-    ) -> Optional[FloatArray]:
+    def guess_route(goal: Goal, x0: FloatArray, route: Optional[Route]) -> Optional[FloatArray]:
         """
         Return the route polyline for a cold-start guess, when the straight line will not do.
 
-        With a corridor, always the route: the corridor's regions follow it, and the guess's
-        points are assigned to regions by their arc along it (a straight-line guess through
-        the clutter the corridor goes round skips regions). Otherwise bending the straight
-        line around each obstacle is the better guess (fewer IPOPT iterations: its corners are
-        round) unless the route is substantially longer, which means the straight line is
-        walled off.
+        Bending the straight line around each obstacle is the better guess (fewer IPOPT
+        iterations: its corners are round) unless the route is substantially longer, which
+        means the straight line is walled off. (With a corridor the guess follows the
+        corridor's own route instead: :meth:`corridor_route`.)
         """
-        if corridor and route is not None:
-            return route.points
         if route is None or not route.blocked:
             return None
         straight = math.hypot(goal.x - x0[X], goal.y - x0[Y])

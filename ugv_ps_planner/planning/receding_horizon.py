@@ -86,8 +86,6 @@ MIN_HORIZON = 2.0
 URGENT_LOOKAHEAD = 2.0
 #: Estimates stamped further than this from the planner's clock are ignored, s.
 MAX_STATE_AGE = 1.0
-#: Growth rate marking a raw observation as a mover's (the collision monitor skips those).
-MOVER_GROWTH = 1.0
 #: A failed replan keeps the old plan if its first predicted contact is this much further away
 #: than a full stop takes, s.
 BRAKE_RESERVE = 1.5
@@ -146,7 +144,7 @@ class RecedingHorizonPlanner:
         self.horizon = HorizonPolicy(self.vehicle, self._make_router(self.config))
         self.stats = PlannerStats()
         self.monitor = CollisionMonitor(self.vehicle, self.config.monitor, self.stats)
-        self._raw: Tuple[Tuple[Tuple[Obstacle, float], ...], float] = ((), -math.inf)
+        self._raw: Tuple[Obstacle, ...] = ()
         self.goal: Optional[Goal] = None
         self._swap = threading.Lock()
         self.plan: Optional[TimedPlan] = None
@@ -191,7 +189,7 @@ class RecedingHorizonPlanner:
         """Forget the goal, the plans and every obstacle (a restart)."""
         self.clear_goal()
         self.tracker.reset()
-        self._raw = ((), self._raw[1])
+        self._raw = ()
         self.state = None
         self._take_snapshot(self.snapshot.t)
 
@@ -240,8 +238,7 @@ class RecedingHorizonPlanner:
     def forget(self, ident: str) -> None:
         """Forget one obstacle track (and its duplicate twins), e.g. on a DELETE marker."""
         self.tracker.remove(ident)
-        self._raw = (tuple(o for o in self._raw[0] if getattr(o[0], "ident", "") != ident),
-                     self._raw[1])
+        self._raw = tuple(o for o in self._raw if getattr(o, "ident", "") != ident)
 
     def forget_all(self) -> None:
         """Forget every obstacle track (a DELETEALL marker)."""
@@ -271,7 +268,7 @@ class RecedingHorizonPlanner:
         created = self.tracker.update(seen, now, origin)
         self._predicted = (math.nan, [])
         # Frozen for the command path (another thread in the node): one tuple assignment.
-        self._raw = (tuple(self.tracker.raw(now, MOVER_GROWTH)), now)
+        self._raw = tuple(self.tracker.raw())
         return created
 
     def update(
@@ -376,11 +373,9 @@ class RecedingHorizonPlanner:
             w = _no_faster(w, self._last_command[1])
         if not (math.isfinite(v) and math.isfinite(w)):
             v, w = 0.0, 0.0
-        raw, seen = self._raw
+        raw = self._raw
         if raw and state is not None and state.is_finite():
-            late = max(now - seen, 0.0)
-            v, w = self.monitor.check(state.vector(), (v, w),
-                                      [(ob, age + late) for ob, age in raw])
+            v, w = self.monitor.check(state.vector(), (v, w), raw)
         self._last_command = (v, w)
         return v, w
 
