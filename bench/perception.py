@@ -71,8 +71,8 @@ def optimal_time(scenario: Scenario) -> float:
     """Return the reference path length (grid route on the true statics) over ``v_max``."""
     statics = [o.at_start() for o in scenario.obstacles if not o.moving]
     world = World(scenario.obstacles, scenario.map_grid)
-    if world._cells is not None:  # noqa: SLF001 - the true map cells as one point set
-        statics.append(world._cells)
+    if world.map_cells is not None:
+        statics.append(world.map_cells)
     router = GridRouter(scenario.workspace, 0.1, scenario.vehicle.radius)
     start, goal = scenario.start[:2], (scenario.goal.x, scenario.goal.y)
     route = router.route(start, goal, statics)

@@ -78,12 +78,13 @@ class World:
         self.obstacles = list(obstacles)
         self.grid = grid
         self._occupied = None
-        self._cells = None
+        #: The map's occupied cells as one point set (None without a map), true geometry.
+        self.map_cells = None
         if grid is not None:
             cells = np.asarray(grid.data).reshape(grid.height, grid.width)
             self._occupied = cells >= 65
             centres = occupied_centres(grid, 65, False)
-            self._cells = map_obstacle(centres, grid.resolution) if len(centres) else None
+            self.map_cells = map_obstacle(centres, grid.resolution) if len(centres) else None
         self.names = [o.name or f"#{i}" for i, o in enumerate(self.obstacles)]
         self._tracks = [i for i, o in enumerate(self.obstacles) if o.waypoints is not None]
         self._shapes = [(i, o.shape()) for i, o in enumerate(self.obstacles)
@@ -116,8 +117,8 @@ class World:
         for i, shape in self._shapes:
             if present[i]:
                 best = min(best, float(shape.clearance(position[None, :2], np.zeros(1))[0]))
-        if self._cells is not None:
-            best = min(best, float(self._cells.clearance(position[None, :2], np.zeros(1))[0]))
+        if self.map_cells is not None:
+            best = min(best, float(self.map_cells.clearance(position[None, :2], np.zeros(1))[0]))
         return best - vehicle_radius
 
     def scan(
