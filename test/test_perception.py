@@ -35,8 +35,9 @@ def scan_of(ranges, stamp=0.0, inc=None, angle_max=None, **kw):
                      "laser", float(ANGLES[-1]) if angle_max is None else angle_max, **kw)
 
 
-def world_ranges(circles, edges=np.zeros((0, 4)), origin=(0.0, 0.0)):
-    return cast_rays(origin, ANGLES, 10.0, np.asarray(circles, float).reshape(-1, 3), edges)
+def world_ranges(circles, edges=np.zeros((0, 4)), origin=(0.0, 0.0), yaw=0.0):
+    return cast_rays(origin, ANGLES + yaw, 10.0, np.asarray(circles, float).reshape(-1, 3),
+                     edges)
 
 
 WALL = np.array([[3.0, -10.0, 3.0, 10.0]])
@@ -194,3 +195,59 @@ def test_refused_scans_change_nothing_and_are_counted():
             assert model.counters[counter] >= 1
     # All-NaN beams carry no information: nothing carved, nothing added.
     assert model.memory == before
+
+
+@pytest.mark.parametrize("row", ["along", "across"])
+def test_a_row_of_touching_posts_never_becomes_movers_as_the_viewpoint_moves(row):
+    # Pieces of a wall of touching posts change as the scanner drives by, so the centres of
+    # their circles shift by more than min_motion; they vacate nothing, so they stay structure.
+    posts = [(x, 0.0, 0.5) for x in np.arange(0.0, 11.0, 1.0)]
+    if row == "across":
+        posts = [(6.0, y, 0.5) for y in np.arange(-6.0, 6.5, 1.0) if abs(y) > 0.9]
+    model = WorldModel()
+    for k in range(60):
+        pose = (0.1 * k - 1.0, -2.0, 0.0) if row == "along" else (0.08 * k, 0.3, 0.0)
+        ranges = world_ranges(posts, origin=pose[:2])
+        assert model.add_scan(scan_of(ranges, 0.1 * k), pose, 0.1 * k)
+        movers = [o for o in model.observations(0.1 * k) if o.shape is None]
+        assert not movers, (k, [(round(o.x, 2), round(o.y, 2)) for o in movers])
+
+
+@pytest.mark.parametrize("speed", [0.3, 0.8, 1.5])
+def test_a_person_crossing_at_walking_speed_is_a_mover_within_a_second(speed):
+    # Seen first while standing still (so structure), then walking across the view: it leaves
+    # its first cells free behind it, so once it has moved min_motion it is a mover.
+    model = WorldModel()
+    found = None
+    for k in range(40):
+        t = 0.1 * k
+        y = -1.0 + speed * max(t - 0.5, 0.0)
+        ranges = np.minimum(world_ranges([], WALL), world_ranges([(2.0, y, 0.25)]))
+        assert model.add_scan(scan_of(ranges, t), (0.0, 0.0, 0.0), t)
+        movers = [o for o in model.observations(t) if o.shape is None]
+        if movers and found is None:
+            found = t
+            assert math.hypot(movers[0].x - 2.0, movers[0].y - y) < 0.3
+    assert found is not None and found - 0.5 < 0.25 / speed + 1.0, found
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_driving_into_a_corridor_of_posts_sees_no_movers(seed):
+    # The inner faces of a corridor are seen almost edge-on: beams down the corridor pass
+    # through cells that hold part of them, and beside the posts' silhouettes. None of that is
+    # "entering free space". The pose the scans are placed with has a small heading error
+    # (0.3 degrees, independent per scan), as odometry has.
+    rng = np.random.default_rng(seed)
+    r = rng.uniform(0.2, 0.6)
+    half = rng.uniform(0.5, 1.2) + r
+    xs = np.arange(0.0, 12.0, 2 * r * rng.uniform(1.0, 1.3))
+    posts = [(x, s * half, r) for x in xs for s in (-1, 1)]
+    posts += [(0.0, s * (half + 2 * r * k), r) for k in range(1, 6) for s in (-1, 1)]
+    model = WorldModel()
+    for k in range(70):
+        true = (-6.0 + 0.1 * k, 0.05 * math.sin(0.3 * k), 0.02 * math.cos(0.2 * k))
+        ranges = world_ranges(posts, origin=true[:2], yaw=true[2])
+        pose = (true[0], true[1], true[2] + rng.normal(0.0, 0.005))
+        assert model.add_scan(scan_of(ranges, 0.1 * k), pose, 0.1 * k)
+        movers = [o for o in model.observations(0.1 * k) if o.shape is None]
+        assert not movers, (k, [(round(o.x, 2), round(o.y, 2)) for o in movers])

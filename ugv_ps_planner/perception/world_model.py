@@ -18,10 +18,12 @@ Each scan is placed in the planning frame with the sensor's pose at its stamp. T
 
 1. **Clusters and classification.** The returns are segmented (adaptive breakpoints,
    :mod:`.segmentation`) and each cluster gets its enclosing circle. A cluster no wider than
-   ``max_mover_size`` whose cells were mostly seen free in the last ``free_memory`` scans
-   (something entered known free space), or that continues a mover of the previous scan, is a
-   mover. Everything else -- walls, and new structure coming into view -- is structure at
-   once: a post first seen is never mistaken for a mover of unknown velocity.
+   ``max_mover_size`` is a mover when its returns mostly lie where one of the last
+   ``free_memory`` scans saw through (something entered known free space,
+   :mod:`.visibility`), when it moved ``min_motion`` and left free space behind it, or when it
+   continues a mover of the previous scan. Everything else -- walls, and new structure coming
+   into view -- is structure at once: a post first seen is never mistaken for a mover of
+   unknown velocity, nor a piece of wall whose visible part shifts as the vehicle drives by.
 2. **Carving and memory.** Memory cells of ``cell`` metres along every free stretch of a beam
    lose a hit; cells of structure returns gain one (capped at ``max_hits``; movers add none).
    A cell with ``static_hits`` or more is static structure. The memory is bounded: cells
@@ -52,12 +54,17 @@ from .occupancy import check_grid, map_obstacle, OccupancyGrid, occupied_centres
 from .pose_history import Pose
 from .scan import beam_points, bounded, check_scan, LaserScan, MAX_BEAMS
 from .segmentation import Cluster, fit_circle, segment
+from .visibility import ray_fan, RayFan, seen_through
 from ..core.datatypes import FloatArray, ObstacleObservation
 from ..core.settings import setting
 from ..obstacles.points import PointSetObstacle
 
 _SHIFT = 32
 _BIAS = 1 << 24  # cells of +-16.7 M (1,677 km at 0.1 m); keys stay below 2^57
+#: First returns a track keeps (evenly thinned) for its "left free space behind" test.
+FIRST_POINTS = 32
+#: Memory cells a track remembers as its own deposit (while it was structure).
+OWN_CELLS = 256
 
 
 @dataclass
@@ -85,12 +92,29 @@ class WorldModelConfig:
         1.2, "Clusters wider than this are structure, not movers, m.", low=0.1, high=10.0
     )
     free_memory: int = setting(
-        10, "Scans for which a cell seen free stays known free (a return there is a mover).",
+        10, "Past scans kept as free-space evidence (a return where they saw through is a mover).",
         low=1, high=100,
+    )
+    free_margin: float = setting(
+        0.2, "How far both beams bracketing a point must have passed beyond it for the point to"
+        " be in known free space, m.", low=0.0, high=5.0,
+    )
+    bearing_noise: float = setting(
+        0.01, "Heading uncertainty between scans (odometry drift over free_memory scans), rad;"
+        " free_margin grows with range by it.", low=0.0, high=0.5,
     )
     min_motion: float = setting(
         0.25, "A followed cluster that moved this far from where it was first seen is a mover, m.",
         low=0.01, high=10.0,
+    )
+    min_vacated: float = setting(
+        0.5, "Fraction of a followed cluster's first cells seen free since, for its motion to"
+        " make it a mover (a piece of a wall whose visible part shifts vacates nothing).",
+        low=0.0, high=1.0,
+    )
+    rest_time: float = setting(
+        2.0, "A mover that stays within min_motion for this long is structure again, s.",
+        low=0.1, high=600.0,
     )
     gate: float = setting(
         0.8, "Largest distance of a mover from its predicted position to keep its identity, m.",
@@ -129,7 +153,13 @@ class _Track:
     t: float
     x0: float
     y0: float
+    t0: float
+    points0: FloatArray
+    own: np.ndarray
     moving: bool = False
+    rest_t: float = 0.0
+    rest_x: float = 0.0
+    rest_y: float = 0.0
 
 
 class WorldModel:
@@ -145,7 +175,7 @@ class WorldModel:
         self.memory: Dict[int, int] = {}
         self.tracks: List[_Track] = []
         self.mover_obs: List[ObstacleObservation] = []
-        self._recent_free: Deque[np.ndarray] = deque(maxlen=self.config.free_memory)
+        self._fans: Deque[Tuple[float, RayFan]] = deque(maxlen=self.config.free_memory)
         self.map_points: Optional[PointSetObstacle] = None
         self._static: Optional[PointSetObstacle] = None
         self._static_dirty = False
@@ -183,11 +213,12 @@ class WorldModel:
         origin = np.array(sensor_pose[:2], dtype=float)
         hit_keys = self._keys(hits)
         free_keys = self._free_cells(origin, free_ends, hit_keys)
-        movers, structure = self._classify(hits, ranges, beams, scan, origin)
+        fan = ray_fan(scan, sensor_pose)
+        movers, structure = self._classify(hits, ranges, beams, scan, origin, fan)
         self._carve(free_keys)
         self._add_hits(self._keys(structure))
         self._forget(origin)
-        self._recent_free.append(free_keys)
+        self._fans.append((scan.stamp, fan))
         self.scans += 1
         return True
 
@@ -209,7 +240,7 @@ class WorldModel:
         self.memory.clear()
         self.tracks = []
         self.mover_obs = []
-        self._recent_free.clear()
+        self._fans.clear()
         self._static = None
         self._static_dirty = False
 
@@ -313,23 +344,28 @@ class WorldModel:
 
     def _classify(
         self, hits: FloatArray, ranges: FloatArray, beams: FloatArray, scan: LaserScan,
-        origin: FloatArray,
+        origin: FloatArray, fan: RayFan,
     ) -> Tuple[List[Cluster], FloatArray]:
         """
         Split the returns into mover circles and static structure.
 
         Every cluster no wider than ``max_mover_size`` is followed over scans (Hungarian
         association within ``gate``). It is a mover once it has moved ``min_motion`` from
-        where it was first seen, or when most of its cells were seen free during the last
-        ``free_memory`` scans (it came into known free space: an approaching body is a mover
-        at its first return there); a mover stays one while it is followed. Everything else --
-        walls, posts, new structure coming into view -- is structure at once.
+        where it was first seen *and* left free space behind (``min_vacated`` of its first
+        returns were seen through since: the centre of a piece of wall shifts with the
+        viewpoint, but the wall stays where it was), or when most of its returns lie where one
+        of the last ``free_memory`` scans saw through (it came into known free space: an
+        approaching body is a mover at its first return there; :mod:`.visibility`); a mover
+        stays one while it is followed, unless it is matched to established structure (most of
+        its cells static memory that it did not lay down itself: a mover leaving past a door
+        jamb does not hand its track to the jamb), or until it has stood still for
+        ``rest_time``. Everything else -- walls, posts, new structure coming into view -- is
+        structure at once.
         """
         cfg = self.config
         clusters = segment(hits, ranges, beams, scan.angle_increment, cfg.incidence,
                            cfg.range_noise)
-        recent = (np.concatenate(list(self._recent_free))
-                  if self._recent_free else np.zeros(0, dtype=np.int64))
+        past = [f for _, f in self._fans]
         small: List[Cluster] = []
         structure = []
         for points in clusters:
@@ -339,17 +375,22 @@ class WorldModel:
             else:
                 small.append(circle)
         matched = dict(self._matches(small, scan.stamp))
-        entered = self._entered_free_space(small, recent)
+        entered = self._entered_free_space(small, past)
         tracks: List[_Track] = []
         movers: List[Cluster] = []
         self.mover_obs = []
         for i, circle in enumerate(small):
             old = self.tracks[matched[i]] if i in matched else None
             track = self._follow(old, circle, scan.stamp)
-            displaced = math.hypot(track.x - track.x0, track.y - track.y0) > cfg.min_motion
-            track.moving = track.moving or displaced or (
-                bool(entered[i]) and not self._mostly_static(circle.points))
+            displaced = (math.hypot(track.x - track.x0, track.y - track.y0) > cfg.min_motion
+                         and self._vacated(track, fan))
+            keys = self._keys(circle.points)
+            structure_there = self._mostly_static(keys, track.own)
+            track.moving = (track.moving or displaced or bool(entered[i])) and not structure_there
             tracks.append(track)
+            self._settle(track, circle)
+            if not track.moving:
+                track.own = np.union1d(track.own, keys)[-OWN_CELLS:]
             if track.moving:
                 movers.append(circle)
                 self.mover_obs.append(ObstacleObservation(
@@ -360,32 +401,71 @@ class WorldModel:
         points = np.vstack(structure) if structure else np.zeros((0, 2))
         return movers, points
 
-    def _entered_free_space(self, circles: List[Cluster], recent: np.ndarray) -> np.ndarray:
-        """Return, per circle, whether most of its cells were seen free recently (one sort)."""
-        if not circles:
-            return np.zeros(0, dtype=bool)
-        keys = [self._keys(c.points) for c in circles]
-        owner = np.repeat(np.arange(len(circles)), [len(k) for k in keys])
-        inside = np.isin(np.concatenate(keys), recent)
+    def _entered_free_space(self, circles: List[Cluster], past: List[RayFan]) -> np.ndarray:
+        """Return, per circle, whether most of its returns lie where a past scan saw through."""
+        if not circles or not past:
+            return np.zeros(len(circles), dtype=bool)
+        sizes = [len(c.points) for c in circles]
+        owner = np.repeat(np.arange(len(circles)), sizes)
+        inside = seen_through(np.vstack([c.points for c in circles]), past,
+                              self.config.free_margin, self.config.bearing_noise)
         free = np.bincount(owner, weights=inside, minlength=len(circles))
-        return 2 * free >= np.array([len(k) for k in keys])
+        return 2 * free >= np.array(sizes)
 
     def _follow(self, old: Optional[_Track], circle: Cluster, stamp: float) -> _Track:
         """Return the track of ``circle``: ``old`` moved on, or a new one."""
         if old is None:
             ident = f"scan:{self._next_id}"
             self._next_id += 1
-            return _Track(ident, circle.x, circle.y, 0.0, 0.0, stamp, circle.x, circle.y)
+            step = max(1, len(circle.points) // FIRST_POINTS)
+            return _Track(ident, circle.x, circle.y, 0.0, 0.0, stamp, circle.x, circle.y,
+                          stamp, circle.points[::step], np.zeros(0, dtype=np.int64), False,
+                          stamp, circle.x, circle.y)
         dt = stamp - old.t
         vx, vy = ((circle.x - old.x) / dt, (circle.y - old.y) / dt) if dt > 1e-6 else (0.0, 0.0)
-        return _Track(old.ident, circle.x, circle.y, vx, vy, stamp, old.x0, old.y0, old.moving)
+        return _Track(old.ident, circle.x, circle.y, vx, vy, stamp, old.x0, old.y0, old.t0,
+                      old.points0, old.own, old.moving, old.rest_t, old.rest_x, old.rest_y)
 
-    def _mostly_static(self, points: FloatArray) -> bool:
-        """Whether at least half of the cells of ``points`` are static memory cells."""
-        keys = self._keys(points)
+    def _settle(self, track: _Track, circle: Cluster) -> None:
+        """
+        Demote a mover that stood still for ``rest_time``; it starts over from where it stands.
+
+        The place it last moved ``min_motion`` from is kept; past ``rest_time`` there, the track
+        is structure again, with this scan as its first sight (it needs new evidence to be a
+        mover: moving away and leaving free space behind).
+        """
+        cfg = self.config
+        if not track.moving or math.hypot(track.x - track.rest_x,
+                                          track.y - track.rest_y) > cfg.min_motion:
+            track.rest_t, track.rest_x, track.rest_y = track.t, track.x, track.y
+            return
+        if track.t - track.rest_t > cfg.rest_time:
+            step = max(1, len(circle.points) // FIRST_POINTS)
+            track.moving = False
+            track.x0, track.y0, track.t0 = track.x, track.y, track.t
+            track.points0 = circle.points[::step]
+            track.rest_t, track.rest_x, track.rest_y = track.t, track.x, track.y
+
+    def _vacated(self, track: _Track, fan: RayFan) -> bool:
+        """Whether ``min_vacated`` of the first returns of ``track`` were seen through since."""
+        since = [f for t, f in self._fans if t > track.t0] + [fan]
+        through = seen_through(track.points0, since, self.config.free_margin,
+                               self.config.bearing_noise)
+        return bool(len(through) and through.mean() >= self.config.min_vacated)
+
+    def _mostly_static(self, keys: np.ndarray, own: np.ndarray) -> bool:
+        """
+        Whether at least half of the cells ``keys`` are static memory laid down by others.
+
+        Cells in ``own`` (what this track deposited while it stood still as structure) do not
+        count: a person who stood, then walks off slowly, still overlaps their own footprint.
+        """
         need = self.config.static_hits
         static = sum(1 for k in keys if self.memory.get(int(k), 0) >= need)
-        return 2 * static >= len(keys)
+        if len(own):
+            static -= sum(1 for k in np.intersect1d(keys, own)
+                          if self.memory.get(int(k), 0) >= need)
+        return 2 * static >= len(keys) > 0
 
     def _matches(self, circles: List[Cluster], stamp: float) -> List[Tuple[int, int]]:
         """

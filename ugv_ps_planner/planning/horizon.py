@@ -37,7 +37,7 @@ from .config import PlannerConfig
 from .freespace import build_corridor, Corridor
 from .plans import TimedPlan
 from .problem_config import slot_counts
-from .route import GridRouter, Route, segments_clear
+from .route import GridRouter, Route, segment_clear, segments_clear
 from .setup import MAX_ROUTE_CELLS
 from ..core.datatypes import FloatArray, Goal
 from ..models.vehicle import VehicleParams, X, Y
@@ -136,12 +136,19 @@ class HorizonPolicy:
             return None
         if self._route_key[:2] != (round(goal.x, 2), round(goal.y, 2)):
             return None
-        # The legs of the route itself, from the vehicle's projection on it on (the short link
-        # from the vehicle to its projection is the NLP's to shape).
+        # The legs of the route itself, from the vehicle's projection on it on, keep the route
+        # clearance. The link from the vehicle to its projection need only keep what the
+        # vehicle has now (it may be nearer a jamb than the route clearance), but it must not
+        # pass through anything: a vehicle that went round a post on the other side than the
+        # route is joined to a far leg, through that post.
         pts, joined = self._anchor_points(start)
-        if joined:
-            pts = pts[1:]
         keep = self.router.clearance - ROUTE_KEEP_SLACK
+        if joined:
+            here = min((float(np.min(ob.segment_distance(pts[:1], pts[:1]))) for ob in statics),
+                       default=math.inf)
+            if not segment_clear(pts[0], pts[1], statics, min(keep, 0.999 * here)):
+                return None
+            pts = pts[1:]
         clear = segments_clear(pts[:-1], pts[1:], statics, keep)
         return route if bool(np.all(clear)) else None
 
@@ -273,7 +280,10 @@ class HorizonPolicy:
         built = build_corridor(route.points, statics, planes, pad, config.corridor_box,
                                config.corridor_piece, reach, start=x0[:2])
         if not built.sound():
+            # The route passes nearer the structure than the pad somewhere: search it again
+            # next time rather than keep a route no corridor can follow.
             self._corridor = None
+            self._route = None
             return None
         self._corridor = (key, built)
         return built

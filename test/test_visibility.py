@@ -1,0 +1,67 @@
+# Copyright 2026 ugv_ps_planner developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+"""Tests of the polar free-space evidence (perception/visibility.py)."""
+
+import math
+
+import numpy as np
+from ugv_ps_planner.perception.scan import beam_points, LaserScan
+from ugv_ps_planner.perception.visibility import ray_fan, seen_through
+from ugv_ps_planner.sim.raycast import cast_rays
+
+ANGLES = np.linspace(-math.pi / 2, math.pi / 2, 721)
+
+
+def scan_from(origin, circles=(), edges=np.zeros((0, 4)), yaw=0.0):
+    ranges = cast_rays(origin, ANGLES + yaw, 10.0, np.asarray(circles, float).reshape(-1, 3),
+                       edges)
+    return LaserScan(0.0, float(ANGLES[0]), float(ANGLES[1] - ANGLES[0]), 0.05, 10.0, ranges)
+
+
+def test_open_space_in_front_of_a_wall_is_seen_through_the_wall_is_not():
+    wall = np.array([[5.0, -10.0, 5.0, 10.0]])
+    fan = ray_fan(scan_from((0.0, 0.0), edges=wall), (0.0, 0.0, 0.0))
+    free = seen_through(np.array([[2.0, 0.5], [4.5, -1.0], [5.0, 0.0], [6.0, 0.0]]), [fan], 0.2)
+    assert free.tolist() == [True, True, False, False]
+
+
+def test_a_surface_seen_at_grazing_incidence_is_never_seen_through_from_nearby():
+    # A row of touching posts seen almost edge-on: its returns, seen again from a viewpoint
+    # a little farther along, lie on the same surface, never beyond a beam that passed it.
+    posts = [(x, 1.0, 0.5) for x in np.arange(4.0, 14.0, 1.0)]
+    first = scan_from((0.0, 0.0), posts)
+    fan = ray_fan(first, (0.0, 0.0, 0.0))
+    later = scan_from((0.4, 0.05), posts)
+    hits, *_ = beam_points(later, (0.4, 0.05, 0.0))
+    assert len(hits) > 50
+    assert not seen_through(hits, [fan], 0.2).any()
+
+
+def test_rep117_no_return_is_free_to_range_max_invalid_beams_give_no_evidence():
+    ranges = np.full(len(ANGLES), np.inf)
+    ranges[:360] = np.nan  # the right half invalid
+    scan = LaserScan(0.0, float(ANGLES[0]), float(ANGLES[1] - ANGLES[0]), 0.05, 10.0, ranges)
+    fan = ray_fan(scan, (0.0, 0.0, 0.0))
+    pts = np.array([[3.0, 1.0], [9.5, 0.5], [10.5, 0.5], [3.0, -1.0], [-3.0, 0.1]])
+    # left: free within range_max, not beyond it; right: no evidence; behind: outside the fan.
+    assert seen_through(pts, [fan], 0.2).tolist() == [True, True, False, False, False]
+
+
+def test_the_fan_follows_the_sensor_pose():
+    yaw = math.pi / 2  # the sensor at (1, 1) looks along +y, the wall is now y = 6
+    edges = np.array([[-10.0, 6.0, 10.0, 6.0]])
+    scan = scan_from((1.0, 1.0), edges=edges, yaw=yaw)
+    fan = ray_fan(scan, (1.0, 1.0, yaw))
+    free = seen_through(np.array([[1.0, 4.0], [1.0, 7.0], [3.0, 2.0]]), [fan], 0.2)
+    assert free.tolist() == [True, False, True]

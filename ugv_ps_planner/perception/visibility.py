@@ -1,0 +1,131 @@
+# Copyright 2026 ugv_ps_planner developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+"""
+Free-space evidence in the polar frame of past scans: whether a point was seen through.
+
+A return at a place that an earlier beam passed *beyond* is in space known to have been free:
+something came there (a mover). A grid of carved cells cannot tell this reliably. A beam that
+grazes a surface passes through cells that hold part of that surface, and a return there later
+would look like an arrival. The test here is made per point, in each past scan's own polar
+frame: the point's bearing from that scan's sensor picks the beams that bracket it and those
+that pass within a margin of it sideways. The point counts as seen through only if **all** of
+them reached farther than the point's range plus the margin. At grazing incidence one of them
+ends on the surface, and beside a silhouette one ends on the body that cast it, so a surface is
+never "seen through" itself. The margin grows with range by the heading uncertainty between
+scans, which moves far returns sideways.
+
+Free length of a beam (REP 117): a valid range is its range; ``+inf`` (no return) is free up to
+``range_max``; NaN, ``-inf`` and out-of-limit values give no evidence (zero).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+import math
+from typing import Iterable, Tuple
+
+import numpy as np
+
+from .scan import LaserScan
+from ..core.datatypes import FloatArray
+
+#: Most beams on each side that :func:`seen_through` consults for one point.
+MAX_SPREAD = 30
+
+
+@dataclass(frozen=True)
+class RayFan:
+    """
+    One past scan as free-space evidence: where it was taken and how far each beam was free.
+
+    Attributes
+    ----------
+    x, y : float
+        Sensor position in the world, m.
+    start : float
+        World bearing of the first beam, rad.
+    increment : float
+        Angle between beams, rad (positive).
+    free : ndarray
+        Free length of every beam, m (see the module docstring).
+
+    """
+
+    x: float
+    y: float
+    start: float
+    increment: float
+    free: FloatArray
+
+
+def ray_fan(scan: LaserScan, pose: Tuple[float, float, float]) -> RayFan:
+    """Return the free-space evidence of ``scan`` taken from the sensor's world ``pose``."""
+    r = np.asarray(scan.ranges, dtype=float)
+    valid = np.isfinite(r) & (r >= scan.range_min) & (r <= scan.range_max)
+    free = np.where(valid, r, np.where(np.isposinf(r), scan.range_max, 0.0))
+    return RayFan(float(pose[0]), float(pose[1]), float(pose[2] + scan.angle_min),
+                  float(scan.angle_increment), free)
+
+
+def seen_through(
+    points: FloatArray, fans: Iterable[RayFan], margin: float, bearing_noise: float = 0.0
+) -> np.ndarray:
+    """
+    Return, per point, whether some fan's beams passed beyond it by more than a margin.
+
+    The margin at range ``d`` is ``margin + d * bearing_noise``: a heading error between two
+    scans moves far points sideways by ``d`` times it. Every beam of the fan that passes within
+    that margin of the point sideways (and at least the two that bracket its bearing) must have
+    reached that margin beyond the point's range: a point just beside the silhouette of
+    something a beam grazed last time is not free space.
+
+    Parameters
+    ----------
+    points : ndarray, shape (n, 2)
+        World positions to test.
+    fans : iterable of RayFan
+        Past scans.
+    margin : float
+        The distance, along and across the beams, by which the point must lie in the seen
+        free space, m.
+    bearing_noise : float
+        Heading uncertainty between the scans, rad (the margin grows with range by it).
+
+    Returns
+    -------
+    ndarray of bool, shape (n,)
+
+    """
+    pts = np.asarray(points, dtype=float).reshape(-1, 2)
+    out = np.zeros(len(pts), dtype=bool)
+    for fan in fans:
+        n = len(fan.free)
+        if not len(pts) or n < 2:
+            continue
+        dx, dy = pts[:, 0] - fan.x, pts[:, 1] - fan.y
+        dist = np.hypot(dx, dy)
+        slack = margin + dist * bearing_noise
+        rel = np.mod(np.arctan2(dy, dx) - fan.start, 2.0 * math.pi) / fan.increment
+        lower = np.floor(rel).astype(np.int64)
+        inside = (lower >= 0) & (lower + 1 < n)
+        # Beams within ``margin`` sideways: half-width in beams, capped (a point at the sensor).
+        spread = np.arctan2(slack, np.maximum(dist, 1e-6)) / fan.increment
+        width = np.minimum(np.floor(spread).astype(np.int64), MAX_SPREAD)
+        reach = np.full(len(pts), np.inf)
+        for offset in range(-int(width.max(initial=0)), int(width.max(initial=0)) + 2):
+            near = (offset >= -width) & (offset <= width + 1)
+            beam = np.clip(lower + offset, 0, n - 1)
+            reach = np.where(near, np.minimum(reach, fan.free[beam]), reach)
+        out |= inside & (reach > dist + slack)
+    return out
