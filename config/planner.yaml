@@ -10,6 +10,7 @@
   ros__parameters:
     # --- node
     planning_frame: ""  # Frame of odometry, goals and obstacles; empty: the first odometry message's frame.
+    autostart: true  # Configure and activate at start-up, as an unmanaged node (ros2 run); false: start unconfigured and wait for a lifecycle manager (lifecycle_msgs/srv/ChangeState).
     control_rate: 20.0  # Rate of cmd_vel and of the planning loop, Hz. [1, 200]
     odom_timeout: 0.5  # Odometry older than this (node clock) stops the vehicle; stamps further from the clock are dropped, s. [0.01, 10]
     cmd_vel_stamped: false  # Publish geometry_msgs/TwistStamped instead of Twist.

@@ -258,6 +258,12 @@ class MapInput:
 class NodeConfig:
     """Node-level settings (see the field metadata)."""
 
+    autostart: bool = setting(
+        True,
+        "Configure and activate at start-up, as an unmanaged node (ros2 run); false: start "
+        "unconfigured and wait for a lifecycle manager (lifecycle_msgs/srv/ChangeState).",
+        read_only=True,
+    )
     control_rate: float = setting(
         20.0, "Rate of cmd_vel and of the planning loop, Hz.", low=1.0, high=200.0,
         read_only=True,

@@ -18,6 +18,15 @@ The ROS 2 planning node: a thin rclpy wrapper around :class:`RecedingHorizonPlan
 Run it with ``ros2 run ugv_ps_planner planner_node --ros-args --params-file
 <share>/config/planner.yaml``.
 
+Lifecycle: a managed node (``rclpy.lifecycle``). ``configure`` validates the parameters,
+builds the NLP and creates the inputs and outputs; ``activate`` starts publishing commands and
+plans; ``deactivate`` publishes one zero ``cmd_vel`` and stops (inputs are still taken, no plan
+is made); ``cleanup`` releases everything (back to unconfigured); ``shutdown`` stops the vehicle
+if active and releases everything. While not active, no command is published except that zero.
+With ``autostart: true`` (the default, for ``ros2 run`` users) the node configures and
+activates itself at start-up; with ``false`` it waits for a lifecycle manager (services
+``~/change_state``, ``~/get_state``, ...). ``/diagnostics`` carries the state (``lifecycle``).
+
 Topics (relative names, so they follow the node's namespace):
 
 * subscribes ``odom`` (nav_msgs/Odometry, sensor-data QoS; its frame is the planning frame),
@@ -65,7 +74,7 @@ import math
 import sys
 import threading
 import time
-from typing import Any, Dict, List, Optional
+from typing import Any, Dict, List, Optional, Tuple
 
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseStamped, Twist, TwistStamped
@@ -75,7 +84,7 @@ from rcl_interfaces.msg import ParameterDescriptor, ParameterType, SetParameters
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
 from rclpy.clock import Clock, ClockType
 from rclpy.executors import SingleThreadedExecutor
-from rclpy.node import Node
+from rclpy.lifecycle import LifecycleNode, LifecycleState, TransitionCallbackReturn
 from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, qos_profile_sensor_data, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import LaserScan as LaserScanMsg
@@ -84,7 +93,14 @@ from visualization_msgs.msg import MarkerArray
 from . import conversions as conv
 from .diagnostics import CommandPeriods, NodeCounts, planner_status
 from .inbox import decode_message, ObstacleInbox, OCCUPANCY_GRID
-from .parameters import build_configs, descriptor, parameter_file, parameter_specs, to_ros_value
+from .parameters import (
+    build_configs,
+    descriptor,
+    NodeConfig,
+    parameter_file,
+    parameter_specs,
+    to_ros_value,
+)
 from .reconfiguration import Reconfigurator, settle_memory
 from .runtime import run_node, Throttle, warn_unknown_overrides
 from ..core.datatypes import Goal, StateEstimate
@@ -110,8 +126,8 @@ SWITCH_INTERVAL = 5e-4
 WATCHDOG_PERIODS = 3.0
 
 
-class PlannerNode(Node):
-    """ROS 2 node around the receding-horizon PS planner (see the module docstring)."""
+class PlannerNode(LifecycleNode):
+    """ROS 2 managed node around the receding-horizon PS planner (see the module docstring)."""
 
     def __init__(self, **kwargs: Any) -> None:
         super().__init__("ugv_ps_planner", **kwargs)
@@ -120,15 +136,88 @@ class PlannerNode(Node):
         for spec in self._specs:
             self.declare_parameter(spec.name, spec.default, descriptor(spec))
         self._lock_use_sim_time()
-        values = {s.name: self.get_parameter(s.name).value for s in self._specs}
         warn_unknown_overrides(self, [s.name for s in self._specs])
+        self._active = False
+        self._configured = False
+        self._closing = False
+        self._entities: List[Any] = []
+        self._param_callback: Any = None
+        self.commands_sent = 0
+        self.nonfinite_commands = 0
+        self.watchdog_zeros = 0
+        #: Wall times of the last published commands (for the jitter diagnostics).
+        self.periods = CommandPeriods()
+        self._cmd_pub: Any = None
+        if self.get_parameter("autostart").value:
+            # Unmanaged start (ros2 run): invalid parameters end the process (exit code 2).
+            self._configs()
+            if self.trigger_configure() != TransitionCallbackReturn.SUCCESS:
+                raise RuntimeError("configure failed (see the log)")
+            self.trigger_activate()
+
+    def _configs(self) -> Tuple[NodeConfig, PlannerConfig, Any, Any]:
+        """Validate the parameters into the settings; ValueError names the field."""
+        values = {s.name: self.get_parameter(s.name).value for s in self._specs}
         try:
-            self.node_config, planner_config, self.vehicle, self.bounds = build_configs(
-                values, self._specs
-            )
+            return build_configs(values, self._specs)
         except ValueError as exc:
             self.get_logger().fatal(f"invalid parameters: {exc}")
             raise
+
+    # ------------------------------------------------------------------ lifecycle
+    def on_configure(self, state: LifecycleState) -> TransitionCallbackReturn:
+        """Validate the parameters, build the NLP, create the inputs and outputs."""
+        try:
+            configs = self._configs()
+        except ValueError:
+            return TransitionCallbackReturn.FAILURE
+        self._setup(*configs)
+        return TransitionCallbackReturn.SUCCESS
+
+    def on_activate(self, state: LifecycleState) -> TransitionCallbackReturn:
+        """Start publishing commands and plans."""
+        self._active = True
+        self.get_logger().info("active: publishing cmd_vel and plan")
+        self._plan_event.set()
+        return TransitionCallbackReturn.SUCCESS
+
+    def on_deactivate(self, state: LifecycleState) -> TransitionCallbackReturn:
+        """Publish one zero command and stop publishing."""
+        self._active = False
+        self.publish_command(0.0, 0.0, force=True)
+        self._plan_event.set()  # the planning thread replaces the plan by a stop
+        self.get_logger().info("inactive: one zero cmd_vel sent, no more commands")
+        return TransitionCallbackReturn.SUCCESS
+
+    def on_cleanup(self, state: LifecycleState) -> TransitionCallbackReturn:
+        """Destroy the planner, its thread and every input and output (back to unconfigured)."""
+        self._teardown()
+        return TransitionCallbackReturn.SUCCESS
+
+    def on_shutdown(self, state: LifecycleState) -> TransitionCallbackReturn:
+        """Stop the vehicle (when active) and release everything."""
+        if self._active:
+            self._active = False
+            self.publish_command(0.0, 0.0, force=True)
+        self._teardown()
+        return TransitionCallbackReturn.SUCCESS
+
+    def on_error(self, state: LifecycleState) -> TransitionCallbackReturn:
+        """Release everything after a failed transition (back to unconfigured)."""
+        self._active = False
+        self._teardown()
+        return TransitionCallbackReturn.SUCCESS
+
+    @property
+    def lifecycle_state(self) -> str:
+        """Label of the current lifecycle state (``unconfigured``, ``inactive``, ``active``...)."""
+        return str(self._state_machine.current_state[1])
+
+    def _setup(
+        self, node_config: NodeConfig, planner_config: PlannerConfig, vehicle: Any, bounds: Any
+    ) -> None:
+        """Build the planner and create the subscriptions, publishers, timers and thread."""
+        self.node_config, self.vehicle, self.bounds = node_config, vehicle, bounds
         self.planner: ReconfigurablePlanner = RecedingHorizonPlanner(
             self.vehicle, planner_config, self.bounds
         )
@@ -152,71 +241,96 @@ class PlannerNode(Node):
         self._pending_config: Optional[PlannerConfig] = None
         self._published_plan: Any = None
         self._stale = True
+        self._held = False
         self._last_markers = -math.inf
         self._tracker_seen: Dict[str, int] = {}
-        self.commands_sent = 0
-        self.nonfinite_commands = 0
-        self.watchdog_zeros = 0
-        #: Wall times of the last published commands (for the jitter diagnostics).
-        self.periods = CommandPeriods()
         self._last_control_wall = time.monotonic()
-        self._closing = False
 
         control = MutuallyExclusiveCallbackGroup()
         planning = MutuallyExclusiveCallbackGroup()
-        self.create_subscription(
-            Odometry, "odom", self._on_odom, qos_profile_sensor_data, callback_group=control
-        )
-        self.create_subscription(
-            PoseStamped, "goal_pose", self._on_goal, 10, callback_group=control
-        )
-        self.create_subscription(
-            MarkerArray, "obstacles", self._on_obstacles, 10, callback_group=control, raw=True
-        )
         perception = MutuallyExclusiveCallbackGroup()
-        self.create_subscription(
-            LaserScanMsg, "scan", self._on_scan, qos_profile_sensor_data,
-            callback_group=perception,
-        )
         latched = QoSProfile(
             depth=1, reliability=ReliabilityPolicy.RELIABLE,
             durability=DurabilityPolicy.TRANSIENT_LOCAL,
         )
-        self.create_subscription(
-            OccupancyGridMsg, "map", self._on_map, latched, callback_group=perception, raw=True
-        )
+        self._entities = [
+            self.create_subscription(
+                Odometry, "odom", self._on_odom, qos_profile_sensor_data, callback_group=control
+            ),
+            self.create_subscription(
+                PoseStamped, "goal_pose", self._on_goal, 10, callback_group=control
+            ),
+            self.create_subscription(
+                MarkerArray, "obstacles", self._on_obstacles, 10, callback_group=control,
+                raw=True,
+            ),
+            self.create_subscription(
+                LaserScanMsg, "scan", self._on_scan, qos_profile_sensor_data,
+                callback_group=perception,
+            ),
+            self.create_subscription(
+                OccupancyGridMsg, "map", self._on_map, latched, callback_group=perception,
+                raw=True,
+            ),
+        ]
         self._cmd_pub = self.create_publisher(
             TwistStamped if cfg.cmd_vel_stamped else Twist, "cmd_vel", 10
         )
         self._path_pub = self.create_publisher(Path, "plan", 10)
         self._marker_pub = self.create_publisher(MarkerArray, "~/predicted_obstacles", 10)
         self._diag_pub = self.create_publisher(DiagnosticArray, "/diagnostics", 10)
+        self._entities += [self._cmd_pub, self._path_pub, self._marker_pub, self._diag_pub]
         self._period = 1.0 / cfg.control_rate
-        self.create_timer(self._period, self._on_control, callback_group=control)
-        self.create_timer(self._period, self._on_plan, callback_group=planning)
-        self.create_timer(
-            self._period,
-            self._on_watchdog,
-            callback_group=control,
-            clock=Clock(clock_type=ClockType.STEADY_TIME),
-        )
+        self._entities += [
+            self.create_timer(self._period, self._on_control, callback_group=control),
+            self.create_timer(self._period, self._on_plan, callback_group=planning),
+            self.create_timer(
+                self._period,
+                self._on_watchdog,
+                callback_group=control,
+                clock=Clock(clock_type=ClockType.STEADY_TIME),
+            ),
+        ]
         self._diag_group = control
         self._diag_timer = self.create_timer(
             cfg.diagnostics_period, self._on_diagnostics, callback_group=control
         )
-        self.add_on_set_parameters_callback(self._on_parameters)
+        self._param_callback = self.add_on_set_parameters_callback(self._on_parameters)
+        self._stop_planning = False
         self._plan_event = threading.Event()
         self._plan_thread = threading.Thread(
             target=self._planning_loop, name="ugv_ps_planner.planning", daemon=True
         )
         self._plan_thread.start()
+        self._configured = True
         settle_memory()
         self.get_logger().info(
-            f"ready: N={planner_config.problem.nodes}, slots={planner_config.problem.slots}, "
+            f"configured: N={planner_config.problem.nodes}, slots={planner_config.problem.slots}, "
             "control "
             f"{cfg.control_rate:g} Hz, "
             f"cmd_vel {'TwistStamped' if cfg.cmd_vel_stamped else 'Twist'}"
         )
+
+    def _teardown(self) -> None:
+        """Undo :meth:`_setup`: stop the planning thread, destroy what it created."""
+        if not self._configured:
+            return
+        self._configured = False
+        self._stop_planning = True
+        self._plan_event.set()
+        thread = self._plan_thread
+        if thread.is_alive() and threading.current_thread() is not thread:
+            thread.join(timeout=5.0)
+        if self._param_callback is not None:
+            self.remove_on_set_parameters_callback(self._param_callback)
+            self._param_callback = None
+        for entity in self._entities + [self._diag_timer]:
+            destroy = {"Subscription": self.destroy_subscription,
+                       "Publisher": self.destroy_publisher,
+                       "Timer": self.destroy_timer}[type(entity).__name__]
+            destroy(entity)
+        self._entities = []
+        self._cmd_pub = None
 
     def _lock_use_sim_time(self) -> None:
         """
@@ -514,11 +628,11 @@ class PlannerNode(Node):
 
     def _planning_loop(self) -> None:
         """Run the planning thread: one planning step per wake-up (odometry, or the timer)."""
-        while not self._closing:
+        while not (self._closing or self._stop_planning):
             if not self._plan_event.wait(0.1):
                 continue
             self._plan_event.clear()
-            if self._closing:
+            if self._closing or self._stop_planning:
                 return
             self._guard("planning", self._plan_step)
 
@@ -541,6 +655,17 @@ class PlannerNode(Node):
             planner.forget(ident)
         if goal is not None:
             planner.set_goal(goal, now)
+        if not self._active:
+            # Configured, not active: inputs are taken (tracks, the world model), no plan is
+            # made; a plan from before deactivation is replaced by its stop, once.
+            planner.observe(batch.observations, now)
+            if not self._held:
+                self._held = True
+                planner.hold(now, "inactive")
+            self.snapshot = planner.snapshot
+            self._report_tracker()
+            return
+        self._held = False
         if state is None or not fresh or self.inbox.blind(now):
             planner.observe(batch.observations, now)
             planner.hold(now, "blind" if self.inbox.blind(now) else "stale_odometry")
@@ -598,7 +723,7 @@ class PlannerNode(Node):
         """
         snap = self.snapshot
         current = snap.plan
-        if current is self._published_plan:
+        if current is self._published_plan or not self._active:
             return
         self._published_plan = current
         samples = None
@@ -619,6 +744,8 @@ class PlannerNode(Node):
     def _control_step(self) -> None:
         now = self.now()
         self._last_control_wall = time.monotonic()
+        if not self._active:
+            return  # not active: no command (deactivation sent its one zero)
         with self._lock:
             state = self._state
             fresh = self._odom_fresh(now)
@@ -644,6 +771,8 @@ class PlannerNode(Node):
 
     def _watchdog_step(self) -> None:
         """Steady clock: command zero while the node clock does not drive the control timer."""
+        if not self._active:
+            return
         if time.monotonic() - self._last_control_wall < WATCHDOG_PERIODS * self._period:
             return
         self.watchdog_zeros += 1
@@ -654,8 +783,14 @@ class PlannerNode(Node):
             )
         self.publish_command(0.0, 0.0)
 
-    def publish_command(self, v: float, w: float) -> None:
-        """Publish a command; a non-finite one is replaced by zero and counted."""
+    def publish_command(self, v: float, w: float, force: bool = False) -> None:
+        """
+        Publish a command; a non-finite one is replaced by zero and counted.
+
+        Only while active, unless ``force`` (the zero of deactivation and shutdown).
+        """
+        if self._cmd_pub is None or not (self._active or force):
+            return
         if not (math.isfinite(v) and math.isfinite(w)):
             self.nonfinite_commands += 1
             v, w = 0.0, 0.0
@@ -696,6 +831,7 @@ class PlannerNode(Node):
         level, message, values = planner_status(
             self.snapshot, counts, self.periods.milliseconds()
         )
+        values.append(("lifecycle", self.lifecycle_state))
         self._diag_pub.publish(
             conv.diagnostics_message(
                 "ugv_ps_planner: planner",
@@ -723,7 +859,7 @@ class PlannerNode(Node):
         """Publish zero commands (a few, for lossy links) before shutting down."""
         for _ in range(3):
             try:
-                self.publish_command(0.0, 0.0)
+                self.publish_command(0.0, 0.0, force=True)
             except Exception:  # noqa: BLE001 - context may already be gone
                 return
 
