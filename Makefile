@@ -14,9 +14,10 @@ $(STAMP): setup.py setup.cfg package.xml
 	touch $(STAMP)
 
 ## demo: the main job, planner_node + sim_node closing the loop over DDS on the embedded seed
-## moving-obstacle scenario (writes out/demo.json and out/demo.png)
+## moving-obstacle scenario (writes out/demo.json and out/demo.png; `make demo BAG=out/demo.mcap`
+## also records the run as an MCAP bag)
 demo: $(STAMP)
-	$(PY) -m ugv_ps_planner.ros.demo --json out/demo.json --plot out/demo.png
+	$(PY) -m ugv_ps_planner.ros.demo --json out/demo.json --plot out/demo.png $(if $(BAG),--bag $(BAG))
 
 ## test: the whole test suite
 test: $(STAMP)

@@ -43,8 +43,11 @@ setup(
         "shapely>=2.0",
         # map_server map images (PGM, PNG) for scenario maps.
         "pillow>=9",
-        # Pure-Python CDR decoding of large obstacle arrays (and, later, bag files).
+        # Pure-Python CDR decoding of large obstacle arrays; message definitions and CDR for
+        # the bags the ROS-free simulator writes.
         "rosbags>=0.10",
+        # The MCAP container of recorded runs (Foxglove's reference writer and reader).
+        "mcap>=1.1",
     ],
     extras_require={
         # The ROS 2 side (ugv_ps_planner.ros: planner_node, sim_node, ugv_ps_demo). The solver,

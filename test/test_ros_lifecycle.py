@@ -69,9 +69,11 @@ def test_transitions_build_publish_stop_and_release():
         # configure: the NLP is built, inputs are taken, nothing is commanded.
         assert transition(probe, Transition.TRANSITION_CONFIGURE)
         assert state(probe) == "inactive" and node.planner is not None
-        probe.goal_pub.publish(probe.goal(4.0, 0.0, 0.0))
         assert wait_for(lambda: node._frame == "odom", 5.0)
+        probe.goal_pub.publish(probe.goal(4.0, 0.0, 0.0))
         assert commands_during(probe, 0.6) == []
+        # A goal while inactive is not kept (and counted as dropped).
+        assert node._goal is None and node._throttle.counts.get("drop:goal_inactive", 0) >= 1
         # activate: commands flow and the vehicle is driven to the goal.
         assert transition(probe, Transition.TRANSITION_ACTIVATE)
         assert state(probe) == "active"

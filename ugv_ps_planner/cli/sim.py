@@ -36,6 +36,7 @@ import sys
 from typing import Any, Dict, List, Optional
 
 from ..registry import PLANNERS
+from ..sim.bag import RunBag
 from ..sim.scenario import load_scenario, ScenarioError
 from ..sim.simulate import make_planner, simulate
 
@@ -61,6 +62,10 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument(
         "--animate", dest="gif_out", help="write an animated GIF of the plans here"
     )
+    parser.add_argument(
+        "--bag", dest="bag_out",
+        help="record the run as a ROS 2 bag, one MCAP file (e.g. out/run.mcap)",
+    )
     parser.add_argument("--quiet", action="store_true", help="print nothing but errors")
     return parser
 
@@ -78,7 +83,15 @@ def run(argv: Optional[List[str]] = None) -> int:
     except (ScenarioError, ValueError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
-    result = simulate(scenario, planner, record_plans=bool(args.gif_out))
+    if args.bag_out and not args.bag_out.endswith(".mcap"):
+        print(f"error: --bag: {args.bag_out!r} must end in .mcap", file=sys.stderr)
+        return 2
+    bag = RunBag(args.bag_out) if args.bag_out else None
+    try:
+        result = simulate(scenario, planner, record_plans=bool(args.gif_out), bag=bag)
+    finally:
+        if bag is not None:
+            bag.close()
     m = result.metrics
     if args.json_out:
         Path(args.json_out).parent.mkdir(parents=True, exist_ok=True)
@@ -92,6 +105,10 @@ def run(argv: Optional[List[str]] = None) -> int:
             animate_run(result, scenario, args.gif_out)
     if not args.quiet:
         print(summary_line(m))
+        if bag is not None:
+            counts = bag.bag.counts
+            print(f"  bag: {args.bag_out} ({sum(counts.values())} messages on {len(counts)} "
+                  "topics)")
         for label, out in (
             ("json", args.json_out),
             ("plot", args.plot_out),

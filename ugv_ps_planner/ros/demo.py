@@ -16,13 +16,15 @@
 The main job: planner_node and sim_node closing the loop over DDS on a seed scenario.
 
     ugv_ps_demo [SCENARIO.yaml] [--json OUT.json] [--plot OUT.png] [--wall-limit S]
+                [--bag OUT.mcap]
 
 planner_node runs in this process under a single-threaded executor and sim_node in a second
 process (so the simulator's 100 Hz loop does not compete with the planner for the GIL), both
 with localhost-only discovery and a domain of their own (set here, before rclpy is imported,
 unless the caller set the domain). Without a scenario it runs the embedded seed moving-obstacle
 case in closed loop. It writes the metrics JSON (the ROS-free simulator's schema) and a plot,
-and prints a summary.
+and prints a summary. With ``--bag`` every topic of the run is recorded into one MCAP file
+(:mod:`.bag_recorder`), to open in Foxglove or replay with ``ros2 bag play``.
 """
 
 from __future__ import annotations
@@ -109,7 +111,14 @@ def run(argv: Optional[List[str]] = None) -> int:
         default=None,
         help="wall seconds allowed after the first odometry (default: time_limit + 30)",
     )
+    parser.add_argument(
+        "--bag", dest="bag_out", default=None,
+        help="record the run's topics into this MCAP bag (e.g. out/demo.mcap)",
+    )
     args = parser.parse_args(argv)
+    if args.bag_out and not args.bag_out.endswith(".mcap"):
+        print(f"error: --bag: {args.bag_out!r} must end in .mcap", file=sys.stderr)
+        return 2
     try:
         if args.scenario:
             scenario_path = args.scenario
@@ -147,6 +156,7 @@ def run(argv: Optional[List[str]] = None) -> int:
         signal_handler_options=rclpy.signals.SignalHandlerOptions.NO,
     )
     planner_node = None
+    recorder = None
     executor = SingleThreadedExecutor(context=context)  # as planner_node runs it
     sim = None
     problem = ""
@@ -155,6 +165,13 @@ def run(argv: Optional[List[str]] = None) -> int:
             context=context, parameter_overrides=planner_overrides(scenario)
         )
         executor.add_node(planner_node)
+        if args.bag_out:
+            from .bag_recorder import BagRecorder
+
+            recorder = BagRecorder(
+                args.bag_out, stamped=planner_node.node_config.cmd_vel_stamped, context=context
+            )
+            executor.add_node(recorder)
         tolerance = planner_node.planner.config.goal_tolerance
         with open(sim_log, "w", encoding="utf-8") as log:
             sim = subprocess.Popen(
@@ -199,6 +216,9 @@ def run(argv: Optional[List[str]] = None) -> int:
         if planner_node is not None:
             planner_node.stop()
         executor.shutdown()
+        if recorder is not None:
+            recorder.close()
+            recorder.destroy_node()
         if planner_node is not None:
             planner_node.destroy_node()
         rclpy.shutdown(context=context)
@@ -225,6 +245,9 @@ def run(argv: Optional[List[str]] = None) -> int:
 
         plot_run(recorded, scenario, args.plot_out)
     print(summary_line(metrics))
+    if recorder is not None:
+        counts = recorder.bag.counts
+        print(f"  bag: {args.bag_out} ({sum(counts.values())} messages on {len(counts)} topics)")
     for label, out in (("json", args.json_out), ("plot", args.plot_out)):
         if out:
             print(f"  {label}: {out}")

@@ -21,8 +21,9 @@ Run it with ``ros2 run ugv_ps_planner planner_node --ros-args --params-file
 Lifecycle: a managed node (``rclpy.lifecycle``). ``configure`` validates the parameters,
 builds the NLP and creates the inputs and outputs; ``activate`` starts publishing commands and
 plans; ``deactivate`` publishes one zero ``cmd_vel`` and stops (inputs are still taken, no plan
-is made); ``cleanup`` releases everything (back to unconfigured); ``shutdown`` stops the vehicle
-if active and releases everything. While not active, no command is published except that zero.
+is made; a goal received while not active is not kept, and a warning says so); ``cleanup``
+releases everything (back to unconfigured); ``shutdown`` stops the vehicle if active and
+releases everything. While not active, no command is published except that zero.
 With ``autostart: true`` (the default, for ``ros2 run`` users) the node configures and
 activates itself at start-up; with ``false`` it waits for a lifecycle manager (services
 ``~/change_state``, ``~/get_state``, ...). ``/diagnostics`` carries the state (``lifecycle``).
@@ -444,6 +445,10 @@ class PlannerNode(LifecycleNode):
         self._guard("goal", self._handle_goal, msg)
 
     def _handle_goal(self, msg: PoseStamped) -> None:
+        if not self._active:
+            self._drop("goal_inactive", "goal ignored: the node is not active (lifecycle state "
+                       f"'{self.lifecycle_state}'); send it again after activation")
+            return
         with self._lock:
             frame = self._frame
         if not frame:

@@ -142,6 +142,10 @@ class SimNode(Node):
         stamped = bool(self.get_parameter("cmd_vel_stamped").value)
         self.create_subscription(TwistStamped if stamped else Twist, "cmd_vel", self._on_cmd, 10)
         self._odom_pub = self.create_publisher(Odometry, "odom", qos_profile_sensor_data)
+        #: The true state (``odom`` is the noisy estimate the planner is given).
+        self._truth_pub = self.create_publisher(
+            Odometry, "ground_truth/odom", qos_profile_sensor_data
+        )
         self._obs_pub = self.create_publisher(MarkerArray, "obstacles", 10)
         self._goal_pub = self.create_publisher(PoseStamped, "goal_pose", 10)
         self._scan_pub = self.create_publisher(LaserScanMsg, "scan", qos_profile_sensor_data)
@@ -227,6 +231,9 @@ class SimNode(Node):
             )
             if msg is not None:
                 self._odom_pub.publish(msg)
+            self._truth_pub.publish(conv.odometry_message(
+                self.base.x, self.scenario.vehicle.offset_d, self.frame, self.child, self.stamp()
+            ))
         if k % self._sense_every == 0:
             if self.scanning:
                 self._publish_scan(t)

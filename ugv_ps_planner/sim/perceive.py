@@ -41,6 +41,8 @@ class ScanPerception:
         self.spec = spec
         self.model = model
         self.noise = noise
+        #: The last simulated scan (None before the first), for recording.
+        self.last_scan: Any = None
 
     @classmethod
     def for_scenario(cls, scenario: Scenario, config: Any = None) -> Optional["ScanPerception"]:
@@ -60,6 +62,7 @@ class ScanPerception:
         """Return the planner's obstacles after this step's scan (or the map alone)."""
         if scanning:
             scan = world.scan(self.spec, x, t, rng)
+            self.last_scan = scan
             est = odometry(x, t, self.noise, rng)
             pose = self.spec.sensor_pose(np.array([est.x, est.y, est.yaw]))
             self.model.add_scan(scan, pose, t)

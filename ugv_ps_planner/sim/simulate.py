@@ -43,6 +43,7 @@ from typing import Any, Callable, Dict, List, Optional, Tuple
 import numpy as np
 from numpy.typing import NDArray
 
+from .bag import RunBag
 from .perceive import ScanPerception
 from .scenario import Scenario
 from .world import DiffDriveBase, observe, odometry, World
@@ -134,12 +135,13 @@ def simulate(
     planner_kind: str = "ps",
     record_plans: bool = False,
     on_control: Optional[Callable[[float, LocalPlanner], None]] = None,
+    bag: Optional[RunBag] = None,
 ) -> SimResult:
     """
     Run one closed-loop simulation of ``scenario`` and return its metrics and traces.
 
     ``on_control(t, planner)`` is called before every control step (e.g. to reconfigure the
-    planner mid-run in a test).
+    planner mid-run in a test); ``bag`` records the run (:class:`~.bag.RunBag`).
     """
     planner = planner or make_planner(planner_kind, scenario)
     rng = np.random.default_rng(scenario.seed)
@@ -158,6 +160,10 @@ def simulate(
         float(getattr(config, "yaw_tolerance", math.inf)),
     )
     planner.set_goal(scenario.goal, 0.0)
+    if bag is not None:
+        bag.goal(0.0, scenario.goal)
+        if scenario.map_grid is not None:
+            bag.latch_map(0.0, scenario.map_grid)
     steps = int(math.ceil(scenario.time_limit / dt))
     ctrl_every = max(int(round(ctrl_period / dt)), 1)
     sense_every = max(int(round(sense_period / dt)), 1)
@@ -171,14 +177,20 @@ def simulate(
             _, new_goal = goal_queue.pop(0)
             planner.set_goal(new_goal, t)
             recorder.goal_changed(t, new_goal)
+            if bag is not None:
+                bag.goal(t, new_goal)
         if k % sense_every == 0:
             if perceiver is not None:
                 scanning = scenario.perception == "scan"
-                pending_obs.extend(perceiver.sense(world, base.x, t, rng, scanning))
+                sensed = perceiver.sense(world, base.x, t, rng, scanning)
             else:
-                pending_obs.extend(observe(
+                sensed = observe(
                     world, base.x, t, scenario.sensing_range, scenario.noise.obstacle_pos, rng
-                ))
+                )
+            pending_obs.extend(sensed)
+            if bag is not None:
+                scan = perceiver.last_scan if perceiver is not None and scanning else None
+                bag.sensed(t, sensed, scan)
         recorder.physics(t, base.x)
         if k % ctrl_every == 0:
             if on_control is not None:
@@ -189,6 +201,8 @@ def simulate(
             cmd = planner.command(estimate, t)
             base.send(cmd[0], cmd[1], t)
             recorder.control(t, base.x, cmd)
+            if bag is not None:
+                bag.control(t, estimate.vector(), base.x, cmd, planner)
             if record_plans and t - last_plan_record >= 0.2 - 1e-9:
                 samples = planner.plan_samples(t, 40)
                 if samples is not None:
