@@ -57,6 +57,7 @@
     slowdown: 1.0  # Emulate a computer this many times slower: the solve cap (time or iterations) is divided by it. [1, 100]
     horizon: 8.0  # Length of the bounded horizon used when the goal is far, s. [1, 60]
     max_free_time: 20.0  # Largest estimated time to go for which the goal is planned with a free final time, s. [1, 120]
+    path_tolerance: 0.5  # With a global path: how far the straight line from the vehicle to the horizon's target may leave the path, m (the target is the farthest point along it that keeps this). [0.05, 100]
     w_terminal: 2.0  # Weight of the time-to-go cost in bounded-horizon mode. [0, 100]
     goal_tolerance: 0.3  # Goal reached within this distance, m. [0.01, 5]
     yaw_tolerance: 0.35  # Goal reached within this heading error, rad; inf: a position-only goal (the NLP leaves the final heading free). [0.01, inf]

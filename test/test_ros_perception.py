@@ -30,8 +30,9 @@ from ugv_ps_planner.perception.scan import LaserScan
 from ugv_ps_planner.ros import conversions as conv
 from ugv_ps_planner.ros.parameters import parameter_values
 from ugv_ps_planner.ros.planner_node import PlannerNode
+from ugv_ps_planner.sim.clutter import FieldSpec, post_field
 from ugv_ps_planner.sim.raycast import cast_rays
-from ugv_ps_planner.sim.scenario import load_scenario
+from ugv_ps_planner.sim.scenario import parse_scenario
 
 ROOT = Path(__file__).resolve().parents[1]
 ANGLES = np.linspace(-2.0, 2.0, 401)
@@ -145,8 +146,18 @@ def test_a_good_map_blocks_goals_inside_it_and_can_be_replaced():
         assert node._map_received
 
 
+#: The scanner of the perception scenarios (bench/make_worlds.py).
+SCAN_SPEC = {"beams": 720, "fov": 4.71, "range_max": 10.0, "range_noise": 0.01, "rate": 10.0,
+             "mount": [0.1, 0.0, 0.0]}
+
+
 def test_scan_only_closed_loop_over_dds():
-    scenario = load_scenario(str(ROOT / "scenarios" / "perception" / "corridor_scan.yaml"))
+    # A seeded post field, sensed by scans only, over DDS. (How fast the corridor NLP gets
+    # through tight clutter is measured by bench/perception.py, not asserted here: a wall-clock
+    # limit on progress would make this a timed test.)
+    doc = post_field(2, FieldSpec(length=14.0, width=8.0, posts=30, gap=1.4), sensing_range=10.0)
+    doc.update(perception="scan", scan=SCAN_SPEC, version=3)
+    scenario = parse_scenario(doc, "<scan post field>")
     # The node runs the scenario's planner settings (the corridor among them), as the demo does.
     values = parameter_values(scenario.planner_config(), scenario.vehicle, scenario.workspace)
     result, node = run_closed_loop(scenario, wall_limit=90.0, parameters=values)

@@ -124,6 +124,13 @@ class PlannerConfig:
         low=1.0,
         high=120.0,
     )
+    path_tolerance: float = setting(
+        0.5,
+        "With a global path: how far the straight line from the vehicle to the horizon's target"
+        " may leave the path, m (the target is the farthest point along it that keeps this).",
+        low=0.05,
+        high=100.0,
+    )
     w_terminal: float = setting(
         2.0, "Weight of the time-to-go cost in bounded-horizon mode.", low=0.0, high=100.0
     )

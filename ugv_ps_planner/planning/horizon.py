@@ -35,6 +35,7 @@ import numpy as np
 
 from .config import PlannerConfig
 from .freespace import build_corridor, Corridor
+from .guide import GuidePath
 from .plans import TimedPlan
 from .problem_config import slot_counts
 from .route import GridRouter, Route, segment_clear, segments_clear
@@ -68,6 +69,8 @@ def competing(config: PlannerConfig, predicted: Sequence[Obstacle]) -> List[Obst
 FINEST_RETRY = 0.1
 #: A cached route is kept while its legs keep the route clearance less this, m.
 ROUTE_KEEP_SLACK = 0.05
+#: The router's clearance beyond the NLP's pad (radius + margin), m.
+ROUTER_EXTRA = 0.1
 
 
 class HorizonPolicy:
@@ -98,15 +101,28 @@ class HorizonPolicy:
         self._route_key = None
 
     def route(
-        self, start: FloatArray, goal: Goal, statics: Sequence[Obstacle]
+        self, start: FloatArray, goal: Goal, statics: Sequence[Obstacle],
+        guide: Optional[GuidePath] = None,
     ) -> Optional[Route]:
         """
         Return the grid route to the goal (recomputed when goal or static map change).
 
         None (no route: the goal is walled off) is remembered like a route, so a blocked goal
-        costs one grid search per map change, not one per cycle.
+        costs one grid search per map change, not one per cycle. With a global path
+        (``guide``) the route follows it instead, bypassing what blocks it
+        (:meth:`GuidePath.route`; the bypasses are grid routes).
         """
         key = (round(goal.x, 2), round(goal.y, 2), tuple(sorted(o.signature() for o in statics)))
+        if guide is not None:
+            pad = self.router.clearance - ROUTER_EXTRA
+
+            def search(a: FloatArray, b: FloatArray) -> Optional[Route]:
+                return self.router.route(a, (float(b[0]), float(b[1])), statics)
+
+            guided = guide.route(start, statics, pad, key[2], search, self.router.clearance)
+            if guided is not None:
+                return guided
+            # A blocked stretch of the path with no way round it: route to the goal alone.
         if key != self._route_key:
             kept = self._still_clear(start, goal, statics)
             self._route = kept if kept is not None else self._search(start, goal, statics)
@@ -236,9 +252,20 @@ class HorizonPolicy:
             if near.size > slots:
                 fit = max(0.9 * float(near[slots]), MIN_HORIZON)
                 horizon = min(horizon, fit) if horizon is not None else fit
+        reach = math.inf
+        if route is not None and route.guided:
+            # Follow the global path: aim no farther along it than its chord from the vehicle
+            # stays within path_tolerance of it, over a horizon that gets there.
+            # At least the distance of the shortest horizon: an aim a few decimetres ahead
+            # (beside a bypass, at a corner) would make the NLP stop short.
+            reach = max(route.chord_reach(config.path_tolerance),
+                        min(route.length, veh.v_max * MIN_HORIZON))
+            if reach < route.length - 1e-6:
+                fit = max(reach / veh.v_max, MIN_HORIZON)
+                horizon = fit if horizon is None else min(horizon, fit)
         if horizon is None:
             return "goal", None, None
-        ahead = veh.v_max * horizon
+        ahead = min(veh.v_max * horizon, reach)
         target = tuple(route.point_at(ahead)) if route is not None else (goal.x, goal.y)
         return "horizon", horizon, target
 

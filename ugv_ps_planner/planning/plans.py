@@ -156,6 +156,9 @@ class PlannerSnapshot:
         Stamp of the state estimate the plan was computed from.
     kept : bool
         The last replan failed and the optimal plan in use was kept (still safe).
+    path_progress, path_deviation, path_length : float
+        Along the global path being followed: how far the vehicle got (only forward), its
+        distance from the path now, the path's length (m; nan without a path).
 
     """
 
@@ -171,6 +174,9 @@ class PlannerSnapshot:
     tracks: int = 0
     state_t: float = math.nan
     kept: bool = False
+    path_progress: float = math.nan
+    path_deviation: float = math.nan
+    path_length: float = math.nan
 
     @property
     def plan_kind(self) -> PlanKind:

@@ -55,7 +55,8 @@ from .collision_monitor import CollisionMonitor
 from .config import PlannerConfig
 from .fallback import brake_plan, safe_continuation
 from .freespace import Corridor
-from .horizon import ExpectedPath, HorizonPolicy, soften
+from .guide import GuidePath
+from .horizon import ExpectedPath, HorizonPolicy, ROUTER_EXTRA, soften
 from .plans import FALLBACK_LOOKAHEAD, optimal_plan, PlannerSnapshot, TimedPlan
 from .problem import UGVTrajectoryOptimizer
 from .protocol import PlannerStats
@@ -161,13 +162,15 @@ class RecedingHorizonPlanner:
         self.rejected_states: Dict[str, int] = {}
         self.snapshot = PlannerSnapshot()
         self.late_solves = 0
+        #: The global path being followed (None: the grid router's own route).
+        self.guide: Optional[GuidePath] = None
 
     def _make_router(self, config: PlannerConfig) -> GridRouter:
         """Return the grid router for ``config`` (clearance: radius + margin + 0.1 m)."""
         return GridRouter(
             self.workspace,
             config.route_resolution,
-            self.vehicle.radius + config.problem.margin + 0.1,
+            self.vehicle.radius + config.problem.margin + ROUTER_EXTRA,
         )
 
     # ------------------------------------------------------------------ inputs
@@ -219,14 +222,46 @@ class RecedingHorizonPlanner:
             self.optimizer.config = config.problem_config()
 
     def set_goal(self, goal: Goal, now: float) -> None:
-        """Set or change the goal; the next :meth:`update` replans at once."""
+        """
+        Set or change the goal; the next :meth:`update` replans at once.
+
+        A global path that does not end at the new goal is dropped (:meth:`set_route`).
+        """
         values = (goal.x, goal.y, goal.yaw, goal.v, goal.omega)
         if not all(math.isfinite(v) for v in values):
             raise ValueError(f"goal must be finite, got {goal}")
+        guide = self.guide
+        if guide is not None and float(np.hypot(*(guide.points[-1] - (goal.x, goal.y)))) > 1e-3:
+            self.guide = None
         self.goal = goal
         self._goal_changed = True
         self._reached = False
         self.last_solution = None
+
+    def set_route(self, points: Optional[FloatArray]) -> None:
+        """
+        Follow a global path to the goal (:mod:`~ugv_ps_planner.planning.guide`); None clears it.
+
+        The path is route guidance: the horizon's targets, the corridor and the initial guess
+        follow it, blocked stretches are bypassed locally, progress is measured along it. It
+        ends at the goal (set the goal first; the goal is appended when the path stops short).
+
+        Raises
+        ------
+        ValueError
+            For a non-finite point, or without a goal.
+
+        """
+        if points is None or not len(points):
+            self.guide = None
+            return
+        pts = np.asarray(points, dtype=float).reshape(-1, 2)
+        if not np.all(np.isfinite(pts)):
+            raise ValueError("global path: every point must be finite")
+        if self.goal is None:
+            raise ValueError("global path: set the goal first")
+        self.guide = GuidePath.to_goal(pts, (self.goal.x, self.goal.y))
+        self._goal_changed = True
 
     def clear_goal(self) -> None:
         """Forget the goal and the plan: the command becomes zero."""
@@ -446,7 +481,17 @@ class RecedingHorizonPlanner:
             self.tracker.count,
             self.state.t if self.state is not None else math.nan,
             self._kept,
+            *self._guide_status(),
         )
+
+    def _guide_status(self) -> Tuple[float, float, float]:
+        """Return ``(progress, deviation, length)`` along the global path (nan without one)."""
+        guide = self.guide
+        if guide is None:
+            return math.nan, math.nan, math.nan
+        if self.state is not None:
+            guide.update_progress(np.array([self.state.x, self.state.y]))
+        return guide.progress, guide.deviation, guide.length
 
     def _at_goal(self, state: StateEstimate, scale: float = 1.0) -> bool:
         """Goal tolerances (times ``scale``) on position and heading."""
@@ -608,7 +653,7 @@ class RecedingHorizonPlanner:
             x0[YAW] = unwrap_near(x0[YAW], float(self.last_solution.state(t_apply)[YAW]))
         predicted = self.tracker.predict(t_apply)
         statics = [o for o in predicted if not o.moving]
-        route = self.horizon.route(x0, self.goal, statics)
+        route = self.horizon.route(x0, self.goal, statics, self.guide)
         expected = ExpectedPath(
             self.pending or self.plan, t_apply, x0, self.goal, route, self.vehicle.v_max
         )

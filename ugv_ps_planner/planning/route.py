@@ -47,6 +47,28 @@ class Route:
     points: FloatArray
     length: float
     blocked: bool
+    #: The route follows a global path (:mod:`.guide`), not the grid router's own search.
+    guided: bool = False
+
+    def chord_reach(self, tolerance: float) -> float:
+        """
+        Return the farthest distance along the route whose chord from the start stays close.
+
+        Close: within ``tolerance`` of every vertex before it (the whole length when the route
+        is that straight).
+        """
+        pts = self.points
+        arc = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(pts, axis=0).T))])
+        for k in range(2, len(pts)):
+            d = pts[k] - pts[0]
+            norm = float(np.hypot(*d))
+            if norm < 1e-9:
+                continue
+            inner = pts[1:k] - pts[0]
+            off = np.abs(inner[:, 0] * d[1] - inner[:, 1] * d[0]) / norm
+            if float(off.max()) > tolerance:
+                return float(arc[k - 1])
+        return float(arc[-1])
 
     def point_at(self, distance: float) -> FloatArray:
         """Return the point ``distance`` metres along the route (clamped to its ends)."""

@@ -150,6 +150,30 @@ def pose_to_goal(msg: PoseStamped, planning_frame: str, offset_d: float) -> Goal
     return Goal(x, y, yaw)
 
 
+#: Most poses of a global path taken (a 2 km path at 2 cm spacing).
+MAX_PATH_POSES = 100_000
+
+
+def path_to_route(msg: Path, planning_frame: str, offset_d: float) -> Tuple[np.ndarray, Goal]:
+    """
+    Convert a global path (nav_msgs/Path of base_link poses) to route points and its goal.
+
+    The goal is the last pose (its yaw included; a position-only goal drops it later); the
+    route points are the poses' positions. Raises :class:`MessageError` for a foreign frame,
+    too many poses, or a non-finite position; an empty path is the caller's to handle.
+    """
+    check_frame(msg.header.frame_id, planning_frame, "global_plan")
+    if len(msg.poses) > MAX_PATH_POSES:
+        raise MessageError(f"global_plan has {len(msg.poses)} poses, more than {MAX_PATH_POSES}")
+    pts = np.array([(p.pose.position.x, p.pose.position.y) for p in msg.poses], dtype=float)
+    if not np.all(np.isfinite(pts)):
+        raise MessageError("global_plan has a non-finite position")
+    last = PoseStamped()
+    last.header = msg.header
+    last.pose = msg.poses[-1].pose
+    return pts, pose_to_goal(last, planning_frame, offset_d)
+
+
 def markers_to_observations(
     msg: MarkerArray, planning_frame: str, now: float
 ) -> Tuple[List[Tuple[ObstacleObservation, float]], List[str], bool, List[str]]:

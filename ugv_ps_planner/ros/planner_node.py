@@ -31,7 +31,10 @@ activates itself at start-up; with ``false`` it waits for a lifecycle manager (s
 Topics (relative names, so they follow the node's namespace):
 
 * subscribes ``odom`` (nav_msgs/Odometry, sensor-data QoS; its frame is the planning frame),
-  ``goal_pose`` (geometry_msgs/PoseStamped, as RViz's 2D Goal Pose publishes) and ``obstacles``
+  ``goal_pose`` (geometry_msgs/PoseStamped, as RViz's 2D Goal Pose publishes),
+  ``global_plan`` (nav_msgs/Path from any global planner, reliable + volatile: its last pose is
+  the goal, the path guides the route; an empty path clears it and keeps the goal; the newest
+  of ``goal_pose`` and ``global_plan`` wins, a ``goal_pose`` clears the path) and ``obstacles``
   (visualization_msgs/MarkerArray: a CYLINDER or SPHERE marker is a circle of radius
   ``scale.x / 2``, a CUBE a rotated rectangle, a closed LINE_STRIP a convex polygon; ``(ns,
   id)`` is its identity, DELETE / DELETEALL / lifetime are honoured; see
@@ -122,6 +125,9 @@ from ..planning.receding_horizon import RecedingHorizonPlanner
 #: in the node dropped from 37 ms to 27 ms with 0.5 ms (15-20 ms without ROS threads at all).
 SWITCH_INTERVAL = 5e-4
 
+
+#: A route request that clears the global path.
+CLEAR_PATH = object()
 
 #: The watchdog commands zero when the control timer has not run for this many periods.
 WATCHDOG_PERIODS = 3.0
@@ -239,6 +245,8 @@ class PlannerNode(LifecycleNode):
         self._frame = ""
         self._goal_request: Optional[Goal] = None
         self._goal: Optional[Goal] = None
+        #: A new global path for the planning thread: points, CLEAR_PATH, or None (no change).
+        self._route_request: Any = None
         self._pending_config: Optional[PlannerConfig] = None
         self._published_plan: Any = None
         self._stale = True
@@ -260,6 +268,11 @@ class PlannerNode(LifecycleNode):
             ),
             self.create_subscription(
                 PoseStamped, "goal_pose", self._on_goal, 10, callback_group=control
+            ),
+            self.create_subscription(
+                Path, "global_plan", self._on_global_plan,
+                QoSProfile(depth=2, reliability=ReliabilityPolicy.RELIABLE),
+                callback_group=control,
             ),
             self.create_subscription(
                 MarkerArray, "obstacles", self._on_obstacles, 10, callback_group=control,
@@ -306,7 +319,7 @@ class PlannerNode(LifecycleNode):
         self._configured = True
         settle_memory()
         self.get_logger().info(
-            f"configured: N={planner_config.problem.nodes}, slots={planner_config.problem.slots}, "
+            f"ready: N={planner_config.problem.nodes}, slots={planner_config.problem.slots}, "
             "control "
             f"{cfg.control_rate:g} Hz, "
             f"cmd_vel {'TwistStamped' if cfg.cmd_vel_stamped else 'Twist'}"
@@ -464,6 +477,7 @@ class PlannerNode(LifecycleNode):
             self._drop("goal_rejected", f"goal rejected: {reason}")
             return
         with self._lock:
+            self._route_request = CLEAR_PATH  # a goal_pose clears the global path
             if self._goal is not None and _same_goal(goal, self._goal):
                 return
             self._goal = goal
@@ -472,6 +486,48 @@ class PlannerNode(LifecycleNode):
             count = self._throttle.counts["goal_accepted"]
             self.get_logger().info(
                 f"new goal ({goal.x:.2f}, {goal.y:.2f}, yaw {goal.yaw:.2f}) [{count} so far]"
+            )
+
+    def _on_global_plan(self, msg: Path) -> None:
+        self._guard("global_plan", self._handle_global_plan, msg)
+
+    def _handle_global_plan(self, msg: Path) -> None:
+        """
+        Take a global path: its last pose is the goal, the path guides the route.
+
+        An empty path clears the path and keeps the goal. The newest of ``goal_pose`` and
+        ``global_plan`` wins.
+        """
+        if not self._active:
+            self._drop("global_plan_inactive", "global_plan ignored: the node is not active")
+            return
+        with self._lock:
+            frame = self._frame
+        if not frame:
+            self._drop("global_plan_no_odom", "global_plan ignored: no odometry yet")
+            return
+        if not msg.poses:
+            with self._lock:
+                self._route_request = CLEAR_PATH
+            return
+        try:
+            points, goal = conv.path_to_route(msg, frame, self.vehicle.offset_d)
+        except conv.MessageError as exc:
+            self._drop("bad_global_plan", f"global_plan rejected: {exc}")
+            return
+        reason = self._goal_problem(goal)
+        if reason:
+            self._drop("global_plan_rejected", f"global_plan rejected: its end {reason}")
+            return
+        with self._lock:
+            self._goal = goal
+            self._goal_request = goal
+            self._route_request = points
+        if self._throttle.ready("global_plan_accepted"):
+            count = self._throttle.counts["global_plan_accepted"]
+            self.get_logger().info(
+                f"new global path: {len(points)} poses to ({goal.x:.2f}, {goal.y:.2f}) "
+                f"[{count} so far]"
             )
 
     def _goal_problem(self, goal: Goal) -> str:
@@ -647,6 +703,7 @@ class PlannerNode(LifecycleNode):
             state = self._state
             fresh = self._odom_fresh(now)
             goal, self._goal_request = self._goal_request, None
+            route, self._route_request = self._route_request, None
             config, self._pending_config = self._pending_config, None
         batch = self.inbox.drain(now, (state.x, state.y) if state is not None else None)
         with self._world_lock:
@@ -660,6 +717,11 @@ class PlannerNode(LifecycleNode):
             planner.forget(ident)
         if goal is not None:
             planner.set_goal(goal, now)
+        if route is not None and planner.goal is not None:
+            try:
+                planner.set_route(None if route is CLEAR_PATH else route)
+            except ValueError as exc:
+                self._drop("bad_global_plan", f"global_plan rejected: {exc}")
         if not self._active:
             # Configured, not active: inputs are taken (tracks, the world model), no plan is
             # made; a plan from before deactivation is replaced by its stop, once.

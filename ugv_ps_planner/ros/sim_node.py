@@ -39,7 +39,7 @@ from typing import Any, Deque, List, Optional, Sequence
 
 from builtin_interfaces.msg import Time
 from geometry_msgs.msg import PoseStamped, Twist, TwistStamped
-from nav_msgs.msg import OccupancyGrid as OccupancyGridMsg, Odometry
+from nav_msgs.msg import OccupancyGrid as OccupancyGridMsg, Odometry, Path
 import numpy as np
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
@@ -148,6 +148,7 @@ class SimNode(Node):
         )
         self._obs_pub = self.create_publisher(MarkerArray, "obstacles", 10)
         self._goal_pub = self.create_publisher(PoseStamped, "goal_pose", 10)
+        self._path_pub = self.create_publisher(Path, "global_plan", 2)
         self._scan_pub = self.create_publisher(LaserScanMsg, "scan", qos_profile_sensor_data)
         latched = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
                              durability=DurabilityPolicy.TRANSIENT_LOCAL)
@@ -278,7 +279,29 @@ class SimNode(Node):
         self._map_pub.publish(conv.occupancy_grid_message(grid, self.frame, self.stamp()))
 
     def _publish_goal(self) -> None:
+        if self.scenario.route is not None and self.goal is self.scenario.goal:
+            self.publish_global_plan(self.scenario.route, self.goal)
+            return
         self.publish_goal_pose(self.goal.x, self.goal.y, self.goal.yaw)
+
+    def publish_global_plan(self, points: Any, goal: Any) -> None:
+        """Publish the scenario's route as a global path ending at the goal (base_link poses)."""
+        msg = Path()
+        msg.header.frame_id = self.frame
+        msg.header.stamp = self.stamp()
+        pts = [tuple(p) for p in points]
+        if math.hypot(pts[-1][0] - goal.x, pts[-1][1] - goal.y) > 1e-3:
+            pts.append((goal.x, goal.y))
+        for k, (x, y) in enumerate(pts):
+            yaw = goal.yaw if k == len(pts) - 1 else math.atan2(
+                pts[k + 1][1] - y, pts[k + 1][0] - x)
+            pose = PoseStamped()
+            pose.header = msg.header
+            ax, ay = reference_to_axle(x, y, yaw, self.scenario.vehicle.offset_d)
+            pose.pose.position.x, pose.pose.position.y = ax, ay
+            pose.pose.orientation = conv.quaternion_from_yaw(yaw)
+            msg.poses.append(pose)
+        self._path_pub.publish(msg)
 
     def publish_goal_pose(self, x: float, y: float, yaw: float) -> None:
         """Publish a goal for the reference point (as the base_link pose that puts it there)."""

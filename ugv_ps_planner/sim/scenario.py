@@ -82,6 +82,7 @@ from .scenario_fields import (
     parse_obstacle,
     parse_ocp_block,
     parse_planner_block,
+    parse_route,
     parse_state,
     parse_vehicle,
     planner_config_of,
@@ -253,6 +254,8 @@ class Scenario:
     perception: str = "objects"
     scan: ScanSpec = field(default_factory=ScanSpec)
     map_grid: Optional[OccupancyGrid] = None
+    #: A global path to follow (``route:`` waypoints), or None.
+    route: Optional[np.ndarray] = None
 
     def planner_config(self, **overrides: Any) -> PlannerConfig:
         """
@@ -313,6 +316,7 @@ TOP_LEVEL_KEYS = (
     "planner",
     "sim",
     "goal_changes",
+    "route",
     "version",
     "perception",
     "scan",
@@ -413,6 +417,7 @@ def parse_scenario(data: Any, source: str = "<scenario>") -> Scenario:
     goal_changes = parse_goal_changes(
         chk, top.get("goal_changes", []) or [], workspace, statics, vehicle
     )
+    route = parse_route(chk, top.get("route"), workspace)
     start_state = np.array([start[k] if k in start else 0.0 for k in STATE_KEYS])
     goal_pose = Goal(goal["x"], goal["y"], goal["yaw"], goal.get("v", 0.0), goal.get("omega", 0.0))
     return Scenario(
@@ -437,6 +442,7 @@ def parse_scenario(data: Any, source: str = "<scenario>") -> Scenario:
         perception=perception,
         scan=scan,
         map_grid=map_grid,
+        route=route,
     )
 
 

@@ -355,3 +355,31 @@ def check_placement(
 def surface_gap(ob: Obstacle, pose: Mapping[str, float]) -> float:
     """Surface distance from a pose's position to an obstacle at ``t = 0``."""
     return float(ob.clearance(np.array([[pose["x"], pose["y"]]]), np.zeros(1))[0])
+
+
+#: Most waypoints of a scenario's ``route:``.
+MAX_ROUTE_POINTS = 100_000
+
+
+def parse_route(chk: Checker, raw: Any, workspace: Workspace) -> Optional[np.ndarray]:
+    """
+    Parse ``route: [[x, y], ...]``, a global path to follow; None when absent.
+
+    At least two waypoints, finite, inside the bounds.
+    """
+    if raw is None:
+        return None
+    if not isinstance(raw, list) or len(raw) < 2:
+        raise chk.fail("route", "must be a list of at least two [x, y] waypoints")
+    if len(raw) > MAX_ROUTE_POINTS:
+        raise chk.fail("route", f"at most {MAX_ROUTE_POINTS} waypoints, got {len(raw)}")
+    out = []
+    for k, item in enumerate(raw):
+        where = f"route[{k}]"
+        if not isinstance(item, (list, tuple)) or len(item) != 2:
+            raise chk.fail(where, "must be [x, y]")
+        x, y = (chk.number(v, where) for v in item)
+        if not workspace.contains(x, y):
+            raise chk.fail(where, f"({x}, {y}) is outside the bounds")
+        out.append((x, y))
+    return np.array(out, dtype=float)

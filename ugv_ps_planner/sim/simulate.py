@@ -160,6 +160,8 @@ def simulate(
         float(getattr(config, "yaw_tolerance", math.inf)),
     )
     planner.set_goal(scenario.goal, 0.0)
+    if scenario.route is not None and hasattr(planner, "set_route"):
+        planner.set_route(scenario.route)
     if bag is not None:
         bag.goal(0.0, scenario.goal)
         if scenario.map_grid is not None:
