@@ -48,6 +48,8 @@ setup(
         "rosbags>=0.10",
         # The MCAP container of recorded runs (Foxglove's reference writer and reader).
         "mcap>=1.1",
+        # Progress bars with the time left for the benchmarks' multi-scenario runs.
+        "tqdm>=4.60",
     ],
     extras_require={
         # The ROS 2 side (ugv_ps_planner.ros: planner_node, sim_node, ugv_ps_demo). The solver,

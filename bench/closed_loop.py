@@ -46,11 +46,13 @@ from dataclasses import replace
 import math
 import multiprocessing
 import os
+import sys
 import time
 from typing import Any, Dict, List, Optional, Tuple
 
 from common import machine, markdown_table, percentile, ROOT, write_results  # noqa: I100
 import numpy as np
+from tqdm import tqdm
 from ugv_ps_planner.core.angles import wrap_angle
 from ugv_ps_planner.planning.problem import UGVProblemConfig, UGVTrajectoryOptimizer
 from ugv_ps_planner.planning.route import GridRouter
@@ -313,10 +315,13 @@ def run_all(
         _run_index, range(len(scenarios))
     )
     rows: List[Dict[str, Any]] = []
+    # Progress and the estimated time left on stderr (tqdm); one line per scenario above it.
+    bar = tqdm(total=len(scenarios), unit="scenario", file=sys.stderr, dynamic_ncols=True)
     try:
         for i, done in enumerate(results):
             rows.extend(done)
-            print(
+            bar.update(1)
+            tqdm.write(
                 f"[{i + 1}/{len(scenarios)}] {scenarios[i].name}: "
                 + ", ".join(
                     f"{r['planner']} {'ok' if r['success'] else 'FAIL'}"
@@ -324,9 +329,10 @@ def run_all(
                     + (f" C{r['collisions']}" if r["collisions"] else "")
                     for r in done
                 ),
-                flush=True,
+                file=sys.stdout,
             )
     finally:
+        bar.close()
         if pool:
             pool.close()
             pool.join()

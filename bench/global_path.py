@@ -21,7 +21,9 @@ field of posts scattered around it, with a post put *on* the path every 25 m (wh
 planner's map did not have: the planner must bypass it locally). The planner is given the path
 (scenario ``route:``), senses obstacles within 10 m, and must reach the end. Reported per world:
 reached, collisions, time, the largest backwards step of the progress along the path (progress
-is monotone except for bypasses), the largest deviation from the path, bypasses. Results go to
+is monotone except for bypasses), the largest deviation from the path, bypasses. The solver is
+bounded by iterations and replans are charged to simulated time (``--timing iterations``, the
+default), so the table does not depend on the machine. Results go to
 ``bench/results/global_path.md``.
 """
 
@@ -34,6 +36,7 @@ import sys
 from typing import Any, Dict, List
 
 import numpy as np
+from tqdm import tqdm
 from ugv_ps_planner.planning.guide import GuidePath, project
 from ugv_ps_planner.sim.scenario import parse_scenario
 from ugv_ps_planner.sim.simulate import make_planner, simulate
@@ -47,7 +50,7 @@ def path_y(x: np.ndarray) -> np.ndarray:
     return AMPLITUDE * np.sin(2.0 * math.pi * x / PERIOD)
 
 
-def world(seed: int, length: float) -> Dict[str, Any]:
+def world(seed: int, length: float, timing: str = "iterations") -> Dict[str, Any]:
     """Return the scenario mapping of one seeded world."""
     rng = np.random.default_rng(seed)
     xs = np.linspace(0.0, length, int(length / 2.0) + 1)
@@ -74,13 +77,13 @@ def world(seed: int, length: float) -> Dict[str, Any]:
         "sensing_range": 10.0,
         "time_limit": length / 1.0 + 30.0,
         "seed": seed,
-        "planner": {"yaw_tolerance": math.inf},
+        "planner": {"yaw_tolerance": math.inf, "timing": timing},
     }
 
 
-def run_world(seed: int, length: float) -> Dict[str, Any]:
+def run_world(seed: int, length: float, timing: str) -> Dict[str, Any]:
     """Simulate one world; return its row."""
-    scenario = parse_scenario(world(seed, length), f"<global_path {seed}>")
+    scenario = parse_scenario(world(seed, length, timing), f"<global_path {seed}>")
     planner = make_planner("ps", scenario)
     result = simulate(scenario, planner)
     m = result.metrics
@@ -112,15 +115,22 @@ def main(argv: List[str]) -> int:
     parser.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2])
     parser.add_argument("--length", type=float, default=200.0)
     parser.add_argument("--name", default="global_path")
+    parser.add_argument(
+        "--timing", choices=("wall", "iterations"), default="iterations",
+        help="solve bound: reproducible iteration counts (default) or wall clock",
+    )
     args = parser.parse_args(argv)
     rows = []
-    for seed in args.seeds:
-        row = run_world(seed, args.length)
-        print(row, flush=True)
+    for seed in tqdm(args.seeds, unit="world", file=sys.stderr, dynamic_ncols=True):
+        row = run_world(seed, args.length, args.timing)
+        tqdm.write(str(row), file=sys.stdout)
         rows.append(row)
     keys = list(rows[0])
     lines = [f"# Global-path following (`python bench/global_path.py --seeds "
-             f"{' '.join(map(str, args.seeds))} --length {args.length:g}`)", "",
+             f"{' '.join(map(str, args.seeds))} --length {args.length:g} --timing "
+             f"{args.timing}`)", "",
+             "Timing `iterations`: each replan is charged iterations x iteration_cost of "
+             "simulated time, so the table is the same on any machine.", "",
              "| " + " | ".join(keys) + " |", "|" + "---|" * len(keys)]
     lines += ["| " + " | ".join(str(r[k]) for k in keys) + " |" for r in rows]
     RESULTS.mkdir(exist_ok=True)

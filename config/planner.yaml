@@ -70,7 +70,7 @@
     track_bandwidth: 1.5  # Cap on the cross-track natural frequency, rad/s. [0, 20]
     track_damping: 0.8  # Damping ratio of the cross-track error dynamics. [0, 5]
     command_latency: 0.0  # Known delay between a command and its effect: added to the look-ahead, and the command leads the plan by it, s. [0, 1]
-    feedforward_lead: 0.025  # Further lead of the command's reference, s (half a control period: a command holds for a whole period). [0, 1]
+    feedforward_lead: -1.0  # Further lead of the command's reference, s (-1: automatic, half the measured interval between commands, as a command holds for a whole period; 0.025 s until measured). [0, 1]
     sensing_range: .inf  # Observations whose circle is farther than this are ignored, m (inf: no limit). (0, inf]
     corridor_box: 1.5  # Half-width of the box of each convex free region around a route piece, and its reach beyond the piece's ends, m (with corridor_planes > 0). [0.2, 20]
     corridor_piece: 1.5  # Longest route piece one free region is built around, m (pieces are split further in clutter). [0.5, 20]

@@ -214,9 +214,10 @@ def test_latency_compensation_plans_from_the_predicted_state():
     assert start[0] == pytest.approx(0.175, abs=2e-3)
     assert start[3] == pytest.approx(1.5, abs=1e-3)
     # Until then there is no plan to follow (zero command); from t0 on the plan's speed, taken
-    # feedforward_lead (half a control period) ahead, at the plan's own position.
+    # the automatic lead (half the measured interval between commands: here the two calls
+    # are 0.1 s apart) ahead, at the plan's own position.
     assert planner.command(moving, 0.0) == (0.0, 0.0)
-    lead = planner.config.command_latency + planner.config.feedforward_lead
+    lead = planner.config.command_latency + 0.05
     ref = plan.state(0.1 + lead)
     there = StateEstimate(0.1, float(ref[0]), float(ref[1]), float(ref[2]), 1.5, 0.0)
     v, w = planner.command(there, 0.1)

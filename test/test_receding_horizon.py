@@ -246,3 +246,15 @@ def test_position_only_goals_in_a_scenario_file_reach_without_turning_round():
     assert free["reached"] and fixed["reached"] and free["collisions"] == 0
     assert free["time_to_goal"] < fixed["time_to_goal"] - 0.5
     assert abs(math.remainder(free["trajectory"]["yaw"][-1], 2 * math.pi)) < 0.6
+
+
+@pytest.mark.parametrize("rate", [10.0, 20.0, 50.0, 100.0])
+def test_the_command_lead_follows_the_measured_control_rate_unless_set(rate):
+    planner = RecedingHorizonPlanner(VehicleParams(), PlannerConfig())
+    assert planner.command_lead(0.0) == pytest.approx(0.025)  # before a period is seen
+    for k in range(1, 30):
+        lead = planner.command_lead(k / rate)
+    assert lead == pytest.approx(0.5 / rate)
+    fixed = RecedingHorizonPlanner(VehicleParams(), PlannerConfig(feedforward_lead=0.07))
+    for k in range(5):
+        assert fixed.command_lead(k / rate) == 0.07

@@ -26,7 +26,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, replace
 import math
-from typing import Any, List, Mapping, Tuple
+from typing import Any, List, Mapping, Optional, Tuple
 
 from .collision_monitor import MonitorConfig
 from .problem_config import UGVProblemConfig
@@ -186,12 +186,11 @@ class PlannerConfig:
         low=0.0,
         high=1.0,
     )
-    feedforward_lead: float = setting(
-        0.025,
-        "Further lead of the command's reference, s (half a control period: a command holds "
-        "for a whole period).",
-        low=0.0,
-        high=1.0,
+    feedforward_lead: Optional[float] = setting(
+        None,
+        "Further lead of the command's reference, s (-1: automatic, half the measured interval "
+        "between commands, as a command holds for a whole period; 0.025 s until measured).",
+        kind="float", low=0.0, high=1.0, optional=True, none_as=-1.0,
     )
     sensing_range: float = setting(
         math.inf,

@@ -43,11 +43,12 @@ decisions, goal state); its helpers live in the modules named above, so it stays
 
 from __future__ import annotations
 
+from collections import deque
 from dataclasses import replace
 import math
 import threading
 import time
-from typing import Dict, List, Optional, Sequence, Tuple
+from typing import Deque, Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 
@@ -112,6 +113,14 @@ def _no_faster(value: float, last: float) -> float:
 REACHED_HYSTERESIS = 2.0
 
 
+#: Command calls whose median interval sets the automatic command lead.
+LEAD_WINDOW = 21
+#: The automatic lead before two commands were seen (half a 20 Hz period), s.
+DEFAULT_LEAD = 0.025
+#: Cap on the automatic lead, s.
+MAX_AUTO_LEAD = 0.25
+
+
 class RecedingHorizonPlanner:
     """
     The receding-horizon PS planner (see the module docstring for the policy).
@@ -162,6 +171,7 @@ class RecedingHorizonPlanner:
         self.rejected_states: Dict[str, int] = {}
         self.snapshot = PlannerSnapshot()
         self.late_solves = 0
+        self._command_times: Deque[float] = deque(maxlen=LEAD_WINDOW)
         #: The global path being followed (None: the grid router's own route).
         self.guide: Optional[GuidePath] = None
 
@@ -382,6 +392,24 @@ class RecedingHorizonPlanner:
         self._take_snapshot(now)
 
     # ------------------------------------------------------------------ outputs
+    def command_lead(self, now: float) -> float:
+        """
+        Return the command's further lead: ``feedforward_lead``, or half the control period.
+
+        Automatic (``feedforward_lead`` None): half the median interval between the last
+        ``LEAD_WINDOW`` calls of :meth:`command` (each command holds for one period), capped at
+        ``MAX_AUTO_LEAD``; ``DEFAULT_LEAD`` until two calls have been seen.
+        """
+        times = self._command_times
+        if not times or now > times[-1]:
+            times.append(now)  # (a repeated call at the same instant is not a period)
+        if self.config.feedforward_lead is not None:
+            return float(self.config.feedforward_lead)
+        if len(times) < 2:
+            return DEFAULT_LEAD
+        period = float(np.median(np.diff(np.asarray(times))))
+        return float(np.clip(0.5 * period, 0.0, MAX_AUTO_LEAD))
+
     def command(self, state: Optional[StateEstimate], now: float) -> Tuple[float, float]:
         """
         Return the ``(v, omega)`` command at ``now``: plan feed-forward + tracking feedback.
@@ -390,12 +418,13 @@ class RecedingHorizonPlanner:
         odometry during :meth:`hold`). A stop (kind ``brake``) never commands more speed or yaw
         rate than the last command did, whatever the estimate says.
         """
+        lead = self.command_lead(now)  # every call counts towards the measured period
         plan = self._activate_pending(now)
         if plan is None:
             self._last_command = (0.0, 0.0)
             return 0.0, 0.0
         # Lead the reference by the actuation delay, so the base arrives where the plan is.
-        ref = plan.state(now + self.config.command_latency + self.config.feedforward_lead)
+        ref = plan.state(now + self.config.command_latency + lead)
         if plan.is_fallback or state is None or not state.is_finite():
             v, w = float(ref[V]), float(ref[OMEGA])
         else:

@@ -126,6 +126,9 @@ from ..planning.receding_horizon import RecedingHorizonPlanner
 SWITCH_INTERVAL = 5e-4
 
 
+#: A goal closer than this (plus the vehicle radius) to the workspace edge is warned about, m.
+BOUNDS_WARNING = 1.0
+
 #: A route request that clears the global path.
 CLEAR_PATH = object()
 
@@ -322,7 +325,9 @@ class PlannerNode(LifecycleNode):
             f"ready: N={planner_config.problem.nodes}, slots={planner_config.problem.slots}, "
             "control "
             f"{cfg.control_rate:g} Hz, "
-            f"cmd_vel {'TwistStamped' if cfg.cmd_vel_stamped else 'Twist'}"
+            f"cmd_vel {'TwistStamped' if cfg.cmd_vel_stamped else 'Twist'}, workspace x "
+            f"[{self.bounds.x_min:g}, {self.bounds.x_max:g}], y [{self.bounds.y_min:g}, "
+            f"{self.bounds.y_max:g}] (bounds.*)"
         )
 
     def _teardown(self) -> None:
@@ -482,6 +487,7 @@ class PlannerNode(LifecycleNode):
                 return
             self._goal = goal
             self._goal_request = goal
+        self._warn_near_bounds(goal)
         if self._throttle.ready("goal_accepted"):
             count = self._throttle.counts["goal_accepted"]
             self.get_logger().info(
@@ -523,11 +529,23 @@ class PlannerNode(LifecycleNode):
             self._goal = goal
             self._goal_request = goal
             self._route_request = points
+        self._warn_near_bounds(goal)
         if self._throttle.ready("global_plan_accepted"):
             count = self._throttle.counts["global_plan_accepted"]
             self.get_logger().info(
                 f"new global path: {len(points)} poses to ({goal.x:.2f}, {goal.y:.2f}) "
                 f"[{count} so far]"
+            )
+
+    def _warn_near_bounds(self, goal: Goal) -> None:
+        """Warn (once per goal) when the goal is within ``BOUNDS_WARNING`` of the workspace."""
+        b = self.bounds
+        gap = min(goal.x - b.x_min, b.x_max - goal.x, goal.y - b.y_min, b.y_max - goal.y)
+        if gap < BOUNDS_WARNING + self.vehicle.radius:
+            self.get_logger().warning(
+                f"goal ({goal.x:.2f}, {goal.y:.2f}) is {gap:.2f} m from the workspace edge "
+                f"(bounds x [{b.x_min:g}, {b.x_max:g}], y [{b.y_min:g}, {b.y_max:g}]; plans stay "
+                "inside it): set bounds.* if the vehicle must go farther"
             )
 
     def _goal_problem(self, goal: Goal) -> str:
