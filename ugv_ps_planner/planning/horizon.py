@@ -119,7 +119,10 @@ class HorizonPolicy:
             def search(a: FloatArray, b: FloatArray) -> Optional[Route]:
                 return self.router.route(a, (float(b[0]), float(b[1])), statics)
 
-            guided = guide.route(start, statics, pad, key[2], search, self.router.clearance)
+            # The ends of a bypass must be free grid points for the search (its occupancy grows
+            # the obstacles by the clearance plus half a cell diagonal).
+            ends = self.router.clearance + self.router.resolution / math.sqrt(2.0)
+            guided = guide.route(start, statics, pad, key[2], search, ends)
             if guided is not None:
                 return guided
             # A blocked stretch of the path with no way round it: route to the goal alone.
