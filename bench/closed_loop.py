@@ -457,8 +457,8 @@ def main() -> None:
         perception.add_arguments(scan_parser)
         scan_parser.add_argument("--perception", default="scan")
         perception.run_suite(scan_parser.parse_args(
-            rest + [f"--jobs={known.jobs}"] + ([f"--name={known.name}"]
-                                               if known.name != "closed_loop" else [])))
+            rest + [f"--jobs={known.jobs}", f"--timing={known.timing}"]
+            + ([f"--name={known.name}"] if known.name != "closed_loop" else [])))
         return
     args = parser.parse_args()
     planners = [p for p in args.planners.split(",") if p]

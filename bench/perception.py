@@ -80,9 +80,10 @@ def optimal_time(scenario: Scenario) -> float:
     return length / scenario.vehicle.v_max
 
 
-def run(task: Tuple[str, Scenario, str, float]) -> Dict[str, Any]:
+def run(task: Tuple[str, Scenario, str, float, str]) -> Dict[str, Any]:
     """Run one world in one perception mode and return its row."""
-    name, scenario, mode, t_opt = task
+    name, scenario, mode, t_opt, timing = task
+    scenario = replace(scenario, planner={**scenario.planner, "timing": timing})
     if mode == "objects":
         # Today's behaviour: exact obstacles in the NLP's slots, no corridor.
         planner = {k: v for k, v in scenario.planner.items() if k != "corridor_planes"}
@@ -130,6 +131,10 @@ def add_arguments(parser: argparse.ArgumentParser, name: str = "perception") -> 
     parser.add_argument("--field-seed", type=int, default=100, help="seed of the first field")
     parser.add_argument("--jobs", type=int, default=os.cpu_count() or 1)
     parser.add_argument("--name", default=name, help="results file stem")
+    parser.add_argument(
+        "--timing", choices=("wall", "iterations"), default="wall",
+        help="solve bound: wall clock (verdicts depend on the load) or reproducible iterations",
+    )
 
 
 def main() -> None:
@@ -144,9 +149,9 @@ def run_suite(args: argparse.Namespace) -> None:
     tasks = []
     for name, sc in worlds(args.fields, args.posts, args.field_seed):
         t_opt = optimal_time(sc)
-        tasks.append((name, sc, "scan", t_opt))
+        tasks.append((name, sc, "scan", t_opt, args.timing))
         if sc.map_grid is None:
-            tasks.append((name, sc, "objects", t_opt))
+            tasks.append((name, sc, "objects", t_opt, args.timing))
     with multiprocessing.get_context("spawn").Pool(args.jobs) as pool:
         rows = pool.map(run, tasks, chunksize=1)
     sums = [summary(rows, "scan"), summary(rows, "objects")]
@@ -176,7 +181,11 @@ def run_suite(args: argparse.Namespace) -> None:
         "grid route length / v_max (at most 0.5).", "",
         "Command: `python bench/perception.py " + " ".join(
             f"--{k.replace('_', '-')} {v}" for k, v in vars(args).items()
-            if k in ("fields", "posts", "field_seed", "jobs", "name")) + "`", "",
+            if k in ("fields", "posts", "field_seed", "jobs", "name", "timing")) + "`", "",
+        f"Timing: {args.timing}" + (
+            " (each replan charged iterations x iteration_cost of simulated time: the same "
+            "verdicts on any machine; replan ms are modelled)" if args.timing == "iterations"
+            else " (wall clock: the verdicts depend on the load)"), "",
         "## Summary", "", table, "", "## Per world", "", per_world, ""])
     write_results(args.name, text, {"machine": info, "args": vars(args), "summary": sums,
                                     "rows": rows})

@@ -22,7 +22,7 @@ from ugv_ps_planner.core.datatypes import Workspace
 from ugv_ps_planner.models.vehicle import OMEGA, V, VehicleParams, X, Y, YAW
 from ugv_ps_planner.obstacles.circle import CircleObstacle
 from ugv_ps_planner.obstacles.queries import surface_clearance
-from ugv_ps_planner.planning.fallback import brake_plan, safe_continuation
+from ugv_ps_planner.planning.fallback import brake_plan, safe_continuation, turn_plan
 from ugv_ps_planner.planning.plans import FALLBACK_LOOKAHEAD, PlanKind, TimedPlan
 
 VEHICLE = VehicleParams()  # radius 0.42, v_max 3, accel 5, alpha 5
@@ -193,3 +193,31 @@ def test_no_safe_stop_anywhere_is_none():
     # Already inside the stopping distance of a post on the line.
     post = CircleObstacle(0.9, 0.0, 0.3)
     assert safe_continuation(cruise_plan(2.0, 2.0), 0.0, VEHICLE, [post], 0.05) is None
+
+
+@pytest.mark.parametrize("yaw0, heading", [(0.0, 2.8), (1.0, -2.0), (-3.0, 3.0), (0.2, 0.9)])
+def test_a_recovery_turn_faces_the_heading_in_place_within_the_limits(yaw0, heading):
+    veh = VehicleParams()
+    x0 = np.array([2.0, -1.0, yaw0, 0.0, 0.0])
+    plan = turn_plan(x0, 5.0, heading, veh, [])
+    assert plan.kind == PlanKind.TURN and plan.is_fallback
+    rel = np.linspace(0.0, plan.duration, 2000)
+    states = plan.states(plan.t0 + rel)
+    np.testing.assert_allclose(states[:, [X, Y]], [[2.0, -1.0]] * len(rel), atol=1e-12)
+    assert np.all(states[:, V] == 0.0)
+    assert np.max(np.abs(states[:, OMEGA])) <= 0.5 * veh.omega_max + 1e-9
+    alpha = np.abs(np.diff(states[:, OMEGA])) / np.diff(rel)
+    assert alpha.max() <= veh.alpha_max * 1.01
+    end = states[-1]
+    assert abs(math.remainder(end[YAW] - heading, 2 * math.pi)) < 0.05 and end[OMEGA] == 0.0
+    assert plan.duration >= FALLBACK_LOOKAHEAD - 0.1  # (held to the look-ahead, in steps)
+
+
+def test_a_recovery_turn_reports_the_clearance_to_a_mover():
+    veh = VehicleParams()
+    x0 = np.array([0.0, 0.0, 0.0, 0.0, 0.0])
+    mover = CircleObstacle(3.0, 0.0, 0.3, vx=-1.0)  # reaches the vehicle in about 2 s
+    plan = turn_plan(x0, 0.0, math.pi, veh, [mover])
+    assert plan.clearance < 0.0
+    still = turn_plan(x0, 0.0, math.pi, veh, [CircleObstacle(3.0, 0.0, 0.3)])
+    assert still.clearance == pytest.approx(3.0 - 0.3 - veh.radius, abs=1e-9)

@@ -258,3 +258,25 @@ def test_the_command_lead_follows_the_measured_control_rate_unless_set(rate):
     fixed = RecedingHorizonPlanner(VehicleParams(), PlannerConfig(feedforward_lead=0.07))
     for k in range(5):
         assert fixed.command_lead(k / rate) == 0.07
+
+
+def test_solves_failing_at_rest_facing_away_from_the_route_give_a_recovery_turn():
+    from ugv_ps_planner.planning.fallback import brake_plan
+    from ugv_ps_planner.planning.route import Route
+
+    planner = RecedingHorizonPlanner(VehicleParams(), PlannerConfig())
+    planner._last_route = Route(np.array([[0.0, 0.0], [-5.0, 0.5]]), 5.02, False)
+    x = np.array([0.0, 0.0, 0.0, 0.0, 0.0])  # at rest, facing +x; the way is -x
+    brake = brake_plan(x, 0.0, planner.vehicle, [])
+    kinds = [planner._recovery_turn(brake, x, 0.1 * k).kind for k in range(4)]
+    assert kinds == ["brake", "brake", "turn", "turn"]
+    turn = planner._recovery_turn(brake, x, 1.0)
+    end = turn.state(turn.t_end)
+    assert abs(math.remainder(end[2] - math.atan2(0.5 * 1.5 / 5.02, -1.5), 2 * math.pi)) < 0.1
+    # Moving, or already facing the way: no turn.
+    moving = RecedingHorizonPlanner(VehicleParams(), PlannerConfig())
+    moving._last_route = planner._last_route
+    fast = np.array([0.0, 0.0, 0.0, 1.0, 0.0])
+    assert all(moving._recovery_turn(brake, fast, 0.1 * k).kind == "brake" for k in range(5))
+    facing = np.array([0.0, 0.0, math.pi, 0.0, 0.0])
+    assert all(moving._recovery_turn(brake, facing, 0.1 * k).kind == "brake" for k in range(5))

@@ -38,7 +38,7 @@ import numpy as np
 from .plans import EVADE_HOLD, EVADE_SPEEDS, FALLBACK_LOOKAHEAD, TimedPlan
 from .safety import first_collision
 from ..core.datatypes import FloatArray, Workspace
-from ..models.vehicle import OMEGA, step_toward, V, VehicleParams
+from ..models.vehicle import OMEGA, step_toward, V, VehicleParams, YAW
 from ..obstacles.circle import CircleObstacle
 from ..obstacles.queries import surface_clearance
 
@@ -210,6 +210,57 @@ def _spliced(plan: TimedPlan, tau: float, times: FloatArray, states: FloatArray)
     return TimedPlan(
         plan.t0, plan.kind, duration, evaluate, plan.solution, plan.mode, plan.clearance
     )
+
+
+def turn_plan(
+    x0: FloatArray,
+    t0: float,
+    heading: float,
+    vehicle: VehicleParams,
+    obstacles: Sequence[CircleObstacle],
+    step: float = 0.02,
+    workspace: Optional[Workspace] = None,
+) -> TimedPlan:
+    """
+    Return a turn in place from rest to face ``heading`` (kind ``turn``), then standing still.
+
+    A circular vehicle turning in place covers no new ground, so against static structure it
+    is as safe as standing; it is still checked against ``obstacles`` (movers, predicted from
+    ``t0``) over the turn and ``FALLBACK_LOOKAHEAD`` seconds, and its clearance is the plan's.
+    The yaw rate ramps at the angular acceleration limit, is held at half the yaw-rate limit and
+    ramps down so the turn ends at ``heading`` (within the stepping) and at rest.
+    """
+    x = np.asarray(x0, dtype=float).copy()
+    x[V] = 0.0
+    rows, times, t = [x.copy()], [0.0], 0.0
+    limit = math.pi / (0.5 * vehicle.omega_max) + 2.0 * vehicle.omega_max / vehicle.alpha_max
+    while t < limit:
+        error = math.remainder(heading - float(x[YAW]), 2.0 * math.pi)
+        if abs(error) < 0.02 and abs(float(x[OMEGA])) < 1e-3:
+            break
+        # The fastest yaw rate from which a stop at alpha_max ends at the heading.
+        reach = math.sqrt(2.0 * vehicle.alpha_max * abs(error))
+        target = math.copysign(min(0.5 * vehicle.omega_max, reach), error)
+        x = step_toward(x, 0.0, target, step, vehicle)
+        t += step
+        rows.append(x.copy())
+        times.append(t)
+    if float(x[OMEGA]) != 0.0:  # the last few mrad/s: one step at alpha_max ends at rest
+        x = step_toward(x, 0.0, 0.0, step, vehicle)
+        t += step
+        rows.append(x.copy())
+        times.append(t)
+    times_a, states = _hold_still(np.array(times), np.array(rows), FALLBACK_LOOKAHEAD, 5 * step)
+    clear = math.inf
+    if workspace is not None and not workspace.contains(float(x0[0]), float(x0[1])):
+        clear = -math.inf
+    elif obstacles:
+        clear = float(surface_clearance(states, times_a, list(obstacles), vehicle.radius).min())
+
+    def evaluate(rel: FloatArray) -> FloatArray:
+        return np.stack([np.interp(rel, times_a, states[:, i]) for i in range(5)], axis=-1)
+
+    return TimedPlan(t0, "turn", float(times_a[-1]), evaluate, None, "", clear)
 
 
 def _brake_profile(

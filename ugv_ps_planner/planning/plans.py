@@ -54,6 +54,7 @@ class PlanKind(str, Enum):
     KEPT = "kept"
     BRAKE = "brake"
     EVADE = "evade"
+    TURN = "turn"
     NONE = "none"
 
 
@@ -89,8 +90,8 @@ class TimedPlan:
 
     @property
     def is_fallback(self) -> bool:
-        """Return True for a stop or an evasion."""
-        return self.kind in (PlanKind.BRAKE, PlanKind.EVADE)
+        """Return True for a stop, an evasion or a recovery turn."""
+        return self.kind in (PlanKind.BRAKE, PlanKind.EVADE, PlanKind.TURN)
 
     @property
     def t_end(self) -> float:

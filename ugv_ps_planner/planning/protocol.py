@@ -67,6 +67,8 @@ class PlannerStats:
     safe_stops : int
         Plans (new, or kept after a failed solve) cut at their last point from which a straight
         stop keeps the margin, and stopped there: their end was not a safe stop.
+    recovery_turns : int
+        Turns in place to face the route, after solves kept failing at rest (kind ``turn``).
     monitor_slowdowns, monitor_stops : int
         Commands the collision monitor slowed down or stopped
         (:mod:`~ugv_ps_planner.planning.collision_monitor`).
@@ -87,6 +89,7 @@ class PlannerStats:
     evasions: int = 0
     kept_plans: int = 0
     safe_stops: int = 0
+    recovery_turns: int = 0
     monitor_slowdowns: int = 0
     monitor_stops: int = 0
     reasons: Dict[str, int] = field(default_factory=dict)
@@ -112,6 +115,7 @@ class PlannerStats:
             "evasions": int(self.evasions),
             "kept_plans": int(self.kept_plans),
             "safe_stops": int(self.safe_stops),
+            "recovery_turns": int(self.recovery_turns),
             "monitor_slowdowns": int(self.monitor_slowdowns),
             "monitor_stops": int(self.monitor_stops),
             "replan_reasons": dict(self.reasons),

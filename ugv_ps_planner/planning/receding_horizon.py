@@ -54,7 +54,7 @@ import numpy as np
 
 from .collision_monitor import CollisionMonitor
 from .config import PlannerConfig
-from .fallback import brake_plan, safe_continuation
+from .fallback import brake_plan, safe_continuation, turn_plan
 from .freespace import Corridor
 from .guide import GuidePath
 from .horizon import ExpectedPath, HorizonPolicy, ROUTER_EXTRA, soften
@@ -112,6 +112,15 @@ def _no_faster(value: float, last: float) -> float:
 #: Leaving the goal by this multiple of the tolerances un-latches "reached".
 REACHED_HYSTERESIS = 2.0
 
+
+#: Failed solves in a row at rest before a recovery turn is tried.
+RECOVER_AFTER = 3
+#: "At rest" for the recovery turn, m/s.
+RECOVER_SPEED = 0.05
+#: The recovery turn faces the route this far along it, m ...
+RECOVER_AHEAD = 1.5
+#: ... when that direction is more than this off the heading, rad.
+RECOVER_ANGLE = 0.5
 
 #: Command calls whose median interval sets the automatic command lead.
 LEAD_WINDOW = 21
@@ -172,6 +181,8 @@ class RecedingHorizonPlanner:
         self.snapshot = PlannerSnapshot()
         self.late_solves = 0
         self._command_times: Deque[float] = deque(maxlen=LEAD_WINDOW)
+        self._last_route: Optional[Route] = None
+        self._rest_failures = 0
         #: The global path being followed (None: the grid router's own route).
         self.guide: Optional[GuidePath] = None
 
@@ -683,6 +694,7 @@ class RecedingHorizonPlanner:
         predicted = self.tracker.predict(t_apply)
         statics = [o for o in predicted if not o.moving]
         route = self.horizon.route(x0, self.goal, statics, self.guide)
+        self._last_route = route
         expected = ExpectedPath(
             self.pending or self.plan, t_apply, x0, self.goal, route, self.vehicle.v_max
         )
@@ -758,6 +770,7 @@ class RecedingHorizonPlanner:
             # answers with a loop). Warm starts go on from the kept plan.
             self.stats.kept_plans += 1
         elif usable:
+            self._rest_failures = 0
             attempt = self._continue_safely(attempt, t_apply) or attempt
             with self._swap:
                 self.pending = attempt
@@ -843,10 +856,39 @@ class RecedingHorizonPlanner:
             margin=self.config.problem.margin,
             workspace=self.workspace,
         )
+        plan = self._recovery_turn(plan, x_now, now)
         self._set_plans(plan, None)
+        if plan.kind == "turn":
+            self.stats.recovery_turns += 1
+            return
         self.stats.brakes += 1
         if plan.kind == "evade":
             self.stats.evasions += 1
+
+    def _recovery_turn(self, brake: TimedPlan, x_now: FloatArray, now: float) -> TimedPlan:
+        """
+        Return a turn in place to face the route instead of ``brake`` when solves keep failing.
+
+        At rest, after ``RECOVER_AFTER`` failed solves in a row, with the route's direction
+        (``RECOVER_AHEAD`` metres along it) more than ``RECOVER_ANGLE`` off the heading: a
+        vehicle stuck pointing away from its way (it went round a post on the other side)
+        gives the NLP a hard cold start at every replan; facing the way, the next solve is an
+        easy one. The turn is taken when it keeps at least the clearance of standing still
+        (:func:`turn_plan`); otherwise the brake stays.
+        """
+        route = self._last_route
+        at_rest = abs(float(x_now[V])) < RECOVER_SPEED
+        self._rest_failures = self._rest_failures + 1 if at_rest else 0
+        if self._rest_failures < RECOVER_AFTER or route is None or route.length < 0.5:
+            return brake
+        aim = route.point_at(min(RECOVER_AHEAD, route.length))
+        heading = math.atan2(aim[1] - x_now[1], aim[0] - x_now[0])
+        if abs(math.remainder(heading - float(x_now[YAW]), 2.0 * math.pi)) < RECOVER_ANGLE:
+            return brake
+        turn = turn_plan(x_now, now, heading, self.vehicle, self._predict_now(now),
+                         workspace=self.workspace)
+        floor = min(self.config.problem.margin, brake.clearance)
+        return turn if turn.clearance >= floor - 1e-9 else brake
 
     def _continue_safely(
         self, plan: TimedPlan, now: float, hit: Optional[float] = None

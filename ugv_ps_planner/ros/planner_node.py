@@ -477,22 +477,31 @@ class PlannerNode(LifecycleNode):
         except conv.MessageError as exc:
             self._drop("bad_goal", f"goal rejected: {exc}")
             return
+        self._accept_goal(goal, CLEAR_PATH, "goal", f"new goal ({goal.x:.2f}, {goal.y:.2f}, "
+                          f"yaw {goal.yaw:.2f})")
+
+    def _accept_goal(self, goal: Goal, route: Any, kind: str, text: str) -> None:
+        """
+        Check a goal (bounds, obstacles) and hand it and its route request to the planner.
+
+        ``route`` is the global path's points, or ``CLEAR_PATH`` for a ``goal_pose`` (which
+        clears the path; re-sending the same goal changes nothing else). ``kind`` names the
+        counters (``<kind>_rejected``) and ``text`` the log line.
+        """
         reason = self._goal_problem(goal)
         if reason:
-            self._drop("goal_rejected", f"goal rejected: {reason}")
+            self._drop(f"{kind}_rejected", f"{kind} rejected: {reason}")
             return
         with self._lock:
-            self._route_request = CLEAR_PATH  # a goal_pose clears the global path
-            if self._goal is not None and _same_goal(goal, self._goal):
+            self._route_request = route
+            if route is CLEAR_PATH and self._goal is not None and _same_goal(goal, self._goal):
                 return
             self._goal = goal
             self._goal_request = goal
         self._warn_near_bounds(goal)
-        if self._throttle.ready("goal_accepted"):
-            count = self._throttle.counts["goal_accepted"]
-            self.get_logger().info(
-                f"new goal ({goal.x:.2f}, {goal.y:.2f}, yaw {goal.yaw:.2f}) [{count} so far]"
-            )
+        if self._throttle.ready(f"{kind}_accepted"):
+            count = self._throttle.counts[f"{kind}_accepted"]
+            self.get_logger().info(f"{text} [{count} so far]")
 
     def _on_global_plan(self, msg: Path) -> None:
         self._guard("global_plan", self._handle_global_plan, msg)
@@ -521,21 +530,8 @@ class PlannerNode(LifecycleNode):
         except conv.MessageError as exc:
             self._drop("bad_global_plan", f"global_plan rejected: {exc}")
             return
-        reason = self._goal_problem(goal)
-        if reason:
-            self._drop("global_plan_rejected", f"global_plan rejected: its end {reason}")
-            return
-        with self._lock:
-            self._goal = goal
-            self._goal_request = goal
-            self._route_request = points
-        self._warn_near_bounds(goal)
-        if self._throttle.ready("global_plan_accepted"):
-            count = self._throttle.counts["global_plan_accepted"]
-            self.get_logger().info(
-                f"new global path: {len(points)} poses to ({goal.x:.2f}, {goal.y:.2f}) "
-                f"[{count} so far]"
-            )
+        self._accept_goal(goal, points, "global_plan", f"new global path: {len(points)} poses "
+                          f"to ({goal.x:.2f}, {goal.y:.2f})")
 
     def _warn_near_bounds(self, goal: Goal) -> None:
         """Warn (once per goal) when the goal is within ``BOUNDS_WARNING`` of the workspace."""
