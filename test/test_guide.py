@@ -118,3 +118,29 @@ def test_a_route_waypoint_outside_the_bounds_is_refused_naming_it():
     bad = dict(ROUTE_WORLD, route=[[0, 0], [100, 0]])
     with pytest.raises(ValueError, match=r"route\[1\]"):
         parse_scenario(bad, "<bad route>")
+
+
+def test_a_path_sent_again_keeps_its_progress_a_new_one_starts_where_the_vehicle_is():
+    from ugv_ps_planner.core.datatypes import Goal, StateEstimate
+    from ugv_ps_planner.models.vehicle import VehicleParams
+    from ugv_ps_planner.planning.config import PlannerConfig
+    from ugv_ps_planner.planning.receding_horizon import RecedingHorizonPlanner
+
+    planner = RecedingHorizonPlanner(VehicleParams(), PlannerConfig())
+    path = np.array([[0.0, 0.0], [30.0, 0.0], [30.0, 30.0]])
+    planner.set_goal(Goal(30.0, 30.0, 0.0), 0.0)
+    planner.set_route(path)
+    guide = planner.guide
+    for x in np.arange(0.0, 30.0, 1.0):
+        guide.update_progress(np.array([x, 0.2]))
+    guide.update_progress(np.array([30.2, 12.0]))
+    assert guide.progress == pytest.approx(42.0, abs=0.1)
+    # A planner server sends the same path again (as Nav2's does at 1 Hz): nothing restarts.
+    planner.state = StateEstimate(1.0, 30.2, 12.0, 1.57)
+    planner.set_route(path.copy())
+    assert planner.guide is guide and guide.progress == pytest.approx(42.0, abs=0.1)
+    # A new path from far behind: progress starts at the vehicle's projection on it, not at 0.
+    longer = np.vstack([[[-20.0, 0.0]], path])
+    planner.set_route(longer)
+    assert planner.guide is not guide
+    assert planner.guide.progress == pytest.approx(20.0 + 42.0, abs=0.1)

@@ -128,11 +128,27 @@ class GuidePath:
             pts = np.asarray(line.coords, dtype=float)
         self.points = pts
         self.arc = polyline_arc(pts)
+        #: The points as given (to recognise the same path sent again).
+        self.source = pts
 
     @classmethod
     def to_goal(cls, points: FloatArray, goal_xy: Tuple[float, float]) -> "GuidePath":
-        """Return the guide of ``points`` ending at the goal."""
+        """Return the guide of ``points`` ending at the goal (``source`` keeps ``points``)."""
         pts = np.asarray(points, dtype=float).reshape(-1, 2)
+        source = pts.copy()
+        guide = cls._ending(pts, goal_xy)
+        guide.source = source
+        return guide
+
+    def start_at(self, xy: FloatArray) -> None:
+        """Set the progress to the vehicle's projection anywhere on the path (a new path)."""
+        s, _, dist = project(self.points, self.arc, np.asarray(xy, dtype=float), -math.inf,
+                             math.inf)
+        self.progress, self.deviation = s, dist
+
+    @classmethod
+    def _ending(cls, pts: FloatArray, goal_xy: Tuple[float, float]) -> "GuidePath":
+        """Return the guide of ``pts`` with the goal appended when the path stops short."""
         end = np.array(goal_xy, dtype=float)
         if not len(pts) or np.hypot(*(pts[-1] - end)) > 1e-3:
             pts = np.vstack([pts, end[None, :]])

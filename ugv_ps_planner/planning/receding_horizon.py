@@ -281,7 +281,14 @@ class RecedingHorizonPlanner:
             raise ValueError("global path: every point must be finite")
         if self.goal is None:
             raise ValueError("global path: set the goal first")
-        self.guide = GuidePath.to_goal(pts, (self.goal.x, self.goal.y))
+        if self.guide is not None and self.guide.source.shape == pts.shape and np.array_equal(
+                self.guide.source, pts):
+            return  # the same path sent again (a planner server republishing): keep progress
+        guide = GuidePath.to_goal(pts, (self.goal.x, self.goal.y))
+        if self.state is not None:
+            # A new path: progress starts where the vehicle is along it (anywhere on it).
+            guide.start_at(np.array([self.state.x, self.state.y]))
+        self.guide = guide
         self._goal_changed = True
 
     def clear_goal(self) -> None:

@@ -485,7 +485,9 @@ class PlannerNode(LifecycleNode):
         Check a goal (bounds, obstacles) and hand it and its route request to the planner.
 
         ``route`` is the global path's points, or ``CLEAR_PATH`` for a ``goal_pose`` (which
-        clears the path; re-sending the same goal changes nothing else). ``kind`` names the
+        clears the path). The same goal sent again changes nothing else (a planner server
+        republishing its path does not restart the plan; the planner keeps a path it already
+        has). ``kind`` names the
         counters (``<kind>_rejected``) and ``text`` the log line.
         """
         reason = self._goal_problem(goal)
@@ -494,8 +496,8 @@ class PlannerNode(LifecycleNode):
             return
         with self._lock:
             self._route_request = route
-            if route is CLEAR_PATH and self._goal is not None and _same_goal(goal, self._goal):
-                return
+            if self._goal is not None and _same_goal(goal, self._goal):
+                return  # the same goal again (a path re-sent): no cold restart
             self._goal = goal
             self._goal_request = goal
         self._warn_near_bounds(goal)
