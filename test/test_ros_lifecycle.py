@@ -92,7 +92,7 @@ def test_transitions_build_publish_stop_and_release():
         assert commands_during(probe, 0.6) == []
         # cleanup: back to unconfigured, everything released; configure again works.
         assert transition(probe, Transition.TRANSITION_CLEANUP)
-        assert state(probe) == "unconfigured" and node._cmd_pub is None
+        assert state(probe) == "unconfigured" and node.planner is None
         assert not node._plan_thread.is_alive()
         assert transition(probe, Transition.TRANSITION_CONFIGURE)
         assert transition(probe, Transition.TRANSITION_ACTIVATE)
@@ -101,6 +101,8 @@ def test_transitions_build_publish_stop_and_release():
         assert transition(probe, Transition.TRANSITION_ACTIVE_SHUTDOWN)
         assert state(probe) == "finalized"
         assert commands_during(probe, 0.6) == []
+        # Every transition ran inside the executor: its spin thread is still alive.
+        assert ros._thread.is_alive()
 
 
 def test_configure_refuses_invalid_parameters_and_stays_unconfigured():

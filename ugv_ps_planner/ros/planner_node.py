@@ -258,6 +258,28 @@ class PlannerNode(LifecycleNode):
         self._tracker_seen: Dict[str, int] = {}
         self._last_control_wall = time.monotonic()
 
+        if not self._entities:  # configured before: the inputs, outputs and timers were kept
+            self._create_entities(cfg)
+        self._param_callback = self.add_on_set_parameters_callback(self._on_parameters)
+        self._stop_planning = False
+        self._plan_event = threading.Event()
+        self._plan_thread = threading.Thread(
+            target=self._planning_loop, name="ugv_ps_planner.planning", daemon=True
+        )
+        self._plan_thread.start()
+        self._configured = True
+        settle_memory()
+        self.get_logger().info(
+            f"ready: N={planner_config.problem.nodes}, slots={planner_config.problem.slots}, "
+            "control "
+            f"{cfg.control_rate:g} Hz, "
+            f"cmd_vel {'TwistStamped' if cfg.cmd_vel_stamped else 'Twist'}, workspace x "
+            f"[{self.bounds.x_min:g}, {self.bounds.x_max:g}], y [{self.bounds.y_min:g}, "
+            f"{self.bounds.y_max:g}] (bounds.*)"
+        )
+
+    def _create_entities(self, cfg: NodeConfig) -> None:
+        """Create the subscriptions, publishers and timers (once: cleanup keeps them)."""
         control = MutuallyExclusiveCallbackGroup()
         planning = MutuallyExclusiveCallbackGroup()
         perception = MutuallyExclusiveCallbackGroup()
@@ -312,26 +334,18 @@ class PlannerNode(LifecycleNode):
         self._diag_timer = self.create_timer(
             cfg.diagnostics_period, self._on_diagnostics, callback_group=control
         )
-        self._param_callback = self.add_on_set_parameters_callback(self._on_parameters)
-        self._stop_planning = False
-        self._plan_event = threading.Event()
-        self._plan_thread = threading.Thread(
-            target=self._planning_loop, name="ugv_ps_planner.planning", daemon=True
-        )
-        self._plan_thread.start()
-        self._configured = True
-        settle_memory()
-        self.get_logger().info(
-            f"ready: N={planner_config.problem.nodes}, slots={planner_config.problem.slots}, "
-            "control "
-            f"{cfg.control_rate:g} Hz, "
-            f"cmd_vel {'TwistStamped' if cfg.cmd_vel_stamped else 'Twist'}, workspace x "
-            f"[{self.bounds.x_min:g}, {self.bounds.x_max:g}], y [{self.bounds.y_min:g}, "
-            f"{self.bounds.y_max:g}] (bounds.*)"
-        )
 
     def _teardown(self) -> None:
-        """Undo :meth:`_setup`: stop the planning thread, destroy what it created."""
+        """
+        Undo :meth:`_setup`: stop the planning thread and release the planner (the NLP).
+
+        The subscriptions, publishers and timers are kept, and their callbacks do nothing while
+        unconfigured, rather than destroyed or cancelled: a transition runs inside the
+        executor's service callback, and destroying (or cancelling) an entity that the same
+        wait already reported ready ends the executor's spin in rclpy 7.1 ("cannot use
+        Destroyable because destruction was requested", "timer is canceled"). The next
+        configure uses them again.
+        """
         if not self._configured:
             return
         self._configured = False
@@ -343,13 +357,7 @@ class PlannerNode(LifecycleNode):
         if self._param_callback is not None:
             self.remove_on_set_parameters_callback(self._param_callback)
             self._param_callback = None
-        for entity in self._entities + [self._diag_timer]:
-            destroy = {"Subscription": self.destroy_subscription,
-                       "Publisher": self.destroy_publisher,
-                       "Timer": self.destroy_timer}[type(entity).__name__]
-            destroy(entity)
-        self._entities = []
-        self._cmd_pub = None
+        self.planner = None  # type: ignore[assignment] - the NLP is released
 
     def _lock_use_sim_time(self) -> None:
         """
@@ -387,6 +395,8 @@ class PlannerNode(LifecycleNode):
 
     def _guard(self, name: str, fn: Any, *args: Any) -> None:
         """Run a callback body; log and count any exception instead of letting it out."""
+        if not self._configured:
+            return  # unconfigured (after cleanup): inputs and timers are ignored
         try:
             fn(*args)
         except Exception as exc:  # noqa: BLE001 - the node must keep running
@@ -462,15 +472,26 @@ class PlannerNode(LifecycleNode):
     def _on_goal(self, msg: PoseStamped) -> None:
         self._guard("goal", self._handle_goal, msg)
 
-    def _handle_goal(self, msg: PoseStamped) -> None:
+    def _goal_frame(self, kind: str) -> str:
+        """
+        Return the planning frame for a goal input (``goal``, ``global_plan``).
+
+        Empty, with the input dropped and counted (``<kind>_inactive``, ``<kind>_no_odom``),
+        while the node is not active or has no odometry yet.
+        """
         if not self._active:
-            self._drop("goal_inactive", "goal ignored: the node is not active (lifecycle state "
-                       f"'{self.lifecycle_state}'); send it again after activation")
-            return
+            self._drop(f"{kind}_inactive", f"{kind} ignored: the node is not active (lifecycle "
+                       f"state '{self.lifecycle_state}'); send it again after activation")
+            return ""
         with self._lock:
             frame = self._frame
         if not frame:
-            self._drop("goal_no_odom", "goal ignored: no odometry yet, so no planning frame")
+            self._drop(f"{kind}_no_odom", f"{kind} ignored: no odometry yet, so no planning frame")
+        return frame
+
+    def _handle_goal(self, msg: PoseStamped) -> None:
+        frame = self._goal_frame("goal")
+        if not frame:
             return
         try:
             goal = conv.pose_to_goal(msg, frame, self.vehicle.offset_d)
@@ -515,13 +536,8 @@ class PlannerNode(LifecycleNode):
         An empty path clears the path and keeps the goal. The newest of ``goal_pose`` and
         ``global_plan`` wins.
         """
-        if not self._active:
-            self._drop("global_plan_inactive", "global_plan ignored: the node is not active")
-            return
-        with self._lock:
-            frame = self._frame
+        frame = self._goal_frame("global_plan")
         if not frame:
-            self._drop("global_plan_no_odom", "global_plan ignored: no odometry yet")
             return
         if not msg.poses:
             with self._lock:
