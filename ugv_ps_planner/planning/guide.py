@@ -39,7 +39,7 @@ from typing import Callable, Optional, Sequence, Tuple
 import numpy as np
 import shapely
 
-from .route import Route, segment_clear, segments_clear
+from .route import polyline_arc, Route, segment_clear, segments_clear
 from ..core.datatypes import FloatArray
 from ..obstacles.base import Obstacle
 
@@ -55,11 +55,6 @@ REJOIN_STEP = 0.25
 MAX_BYPASSES = 4
 #: Points of a path closer than this to the simplified line are dropped, m.
 SIMPLIFY = 0.02
-
-
-def polyline_arc(points: FloatArray) -> FloatArray:
-    """Return the cumulative length at each vertex of ``points``."""
-    return np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(points, axis=0).T))])
 
 
 def point_on(points: FloatArray, arc: FloatArray, s: float) -> FloatArray:

@@ -38,7 +38,7 @@ from .freespace import build_corridor, Corridor
 from .guide import GuidePath
 from .plans import TimedPlan
 from .problem_config import slot_counts
-from .route import GridRouter, Route, segment_clear, segments_clear
+from .route import GridRouter, polyline_arc, Route, segment_clear, segments_clear
 from .setup import MAX_ROUTE_CELLS
 from ..core.datatypes import FloatArray, Goal
 from ..models.vehicle import VehicleParams, X, Y
@@ -323,7 +323,7 @@ class HorizonPolicy:
         """Return the corridor's route from the vehicle's projection on, starting at ``x0``."""
         pts = corridor.route
         arc = float(corridor.arc_of(np.asarray(x0)[None, :2])[0])
-        lengths = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(pts, axis=0).T))])
+        lengths = polyline_arc(pts)
         ahead = pts[lengths > arc + 1e-6]
         if not len(ahead):
             ahead = pts[-1:]

@@ -40,6 +40,11 @@ from ..obstacles.base import Obstacle
 from ..obstacles.circle import CircleObstacle, segment_circle_gaps
 
 
+def polyline_arc(points: FloatArray) -> FloatArray:
+    """Return the cumulative length at each vertex of the polyline ``points``."""
+    return np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(points, axis=0).T))])
+
+
 @dataclass
 class Route:
     """A polyline from the start to the goal and the field it came from."""
@@ -58,7 +63,7 @@ class Route:
         is that straight).
         """
         pts = self.points
-        arc = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(pts, axis=0).T))])
+        arc = polyline_arc(pts)
         for k in range(2, len(pts)):
             d = pts[k] - pts[0]
             norm = float(np.hypot(*d))
