@@ -21,9 +21,8 @@ from nav_msgs.msg import Path
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from ros_helpers import RosHarness, wait_for
 from test_guide import ROUTE_WORLD
-from test_ros_node import Probe, run_closed_loop
+from test_ros_node import Probe, run_with_scenario_settings
 from ugv_ps_planner.ros import conversions as conv
-from ugv_ps_planner.ros.parameters import parameter_values
 from ugv_ps_planner.ros.planner_node import PlannerNode
 from ugv_ps_planner.sim.scenario import parse_scenario
 
@@ -42,8 +41,7 @@ def path_message(points, frame="odom"):
 
 def test_a_global_path_is_followed_over_dds():
     scenario = parse_scenario(ROUTE_WORLD, "<route world>")
-    values = parameter_values(scenario.planner_config(), scenario.vehicle, scenario.workspace)
-    result, node = run_closed_loop(scenario, wall_limit=90.0, parameters=values)
+    result, node = run_with_scenario_settings(scenario, wall_limit=90.0)
     m = result.metrics
     assert m["collisions"] == 0 and m["min_clearance"] > 0.0
     assert m["reached"], m["final_position_error"]

@@ -32,6 +32,7 @@ from rclpy.parameter import Parameter
 from rclpy.qos import qos_profile_sensor_data
 from ros_helpers import RosHarness, wait_for
 from ugv_ps_planner.ros import conversions as conv
+from ugv_ps_planner.ros.parameters import parameter_values
 from ugv_ps_planner.ros.planner_node import PlannerNode
 from ugv_ps_planner.ros.sim_node import SimNode
 from ugv_ps_planner.sim.scenario import load_scenario, parse_scenario
@@ -117,6 +118,12 @@ def run_closed_loop(scenario, wall_limit: float, sim_time: bool = False, probe=N
             if probe is not None:
                 probe(planner)
         return sim.result("ps (ROS 2)", planner.planner.stats), planner
+
+
+def run_with_scenario_settings(scenario, wall_limit: float):
+    """run_closed_loop with the scenario's planner settings, vehicle and bounds on the node."""
+    values = parameter_values(scenario.planner_config(), scenario.vehicle, scenario.workspace)
+    return run_closed_loop(scenario, wall_limit=wall_limit, parameters=values)
 
 
 def test_closed_loop_reaches_goal_around_a_moving_obstacle():

@@ -24,11 +24,10 @@ from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, qos_profile_sensor_data, QoSProfile, ReliabilityPolicy
 from ros_helpers import RosHarness, wait_for
 from sensor_msgs.msg import LaserScan as LaserScanMsg
-from test_ros_node import Probe, run_closed_loop, twist_of
+from test_ros_node import Probe, run_with_scenario_settings, twist_of
 from ugv_ps_planner.perception.occupancy import OccupancyGrid
 from ugv_ps_planner.perception.scan import LaserScan
 from ugv_ps_planner.ros import conversions as conv
-from ugv_ps_planner.ros.parameters import parameter_values
 from ugv_ps_planner.ros.planner_node import PlannerNode
 from ugv_ps_planner.sim.clutter import FieldSpec, post_field
 from ugv_ps_planner.sim.raycast import cast_rays
@@ -159,8 +158,7 @@ def test_scan_only_closed_loop_over_dds():
     doc.update(perception="scan", scan=SCAN_SPEC, version=3)
     scenario = parse_scenario(doc, "<scan post field>")
     # The node runs the scenario's planner settings (the corridor among them), as the demo does.
-    values = parameter_values(scenario.planner_config(), scenario.vehicle, scenario.workspace)
-    result, node = run_closed_loop(scenario, wall_limit=90.0, parameters=values)
+    result, node = run_with_scenario_settings(scenario, wall_limit=90.0)
     m = result.metrics
     assert m["collisions"] == 0 and m["min_clearance"] > 0.0
     assert m["reached"], m["final_position_error"]
