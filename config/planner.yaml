@@ -145,8 +145,11 @@
     vehicle.alpha_max: 5.0  # Limit on |domega/dt|, rad/s^2. [0.01, 100]
     vehicle.v_min: -3.0  # Lowest (most negative) speed, m/s (default -v_max). [-100, 0]
     vehicle.a_lat: 0.0  # Lateral-acceleration limit |v omega| <= a_lat, m/s^2 (0 or null: none). (0, 100]
-    # --- workspace bounds of the reference point (read-only)
-    bounds.x_min: -50.0  # Lower x bound of the reference point, m. [-1e+06, 1e+06]
-    bounds.x_max: 50.0  # Upper x bound of the reference point, m. [-1e+06, 1e+06]
-    bounds.y_min: -50.0  # Lower y bound of the reference point, m. [-1e+06, 1e+06]
-    bounds.y_max: 50.0  # Upper y bound of the reference point, m. [-1e+06, 1e+06]
+    # --- workspace: a fixed box, the map's extent or a moving window
+    workspace.mode: "auto"  # Where plans may go: fixed (the bounds.* box), map (the map's extent), window (a box round the vehicle, the goal and the global path that moves with them) or auto (fixed when bounds.* are set, else map when a map is given, else window). (auto | fixed | map | window)
+    workspace.margin: 20.0  # Window: room kept round the vehicle, the goal and the global path, m (the window moves when one of them comes within half of it). [2, 1000]
+    # --- fixed workspace box of the reference point (read-only; see workspace.mode)
+    bounds.x_min: -50.0  # Lower x bound of the reference point, m (a fixed box: see workspace.mode). [-1e+06, 1e+06]
+    bounds.x_max: 50.0  # Upper x bound of the reference point, m (a fixed box: see workspace.mode). [-1e+06, 1e+06]
+    bounds.y_min: -50.0  # Lower y bound of the reference point, m (a fixed box: see workspace.mode). [-1e+06, 1e+06]
+    bounds.y_max: 50.0  # Upper y bound of the reference point, m (a fixed box: see workspace.mode). [-1e+06, 1e+06]

@@ -131,7 +131,7 @@ def test_build_configs_of_the_defaults_gives_the_defaults():
     node, planner, vehicle, bounds = P.build_configs(DEFAULTS, SPECS)
     assert node == P.NodeConfig()
     assert planner == PlannerConfig()
-    assert bounds == Workspace()
+    assert bounds is None  # every bounds.* at its default: no box given (workspace.mode auto)
     # v_min is declared as -v_max: the same vehicle, with the limit spelt out.
     assert vehicle == replace(VehicleParams(), v_min=-3.0)
     assert vehicle.speed_min == VehicleParams().speed_min and vehicle.a_lat is None
@@ -179,25 +179,30 @@ def test_build_configs_names_a_bad_value(changes, needle):
         P.build_configs(values(**changes), SPECS)
 
 
+FIXED = {"workspace.mode": "fixed"}
+
+
 def test_build_configs_refuses_a_route_grid_beyond_its_bound():
     with pytest.raises(ValueError) as err:
-        P.build_configs(values(route_resolution=0.1), SPECS)
+        P.build_configs(values(route_resolution=0.1, **FIXED), SPECS)
     text = str(err.value)
     assert text.startswith("route_resolution: 0.1 m gives 1,002,001 route cells")
     assert "100 x 100 m workspace" in text and "250,000" in text
     assert "use route_resolution >= " in text
-    P.build_configs(values(route_resolution=0.25), SPECS)  # 401 x 401 cells: within
+    P.build_configs(values(route_resolution=0.25, **FIXED), SPECS)  # 401 x 401 cells: within
+    # Without a fixed box the window is sized to the bound: a fine grid is accepted.
+    P.build_configs(values(route_resolution=0.1), SPECS)
 
 
 def test_the_suggested_route_resolution_is_accepted():
     with pytest.raises(ValueError) as err:
-        P.build_configs(values(route_resolution=0.1), SPECS)
+        P.build_configs(values(route_resolution=0.1, **FIXED), SPECS)
     suggested = float(str(err.value).split("use route_resolution >= ")[1].split()[0])
     # The grid has ceil(100 / r) + 1 points per axis: 0.2 gives 501^2 = 251,001 cells, too many.
     assert suggested == 0.21
-    P.build_configs(values(route_resolution=suggested), SPECS)
+    P.build_configs(values(route_resolution=suggested, **FIXED), SPECS)
     with pytest.raises(ValueError, match="^route_resolution: "):
-        P.build_configs(values(route_resolution=round(suggested - 0.01, 2)), SPECS)
+        P.build_configs(values(route_resolution=round(suggested - 0.01, 2), **FIXED), SPECS)
 
 
 def test_build_configs_refuses_an_nlp_beyond_its_bound():

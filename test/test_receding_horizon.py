@@ -25,6 +25,8 @@ from ugv_ps_planner.planning.config import PlannerConfig
 from ugv_ps_planner.planning.fallback import brake_plan
 from ugv_ps_planner.planning.protocol import PlannerStats, SOLVE_WINDOW
 from ugv_ps_planner.planning.receding_horizon import check_planner_setup, RecedingHorizonPlanner
+from ugv_ps_planner.planning.route import GridRouter
+from ugv_ps_planner.planning.workspace import MAX_ROUTE_CELLS
 from ugv_ps_planner.sim.clutter import FieldSpec, post_field
 from ugv_ps_planner.sim.scenario import parse_scenario
 from ugv_ps_planner.sim.simulate import simulate
@@ -127,7 +129,15 @@ def test_settings_beyond_the_memory_and_build_bounds_are_refused(change, needle)
     with pytest.raises(ValueError, match=needle):
         check_planner_setup(config, VehicleParams(), Workspace())
     with pytest.raises(ValueError, match=needle):
-        RecedingHorizonPlanner(VehicleParams(), config)
+        RecedingHorizonPlanner(VehicleParams(), config, Workspace())
+
+
+def test_a_fine_route_grid_without_a_box_gets_a_window_within_the_cell_bound():
+    # A given box is checked as it is; without one the window is sized to the bound instead.
+    config = PlannerConfig().updated(route_resolution=0.1)
+    planner = RecedingHorizonPlanner(VehicleParams(), config)
+    assert planner.workspace_policy.mode == "window"
+    assert GridRouter.cell_count(planner.workspace, 0.1) <= MAX_ROUTE_CELLS
 
 
 def test_values_outside_the_ranges_are_refused_naming_the_field():

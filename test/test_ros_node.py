@@ -122,7 +122,7 @@ def run_closed_loop(scenario, wall_limit: float, sim_time: bool = False, probe=N
 
 def run_with_scenario_settings(scenario, wall_limit: float):
     """run_closed_loop with the scenario's planner settings, vehicle and bounds on the node."""
-    values = parameter_values(scenario.planner_config(), scenario.vehicle, scenario.workspace)
+    values = parameter_values(scenario.planner_config(), scenario.vehicle, scenario.box)
     return run_closed_loop(scenario, wall_limit=wall_limit, parameters=values)
 
 
@@ -331,6 +331,43 @@ def test_goal_inside_an_obstacle_is_rejected_and_the_next_good_goal_taken():
         assert node.planner.goal is None and not moving(probe)
         probe.goal_pub.publish(probe.goal(5.0, 4.0, 0.0))
         assert wait_for(lambda: moving(probe), 10.0)
+
+
+def _diagnostic(probe, key):
+    """Return the latest value of a planner diagnostic key (None before one arrived)."""
+    for d in reversed(probe.diags):
+        for status in d.status:
+            for kv in status.values:
+                if kv.key == key:
+                    return kv.value
+    return None
+
+
+def test_default_workspace_moves_with_the_goal_and_a_given_box_refuses_goals_outside_it():
+    # No bounds.* given: a goal 80 m away (outside the old +-50 m box) is taken and the
+    # workspace window holds it; diagnostics say so.
+    with RosHarness() as ros:
+        node = ros.add(PlannerNode(context=ros.context, parameter_overrides=[
+            Parameter("diagnostics_period", value=0.3)]))
+        probe = ros.add(Probe(ros.context))
+        ros.start()
+        assert wait_for(lambda: node._frame == "odom", 5.0)
+        probe.goal_pub.publish(probe.goal(80.0, 5.0, 0.0))
+        assert wait_for(lambda: moving(probe), 10.0)
+        assert wait_for(lambda: _diagnostic(probe, "workspace_mode") == "window", 5.0)
+        assert node.planner.workspace.x_max >= 100.0
+        assert "x [" in _diagnostic(probe, "workspace")
+    # A given box is fixed: the same goal is refused, naming the bounds.
+    with RosHarness() as ros:
+        node = ros.add(PlannerNode(context=ros.context, parameter_overrides=[
+            Parameter("bounds.x_max", value=60.0)]))
+        probe = ros.add(Probe(ros.context))
+        ros.start()
+        assert wait_for(lambda: node._frame == "odom", 5.0)
+        assert node.planner.workspace_policy.mode == "fixed"
+        probe.goal_pub.publish(probe.goal(80.0, 5.0, 0.0))
+        assert wait_for(lambda: node._throttle.counts.get("drop:goal_rejected", 0) >= 1, 5.0)
+        assert node.planner.goal is None
 
 
 @pytest.mark.parametrize("bad", [{"nodes": 1}, {"vehicle.radius": -1.0}])

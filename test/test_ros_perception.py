@@ -140,6 +140,16 @@ def test_a_good_map_blocks_goals_inside_it_and_can_be_replaced():
         probe.map_pub.publish(grid_message(node, data=data))
         assert wait_for(lambda: node.world.map_points is not None, 5.0)
         assert node.world.map_points.distances(np.array([[4.0, 0.0]]))[0] < 0
+        # The workspace becomes the map's extent (grown to hold the vehicle at the origin).
+        policy = node.planner.workspace_policy
+        extent = policy.map_extent
+        assert policy.mode == "map"
+        assert np.allclose([extent.x_min, extent.x_max, extent.y_min, extent.y_max],
+                           [2.0, 6.0, -2.0, 2.0], atol=1e-5)
+        probe.goal_pub.publish(probe.goal(5.0, 1.5, 0.0))
+        assert wait_for(lambda: abs(node.planner.workspace.x_max - 6.0) < 1e-5, 5.0)
+        ws = node.planner.workspace
+        assert ws.x_min < 0.0 and abs(ws.y_max - 2.0) < 1e-5
         probe.map_pub.publish(grid_message(node, data=np.zeros(1600, dtype=np.int8)))
         assert wait_for(lambda: node.world.map_points is None, 5.0)
         assert node._map_received

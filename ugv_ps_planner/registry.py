@@ -32,19 +32,20 @@ from .planning.protocol import LocalPlanner
 from .planning.receding_horizon import RecedingHorizonPlanner
 
 
-def _ps(vehicle: VehicleParams, workspace: Workspace, config: Any) -> LocalPlanner:
+def _ps(vehicle: VehicleParams, workspace: Optional[Workspace], config: Any) -> LocalPlanner:
     return RecedingHorizonPlanner(vehicle, config, workspace)
 
 
-def _baseline(kind: str) -> Callable[[VehicleParams, Workspace, Any], LocalPlanner]:
-    def build(vehicle: VehicleParams, workspace: Workspace, config: Any) -> LocalPlanner:
+def _baseline(kind: str) -> Callable[[VehicleParams, Optional[Workspace], Any], LocalPlanner]:
+    def build(vehicle: VehicleParams, workspace: Optional[Workspace], config: Any
+              ) -> LocalPlanner:
         return make_baseline(kind, vehicle, workspace, config)
 
     return build
 
 
 #: Builders by name: ps (ours), yuan_shim and dwa (the baselines).
-BUILDERS: Dict[str, Callable[[VehicleParams, Workspace, Any], LocalPlanner]] = {
+BUILDERS: Dict[str, Callable[[VehicleParams, Optional[Workspace], Any], LocalPlanner]] = {
     "ps": _ps,
     "yuan_shim": _baseline("yuan_shim"),
     "dwa": _baseline("dwa"),
@@ -63,10 +64,12 @@ def make_planner(
     Build the planner named kind.
 
     config is the PS planner's settings; the baselines take from it what they share
-    (goal tolerances, margin, tracker settings).
+    (goal tolerances, margin, tracker settings). Without a ``workspace`` box the PS planner's
+    workspace follows ``config.workspace`` (a window or the map's extent) and the baselines
+    are unbounded.
     """
     if kind not in BUILDERS:
         raise ValueError(f"unknown planner {kind!r}: choose one of {', '.join(PLANNERS)}")
     return BUILDERS[kind](
-        vehicle or VehicleParams(), workspace or Workspace(), config or PlannerConfig()
+        vehicle or VehicleParams(), workspace, config or PlannerConfig()
     )

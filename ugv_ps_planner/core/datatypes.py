@@ -100,10 +100,22 @@ class Goal:
 class Workspace:
     """Axis-aligned bounds of the reference point, m (see the field metadata)."""
 
-    x_min: float = setting(-50.0, "Lower x bound of the reference point, m.", low=-1e6, high=1e6)
-    x_max: float = setting(50.0, "Upper x bound of the reference point, m.", low=-1e6, high=1e6)
-    y_min: float = setting(-50.0, "Lower y bound of the reference point, m.", low=-1e6, high=1e6)
-    y_max: float = setting(50.0, "Upper y bound of the reference point, m.", low=-1e6, high=1e6)
+    x_min: float = setting(
+        -50.0, "Lower x bound of the reference point, m (a fixed box: see workspace.mode).",
+        low=-1e6, high=1e6,
+    )
+    x_max: float = setting(
+        50.0, "Upper x bound of the reference point, m (a fixed box: see workspace.mode).",
+        low=-1e6, high=1e6,
+    )
+    y_min: float = setting(
+        -50.0, "Lower y bound of the reference point, m (a fixed box: see workspace.mode).",
+        low=-1e6, high=1e6,
+    )
+    y_max: float = setting(
+        50.0, "Upper y bound of the reference point, m (a fixed box: see workspace.mode).",
+        low=-1e6, high=1e6,
+    )
 
     def __post_init__(self) -> None:
         validate_settings(self, "bounds.")

@@ -31,7 +31,7 @@ from typing import Optional, Tuple
 
 import numpy as np
 
-from ..core.datatypes import FloatArray
+from ..core.datatypes import FloatArray, Workspace
 from ..obstacles.points import PointSetObstacle
 
 #: Most cells a map may have (a 0.05 m map of 250 m x 250 m).
@@ -92,6 +92,22 @@ def occupied_centres(
     ox, oy, oyaw = grid.origin
     in_map = _transform(local, ox, oy, oyaw)
     return _transform(in_map, *offset)
+
+
+def extent_of(
+    grid: OccupancyGrid, offset: Tuple[float, float, float] = (0.0, 0.0, 0.0)
+) -> Workspace:
+    """
+    Return the axis-aligned extent of ``grid`` in the planning frame.
+
+    The grid's four corners are placed by its ``origin`` and then by ``offset`` (the map
+    frame's pose in the planning frame, ``map.offset_*``).
+    """
+    w, h = grid.width * grid.resolution, grid.height * grid.resolution
+    corners = np.array([[0.0, 0.0], [w, 0.0], [w, h], [0.0, h]])
+    pts = _transform(_transform(corners, *grid.origin), *offset)
+    lo, hi = pts.min(axis=0), pts.max(axis=0)
+    return Workspace(float(lo[0]), float(hi[0]), float(lo[1]), float(hi[1]))
 
 
 def map_obstacle(centres: FloatArray, resolution: float, ident: str = "map") -> PointSetObstacle:

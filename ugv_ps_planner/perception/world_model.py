@@ -50,12 +50,12 @@ from typing import Deque, Dict, List, Optional, Tuple
 import numpy as np
 from scipy.optimize import linear_sum_assignment
 
-from .occupancy import check_grid, map_obstacle, OccupancyGrid, occupied_centres
+from .occupancy import check_grid, extent_of, map_obstacle, OccupancyGrid, occupied_centres
 from .pose_history import Pose
 from .scan import beam_points, bounded, check_scan, LaserScan, MAX_BEAMS
 from .segmentation import Cluster, fit_circle, segment
 from .visibility import ray_fan, RayFan, seen_through
-from ..core.datatypes import FloatArray, ObstacleObservation
+from ..core.datatypes import FloatArray, ObstacleObservation, Workspace
 from ..core.settings import setting
 from ..obstacles.points import PointSetObstacle
 
@@ -177,6 +177,8 @@ class WorldModel:
         self.mover_obs: List[ObstacleObservation] = []
         self._fans: Deque[Tuple[float, RayFan]] = deque(maxlen=self.config.free_memory)
         self.map_points: Optional[PointSetObstacle] = None
+        #: The map's extent in the planning frame (None: no map).
+        self.map_extent: Optional[Workspace] = None
         self._static: Optional[PointSetObstacle] = None
         self._static_dirty = False
         self._next_id = 0
@@ -233,6 +235,7 @@ class WorldModel:
             grid, self.config.map_threshold, self.config.unknown_occupied, offset
         )
         self.map_points = map_obstacle(centres, grid.resolution) if len(centres) else None
+        self.map_extent = extent_of(grid, offset)
         return True
 
     def clear(self) -> None:

@@ -30,6 +30,7 @@ from typing import Any, List, Mapping, Optional, Tuple
 
 from .collision_monitor import MonitorConfig
 from .problem_config import UGVProblemConfig
+from .workspace import WorkspaceSettings
 from ..core.settings import (
     get_setting,
     iter_settings,
@@ -244,6 +245,11 @@ class PlannerConfig:
     world: WorldModelConfig = setting(
         description="World model settings (scans and maps in, static structure and movers out).",
         factory=WorldModelConfig,
+    )
+    workspace: WorkspaceSettings = setting(
+        description="How the workspace is chosen: the bounds.* box, the map's extent or a "
+        "window that moves with the vehicle and the goal.",
+        factory=WorkspaceSettings,
     )
 
     def __post_init__(self) -> None:

@@ -161,6 +161,15 @@ class GuidePath:
         """Length of the path, m."""
         return float(self.arc[-1])
 
+    def ahead(self, reach: float) -> FloatArray:
+        """Return the path from the progress to ``reach`` metres beyond it (its vertices)."""
+        lo = self.progress
+        hi = min(lo + max(reach, 0.0), self.length)
+        inner = self.points[(self.arc > lo) & (self.arc < hi)]
+        ends = [np.array([np.interp(v, self.arc, self.points[:, k]) for k in (0, 1)])
+                for v in (lo, hi)]
+        return np.vstack([ends[0][None, :], inner, ends[1][None, :]])
+
     def update_progress(self, xy: FloatArray) -> None:
         """Project the vehicle on the path (inside the window); progress only moves forward."""
         s, _, dist = project(self.points, self.arc, xy, self.progress - BEHIND,

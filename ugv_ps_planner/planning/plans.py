@@ -32,7 +32,7 @@ from typing import Callable, Dict, Optional, Tuple
 import numpy as np
 
 from .verification import UGVSolution
-from ..core.datatypes import FloatArray, Goal
+from ..core.datatypes import FloatArray, Goal, Workspace
 from ..obstacles.base import Obstacle
 
 #: A fallback manoeuvre is checked against the predicted obstacles this far ahead, s.
@@ -160,6 +160,10 @@ class PlannerSnapshot:
     path_progress, path_deviation, path_length : float
         Along the global path being followed: how far the vehicle got (only forward), its
         distance from the path now, the path's length (m; nan without a path).
+    workspace : Workspace, optional
+        The workspace plans stay in now (:mod:`~ugv_ps_planner.planning.workspace`).
+    workspace_mode : str
+        How it is chosen: ``fixed``, ``map`` or ``window`` (empty before the first update).
 
     """
 
@@ -178,6 +182,8 @@ class PlannerSnapshot:
     path_progress: float = math.nan
     path_deviation: float = math.nan
     path_length: float = math.nan
+    workspace: Optional[Workspace] = None
+    workspace_mode: str = ""
 
     @property
     def plan_kind(self) -> PlanKind:

@@ -69,6 +69,8 @@ class PlannerStats:
         stop keeps the margin, and stopped there: their end was not a safe stop.
     recovery_turns : int
         Turns in place to face the route, after solves kept failing at rest (kind ``turn``).
+    workspace_moves : int
+        Times the workspace changed (a window that moved, a map's extent taken).
     monitor_slowdowns, monitor_stops : int
         Commands the collision monitor slowed down or stopped
         (:mod:`~ugv_ps_planner.planning.collision_monitor`).
@@ -90,6 +92,7 @@ class PlannerStats:
     kept_plans: int = 0
     safe_stops: int = 0
     recovery_turns: int = 0
+    workspace_moves: int = 0
     monitor_slowdowns: int = 0
     monitor_stops: int = 0
     reasons: Dict[str, int] = field(default_factory=dict)
@@ -116,6 +119,7 @@ class PlannerStats:
             "kept_plans": int(self.kept_plans),
             "safe_stops": int(self.safe_stops),
             "recovery_turns": int(self.recovery_turns),
+            "workspace_moves": int(self.workspace_moves),
             "monitor_slowdowns": int(self.monitor_slowdowns),
             "monitor_stops": int(self.monitor_stops),
             "replan_reasons": dict(self.reasons),

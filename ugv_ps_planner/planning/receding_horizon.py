@@ -66,6 +66,7 @@ from .safety import dead_reckon, first_collision, standing_clearance
 from .setup import build_optimizer, check_planner_setup
 from .tracking_law import kanayama, offset_point, TrackingGains
 from .verification import UGVSolution
+from .workspace import largest_side, WorkspacePolicy
 from ..core.angles import unwrap_near, wrap_angle
 from ..core.datatypes import FloatArray, Goal, ObstacleObservation, StateEstimate, Workspace
 from ..models.vehicle import OMEGA, V, VehicleParams, YAW
@@ -122,6 +123,9 @@ RECOVER_AHEAD = 1.5
 #: ... when that direction is more than this off the heading, rad.
 RECOVER_ANGLE = 0.5
 
+#: Room kept beyond the vehicle's radius round the vehicle and the goal in a map's extent, m.
+BOUNDS_PAD = 1.0
+
 #: Command calls whose median interval sets the automatic command lead.
 LEAD_WINDOW = 21
 #: The automatic lead before two commands were seen (half a 20 Hz period), s.
@@ -140,8 +144,10 @@ class RecedingHorizonPlanner:
         Geometry and limits.
     config : PlannerConfig
         Settings.
-    workspace : Workspace
-        Bounds of the reference point.
+    workspace : Workspace, optional
+        A fixed box for the reference point (``bounds.*``); without one the workspace follows
+        ``config.workspace`` (the map's extent, or a window that moves with the vehicle and the
+        goal: :mod:`~ugv_ps_planner.planning.workspace`).
 
     """
 
@@ -156,7 +162,9 @@ class RecedingHorizonPlanner:
         self.vehicle = vehicle or VehicleParams()
         self.config = config or PlannerConfig()
         self.config.validate()
-        self.workspace = workspace or Workspace()
+        #: How the workspace is chosen, and the one in use (:attr:`workspace`).
+        self.workspace_policy = self._make_workspace_policy(self.config, workspace)
+        self.workspace = self.workspace_policy.current
         check_planner_setup(self.config, self.vehicle, self.workspace)
         self.optimizer = build_optimizer(self.vehicle, self.config)
         self.tracker = ObstacleTracker(self.config.tracker)
@@ -194,6 +202,42 @@ class RecedingHorizonPlanner:
             self.vehicle.radius + config.problem.margin + ROUTER_EXTRA,
         )
 
+    def _make_workspace_policy(
+        self, config: PlannerConfig, box: Optional[Workspace]
+    ) -> WorkspacePolicy:
+        """Return the workspace policy of ``config`` for a given box (None: none given)."""
+        return WorkspacePolicy(config.workspace, box, config.route_resolution,
+                               self.vehicle.radius + BOUNDS_PAD)
+
+    def set_map_extent(self, extent: Optional[Workspace]) -> None:
+        """
+        Take the extent of the map in the planning frame (None: no map).
+
+        In ``workspace.mode`` ``map`` (or ``auto`` without a ``bounds.*`` box) the workspace
+        becomes that extent from the next update.
+        """
+        self.workspace_policy.set_map_extent(extent)
+
+    def _follow_workspace(self) -> None:
+        """Move the workspace with the vehicle, the goal and the global path (when it moves)."""
+        assert self.state is not None
+        goal = (self.goal.x, self.goal.y) if self.goal is not None else None
+        path = None
+        if self.guide is not None and self.goal is not None:
+            # The path ahead, as far as one window reaches (the goal when it is that near).
+            path = self.guide.ahead(largest_side(self.workspace_policy.resolution))
+            goal = None
+        ws = self.workspace_policy.update((self.state.x, self.state.y), goal, path)
+        if ws is not None:
+            self._use_workspace(ws)
+
+    def _use_workspace(self, ws: Workspace) -> None:
+        """Plan in ``ws`` from now on: a new route grid, the cached route dropped."""
+        self.workspace = ws
+        self.horizon = HorizonPolicy(self.vehicle, self._make_router(self.config))
+        self._last_route = None
+        self.stats.workspace_moves += 1
+
     # ------------------------------------------------------------------ inputs
     def needs_rebuild(self, config: PlannerConfig) -> bool:
         """Whether applying ``config`` needs a new NLP (see :meth:`prepare`)."""
@@ -229,9 +273,14 @@ class RecedingHorizonPlanner:
         """
         optimizer = prepared
         config.validate()
-        check_planner_setup(config, self.vehicle, self.workspace)
+        policy = self._make_workspace_policy(config, self.workspace_policy.box)
+        policy.set_map_extent(self.workspace_policy.map_extent)
+        policy.current = self._workspace_for(policy)
+        check_planner_setup(config, self.vehicle, policy.current)
         rebuild = self.needs_rebuild(config)
         self.config = config
+        self.workspace_policy = policy
+        self.workspace = policy.current
         self.tracker.config = config.tracker
         self.monitor.config = config.monitor
         self.horizon = HorizonPolicy(self.vehicle, self._make_router(config))
@@ -241,6 +290,13 @@ class RecedingHorizonPlanner:
         else:
             # Every problem setting that does not shape the NLP is read at solve time.
             self.optimizer.config = config.problem_config()
+
+    def _workspace_for(self, policy: WorkspacePolicy) -> Workspace:
+        """Return the workspace ``policy`` gives now (its current one before any state)."""
+        if self.state is None:
+            return policy.current
+        goal = (self.goal.x, self.goal.y) if self.goal is not None else None
+        return policy.propose((self.state.x, self.state.y), goal)
 
     def set_goal(self, goal: Goal, now: float) -> None:
         """
@@ -356,6 +412,7 @@ class RecedingHorizonPlanner:
         if self.state is None or reason:
             self._take_snapshot(now)
             return
+        self._follow_workspace()
         if self.goal is not None:
             self._update_reached(state)
         if self.goal is None or self._reached:
@@ -529,6 +586,8 @@ class RecedingHorizonPlanner:
             self.state.t if self.state is not None else math.nan,
             self._kept,
             *self._guide_status(),
+            self.workspace,
+            self.workspace_policy.mode,
         )
 
     def _guide_status(self) -> Tuple[float, float, float]:

@@ -25,16 +25,15 @@ from __future__ import annotations
 
 from dataclasses import replace
 import math
+from typing import Optional
 
 from .config import PlannerConfig
 from .problem import UGVTrajectoryOptimizer
 from .problem_config import check_nlp_size
 from .route import GridRouter
+from .workspace import MAX_ROUTE_CELLS
 from ..core.datatypes import Workspace
 from ..models.vehicle import VehicleParams
-
-#: Bound on the route grid of the planner (cells): about 50 MB while it is built.
-MAX_ROUTE_CELLS = 250_000
 
 
 def finest_route_resolution(workspace: Workspace) -> float:
@@ -53,7 +52,7 @@ def finest_route_resolution(workspace: Workspace) -> float:
 
 
 def check_planner_setup(
-    config: PlannerConfig, vehicle: VehicleParams, workspace: Workspace
+    config: PlannerConfig, vehicle: VehicleParams, workspace: Optional[Workspace]
 ) -> None:
     """
     Reject settings whose memory or build cost would exceed the stated bounds.
@@ -61,10 +60,11 @@ def check_planner_setup(
     The route grid must have at most ``MAX_ROUTE_CELLS`` cells over the workspace, and the NLP
     must stay within the bounds of :mod:`~ugv_ps_planner.planning.problem_config`
     (``MAX_NLP_VARIABLES`` variables, ``MAX_NLP_CONSTRAINTS`` constraints). Raises
-    ``ValueError`` with the numbers and what to change.
+    ``ValueError`` with the numbers and what to change. Without a ``workspace`` (a moving
+    window, sized to the bound) only the NLP is checked.
     """
-    cells = GridRouter.cell_count(workspace, config.route_resolution)
-    if cells > MAX_ROUTE_CELLS:
+    cells = 0 if workspace is None else GridRouter.cell_count(workspace, config.route_resolution)
+    if workspace is not None and cells > MAX_ROUTE_CELLS:
         width = workspace.x_max - workspace.x_min
         height = workspace.y_max - workspace.y_min
         finest = finest_route_resolution(workspace)

@@ -61,7 +61,7 @@ def planner_overrides(scenario) -> List:
     from .parameters import parameter_values
 
     config = scenario.planner_config().updated(sensing_range=float(scenario.sensing_range))
-    values = parameter_values(config, scenario.vehicle, scenario.workspace)
+    values = parameter_values(config, scenario.vehicle, scenario.box)
     return [Parameter(name, value=value) for name, value in values.items()]
 
 

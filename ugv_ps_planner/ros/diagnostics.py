@@ -91,6 +91,13 @@ def level_and_message(snap: PlannerSnapshot, counts: NodeCounts) -> Tuple[bytes,
     return DiagnosticStatus.OK, "planning"
 
 
+def _box_text(box: Any) -> str:
+    """Return a workspace as ``x [lo, hi] y [lo, hi]`` (``none`` without one)."""
+    if box is None:
+        return "none"
+    return f"x [{box.x_min:.1f}, {box.x_max:.1f}] y [{box.y_min:.1f}, {box.y_max:.1f}]"
+
+
 def planner_status(
     snap: PlannerSnapshot, counts: NodeCounts, periods: Dict[str, float]
 ) -> Tuple[bytes, str, List[Tuple[str, Any]]]:
@@ -128,6 +135,8 @@ def planner_status(
         ("path_progress_m", snap.path_progress),
         ("path_deviation_m", snap.path_deviation),
         ("path_length_m", snap.path_length),
+        ("workspace_mode", snap.workspace_mode or "none"),
+        ("workspace", _box_text(snap.workspace)),
         ("dropped_messages", counts.dropped_messages),
         ("refused_arrays", counts.refused_arrays),
         ("stamps_clamped", tracker.get("future_clamped", 0)),

@@ -142,7 +142,7 @@ class Fault(WorldHooks):
         fault's own.
         """
         config = scenario.planner_config().updated(sensing_range=float(scenario.sensing_range))
-        values = parameter_values(config, scenario.vehicle, scenario.workspace)
+        values = parameter_values(config, scenario.vehicle, scenario.box)
         defaults = {s.name: s.default for s in parameter_specs()}
         out = {k: v for k, v in values.items() if defaults.get(k) != v}
         out.update(self.planner_parameters)

@@ -29,7 +29,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, fields, replace
 import math
-from typing import Any, Dict, List, Sequence, Tuple, Type
+from typing import Any, Dict, List, Optional, Sequence, Tuple, Type
 
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
 import yaml
@@ -376,7 +376,8 @@ GROUP_TITLES = {
     "world": "world model (scans and maps in, static structure and movers out)",
     "monitor": "collision monitor on every command (independent of the optimiser)",
     "vehicle": "vehicle (read-only)",
-    "bounds": "workspace bounds of the reference point (read-only)",
+    "workspace": "workspace: a fixed box, the map's extent or a moving window",
+    "bounds": "fixed workspace box of the reference point (read-only; see workspace.mode)",
 }
 
 
@@ -390,44 +391,53 @@ def parameter_file() -> str:
 
 def build_configs(
     values: Dict[str, Any], specs: Sequence[ParamSpec]
-) -> Tuple[NodeConfig, PlannerConfig, VehicleParams, Workspace]:
+) -> Tuple[NodeConfig, PlannerConfig, VehicleParams, Optional[Workspace]]:
     """
     Build the settings objects from parameter values; raise ValueError naming a bad one.
 
     Besides each field's range, the combinations are checked: the route grid and the NLP must
-    stay within their stated memory and build-time bounds.
+    stay within their stated memory and build-time bounds. The box is None when every
+    ``bounds.*`` keeps its default: no box was given, and the workspace follows
+    ``workspace.mode`` (with ``fixed``, the default box).
     """
     try:
         groups = group_values(values, specs)
         node = settings_from_mapping(NodeConfig, groups["node"], "node")
         planner = PlannerConfig.from_mapping(
             {**groups["planner"], **groups.get("tracker", {}), **groups.get("solver", {}),
-             **groups.get("world", {}), **groups.get("monitor", {})}
+             **groups.get("world", {}), **groups.get("monitor", {}),
+             **groups.get("workspace", {})}
         )
         vehicle = VehicleParams(**groups["vehicle"])
-        bounds = Workspace(**groups["bounds"])
-        check_planner_setup(planner, vehicle, bounds)
+        box = Workspace(**groups["bounds"])
+        bounds = None if box == Workspace() else box
+        mode = planner.workspace.mode
+        # Only a fixed box is a route grid as given (windows are sized to the cell bound).
+        fixed = mode == "fixed" or (mode == "auto" and bounds is not None)
+        check_planner_setup(planner, vehicle, box if fixed else None)
     except (TypeError, ValueError) as exc:
         raise ValueError(str(exc)) from None
     return node, planner, vehicle, bounds
 
 
 def parameter_values(
-    planner: PlannerConfig, vehicle: VehicleParams, workspace: Workspace
+    planner: PlannerConfig, vehicle: VehicleParams, workspace: Optional[Workspace]
 ) -> Dict[str, Any]:
     """
     Return the ROS parameter values that make a node run these settings.
 
     The inverse of :func:`build_configs` for the planner, vehicle and bounds groups (the node
     group keeps its defaults): what the demo and the fault-injection runs pass to planner_node.
+    Without a ``workspace`` box the ``bounds.*`` keep their defaults (no box given).
     """
     sources = {"planner": planner, "solver": planner, "tracker": planner, "world": planner,
-               "monitor": planner, "vehicle": vehicle, "bounds": workspace}
+               "monitor": planner, "workspace": planner, "vehicle": vehicle,
+               "bounds": workspace}
     out: Dict[str, Any] = {}
     for spec in parameter_specs():
         source = sources.get(spec.group)
         if source is None:
-            continue
+            continue  # the node group, or no box
         if spec.group == "vehicle" and spec.field == "v_min":
             out[spec.name] = float(vehicle.speed_min)
             continue

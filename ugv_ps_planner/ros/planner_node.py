@@ -126,9 +126,6 @@ from ..planning.receding_horizon import RecedingHorizonPlanner
 SWITCH_INTERVAL = 5e-4
 
 
-#: A goal closer than this (plus the vehicle radius) to the workspace edge is warned about, m.
-BOUNDS_WARNING = 1.0
-
 #: A route request that clears the global path.
 CLEAR_PATH = object()
 
@@ -273,10 +270,23 @@ class PlannerNode(LifecycleNode):
             f"ready: N={planner_config.problem.nodes}, slots={planner_config.problem.slots}, "
             "control "
             f"{cfg.control_rate:g} Hz, "
-            f"cmd_vel {'TwistStamped' if cfg.cmd_vel_stamped else 'Twist'}, workspace x "
-            f"[{self.bounds.x_min:g}, {self.bounds.x_max:g}], y [{self.bounds.y_min:g}, "
-            f"{self.bounds.y_max:g}] (bounds.*)"
+            f"cmd_vel {'TwistStamped' if cfg.cmd_vel_stamped else 'Twist'}, "
+            f"{self._workspace_text()}"
         )
+
+    def _workspace_text(self) -> str:
+        """Say how the workspace is chosen (the start-up log line)."""
+        policy = self.planner.workspace_policy
+        b = policy.current
+        if policy.mode == "fixed":
+            return (f"workspace: fixed box x [{b.x_min:g}, {b.x_max:g}], y [{b.y_min:g}, "
+                    f"{b.y_max:g}] (bounds.*)")
+        if policy.settings.mode == "map":
+            return ("workspace: the map's extent once a map arrives, until then a window "
+                    f"moving with the vehicle and the goal ({policy.settings.margin:g} m margin)")
+        return ("workspace: a window moving with the vehicle, the goal and the global path "
+                f"({policy.settings.margin:g} m margin; the map's extent when a map arrives "
+                "in auto mode; workspace.mode)")
 
     def _create_entities(self, cfg: NodeConfig) -> None:
         """Create the subscriptions, publishers and timers (once: cleanup keeps them)."""
@@ -552,20 +562,18 @@ class PlannerNode(LifecycleNode):
                           f"to ({goal.x:.2f}, {goal.y:.2f})")
 
     def _warn_near_bounds(self, goal: Goal) -> None:
-        """Warn (once per goal) when the goal is within ``BOUNDS_WARNING`` of the workspace."""
-        b = self.bounds
-        gap = min(goal.x - b.x_min, b.x_max - goal.x, goal.y - b.y_min, b.y_max - goal.y)
-        if gap < BOUNDS_WARNING + self.vehicle.radius:
-            self.get_logger().warning(
-                f"goal ({goal.x:.2f}, {goal.y:.2f}) is {gap:.2f} m from the workspace edge "
-                f"(bounds x [{b.x_min:g}, {b.x_max:g}], y [{b.y_min:g}, {b.y_max:g}]; plans stay "
-                "inside it): set bounds.* if the vehicle must go farther"
-            )
+        """Warn (once per goal) when the goal is near or beyond the workspace, with numbers."""
+        with self._lock:
+            state = self._state
+        where = (state.x, state.y) if state is not None else None
+        text = self.planner.workspace_policy.goal_warning((goal.x, goal.y), where)
+        if text:
+            self.get_logger().warning(text)
 
     def _goal_problem(self, goal: Goal) -> str:
         """Why a goal cannot be accepted, or an empty string (reads the planner's snapshot)."""
-        if not self.bounds.contains(goal.x, goal.y):
-            b = self.bounds
+        b = self.planner.workspace_policy.limit
+        if b is not None and not b.contains(goal.x, goal.y):
             return (
                 f"({goal.x:.4g}, {goal.y:.4g}) is outside the bounds x [{b.x_min}, {b.x_max}], "
                 f"y [{b.y_min}, {b.y_max}]"
@@ -627,6 +635,7 @@ class PlannerNode(LifecycleNode):
         if not accepted:
             self._drop("map_refused", f"map refused: {reason}; the previous map is kept")
             return
+        self.planner.set_map_extent(self.world.map_extent)
         replaced = self._map_received
         self._map_received = True
         self.get_logger().info(

@@ -66,7 +66,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field, fields, replace
 import math
 from pathlib import Path
-from typing import Any, Dict, List, Optional, Tuple
+from typing import Any, Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 import yaml
@@ -235,6 +235,7 @@ class Scenario:
 
     name: str
     vehicle: VehicleParams
+    #: The scenario's ``bounds`` box; without one, the area its places span.
     workspace: Workspace
     start: np.ndarray
     goal: Goal
@@ -251,22 +252,33 @@ class Scenario:
     planner: Dict[str, Any] = field(default_factory=dict)
     sim: SimSpec = field(default_factory=SimSpec)
     goal_changes: List[Tuple[float, Goal]] = field(default_factory=list)
+    #: Whether ``bounds`` was given: the planner's fixed box (else its workspace moves).
+    bounds_given: bool = True
     perception: str = "objects"
     scan: ScanSpec = field(default_factory=ScanSpec)
     map_grid: Optional[OccupancyGrid] = None
     #: A global path to follow (``route:`` waypoints), or None.
     route: Optional[np.ndarray] = None
 
+    @property
+    def box(self) -> Optional[Workspace]:
+        """Return the planner's fixed box: the ``bounds`` given, or None (its workspace moves)."""
+        return self.workspace if self.bounds_given else None
+
     def planner_config(self, **overrides: Any) -> PlannerConfig:
         """
         Build the planner settings from the defaults, the scenario and ``overrides``.
 
         Applied in order: defaults, the scenario's ``objective``, the ``planner:`` block, then
-        ``overrides``.
+        ``overrides``. A scenario with ``bounds`` plans in that box (``workspace.mode`` auto
+        becomes fixed, so the node does too even when the box equals the default one).
         """
         values = {"objective": self.objective, **self.planner}
         values.update({k: v for k, v in overrides.items() if v is not None})
-        return planner_config_of(values)
+        config = planner_config_of(values)
+        if self.bounds_given and config.workspace.mode == "auto":
+            config = config.updated(**{"workspace.mode": "fixed"})
+        return config
 
     @property
     def all_static(self) -> List["ObstacleSpec"]:
@@ -335,9 +347,12 @@ def parse_scenario(data: Any, source: str = "<scenario>") -> Scenario:
     name = chk.text(top.get("name", Path(source).stem), "name")
     description = chk.text(top.get("description", ""), "description")
     vehicle = parse_vehicle(chk, top.get("vehicle", {}))
-    bounds = chk.mapping(top.get("bounds", {}), "bounds", ("x", "y"))
-    x_min, x_max = chk.interval(bounds.get("x", [-50.0, 50.0]), "bounds.x")
-    y_min, y_max = chk.interval(bounds.get("y", [-50.0, 50.0]), "bounds.y")
+    bounds_given = top.get("bounds") is not None
+    bounds = chk.mapping(top.get("bounds", {}) or {}, "bounds", ("x", "y"))
+    x_min, x_max = chk.interval(bounds.get("x", [-1e6, 1e6]), "bounds.x")
+    y_min, y_max = chk.interval(bounds.get("y", [-1e6, 1e6]), "bounds.y")
+    # Without bounds the places are checked against no box; the scenario's box is then the
+    # area it spans (see :func:`spanned_workspace`) and the planner's workspace moves.
     workspace = Workspace(x_min, x_max, y_min, y_max)
     start = parse_state(chk, top["start"], "start", STATE_KEYS)
     goal = parse_state(chk, top["goal"], "goal", STATE_KEYS)
@@ -418,12 +433,16 @@ def parse_scenario(data: Any, source: str = "<scenario>") -> Scenario:
         chk, top.get("goal_changes", []) or [], workspace, statics, vehicle
     )
     route = parse_route(chk, top.get("route"), workspace)
+    if not bounds_given:
+        spots = [start, goal] + [{"x": g.x, "y": g.y} for _, g in goal_changes]
+        workspace = spanned_workspace(spots, route)
     start_state = np.array([start[k] if k in start else 0.0 for k in STATE_KEYS])
     goal_pose = Goal(goal["x"], goal["y"], goal["yaw"], goal.get("v", 0.0), goal.get("omega", 0.0))
     return Scenario(
         name=name,
         vehicle=vehicle,
         workspace=workspace,
+        bounds_given=bounds_given,
         start=start_state,
         goal=goal_pose,
         objective=objective,
@@ -444,6 +463,29 @@ def parse_scenario(data: Any, source: str = "<scenario>") -> Scenario:
         map_grid=map_grid,
         route=route,
     )
+
+
+#: The box of a scenario without ``bounds``: at least this one, m ...
+DEFAULT_SPAN = Workspace()
+#: ... grown to hold its places with this much room, m.
+SPAN_PAD = 20.0
+
+
+def spanned_workspace(spots: Sequence[Dict[str, float]], route: Optional[np.ndarray]
+                      ) -> Workspace:
+    """
+    Return the box of a scenario without ``bounds``: +-50 m grown to hold its places.
+
+    The places are the start, the goal, the goal changes and the route, each with
+    ``SPAN_PAD`` of room. This box is for plots and single solves; the closed-loop planner
+    gets no box and moves its workspace (``workspace.mode``).
+    """
+    pts = np.array([[p["x"], p["y"]] for p in spots], dtype=float).reshape(-1, 2)
+    if route is not None:
+        pts = np.vstack([pts, route])
+    lo = np.minimum(pts.min(axis=0) - SPAN_PAD, [DEFAULT_SPAN.x_min, DEFAULT_SPAN.y_min])
+    hi = np.maximum(pts.max(axis=0) + SPAN_PAD, [DEFAULT_SPAN.x_max, DEFAULT_SPAN.y_max])
+    return Workspace(float(lo[0]), float(hi[0]), float(lo[1]), float(hi[1]))
 
 
 #: Half-planes per free region in scan or map scenarios that do not set ``corridor_planes``.

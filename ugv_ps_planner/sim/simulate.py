@@ -126,7 +126,7 @@ def make_planner(kind: str, scenario: Scenario, **overrides: Any) -> LocalPlanne
         config.tracker = replace(
             config.tracker, position_noise=max(scenario.noise.obstacle_pos, 1e-3)
         )
-    return registry.make_planner(kind, scenario.vehicle, scenario.workspace, config)
+    return registry.make_planner(kind, scenario.vehicle, scenario.box, config)
 
 
 def simulate(
@@ -171,6 +171,8 @@ def simulate(
     sense_every = max(int(round(sense_period / dt)), 1)
     pending_obs: List[ObstacleObservation] = []
     perceiver = ScanPerception.for_scenario(scenario, config)
+    if perceiver is not None and hasattr(planner, "set_map_extent"):
+        planner.set_map_extent(perceiver.model.map_extent)
     plans: List[Tuple[float, FloatArray]] = []
     last_plan_record = -math.inf
     for k in range(steps + 1):
