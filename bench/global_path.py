@@ -14,7 +14,7 @@
 """
 Global-path following: long routes through map-less post fields, given as a global path.
 
-    python bench/global_path.py [--seeds 0 1 2] [--length 200]
+    python bench/global_path.py [--seeds 0 1 2] [--length 200] [--workspace window|fixed]
 
 Each world (seeded) is a winding path of ``--length`` metres (a sine of 6 m amplitude) through a
 field of posts scattered around it, with a post put *on* the path every 25 m (what a global
@@ -23,8 +23,9 @@ planner's map did not have: the planner must bypass it locally). The planner is 
 reached, collisions, time, the largest backwards step of the progress along the path (progress
 is monotone except for bypasses), the largest deviation from the path, bypasses. The solver is
 bounded by iterations and replans are charged to simulated time (``--timing iterations``, the
-default), so the table does not depend on the machine. Results go to
-``bench/results/global_path.md``.
+default), so the table does not depend on the machine. The worlds give no ``bounds`` by default:
+the planner's workspace is a window that moves along the path (``--workspace fixed`` gives the
+box round the whole route instead). Results go to ``bench/results/global_path.md``.
 """
 
 from __future__ import annotations
@@ -50,8 +51,10 @@ def path_y(x: np.ndarray) -> np.ndarray:
     return AMPLITUDE * np.sin(2.0 * math.pi * x / PERIOD)
 
 
-def world(seed: int, length: float, timing: str = "iterations") -> Dict[str, Any]:
-    """Return the scenario mapping of one seeded world."""
+def world(
+    seed: int, length: float, timing: str = "iterations", workspace: str = "window"
+) -> Dict[str, Any]:
+    """Return the scenario mapping of one seeded world (a box round it with ``fixed``)."""
     rng = np.random.default_rng(seed)
     xs = np.linspace(0.0, length, int(length / 2.0) + 1)
     route = np.column_stack([xs, path_y(xs)])
@@ -67,9 +70,10 @@ def world(seed: int, length: float, timing: str = "iterations") -> Dict[str, Any
         if all(math.hypot(x - a, y - b) - r - c > 1.6 for a, b, c in posts):
             posts.append([round(x, 3), round(y, 3), round(r, 3)])
     end = route[-1]
+    box = {"x": [-5.0, length + 5.0], "y": [-AMPLITUDE - 10.0, AMPLITUDE + 10.0]}
     return {
         "name": f"global_path_{seed}",
-        "bounds": {"x": [-5.0, length + 5.0], "y": [-AMPLITUDE - 10.0, AMPLITUDE + 10.0]},
+        "bounds": box if workspace == "fixed" else None,
         "start": {"x": 0.0, "y": 0.0, "yaw": math.atan2(AMPLITUDE * 2 * math.pi / PERIOD, 1)},
         "goal": {"x": float(end[0]), "y": float(end[1]), "yaw": 0.0},
         "route": route.round(3).tolist(),
@@ -81,9 +85,9 @@ def world(seed: int, length: float, timing: str = "iterations") -> Dict[str, Any
     }
 
 
-def run_world(seed: int, length: float, timing: str) -> Dict[str, Any]:
+def run_world(seed: int, length: float, timing: str, workspace: str) -> Dict[str, Any]:
     """Simulate one world; return its row."""
-    scenario = parse_scenario(world(seed, length, timing), f"<global_path {seed}>")
+    scenario = parse_scenario(world(seed, length, timing, workspace), f"<global_path {seed}>")
     planner = make_planner("ps", scenario)
     result = simulate(scenario, planner)
     m = result.metrics
@@ -106,6 +110,7 @@ def run_world(seed: int, length: float, timing: str) -> Dict[str, Any]:
         "progress_m": round(best, 1), "max_back_m": round(worst_back, 2),
         "max_deviation_m": round(deviation, 2), "bypasses": bypasses,
         "fallbacks": m["fallbacks"], "replans": m["replans"],
+        "workspace_moves": m["workspace_moves"],
     }
 
 
@@ -119,16 +124,20 @@ def main(argv: List[str]) -> int:
         "--timing", choices=("wall", "iterations"), default="iterations",
         help="solve bound: reproducible iteration counts (default) or wall clock",
     )
+    parser.add_argument(
+        "--workspace", choices=("window", "fixed"), default="window",
+        help="no bounds (a window moving along the path, default) or a box round the route",
+    )
     args = parser.parse_args(argv)
     rows = []
     for seed in tqdm(args.seeds, unit="world", file=sys.stderr, dynamic_ncols=True):
-        row = run_world(seed, args.length, args.timing)
+        row = run_world(seed, args.length, args.timing, args.workspace)
         tqdm.write(str(row), file=sys.stdout)
         rows.append(row)
     keys = list(rows[0])
     lines = [f"# Global-path following (`python bench/global_path.py --seeds "
              f"{' '.join(map(str, args.seeds))} --length {args.length:g} --timing "
-             f"{args.timing}`)", "",
+             f"{args.timing} --workspace {args.workspace}`)", "",
              "Timing `iterations`: each replan is charged iterations x iteration_cost of "
              "simulated time, so the table is the same on any machine.", "",
              "| " + " | ".join(keys) + " |", "|" + "---|" * len(keys)]

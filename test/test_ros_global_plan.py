@@ -18,6 +18,7 @@ import time
 
 from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import Path
+from rclpy.parameter import Parameter
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from ros_helpers import RosHarness, wait_for
 from test_guide import ROUTE_WORLD
@@ -52,7 +53,9 @@ def test_a_global_path_is_followed_over_dds():
 
 def test_precedence_empty_paths_and_bad_paths():
     with RosHarness() as ros:
-        node = ros.add(PlannerNode(context=ros.context))
+        # A given box (the default one, set explicitly): a path to x = 500 leaves it.
+        node = ros.add(PlannerNode(context=ros.context, parameter_overrides=[
+            Parameter("bounds.x_max", value=50.0)]))
         probe = ros.add(Probe(ros.context))
         pub = probe.create_publisher(
             Path, "global_plan", QoSProfile(depth=2, reliability=ReliabilityPolicy.RELIABLE))

@@ -196,7 +196,9 @@ def test_stale_odometry_stops_the_robot_within_two_timeouts():
 
 def test_malformed_messages_neither_crash_nor_move_the_robot():
     with RosHarness() as ros:
-        node = ros.add(PlannerNode(context=ros.context))
+        # A given box (the default one, set explicitly): the goal at 80 m is outside it.
+        node = ros.add(PlannerNode(context=ros.context, parameter_overrides=[
+            Parameter("bounds.x_max", value=50.0)]))
         probe = ros.add(Probe(ros.context))
         ros.start()
         assert wait_for(lambda: node._frame == "odom", 5.0)

@@ -18,8 +18,9 @@ import math
 
 import numpy as np
 import pytest
-from ugv_ps_planner.core.datatypes import Goal, StateEstimate, Workspace
+from ugv_ps_planner.core.datatypes import Goal, ObstacleObservation, StateEstimate, Workspace
 from ugv_ps_planner.models.vehicle import VehicleParams
+from ugv_ps_planner.obstacles.polygon import PolygonObstacle
 from ugv_ps_planner.perception.occupancy import extent_of, OccupancyGrid
 from ugv_ps_planner.planning.config import PlannerConfig
 from ugv_ps_planner.planning.receding_horizon import RecedingHorizonPlanner
@@ -189,3 +190,19 @@ def test_a_scenario_without_bounds_reaches_a_goal_beyond_the_old_box():
     result = simulate(scenario)
     assert result.metrics["reached"] and result.metrics["collisions"] == 0
     assert result.metrics["workspace_moves"] >= 1
+
+
+def test_a_goal_walled_off_inside_the_window_widens_it_until_the_way_round_is_in():
+    # A wall across the straight line, 85 m long; its end (y = 25) is beyond the 10 m margin.
+    wall = PolygonObstacle(((14.5, -60.0), (15.5, -60.0), (15.5, 25.0), (14.5, 25.0)), "wall")
+    seen = ObstacleObservation("wall", 15.0, -17.5, 42.6, 0.0, shape=wall)
+    config = PlannerConfig().updated(**{"workspace.margin": 10.0})
+    planner = RecedingHorizonPlanner(VehicleParams(), config)
+    planner.set_goal(Goal(30.0, 0.0, 0.0), 0.0)
+    planner.update(StateEstimate(0.0, 0.0, 0.0, 0.0, 0.0, 0.0), [seen], 0.0)
+    route = planner._last_route
+    assert route is not None and route.points[:, 1].max() > 25.0
+    assert planner.workspace_policy.widening > 1.0 and planner.workspace.y_max > 25.0
+    # A new goal starts from the configured margin again.
+    planner.set_goal(Goal(5.0, 0.0, 0.0), 0.1)
+    assert planner.workspace_policy.margin == 10.0

@@ -218,8 +218,10 @@ class RecedingHorizonPlanner:
         """
         self.workspace_policy.set_map_extent(extent)
 
-    def _follow_workspace(self) -> None:
-        """Move the workspace with the vehicle, the goal and the global path (when it moves)."""
+    def _workspace_inputs(
+        self,
+    ) -> Tuple[Tuple[float, float], Optional[Tuple[float, float]], Optional[FloatArray]]:
+        """Return what the workspace must hold: the vehicle, the goal, the global path ahead."""
         assert self.state is not None
         goal = (self.goal.x, self.goal.y) if self.goal is not None else None
         path = None
@@ -227,9 +229,21 @@ class RecedingHorizonPlanner:
             # The path ahead, as far as one window reaches (the goal when it is that near).
             path = self.guide.ahead(largest_side(self.workspace_policy.resolution))
             goal = None
-        ws = self.workspace_policy.update((self.state.x, self.state.y), goal, path)
+        return (self.state.x, self.state.y), goal, path
+
+    def _follow_workspace(self) -> None:
+        """Move the workspace with the vehicle, the goal and the global path (when it moves)."""
+        ws = self.workspace_policy.update(*self._workspace_inputs())
         if ws is not None:
             self._use_workspace(ws)
+
+    def _widen_workspace(self) -> bool:
+        """Widen a moving window round a goal walled off inside it; False when it cannot."""
+        ws = self.workspace_policy.widen(*self._workspace_inputs())
+        if ws is None:
+            return False
+        self._use_workspace(ws)
+        return True
 
     def _use_workspace(self, ws: Workspace) -> None:
         """Plan in ``ws`` from now on: a new route grid, the cached route dropped."""
@@ -314,6 +328,7 @@ class RecedingHorizonPlanner:
         self._goal_changed = True
         self._reached = False
         self.last_solution = None
+        self.workspace_policy.reset_margin()
 
     def set_route(self, points: Optional[FloatArray]) -> None:
         """
@@ -760,6 +775,9 @@ class RecedingHorizonPlanner:
         predicted = self.tracker.predict(t_apply)
         statics = [o for o in predicted if not o.moving]
         route = self.horizon.route(x0, self.goal, statics, self.guide)
+        while route is None and self._widen_workspace():
+            # Walled off inside a moving window: the way round may lie beyond its margin.
+            route = self.horizon.route(x0, self.goal, statics, self.guide)
         self._last_route = route
         expected = ExpectedPath(
             self.pending or self.plan, t_apply, x0, self.goal, route, self.vehicle.v_max

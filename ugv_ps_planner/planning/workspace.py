@@ -55,6 +55,8 @@ MAX_ROUTE_CELLS = 250_000
 UNBOUNDED = Workspace(-1e6, 1e6, -1e6, 1e6)
 #: A window is rebuilt when it is more than this multiple of the area it needs.
 SHRINK_FACTOR = 4.0
+#: A goal walled off inside the window widens its margin up to this factor (doubling).
+MAX_WIDEN = 8.0
 
 
 @dataclass
@@ -208,12 +210,17 @@ class WorkspacePolicy:
         self.pad = float(pad)
         #: The map's extent in the planning frame (None: no map).
         self.map_extent: Optional[Workspace] = None
-        #: The workspace in use.
-        self.current: Workspace = box or Workspace()
-        self._placed = False
-        self.current = self.propose((0.0, 0.0), None)
         #: How many times the workspace changed.
         self.moves = 0
+        #: The window's margin factor (doubled by :meth:`widen`, reset by :meth:`reset_margin`).
+        self.widening = 1.0
+        #: The workspace in use is a moving window (not a fixed box or a map's extent).
+        self.windowed = False
+        self._windowing = False
+        self._placed = False
+        #: The workspace in use (before the first update: the box, or a window at the origin).
+        self.current: Workspace = box or Workspace()
+        self.current = self.propose((0.0, 0.0), None)
 
     @property
     def mode(self) -> str:
@@ -249,6 +256,7 @@ class WorkspacePolicy:
     ) -> Workspace:
         """Return the workspace for this cycle (a new one only when the current one must go)."""
         mode = self.mode
+        self._windowing = False
         if mode == "fixed":
             return self.box or Workspace()
         pts = [np.asarray(vehicle, dtype=float)[None, :2]]
@@ -271,6 +279,31 @@ class WorkspacePolicy:
             return self._moving(points, extent)
         return self._moving(points, self.outer)
 
+    @property
+    def margin(self) -> float:
+        """Return the window's margin now: ``workspace.margin`` times the widening."""
+        return self.settings.margin * self.widening
+
+    def widen(
+        self, vehicle: Sequence[float], goal: Optional[Sequence[float]],
+        path: Optional[FloatArray] = None,
+    ) -> Optional[Workspace]:
+        """
+        Double the window's margin (a goal walled off inside it); return the new window.
+
+        None when nothing changes: a fixed box or a map's extent, the widening at
+        ``MAX_WIDEN``, or a window already at the cell bound or its outer box.
+        """
+        if not self.windowed or self.widening >= MAX_WIDEN:
+            return None
+        self.widening *= 2.0
+        self._placed = False  # a new window, not the one the hysteresis would keep
+        return self.update(vehicle, goal, path)
+
+    def reset_margin(self) -> None:
+        """Go back to ``workspace.margin`` (a new goal)."""
+        self.widening = 1.0
+
     def _moving(self, points: FloatArray, outer: Workspace) -> Workspace:
         """
         Return the moving window in ``outer``: the current one while it still does.
@@ -281,7 +314,8 @@ class WorkspacePolicy:
         ahead of it (towards the first point beyond that reach: the goal, or the path; less
         in a window too small for it).
         """
-        margin = self.settings.margin
+        self._windowing = True
+        margin = self.margin
         cur = self.current
         need = window(points[0], points[1:], margin, self.resolution, outer)
         if not self._placed:
@@ -305,6 +339,7 @@ class WorkspacePolicy:
         """Move to this cycle's workspace; return it when it changed, else None."""
         ws = self.propose(vehicle, goal, path)
         self._placed = True
+        self.windowed = self._windowing
         if ws == self.current:
             return None
         self.current = ws

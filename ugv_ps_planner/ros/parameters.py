@@ -390,15 +390,15 @@ def parameter_file() -> str:
 
 
 def build_configs(
-    values: Dict[str, Any], specs: Sequence[ParamSpec]
+    values: Dict[str, Any], specs: Sequence[ParamSpec], box_given: Optional[bool] = None
 ) -> Tuple[NodeConfig, PlannerConfig, VehicleParams, Optional[Workspace]]:
     """
     Build the settings objects from parameter values; raise ValueError naming a bad one.
 
     Besides each field's range, the combinations are checked: the route grid and the NLP must
-    stay within their stated memory and build-time bounds. The box is None when every
-    ``bounds.*`` keeps its default: no box was given, and the workspace follows
-    ``workspace.mode`` (with ``fixed``, the default box).
+    stay within their stated memory and build-time bounds. The box is None when none was
+    given (``box_given``; by default: when every ``bounds.*`` keeps its default): the
+    workspace then follows ``workspace.mode`` (with ``fixed``, the default box).
     """
     try:
         groups = group_values(values, specs)
@@ -410,7 +410,8 @@ def build_configs(
         )
         vehicle = VehicleParams(**groups["vehicle"])
         box = Workspace(**groups["bounds"])
-        bounds = None if box == Workspace() else box
+        given = box != Workspace() if box_given is None else box_given
+        bounds = box if given else None
         mode = planner.workspace.mode
         # Only a fixed box is a route grid as given (windows are sized to the cell bound).
         fixed = mode == "fixed" or (mode == "auto" and bounds is not None)

@@ -165,8 +165,11 @@ class PlannerNode(LifecycleNode):
     def _configs(self) -> Tuple[NodeConfig, PlannerConfig, Any, Any]:
         """Validate the parameters into the settings; ValueError names the field."""
         values = {s.name: self.get_parameter(s.name).value for s in self._specs}
+        # A bounds.* given at start-up (command line, params file, overrides) is a box, even
+        # one equal to the default.
+        given = any(name.startswith("bounds.") for name in self._parameter_overrides)
         try:
-            return build_configs(values, self._specs)
+            return build_configs(values, self._specs, given or None)
         except ValueError as exc:
             self.get_logger().fatal(f"invalid parameters: {exc}")
             raise
