@@ -54,7 +54,7 @@ def path_y(x: np.ndarray) -> np.ndarray:
 def world(
     seed: int, length: float, timing: str = "iterations", workspace: str = "window"
 ) -> Dict[str, Any]:
-    """Return the scenario mapping of one seeded world (with a box round it when fixed)."""
+    """Return the scenario mapping of one seeded world, boxed when ``workspace`` is fixed."""
     rng = np.random.default_rng(seed)
     xs = np.linspace(0.0, length, int(length / 2.0) + 1)
     route = np.column_stack([xs, path_y(xs)])
