@@ -80,10 +80,12 @@ def optimal_time(scenario: Scenario) -> float:
     return length / scenario.vehicle.v_max
 
 
-def run(task: Tuple[str, Scenario, str, float, str]) -> Dict[str, Any]:
+def run(task: Tuple[str, Scenario, str, float, str, bool]) -> Dict[str, Any]:
     """Run one world in one perception mode and return its row."""
-    name, scenario, mode, t_opt, timing = task
-    scenario = replace(scenario, planner={**scenario.planner, "timing": timing})
+    name, scenario, mode, t_opt, timing, sight = task
+    monitor = {**scenario.planner.get("monitor", {}), "sight": sight}
+    scenario = replace(scenario, planner={**scenario.planner, "timing": timing,
+                                          "monitor": monitor})
     if mode == "objects":
         # Today's behaviour: exact obstacles in the NLP's slots, no corridor.
         planner = {k: v for k, v in scenario.planner.items() if k != "corridor_planes"}
@@ -100,6 +102,7 @@ def run(task: Tuple[str, Scenario, str, float, str]) -> Dict[str, Any]:
         "fallback_pct": 100.0 * int(m["fallbacks"]) / replans,
         "replan_ms_p95": m["solve_ms"]["p95"], "replan_ms_median": m["solve_ms"]["median"],
         "failure_statuses": m["failure_statuses"],
+        "sight_limits": int(m["monitor_sight_limits"]), "monitor_stops": int(m["monitor_stops"]),
     }
 
 
@@ -135,6 +138,10 @@ def add_arguments(parser: argparse.ArgumentParser, name: str = "perception") -> 
         "--timing", choices=("wall", "iterations"), default="wall",
         help="solve bound: wall clock (verdicts depend on the load) or reproducible iterations",
     )
+    parser.add_argument(
+        "--sight", choices=("on", "off"), default="on",
+        help="the collision monitor's speed limit to the seen free space (monitor.sight)",
+    )
 
 
 def main() -> None:
@@ -149,9 +156,10 @@ def run_suite(args: argparse.Namespace) -> None:
     tasks = []
     for name, sc in worlds(args.fields, args.posts, args.field_seed):
         t_opt = optimal_time(sc)
-        tasks.append((name, sc, "scan", t_opt, args.timing))
+        sight = args.sight == "on"
+        tasks.append((name, sc, "scan", t_opt, args.timing, sight))
         if sc.map_grid is None:
-            tasks.append((name, sc, "objects", t_opt, args.timing))
+            tasks.append((name, sc, "objects", t_opt, args.timing, sight))
     with multiprocessing.get_context("spawn").Pool(args.jobs) as pool:
         rows = pool.map(run, tasks, chunksize=1)
     sums = [summary(rows, "scan"), summary(rows, "objects")]
@@ -163,11 +171,12 @@ def run_suite(args: argparse.Namespace) -> None:
         f"{fmt(s['replan_ms_p95_median'], 0)} ({fmt(s['replan_ms_p95_worst'], 0)})",
         fmt(s["barn_score_mean"], 3)] for s in sums])
     per_world = markdown_table(
-        ["world", "mode", "reached", "contact", "time s", "T_opt s", "score", "fallbacks %",
-         "replan ms p95"],
+        ["world", "mode", "reached", "contact", "min clearance m", "time s", "T_opt s", "score",
+         "fallbacks %", "replan ms p95", "sight limits", "monitor stops"],
         [[r["world"], r["mode"], "yes" if r["reached"] else "no", r["collisions"],
-          fmt(r["time"], 1), fmt(r["optimal_time"], 1), fmt(r["score"], 3),
-          fmt(r["fallback_pct"], 1), fmt(r["replan_ms_p95"], 0)] for r in rows])
+          fmt(r["min_clearance"], 3), fmt(r["time"], 1), fmt(r["optimal_time"], 1),
+          fmt(r["score"], 3), fmt(r["fallback_pct"], 1), fmt(r["replan_ms_p95"], 0),
+          r["sight_limits"], r["monitor_stops"]] for r in rows])
     info = machine()
     text = "\n".join([
         "# Perception benchmark", "",
@@ -181,7 +190,8 @@ def run_suite(args: argparse.Namespace) -> None:
         "grid route length / v_max (at most 0.5).", "",
         "Command: `python bench/perception.py " + " ".join(
             f"--{k.replace('_', '-')} {v}" for k, v in vars(args).items()
-            if k in ("fields", "posts", "field_seed", "jobs", "name", "timing")) + "`", "",
+            if k in ("fields", "posts", "field_seed", "jobs", "name", "timing", "sight")) + "`",
+        "",
         f"Timing: {args.timing}" + (
             " (each replan charged iterations x iteration_cost of simulated time: the same "
             "verdicts on any machine; replan ms are modelled)" if args.timing == "iterations"

@@ -20,6 +20,8 @@ import numpy as np
 from ugv_ps_planner.models.vehicle import VehicleParams
 from ugv_ps_planner.obstacles.circle import CircleObstacle
 from ugv_ps_planner.obstacles.points import PointSetObstacle
+from ugv_ps_planner.perception.scan import LaserScan
+from ugv_ps_planner.perception.visibility import ray_fan
 from ugv_ps_planner.planning.collision_monitor import CollisionMonitor, MonitorConfig
 from ugv_ps_planner.planning.protocol import PlannerStats
 
@@ -83,3 +85,76 @@ def test_disabled_or_without_obstacles_it_does_nothing():
     mon = CollisionMonitor(VEHICLE, MonitorConfig(enabled=False), PlannerStats())
     assert mon.check(HOME, (2.0, 0.0), [CircleObstacle(1.0, 0.0, 0.3)]) == (2.0, 0.0)
     assert monitor().check(HOME, (2.0, 0.0), []) == (2.0, 0.0)
+
+
+# --------------------------------------------------------------------------- sight limit
+def fan_of(ranges_fn, pose=(0.0, 0.0, 0.0), beams=720, fov=4.71, range_max=10.0):
+    """The free-space evidence of one scan whose range per beam angle is ``ranges_fn``."""
+    angles = -fov / 2 + fov / (beams - 1) * np.arange(beams)
+    scan = LaserScan(0.0, -fov / 2, fov / (beams - 1), 0.05, range_max,
+                     np.array([ranges_fn(a) for a in angles], dtype=float))
+    return ray_fan(scan, pose)
+
+
+def stop_length(mon, v):
+    return abs(v) * mon.config.reaction + v * v / (2.0 * VEHICLE.accel_max)
+
+
+def test_an_open_view_lets_a_command_pass_and_no_scan_perception_means_no_limit():
+    mon = monitor()
+    open_view = [fan_of(lambda a: math.inf)]
+    assert mon.check(HOME, (3.0, 0.5), [], open_view) == (3.0, 0.5)
+    assert mon.check(HOME, (3.0, 0.5), [], None) == (3.0, 0.5)
+    assert mon.stats.monitor_sight_limits == 0 and mon.stats.monitor_stops == 0
+
+
+def test_a_wall_the_scan_sees_bounds_the_speed_by_the_stop_it_needs():
+    # Every beam ends on a wall 1.5 m ahead (x = 1.5); nothing is known beyond it.
+    mon = monitor()
+    view = [fan_of(lambda a: 1.5 / math.cos(a) if abs(a) < 1.2 else 0.9)]
+    v, w = mon.check(HOME, (3.0, 0.0), [], view)
+    assert 0.0 < v < 3.0 and w == 0.0 and mon.stats.monitor_sight_limits == 1
+    assert mon.stop_seen(HOME, v, 0.0, view) and not mon.stop_seen(HOME, 1.1 * v, 0.0, view)
+    # The stop keeps the footprint (radius + margin) short of the wall.
+    assert stop_length(mon, v) + VEHICLE.radius + mon.config.stop_margin < 1.5
+    assert stop_length(mon, v) + VEHICLE.radius > 1.5 - 0.35  # and not needlessly short
+
+
+def test_a_post_hides_what_is_behind_it_and_limits_driving_there():
+    # A post 1.4 m ahead casts a shadow: the space behind it was never seen. A stop from
+    # 3 m/s needs 1.2 m plus the radius.
+    mon = monitor()
+    view = [fan_of(lambda a: 1.4 if abs(a) < 0.15 else math.inf)]
+    v, _ = mon.check(HOME, (3.0, 0.0), [], view)
+    assert v < 3.0 and stop_length(mon, v) + VEHICLE.radius < 1.4
+    # Turning away from the shadow is seen free: the same speed passes.
+    assert mon.stop_seen(HOME, 3.0, 3.0, view)
+
+
+def test_before_any_scan_only_turning_on_the_spot_is_allowed():
+    mon = monitor()
+    assert mon.check(HOME, (1.0, 0.4), [], ()) == (0.0, 0.4)
+    assert mon.stats.monitor_stops == 1
+
+
+def test_reversing_into_space_an_earlier_scan_saw_is_allowed():
+    # The scanner looks forward (270 deg): the space right behind is seen only by the scan
+    # taken 2 m back, before the vehicle drove here.
+    mon = monitor()
+    now_view = fan_of(lambda a: math.inf)
+    assert mon.check(HOME, (-1.0, 0.0), [], [now_view])[0] > -1.0  # behind: never seen
+    earlier = fan_of(lambda a: math.inf, pose=(-2.0, 0.0, 0.0))
+    assert mon.check(HOME, (-1.0, 0.0), [], [now_view, earlier]) == (-1.0, 0.0)
+
+
+def test_seeded_random_views_never_let_a_stop_leave_what_was_seen():
+    # Random walls and posts; whatever the monitor lets through stops inside the seen space.
+    rng = np.random.default_rng(3)
+    mon = monitor()
+    for _ in range(60):
+        walls = rng.uniform(0.6, 6.0, 8)
+        view = [fan_of(lambda a, walls=walls: walls[int((a + 2.355) / 0.59) % 8])]
+        command = (float(rng.uniform(-1.0, 3.0)), float(rng.uniform(-2.0, 2.0)))
+        v, w = mon.check(HOME, command, [], view)
+        assert abs(v) <= abs(command[0]) + 1e-12 and abs(w) <= abs(command[1]) + 1e-12
+        assert v == 0.0 or mon.stop_seen(HOME, v, w, view)

@@ -290,3 +290,30 @@ def test_solves_failing_at_rest_facing_away_from_the_route_give_a_recovery_turn(
     assert all(moving._recovery_turn(brake, fast, 0.1 * k).kind == "brake" for k in range(5))
     facing = np.array([0.0, 0.0, math.pi, 0.0, 0.0])
     assert all(moving._recovery_turn(brake, facing, 0.1 * k).kind == "brake" for k in range(5))
+
+
+def test_replans_every_cycle_do_not_keep_a_pending_plan_from_taking_over():
+    # Found in a 200 m global-path run: the vehicle, stopped off its plan by the collision
+    # monitor, was more than deviation_threshold from the *active* plan at every cycle. Each
+    # cycle replanned ("deviation") and replaced the pending plan -- which starts from where
+    # the vehicle is -- before its start time came: it never took over (4,048 replans, the
+    # vehicle stood for 170 s).
+    planner = RecedingHorizonPlanner(VehicleParams(), PlannerConfig())
+    planner.set_goal(Goal(6.0, 0.0, 0.0), 0.0)
+    planner.update(StateEstimate(0.0, 0.0, 0.0, 0.0), [], 0.0)
+    t = 0.0
+    while planner.pending is not None:
+        t += 0.05
+        planner.update(StateEstimate(t, 0.0, 0.0, 0.0), [], t)
+    first = planner.plan
+    # The vehicle is now held 1.5 m off the plan's position (pushed sideways, at rest).
+    t += 1.0
+    taken = []
+    for _ in range(20):  # 1 s of control cycles at 20 Hz
+        t += 0.05
+        planner.update(StateEstimate(t, 1.0, 1.5, 0.0), [], t)
+        taken.append(planner.plan is not first)
+    assert planner.stats.reasons.get("deviation", 0) >= 1
+    assert any(taken), "the plan from the vehicle's position never took over"
+    start = planner.plan.state(planner.plan.t0)
+    assert math.hypot(start[0] - 1.0, start[1] - 1.5) < 0.2

@@ -257,6 +257,11 @@ class WorldModel:
                 out.append(_as_observation(shape, now))
         return out
 
+    @property
+    def fans(self) -> Tuple[RayFan, ...]:
+        """Return the free-space evidence of the last scans (``free_memory`` of them)."""
+        return tuple(f for _, f in self._fans)
+
     def static_points(self) -> Optional[PointSetObstacle]:
         """Return the static scan memory as one point set (None when empty)."""
         if self._static_dirty:

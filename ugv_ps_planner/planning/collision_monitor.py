@@ -34,8 +34,18 @@ at slowdown 2 (contact; none without the monitor). Then, as Nav2's *approach* be
 * if none does, the command is a stop (zero speed; the yaw rate kept only when turning on the
   spot keeps the margin).
 
-Every intervention is counted (``monitor_slowdowns``, ``monitor_stops`` in the planner's
-statistics and ``/diagnostics``). Commands never grow: the monitor only scales them down.
+With scan perception it also limits the speed to what the vehicle has *seen* (``sight``): the
+stop of the command -- held for ``reaction`` seconds, then braked at ``accel_max`` along the
+same arc -- must stay in the space the last scans saw free (:func:`~ugv_ps_planner.perception.
+visibility.seen_through`: the beams passed beyond every point of the stop's leading edge). A
+post hidden behind another, a corner, or the space beyond ``range_max`` then bounds the speed
+by what a stop needs, whatever the planner believes. The largest speed fraction (bisection)
+whose stop is seen is sent (``monitor_sight_limits``); when none is, the vehicle stops
+(``monitor_stops``; turning on the spot stays allowed).
+
+Every intervention is counted (``monitor_slowdowns``, ``monitor_sight_limits``,
+``monitor_stops`` in the planner's statistics and ``/diagnostics``). Commands never grow: the
+monitor only scales them down.
 """
 
 from __future__ import annotations
@@ -53,6 +63,16 @@ from ..models.vehicle import VehicleParams
 from ..obstacles.base import Obstacle
 from ..obstacles.circle import CircleObstacle
 from ..obstacles.queries import surface_clearance
+from ..perception.visibility import RayFan, seen_through
+
+#: Bearings of the stop's leading-edge points, relative to the direction of travel, rad.
+EDGE_BEARINGS = np.radians([-60.0, -30.0, 0.0, 30.0, 60.0])
+#: Poses sampled along a stop for the sight limit.
+STOP_SAMPLES = 8
+#: Bisection steps of the sight limit's speed fraction.
+SIGHT_BISECTIONS = 6
+#: By how much a beam must have passed a leading-edge point, m.
+SIGHT_MARGIN = 0.05
 
 
 @dataclass
@@ -68,6 +88,14 @@ class MonitorConfig:
         high=2.0,
     )
     steps: int = setting(5, "Speed fractions tried before a stop.", low=1, high=50)
+    sight: bool = setting(
+        True, "Scan perception: limit the speed so that the stop of every command stays in the "
+        "space the last scans saw free (world.free_memory scans).",
+    )
+    reaction: float = setting(
+        0.1, "Sight limit: time a command is held before its stop brakes, s (a control period "
+        "plus the actuation latency).", low=0.0, high=2.0,
+    )
 
     def __post_init__(self) -> None:
         validate_settings(self)
@@ -89,20 +117,32 @@ class CollisionMonitor:
         x: FloatArray,
         command: Tuple[float, float],
         raw: Sequence[Obstacle],
+        sensed: Optional[Sequence[RayFan]] = None,
     ) -> Tuple[float, float]:
         """
         Return the command to send from state ``x`` (``x, y, yaw``, ...).
 
         ``raw`` holds the latest raw observations. Movers (moving circles, or circles with a
         growth rate) are skipped (module docstring); everything else is taken as it is.
+        ``sensed`` is the free-space evidence of the last scans (None without scan perception:
+        no sight limit; empty before the first scan: only turning on the spot).
         """
         cfg = self.config
         v, omega = float(command[0]), float(command[1])
-        if not cfg.enabled or not raw or not (math.isfinite(v) and math.isfinite(omega)):
+        if not cfg.enabled or not (math.isfinite(v) and math.isfinite(omega)):
             return v, omega
         obstacles = [ob for ob in raw if not _moving(ob)]
-        if not obstacles:
-            return v, omega
+        if obstacles:
+            v, omega = self._against_obstacles(x, v, omega, obstacles)
+        if cfg.sight and sensed is not None and abs(v) > 1e-6:
+            v, omega = self._within_sight(x, v, omega, sensed)
+        return v, omega
+
+    def _against_obstacles(
+        self, x: FloatArray, v: float, omega: float, obstacles: Sequence[Obstacle]
+    ) -> Tuple[float, float]:
+        """Slow down or stop a command whose rollout comes within the stop margin."""
+        cfg = self.config
         clear = self._rollout_clearance(x, v, omega, obstacles, cfg.horizon)
         self.last_clearance = clear
         if clear >= cfg.stop_margin or abs(v) < 1e-6:
@@ -117,6 +157,63 @@ class CollisionMonitor:
         self.stats.monitor_stops += 1
         turn = self._rollout_clearance(x, 0.0, omega, obstacles, cfg.horizon)
         return 0.0, (omega if turn >= cfg.stop_margin else 0.0)
+
+    def _within_sight(
+        self, x: FloatArray, v: float, omega: float, fans: Sequence[RayFan]
+    ) -> Tuple[float, float]:
+        """Scale a command down until its stop lies in the seen free space (or stop)."""
+        if self.stop_seen(x, v, omega, fans):
+            return v, omega
+        lo, hi = 0.0, 1.0
+        for _ in range(SIGHT_BISECTIONS):
+            mid = 0.5 * (lo + hi)
+            if self.stop_seen(x, v * mid, omega * mid, fans):
+                lo = mid
+            else:
+                hi = mid
+        if lo > 0.0:
+            self.stats.monitor_sight_limits += 1
+            return v * lo, omega * lo
+        self.stats.monitor_stops += 1
+        return 0.0, omega
+
+    def stop_points(self, x: FloatArray, v: float, omega: float) -> FloatArray:
+        """
+        Return the leading-edge points of the stop of a command (the sight limit's test).
+
+        The command is held for ``reaction`` s, then braked at ``accel_max`` along the same
+        arc. At each sampled pose the footprint's edge (radius plus the stop margin) towards
+        the travel direction is sampled at ``EDGE_BEARINGS``; points inside the footprint the
+        vehicle occupies now are left out (it stands there).
+        """
+        veh, cfg = self.vehicle, self.config
+        speed = abs(v)
+        length = speed * cfg.reaction + speed * speed / (2.0 * veh.accel_max)
+        arc = np.linspace(0.0, length, STOP_SAMPLES + 1)[1:]
+        curvature = omega / v if abs(v) > 1e-9 else 0.0
+        yaw = x[2] + np.sign(v) * curvature * arc
+        if abs(curvature) > 1e-6:
+            px = x[0] + (np.sin(yaw) - math.sin(x[2])) / curvature
+            py = x[1] - (np.cos(yaw) - math.cos(x[2])) / curvature
+        else:
+            px = x[0] + np.sign(v) * math.cos(x[2]) * arc
+            py = x[1] + np.sign(v) * math.sin(x[2]) * arc
+        travel = yaw + (0.0 if v >= 0.0 else math.pi)
+        reach = veh.radius + cfg.stop_margin
+        bearings = travel[:, None] + EDGE_BEARINGS[None, :]
+        pts = np.column_stack([(px[:, None] + reach * np.cos(bearings)).ravel(),
+                               (py[:, None] + reach * np.sin(bearings)).ravel()])
+        outside = np.hypot(pts[:, 0] - x[0], pts[:, 1] - x[1]) > reach - 1e-9
+        return pts[outside]
+
+    def stop_seen(
+        self, x: FloatArray, v: float, omega: float, fans: Sequence[RayFan]
+    ) -> bool:
+        """Return True when the stop of the command lies in the space ``fans`` saw free."""
+        pts = self.stop_points(x, v, omega)
+        if not len(pts):
+            return True
+        return bool(np.all(seen_through(pts, fans, SIGHT_MARGIN)))
 
     def _rollout_clearance(
         self, x: FloatArray, v: float, omega: float, obstacles: Sequence[Obstacle], span: float

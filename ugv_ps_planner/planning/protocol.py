@@ -74,6 +74,8 @@ class PlannerStats:
     monitor_slowdowns, monitor_stops : int
         Commands the collision monitor slowed down or stopped
         (:mod:`~ugv_ps_planner.planning.collision_monitor`).
+    monitor_sight_limits : int
+        Commands it slowed so that their stop stays in the space the scans saw free.
     reasons : dict
         Replans by trigger (``periodic``, ``goal``, ``new_obstacle``, ``predicted_collision``,
         ...).
@@ -95,6 +97,7 @@ class PlannerStats:
     workspace_moves: int = 0
     monitor_slowdowns: int = 0
     monitor_stops: int = 0
+    monitor_sight_limits: int = 0
     reasons: Dict[str, int] = field(default_factory=dict)
     failure_statuses: Dict[str, int] = field(default_factory=dict)
 
@@ -122,6 +125,7 @@ class PlannerStats:
             "workspace_moves": int(self.workspace_moves),
             "monitor_slowdowns": int(self.monitor_slowdowns),
             "monitor_stops": int(self.monitor_stops),
+            "monitor_sight_limits": int(self.monitor_sight_limits),
             "replan_reasons": dict(self.reasons),
             "failure_statuses": dict(self.failure_statuses),
         }

@@ -77,6 +77,7 @@ from ..obstacles.queries import (
     surface_clearance,
 )
 from ..obstacles.tracking import ObstacleTracker
+from ..perception.visibility import RayFan
 
 #: Obstacles whose closest approach to the expected path is within this gap (m) must all fit
 #: in the NLP's slots; otherwise the horizon is shortened.
@@ -193,6 +194,8 @@ class RecedingHorizonPlanner:
         self._rest_failures = 0
         #: The global path being followed (None: the grid router's own route).
         self.guide: Optional[GuidePath] = None
+        #: The free-space evidence of the last scans (None without scan perception).
+        self.sensed: Optional[Tuple[RayFan, ...]] = None
 
     def _make_router(self, config: PlannerConfig) -> GridRouter:
         """Return the grid router for ``config`` (clearance: radius + margin + 0.1 m)."""
@@ -230,6 +233,15 @@ class RecedingHorizonPlanner:
             path = self.guide.ahead(largest_side(self.workspace_policy.resolution))
             goal = None
         return (self.state.x, self.state.y), goal, path
+
+    def set_sensed_space(self, fans: Optional[Sequence[RayFan]]) -> None:
+        """
+        Take the free-space evidence of the last scans (None: no scan perception).
+
+        The collision monitor then limits every command's speed so that its stop stays in
+        that space (``monitor.sight``).
+        """
+        self.sensed = None if fans is None else tuple(fans)
 
     def _follow_workspace(self) -> None:
         """Move the workspace with the vehicle, the goal and the global path (when it moves)."""
@@ -527,9 +539,9 @@ class RecedingHorizonPlanner:
             w = _no_faster(w, self._last_command[1])
         if not (math.isfinite(v) and math.isfinite(w)):
             v, w = 0.0, 0.0
-        raw = self._raw
-        if raw and state is not None and state.is_finite():
-            v, w = self.monitor.check(state.vector(), (v, w), raw)
+        raw, sensed = self._raw, self.sensed
+        if (raw or sensed is not None) and state is not None and state.is_finite():
+            v, w = self.monitor.check(state.vector(), (v, w), raw, sensed)
         self._last_command = (v, w)
         return v, w
 
@@ -689,17 +701,25 @@ class RecedingHorizonPlanner:
         current = self.pending or self.plan
         if current is None:
             return "no_plan"
-        if created:
+        # A pending plan was computed from a recent estimate and takes over at its start time
+        # (a solve budget ahead). Replacing it before then, cycle after cycle, would keep it
+        # from ever taking over: while it waits, only its own predicted collision replans.
+        waiting = self.pending is not None
+        if created and not waiting:
             return "new_obstacle"
-        if self.tracker.maneuvered:
+        if self.tracker.maneuvered and not waiting:
             return "maneuver"  # an observation left its predicted set: the plan is stale
         if current.kind == "optimal":
             hit = self._first_collision(current, now)
             speed = abs(self.state.v) if self.state is not None else 0.0
             if hit - now <= speed / self.vehicle.accel_max + URGENT_LOOKAHEAD:
                 return "predicted_collision"
+            if waiting:
+                return ""
             if math.isfinite(hit) and now - self.last_replan >= self.config.replan_period:
                 return "periodic"
+        if waiting:
+            return ""
         active = self.plan
         if active is not None and self.state is not None and active.kind == "optimal":
             ref = active.state(now)

@@ -611,6 +611,8 @@ class PlannerNode(LifecycleNode):
             before = dict(self.world.counters)
             accepted = self.world.add_scan(scan, pose, now)
             reason = self.world.last_reason
+            if accepted:
+                self.planner.set_sensed_space(self.world.fans)
             thinned = self.world.counters.get("beams_thinned", 0) - before.get("beams_thinned", 0)
         if not accepted:
             self._drop("scan_refused", f"dropped a scan: {reason}")

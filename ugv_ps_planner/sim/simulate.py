@@ -187,6 +187,8 @@ def simulate(
             if perceiver is not None:
                 scanning = scenario.perception == "scan"
                 sensed = perceiver.sense(world, base.x, t, rng, scanning)
+                if scanning and hasattr(planner, "set_sensed_space"):
+                    planner.set_sensed_space(perceiver.model.fans)
             else:
                 sensed = observe(
                     world, base.x, t, scenario.sensing_range, scenario.noise.obstacle_pos, rng
