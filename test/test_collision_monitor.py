@@ -89,7 +89,7 @@ def test_disabled_or_without_obstacles_it_does_nothing():
 
 # --------------------------------------------------------------------------- sight limit
 def fan_of(ranges_fn, pose=(0.0, 0.0, 0.0), beams=720, fov=4.71, range_max=10.0):
-    """The free-space evidence of one scan whose range per beam angle is ``ranges_fn``."""
+    """Return the free-space evidence of one scan whose range per beam angle is ``ranges_fn``."""
     angles = -fov / 2 + fov / (beams - 1) * np.arange(beams)
     scan = LaserScan(0.0, -fov / 2, fov / (beams - 1), 0.05, range_max,
                      np.array([ranges_fn(a) for a in angles], dtype=float))

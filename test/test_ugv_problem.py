@@ -22,6 +22,7 @@ from ugv_ps_planner.core.angles import unwrap_near
 from ugv_ps_planner.core.datatypes import Goal, Workspace
 from ugv_ps_planner.models.vehicle import kinematics, VehicleParams
 from ugv_ps_planner.obstacles.circle import CircleObstacle
+from ugv_ps_planner.obstacles.queries import surface_clearance
 from ugv_ps_planner.planning.problem import UGVProblemConfig, UGVTrajectoryOptimizer
 
 PI4 = math.pi / 4
@@ -242,3 +243,39 @@ def test_a_position_only_goal_leaves_the_final_heading_free():
     assert abs(math.remainder(free.x[-1, 2], 2 * math.pi)) < 0.2  # it drives straight there
     assert free.tf < fixed.tf - 0.5
     assert math.hypot(free.x[-1, 0] - 10.0, free.x[-1, 1]) < 1e-3
+
+
+def true_minimum(sol, obstacles, count=4000):
+    """Return the clearance of the published trajectory on a very fine uniform grid."""
+    times = np.linspace(0.0, sol.tf, count)
+    pos = sol.state(times)[:, :2]
+    return float(surface_clearance(pos, times, list(obstacles), sol.vehicle_radius).min())
+
+
+@pytest.mark.parametrize("nodes", [9, 12])
+def test_the_reported_clearance_is_a_lower_bound_against_a_fast_head_on_mover(nodes):
+    # A mover closing head-on at 4.7 m/s with the vehicle at full speed, low N: the minimum
+    # falls between the dense samples (issue 11 measured +4.5 mm reported, -1.2 mm true).
+    vehicle = VehicleParams()
+    config = UGVProblemConfig(nodes=nodes, margin=0.0, verify_samples=2, objective="time")
+    opt = UGVTrajectoryOptimizer(vehicle, config)
+    mover = CircleObstacle(12.0, 0.35, 0.5, -1.7, 0.0)
+    sol = opt.solve(np.array([0.0, 0.0, 0.0, 3.0, 0.0]), Goal(14.0, 0.0, 0.0), [mover])
+    truth = true_minimum(sol, [mover])
+    assert sol.min_clearance <= truth + 1e-9
+    assert truth - sol.min_clearance < 0.25  # a bound, not a wild guess
+    if sol.success:
+        assert truth >= -1e-6  # what is accepted is clear everywhere
+
+
+def test_seeded_random_movers_never_get_a_clearance_above_the_truth():
+    rng = np.random.default_rng(11)
+    opt = UGVTrajectoryOptimizer(VehicleParams(), UGVProblemConfig(nodes=10, verify_samples=3))
+    for _ in range(8):
+        movers = [CircleObstacle(float(rng.uniform(4, 10)), float(rng.uniform(-2, 2)),
+                                 float(rng.uniform(0.2, 0.8)), float(rng.uniform(-2.5, 2.5)),
+                                 float(rng.uniform(-1.5, 1.5))) for _ in range(3)]
+        sol = opt.solve(np.array([0.0, 0.0, 0.0, 1.0, 0.0]), Goal(12.0, 0.0, 0.0), movers)
+        if not sol.result.success:
+            continue
+        assert sol.min_clearance <= true_minimum(sol, movers) + 1e-9

@@ -64,6 +64,52 @@ def surface_clearance(
     return out - vehicle_radius
 
 
+def closing_rates(obstacles: Sequence[Obstacle], inflated: bool = False) -> FloatArray:
+    """
+    Return, per obstacle, a bound on how fast its surface can move: m/s.
+
+    A circle moves at its velocity and, ``inflated``, grows at most at its growth rate (the
+    saturating inflation grows fastest at the start). Every other shape is static.
+    """
+    out = np.zeros(len(obstacles))
+    for i, ob in enumerate(obstacles):
+        if isinstance(ob, CircleObstacle):
+            out[i] = math.hypot(ob.vx, ob.vy) + (ob.growth if inflated else 0.0)
+    return out
+
+
+def interval_bounds(
+    gaps: FloatArray, times: FloatArray, speeds: FloatArray, rates: FloatArray
+) -> FloatArray:
+    """
+    Return a guaranteed lower bound of the clearance on each interval between samples.
+
+    ``gaps`` (samples x obstacles) is the clearance at ``times``; ``speeds`` bounds the
+    vehicle's speed on each interval and ``rates`` each obstacle's (:func:`closing_rates`).
+    The clearance to an obstacle changes at most at their sum ``L``, so on an interval of
+    length ``dt`` it stays above the meeting point of the two cones from its ends,
+    ``(g_i + g_{i+1} - L dt) / 2``: the minimum cannot fall between samples unseen, whatever
+    the relative speed. Shape ``(samples - 1,)``, the minimum over the obstacles.
+    """
+    g = np.asarray(gaps, dtype=float)
+    dt = np.diff(np.asarray(times, dtype=float))[:, None]
+    lip = np.asarray(speeds, dtype=float)[:, None] + np.asarray(rates, dtype=float)[None, :]
+    between = 0.5 * (g[:-1] + g[1:] - lip * dt)
+    return np.minimum(between, np.minimum(g[:-1], g[1:])).min(axis=1)
+
+
+def certified_minimum(
+    gaps: FloatArray, times: FloatArray, speeds: FloatArray, rates: FloatArray
+) -> float:
+    """Return a guaranteed lower bound of the clearance over all samples and intervals."""
+    g = np.asarray(gaps, dtype=float)
+    if g.size == 0:
+        return math.inf
+    if len(g) < 2:
+        return float(g.min())
+    return float(interval_bounds(g, times, speeds, rates).min())
+
+
 def min_clearance(
     positions: FloatArray,
     times: FloatArray,

@@ -58,7 +58,7 @@ from ..core.angles import unwrap_near
 from ..core.datatypes import FloatArray, Goal, Workspace
 from ..models.vehicle import DiffDriveModel, N_STATE, VehicleParams, YAW
 from ..obstacles.base import Obstacle, SlotFamily, split_by_family
-from ..obstacles.queries import surface_clearance
+from ..obstacles.queries import closing_rates, interval_bounds, surface_clearance
 from ..ocp import chebyshev as cheb
 from ..ocp.layout import ParameterLayout
 from ..ocp.pseudospectral import OCPDefinition, PseudospectralOCP
@@ -74,6 +74,10 @@ PENALTY_EPS = 0.05
 SCALARS = ("offset_d", "w_effort", "w_clearance", "target_x", "target_y", "w_terminal")
 #: The parameter block of the corridor: per NLP point, two sets of half-planes (nx, ny, b).
 CORRIDOR_BLOCK = "corridor"
+#: How many times the certified clearance may split an undecided interval in four.
+CERTIFY_SPLITS = 6
+#: Below the lowest sample, an interval bound within this is decided, m.
+CERTIFY_TOL = 1e-3
 
 
 def _clearance_penalty(gap: ca.SX) -> ca.SX:
@@ -122,6 +126,9 @@ class UGVTrajectoryOptimizer:
         samples = self.config.verify_samples * self.config.nodes + 1
         self._verify_tau = np.linspace(-1.0, 1.0, samples)
         self._verify_matrix = cheb.interpolation_matrix(self.config.nodes, self._verify_tau)
+        #: d/dtau at the nodes, and of the interpolant at the dense samples (x 2 / tf: d/dt).
+        self._diff = cheb.differentiation_matrix(self.config.nodes)
+        self._verify_speed_matrix = self._verify_matrix @ self._diff
 
     # ------------------------------------------------------------------ NLP definition
     @property
@@ -584,18 +591,58 @@ class UGVTrajectoryOptimizer:
         self, result: OCPResult, obstacles: Sequence[Obstacle]
     ) -> Tuple[float, float]:
         """
-        Return the minima of the surface clearance on the dense grid, nominal and inflated.
+        Return certified lower bounds of the surface clearance, nominal and inflated.
 
-        The clearance is taken against the nominal and against the inflated (growing) predicted
-        circles.
+        The published trajectory (the interpolating polynomial) is sampled on the dense grid;
+        between samples the clearance cannot drop faster than the vehicle's speed there plus the
+        obstacle's (:func:`~ugv_ps_planner.obstacles.queries.interval_bounds`). Intervals whose
+        bound falls below ``verified_clearance`` and more than ``CERTIFY_TOL`` below the lowest
+        sample are split in four (up to ``CERTIFY_SPLITS`` times): the bound is tight where it
+        decides, and costs nothing where the plan keeps its margin. Each bound holds over
+        the whole duration: against the nominal and against the inflated (growing) circles.
         """
         if not obstacles:
             return float("inf"), float("inf")
-        times = cheb.map_to_time(self._verify_tau, 0.0, result.tf)
+        obs = list(obstacles)
+        return (self._certify(result, obs, False), self._certify(result, obs, True))
+
+    def _certify(self, result: OCPResult, obstacles: List[Obstacle], inflated: bool) -> float:
+        """Return the certified minimum clearance of ``result`` (see :meth:`_dense_clearance`)."""
+        veh = self.vehicle
+        accel = veh.accel_max + veh.alpha_max * abs(veh.offset_d)
+        scale = 2.0 / max(result.tf, 1e-9)
+        rates = closing_rates(obstacles, inflated)
+        target = self.config.verified_clearance
+
+        tau = self._verify_tau
+        times = cheb.map_to_time(tau, 0.0, result.tf)
         pos = self._verify_matrix @ result.x[:, :2]
-        nominal = surface_clearance(pos, times, obstacles, self.vehicle.radius)
-        inflated = surface_clearance(pos, times, obstacles, self.vehicle.radius, inflated=True)
-        return float(nominal.min()), float(inflated.min())
+        vel = self._verify_speed_matrix @ result.x[:, :2] * scale
+        per = surface_clearance(pos, times, obstacles, veh.radius, inflated)
+        speed = np.hypot(vel[:, 0], vel[:, 1])
+        for level in range(CERTIFY_SPLITS + 1):
+            times = cheb.map_to_time(tau, 0.0, result.tf)
+            dt = np.diff(times)
+            speeds = np.maximum(speed[:-1], speed[1:]) + 0.5 * accel * dt
+            bounds = interval_bounds(per, times, speeds, rates)
+            # Undecided: an interval whose bound lies below the target, and more than
+            # CERTIFY_TOL below every sample (it may hide a lower minimum than they show).
+            split = bounds < min(target, float(per.min()) - CERTIFY_TOL)
+            if level == CERTIFY_SPLITS or not split.any():
+                return float(bounds.min())
+            # Split the undecided intervals in four; only the new points are evaluated.
+            lo, hi = tau[:-1][split], tau[1:][split]
+            new = (lo[:, None] + (hi - lo)[:, None] * np.array([0.25, 0.5, 0.75])).ravel()
+            times_new = cheb.map_to_time(new, 0.0, result.tf)
+            interp = cheb.interpolation_matrix(self.config.nodes, new)
+            per_new = surface_clearance(interp @ result.x[:, :2], times_new, obstacles,
+                                        veh.radius, inflated)
+            vel_new = interp @ self._diff @ result.x[:, :2] * scale
+            order = np.argsort(np.concatenate([tau, new]), kind="stable")
+            tau = np.concatenate([tau, new])[order]
+            per = np.vstack([per, per_new])[order]
+            speed = np.concatenate([speed, np.hypot(vel_new[:, 0], vel_new[:, 1])])[order]
+        return float(bounds.min())
 
     def integration_error(self, result: OCPResult) -> float:
         """
