@@ -44,6 +44,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .bag import RunBag
+from .crowd import Crowd
 from .perceive import ScanPerception
 from .scenario import Scenario
 from .world import DiffDriveBase, observe, odometry, World
@@ -136,17 +137,19 @@ def simulate(
     record_plans: bool = False,
     on_control: Optional[Callable[[float, LocalPlanner], None]] = None,
     bag: Optional[RunBag] = None,
+    crowd: Optional[Crowd] = None,
 ) -> SimResult:
     """
     Run one closed-loop simulation of ``scenario`` and return its metrics and traces.
 
     ``on_control(t, planner)`` is called before every control step (e.g. to reconfigure the
-    planner mid-run in a test); ``bag`` records the run (:class:`~.bag.RunBag`).
+    planner mid-run in a test); ``bag`` records the run (:class:`~.bag.RunBag`); ``crowd``
+    adds reactive agents (:mod:`.crowd`) that avoid each other and the vehicle.
     """
     planner = planner or make_planner(planner_kind, scenario)
     rng = np.random.default_rng(scenario.seed)
     base = DiffDriveBase(scenario.start, scenario.vehicle, scenario.latency)
-    world = World(scenario.obstacles, scenario.map_grid)
+    world = World(scenario.obstacles, scenario.map_grid, crowd)
     spec = scenario.sim
     dt = spec.dt
     ctrl_period = 1.0 / spec.control_rate
@@ -220,6 +223,7 @@ def simulate(
         if k == steps:
             break
         base.step(t, dt)
+        world.advance(dt, base.x)
     result = recorder.result(planner.name, planner.stats, recorder.goal_tolerance)
     result.plans = plans
     if perceiver is not None:

@@ -33,6 +33,7 @@ from typing import Any, Deque, List, Optional, Sequence, Tuple
 
 import numpy as np
 
+from .crowd import Crowd
 from .raycast import ScanSpec, simulated_scan
 from .scenario import ObstacleSpec
 from ..core.datatypes import FloatArray, ObstacleObservation, StateEstimate
@@ -73,9 +74,17 @@ class World:
     """The true obstacles of a scenario (positions vectorised over the constant-velocity ones)."""
 
     def __init__(
-        self, obstacles: Sequence[ObstacleSpec], grid: Optional[OccupancyGrid] = None
+        self, obstacles: Sequence[ObstacleSpec], grid: Optional[OccupancyGrid] = None,
+        crowd: Optional[Crowd] = None,
     ) -> None:
-        self.obstacles = list(obstacles)
+        #: Reactive agents (:mod:`.crowd`), the last rows of :attr:`obstacles`.
+        self.crowd = crowd
+        agents = [] if crowd is None else [
+            ObstacleSpec(float(p[0]), float(p[1]), float(r), 1e-9, 0.0, name=f"agent{i}")
+            for i, (p, r) in enumerate(zip(crowd.pos, crowd.radii))
+        ]
+        self._first_agent = len(obstacles)
+        self.obstacles = list(obstacles) + agents
         self.grid = grid
         self._occupied = None
         #: The map's occupied cells as one point set (None without a map), true geometry.
@@ -99,11 +108,22 @@ class World:
         return np.flatnonzero(self._appear <= t).tolist()
 
     def centres(self, t: float) -> FloatArray:
-        """Centres of all obstacles at ``t`` (rows in obstacle order)."""
+        """
+        Centres of all obstacles at ``t`` (rows in obstacle order).
+
+        Reactive agents are where the last :meth:`advance` left them (``t`` is the present).
+        """
         out = self._base[:, :2] + self._base[:, 2:] * t
         for i in self._tracks:
             out[i] = self.obstacles[i].position(t)[0]
+        if self.crowd is not None and len(self.crowd.pos):
+            out[self._first_agent:] = self.crowd.pos
         return out
+
+    def advance(self, dt: float, vehicle: FloatArray) -> None:
+        """Move the reactive agents by one physics step, reacting to the vehicle's state."""
+        if self.crowd is not None:
+            self.crowd.advance(dt, np.asarray(vehicle, dtype=float)[:2])
 
     def clearance(self, position: FloatArray, t: float, vehicle_radius: float) -> float:
         """Minimum surface clearance of the vehicle at ``position`` to the present obstacles."""
@@ -150,9 +170,10 @@ def observe(
 ) -> List[ObstacleObservation]:
     """Noisy sightings of the present obstacles whose circle is within range of the vehicle."""
     out = []
+    centres = world.centres(t)
     for i in world.present(t):
         ob = world.obstacles[i]
-        cx, cy = ob.position(t)[0]
+        cx, cy = centres[i]
         if math.hypot(cx - x[0], cy - x[1]) - ob.radius > sensing_range:
             continue
         if ob.static_shape is not None:  # a map-like static shape: reported exactly
