@@ -284,6 +284,8 @@ class RecedingHorizonPlanner:
         self.clear_goal()
         self.tracker.reset()
         self._raw = ()
+        if self.sensed is not None:
+            self.sensed = ()  # still a scanning vehicle, that has seen nothing since
         self.state = None
         self._take_snapshot(self.snapshot.t)
 

@@ -125,6 +125,8 @@ def planner_status(
         ("safe_stops", stats.get("safe_stops", 0)),
         ("monitor_slowdowns", stats.get("monitor_slowdowns", 0)),
         ("monitor_stops", stats.get("monitor_stops", 0)),
+        ("monitor_sight_limits", stats.get("monitor_sight_limits", 0)),
+        ("workspace_moves", stats.get("workspace_moves", 0)),
         ("cmd_period_ms_median", periods["median"]),
         ("cmd_period_ms_p99", periods["p99"]),
         ("cmd_period_ms_max", periods["max"]),
