@@ -221,3 +221,31 @@ def test_a_recovery_turn_reports_the_clearance_to_a_mover():
     assert plan.clearance < 0.0
     still = turn_plan(x0, 0.0, math.pi, veh, [CircleObstacle(3.0, 0.0, 0.3)])
     assert still.clearance == pytest.approx(3.0 - 0.3 - veh.radius, abs=1e-9)
+
+
+def moving_clearance(plan, obstacles, vehicle):
+    """Return the plan's smallest clearance while the vehicle moves (inf: it never does)."""
+    rel = np.linspace(0.0, plan.duration, 600)
+    states = plan.state(plan.t0 + rel)
+    moving = (np.abs(states[:, V]) > 0.05) | (np.abs(states[:, OMEGA]) > 0.05)
+    if not moving.any():
+        return math.inf
+    gaps = surface_clearance(states[moving], rel[moving], obstacles, vehicle.radius)
+    return float(gaps.min())
+
+
+def test_with_no_clear_manoeuvre_the_least_bad_is_one_that_is_stopped_at_contact():
+    # Found in the reactive-crowd bench (seed 136): hemmed in by walkers, the fallback took the
+    # evasion with the largest minimum clearance -- a full-speed move that met a walker while
+    # driving -- over a stop that would only be walked into. Contact while moving must be the
+    # last resort: here a ring of walkers converges on the vehicle, so every manoeuvre ends in
+    # contact, but a stop is reached before any walker arrives.
+    vehicle = VehicleParams(v_max=1.5, accel_max=1.5, omega_max=2.0, alpha_max=3.0,
+                            radius=0.35)
+    ring = [CircleObstacle(3.0 * math.cos(a), 3.0 * math.sin(a), 0.3,
+                           -1.2 * math.cos(a), -1.2 * math.sin(a))
+            for a in np.linspace(0.0, 2 * math.pi, 9)[:-1] + 0.2]
+    x0 = np.array([0.0, 0.0, 0.0, 1.0, 0.0])
+    plan = brake_plan(x0, 0.0, vehicle, ring, margin=0.05)
+    assert plan.clearance < 0.0  # nothing is clear
+    assert moving_clearance(plan, ring, vehicle) >= 0.0, plan.kind

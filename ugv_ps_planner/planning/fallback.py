@@ -43,6 +43,10 @@ from ..obstacles.circle import CircleObstacle
 from ..obstacles.queries import surface_clearance
 
 
+#: A fallback is "moving" above this speed (m/s) or yaw rate (rad/s), as the simulator counts.
+MOVING = 0.05
+
+
 def brake_plan(
     x0: FloatArray,
     t0: float,
@@ -66,30 +70,47 @@ def brake_plan(
     vehicle may) with each yaw rate, held for ``EVADE_HOLD`` seconds and then braked to a stop,
     kept inside ``workspace``. The one with the largest minimum clearance over the same
     look-ahead is taken (kind ``evade``) when it beats the straight stop; otherwise the straight
-    stop is the least-bad manoeuvre.
+    stop is the least-bad manoeuvre. When no manoeuvre keeps the margin, one that keeps
+    clearance for as long as the vehicle moves (any contact is something walking into a
+    stopped vehicle) beats every one that meets an obstacle while driving, whatever their
+    minimum clearances: contact while moving is the last resort, and among such manoeuvres the
+    one with the largest clearance while moving is taken.
     """
     obstacles = list(obstacles)
     lookahead = FALLBACK_LOOKAHEAD
 
-    def clearance(times: FloatArray, states: FloatArray) -> float:
+    def score(times: FloatArray, states: FloatArray) -> Tuple[int, float, float]:
+        """Rank a manoeuvre: clear, else passively safe (stopped at contact), else least bad."""
         if workspace is not None and not all(workspace.contains(x, y) for x, y in states[:, :2]):
-            return -math.inf
+            return (-1, -math.inf, -math.inf)
         if not obstacles:
-            return math.inf
-        return float(surface_clearance(states, times, obstacles, vehicle.radius).min())
+            return (2, math.inf, math.inf)
+        gaps = surface_clearance(states, times, obstacles, vehicle.radius).min(axis=1)
+        clear = float(gaps.min())
+        if clear >= margin:
+            return (2, clear, clear)
+        moving = (np.abs(states[:, V]) > MOVING) | (np.abs(states[:, OMEGA]) > MOVING)
+        while_moving = float(gaps[moving].min()) if moving.any() else math.inf
+        if while_moving >= 0.0:
+            return (1, clear, clear)
+        return (0, while_moving, clear)
 
     times, states = _brake_profile(x0, vehicle, 0.0, step)
     times, states = _hold_still(times, states, lookahead, 5 * step)
-    best: Tuple[float, FloatArray, FloatArray, str] = (
-        clearance(times, states), times, states, "brake"
+    best: Tuple[Tuple[int, float, float], FloatArray, FloatArray, str] = (
+        score(times, states), times, states, "brake"
     )
-    if best[0] < margin:
+
+    def better(rank: Tuple[int, float, float]) -> bool:
+        return rank[0] > best[0][0] or (rank[0] == best[0][0] and rank[1] > best[0][1] + 1e-3)
+
+    if best[0][0] < 2:
         for fraction in (0.5, -0.5, 1.0, -1.0):
             times, states = _brake_profile(x0, vehicle, fraction * vehicle.omega_max, step)
             times, states = _hold_still(times, states, lookahead, 5 * step)
-            clear = clearance(times, states)
-            if clear > best[0] + 1e-3:
-                best = (clear, times, states, "evade")
+            rank = score(times, states)
+            if better(rank):
+                best = (rank, times, states, "evade")
         for speed in EVADE_SPEEDS:
             v_target = float(np.clip(speed * vehicle.v_max, vehicle.speed_min, vehicle.v_max))
             if speed < 0 and v_target >= 0.0:
@@ -99,10 +120,10 @@ def brake_plan(
                     x0, vehicle, v_target, fraction * vehicle.omega_max, EVADE_HOLD, 2.5 * step
                 )
                 times, states = _hold_still(times, states, lookahead, 5 * step)
-                clear = clearance(times, states)
-                if clear > best[0] + 1e-3:
-                    best = (clear, times, states, "evade")
-    clear, times, states, kind = best
+                rank = score(times, states)
+                if better(rank):
+                    best = (rank, times, states, "evade")
+    (_, _, clear), times, states, kind = best
 
     def evaluate(rel: FloatArray) -> FloatArray:
         return np.stack([np.interp(rel, times, states[:, i]) for i in range(5)], axis=-1)
