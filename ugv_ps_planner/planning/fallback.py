@@ -42,7 +42,6 @@ from ..models.vehicle import OMEGA, step_toward, V, VehicleParams, YAW
 from ..obstacles.circle import CircleObstacle
 from ..obstacles.queries import surface_clearance
 
-
 #: A fallback is "moving" above this speed (m/s) or yaw rate (rad/s), as the simulator counts.
 MOVING = 0.05
 
