@@ -12,7 +12,7 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 """
-Machine load: the named closed-loop suite in wall-clock timing while CPU-bound work shares the cores.
+Machine load: the named closed-loop suite in wall-clock timing beside CPU-bound processes.
 
     python bench/machine_load.py [--burners 2] [--name machine_load]
 

@@ -136,6 +136,8 @@
     monitor.horizon: 1.0  # Rollout of a command, s (Nav2's time_before_collision). [0.1, 10]
     monitor.stop_margin: 0.02  # Clearance the rollout must keep, m (beyond the vehicle radius). [0, 2]
     monitor.steps: 5  # Speed fractions tried before a stop. [1, 50]
+    monitor.sight: true  # Scan perception: limit the speed so that the stop of every command stays in the space the last scans saw free (world.free_memory scans).
+    monitor.reaction: 0.1  # Sight limit: time a command is held before its stop brakes, s (a control period plus the actuation latency). [0, 2]
     # --- vehicle (read-only)
     vehicle.radius: 0.42  # Radius of the circle that covers the vehicle, m. [0.01, 20]
     vehicle.offset_d: 0.0  # Distance of the reference point ahead of the wheel-axle midpoint, m. [0, 10]

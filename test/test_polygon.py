@@ -223,7 +223,10 @@ def test_a_single_solve_passes_a_polygon_wall():
     states = solution.state(times)
     dense = surface_clearance(states, times, [wall], vehicle.radius).min()
     assert dense >= 0.0
-    assert solution.min_clearance == pytest.approx(dense, abs=0.01)
+    # The reported clearance is a certified lower bound over the whole plan (issue 11): never
+    # above the truth, and close to it.
+    assert 0.0 <= solution.min_clearance <= dense + 1e-9
+    assert dense - solution.min_clearance < 0.05
     # It went round the wall (|y| beyond the wall's half-height plus the vehicle radius).
     assert np.abs(states[:, 1]).max() > 3.0 + vehicle.radius
     np.testing.assert_allclose(states[-1, :2], [20.0, 0.0], atol=1e-6)
