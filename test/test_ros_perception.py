@@ -27,6 +27,7 @@ from sensor_msgs.msg import LaserScan as LaserScanMsg
 from test_ros_node import Probe, run_with_scenario_settings, twist_of
 from ugv_ps_planner.perception.occupancy import OccupancyGrid
 from ugv_ps_planner.perception.scan import LaserScan
+from ugv_ps_planner.planning.workspace import covers
 from ugv_ps_planner.ros import conversions as conv
 from ugv_ps_planner.ros.planner_node import PlannerNode
 from ugv_ps_planner.sim.clutter import FieldSpec, post_field
@@ -147,9 +148,13 @@ def test_a_good_map_blocks_goals_inside_it_and_can_be_replaced():
         assert np.allclose([extent.x_min, extent.x_max, extent.y_min, extent.y_max],
                            [2.0, 6.0, -2.0, 2.0], atol=1e-5)
         probe.goal_pub.publish(probe.goal(5.0, 1.5, 0.0))
-        assert wait_for(lambda: abs(node.planner.workspace.x_max - 6.0) < 1e-5, 5.0)
-        ws = node.planner.workspace
-        assert ws.x_min < 0.0 and abs(ws.y_max - 2.0) < 1e-5
+
+        def holds() -> bool:  # the extent, grown by radius + 1 m round the vehicle and goal
+            ws = node.planner.workspace
+            return (covers(ws, extent) and ws.contains(5.0, 1.5, pad=1.0) and ws.x_min < -1.0
+                    and ws.x_max < 6.5 and ws.y_max < 3.0)
+
+        assert wait_for(holds, 5.0)
         probe.map_pub.publish(grid_message(node, data=np.zeros(1600, dtype=np.int8)))
         assert wait_for(lambda: node.world.map_points is None, 5.0)
         assert node._map_received
