@@ -35,15 +35,12 @@ from typing import Optional, Sequence, Tuple
 
 import numpy as np
 
-from .plans import EVADE_HOLD, EVADE_SPEEDS, FALLBACK_LOOKAHEAD, TimedPlan
+from .plans import EVADE_HOLD, EVADE_SPEEDS, FALLBACK_LOOKAHEAD, MOVING_SPEED, TimedPlan
 from .safety import first_collision
 from ..core.datatypes import FloatArray, Workspace
 from ..models.vehicle import OMEGA, step_toward, V, VehicleParams, YAW
 from ..obstacles.circle import CircleObstacle
 from ..obstacles.queries import surface_clearance
-
-#: A fallback is "moving" above this speed (m/s) or yaw rate (rad/s), as the simulator counts.
-MOVING = 0.05
 
 
 def brake_plan(
@@ -88,7 +85,7 @@ def brake_plan(
         clear = float(gaps.min())
         if clear >= margin:
             return (2, clear, clear)
-        moving = (np.abs(states[:, V]) > MOVING) | (np.abs(states[:, OMEGA]) > MOVING)
+        moving = (np.abs(states[:, V]) > MOVING_SPEED) | (np.abs(states[:, OMEGA]) > MOVING_SPEED)
         while_moving = float(gaps[moving].min()) if moving.any() else math.inf
         if while_moving >= 0.0:
             return (1, clear, clear)

@@ -45,6 +45,9 @@ EVADE_SPEEDS = (1.0, 0.5, -0.5)
 
 #: How long an evasive candidate holds its speed and yaw rate before braking, s.
 EVADE_HOLD = 1.5
+#: The vehicle "moves" above this speed (m/s) or yaw rate (rad/s): the fallback ranking and the
+#: simulator's contacts-while-moving count use the same threshold.
+MOVING_SPEED = 0.05
 
 
 class PlanKind(str, Enum):

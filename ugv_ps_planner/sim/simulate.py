@@ -51,10 +51,8 @@ from .world import DiffDriveBase, observe, odometry, World
 from .. import registry
 from ..core.datatypes import FloatArray, ObstacleObservation
 from ..models.vehicle import OMEGA, V, YAW
+from ..planning.plans import MOVING_SPEED
 from ..planning.protocol import LocalPlanner
-
-#: Speed (m/s, or rad/s of yaw rate) above which a contact counts as made while moving.
-MOVING_SPEED = 0.05
 
 
 @dataclass
