@@ -189,15 +189,10 @@ class CollisionMonitor:
         veh, cfg = self.vehicle, self.config
         speed = abs(v)
         length = speed * cfg.reaction + speed * speed / (2.0 * veh.accel_max)
+        # The stop follows the command's arc: its poses are those of the held command at the
+        # times it takes to cover each arc length.
         arc = np.linspace(0.0, length, STOP_SAMPLES + 1)[1:]
-        curvature = omega / v if abs(v) > 1e-9 else 0.0
-        yaw = x[2] + np.sign(v) * curvature * arc
-        if abs(curvature) > 1e-6:
-            px = x[0] + (np.sin(yaw) - math.sin(x[2])) / curvature
-            py = x[1] - (np.cos(yaw) - math.cos(x[2])) / curvature
-        else:
-            px = x[0] + np.sign(v) * math.cos(x[2]) * arc
-            py = x[1] + np.sign(v) * math.sin(x[2]) * arc
+        px, py, yaw = held_arc(x, v, omega, arc / max(speed, 1e-12))
         travel = yaw + (0.0 if v >= 0.0 else math.pi)
         reach = veh.radius + cfg.stop_margin
         bearings = travel[:, None] + EDGE_BEARINGS[None, :]
@@ -220,16 +215,24 @@ class CollisionMonitor:
     ) -> float:
         """Return the smallest clearance of the footprint over ``span`` s at a held command."""
         times = np.linspace(0.0, span, max(int(math.ceil(span / 0.05)) + 1, 2))
-        yaw = x[2] + omega * times
-        if abs(omega) > 1e-6:
-            px = x[0] + v / omega * (np.sin(yaw) - math.sin(x[2]))
-            py = x[1] - v / omega * (np.cos(yaw) - math.cos(x[2]))
-        else:
-            px = x[0] + v * math.cos(x[2]) * times
-            py = x[1] + v * math.sin(x[2]) * times
+        px, py, _ = held_arc(x, v, omega, times)
         states = np.column_stack([px, py])
         gaps = surface_clearance(states, times, list(obstacles), self.vehicle.radius)
         return float(gaps.min()) if gaps.size else math.inf
+
+
+def held_arc(
+    x: FloatArray, v: float, omega: float, times: FloatArray
+) -> Tuple[FloatArray, FloatArray, FloatArray]:
+    """Return the positions and headings of a unicycle from ``x`` at a held ``(v, omega)``."""
+    yaw = x[2] + omega * times
+    if abs(omega) > 1e-6:
+        px = x[0] + v / omega * (np.sin(yaw) - math.sin(x[2]))
+        py = x[1] - v / omega * (np.cos(yaw) - math.cos(x[2]))
+    else:
+        px = x[0] + v * math.cos(x[2]) * times
+        py = x[1] + v * math.sin(x[2]) * times
+    return px, py, yaw
 
 
 def _moving(ob: Obstacle) -> bool:
