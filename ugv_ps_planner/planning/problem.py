@@ -610,20 +610,15 @@ class UGVTrajectoryOptimizer:
         """Return the certified minimum clearance of ``result`` (see :meth:`_dense_clearance`)."""
         veh = self.vehicle
         accel = veh.accel_max + veh.alpha_max * abs(veh.offset_d)
-        scale = 2.0 / max(result.tf, 1e-9)
         rates = closing_rates(obstacles, inflated)
         target = self.config.verified_clearance
-
         tau = self._verify_tau
-        times = cheb.map_to_time(tau, 0.0, result.tf)
-        pos = self._verify_matrix @ result.x[:, :2]
-        vel = self._verify_speed_matrix @ result.x[:, :2] * scale
-        per = surface_clearance(pos, times, obstacles, veh.radius, inflated)
-        speed = np.hypot(vel[:, 0], vel[:, 1])
-        for level in range(CERTIFY_SPLITS + 1):
+        per, speed = self._sample(result, tau, self._verify_matrix, self._verify_speed_matrix,
+                                  obstacles, inflated)
+        level = 0
+        while True:
             times = cheb.map_to_time(tau, 0.0, result.tf)
-            dt = np.diff(times)
-            speeds = np.maximum(speed[:-1], speed[1:]) + 0.5 * accel * dt
+            speeds = np.maximum(speed[:-1], speed[1:]) + 0.5 * accel * np.diff(times)
             bounds = interval_bounds(per, times, speeds, rates)
             # Undecided: an interval whose bound lies below the target, and more than
             # CERTIFY_TOL below every sample (it may hide a lower minimum than they show).
@@ -633,16 +628,29 @@ class UGVTrajectoryOptimizer:
             # Split the undecided intervals in four; only the new points are evaluated.
             lo, hi = tau[:-1][split], tau[1:][split]
             new = (lo[:, None] + (hi - lo)[:, None] * np.array([0.25, 0.5, 0.75])).ravel()
-            times_new = cheb.map_to_time(new, 0.0, result.tf)
             interp = cheb.interpolation_matrix(self.config.nodes, new)
-            per_new = surface_clearance(interp @ result.x[:, :2], times_new, obstacles,
-                                        veh.radius, inflated)
-            vel_new = interp @ self._diff @ result.x[:, :2] * scale
+            per_new, speed_new = self._sample(result, new, interp, interp @ self._diff,
+                                              obstacles, inflated)
             order = np.argsort(np.concatenate([tau, new]), kind="stable")
             tau = np.concatenate([tau, new])[order]
             per = np.vstack([per, per_new])[order]
-            speed = np.concatenate([speed, np.hypot(vel_new[:, 0], vel_new[:, 1])])[order]
-        return float(bounds.min())
+            speed = np.concatenate([speed, speed_new])[order]
+            level += 1
+
+    def _sample(
+        self, result: OCPResult, tau: FloatArray, interp: FloatArray, slope: FloatArray,
+        obstacles: List[Obstacle], inflated: bool,
+    ) -> Tuple[FloatArray, FloatArray]:
+        """
+        Return the clearance per obstacle and the speed of the trajectory at ``tau``.
+
+        ``interp`` evaluates the node values at ``tau`` and ``slope`` their d/dtau there.
+        """
+        times = cheb.map_to_time(tau, 0.0, result.tf)
+        xy = result.x[:, :2]
+        vel = slope @ xy * (2.0 / max(result.tf, 1e-9))
+        gaps = surface_clearance(interp @ xy, times, obstacles, self.vehicle.radius, inflated)
+        return gaps, np.hypot(vel[:, 0], vel[:, 1])
 
     def integration_error(self, result: OCPResult) -> float:
         """
