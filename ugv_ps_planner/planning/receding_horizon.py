@@ -222,15 +222,20 @@ class RecedingHorizonPlanner:
         self.workspace_policy.set_map_extent(extent)
 
     def _workspace_inputs(
-        self,
+        self, policy: Optional[WorkspacePolicy] = None,
     ) -> Tuple[Tuple[float, float], Optional[Tuple[float, float]], Optional[FloatArray]]:
-        """Return what the workspace must hold: the vehicle, the goal, the global path ahead."""
+        """
+        Return what the workspace must hold: the vehicle, the goal, the global path ahead.
+
+        The path ahead reaches as far as one window of ``policy`` (default: the one in use).
+        """
         assert self.state is not None
+        policy = policy or self.workspace_policy
         goal = (self.goal.x, self.goal.y) if self.goal is not None else None
         path = None
         if self.guide is not None and self.goal is not None:
             # The path ahead, as far as one window reaches (the goal when it is that near).
-            path = self.guide.ahead(largest_side(self.workspace_policy.resolution))
+            path = self.guide.ahead(largest_side(policy.resolution))
             goal = None
         return (self.state.x, self.state.y), goal, path
 
@@ -323,8 +328,7 @@ class RecedingHorizonPlanner:
         """Return the workspace ``policy`` gives now (its current one before any state)."""
         if self.state is None:
             return policy.current
-        goal = (self.goal.x, self.goal.y) if self.goal is not None else None
-        return policy.propose((self.state.x, self.state.y), goal)
+        return policy.propose(*self._workspace_inputs(policy))
 
     def set_goal(self, goal: Goal, now: float) -> None:
         """

@@ -216,7 +216,6 @@ class WorkspacePolicy:
         self.widening = 1.0
         #: The workspace in use is a moving window (not a fixed box or a map's extent).
         self.windowed = False
-        self._windowing = False
         self._placed = False
         #: The workspace in use (before the first update: the box, or a window at the origin).
         self.current: Workspace = box or Workspace()
@@ -255,10 +254,16 @@ class WorkspacePolicy:
         path: Optional[FloatArray] = None,
     ) -> Workspace:
         """Return the workspace for this cycle (a new one only when the current one must go)."""
+        return self._choose(vehicle, goal, path)[0]
+
+    def _choose(
+        self, vehicle: Sequence[float], goal: Optional[Sequence[float]],
+        path: Optional[FloatArray],
+    ) -> Tuple[Workspace, bool]:
+        """Return this cycle's workspace and whether it is a moving window (see propose)."""
         mode = self.mode
-        self._windowing = False
         if mode == "fixed":
-            return self.box or Workspace()
+            return self.box or Workspace(), False
         pts = [np.asarray(vehicle, dtype=float)[None, :2]]
         if path is not None and len(path):
             pts.append(np.asarray(path, dtype=float).reshape(-1, 2))
@@ -275,9 +280,9 @@ class WorkspacePolicy:
             )
             extent = intersect(extent, self.outer) or extent
             if GridRouter.cell_count(extent, self.resolution) <= MAX_ROUTE_CELLS:
-                return extent
-            return self._moving(points, extent)
-        return self._moving(points, self.outer)
+                return extent, False
+            return self._moving(points, extent), True
+        return self._moving(points, self.outer), True
 
     @property
     def margin(self) -> float:
@@ -314,7 +319,6 @@ class WorkspacePolicy:
         ahead of it (towards the first point beyond that reach: the goal, or the path; less
         in a window too small for it).
         """
-        self._windowing = True
         margin = self.margin
         cur = self.current
         need = window(points[0], points[1:], margin, self.resolution, outer)
@@ -337,9 +341,8 @@ class WorkspacePolicy:
         path: Optional[FloatArray] = None,
     ) -> Optional[Workspace]:
         """Move to this cycle's workspace; return it when it changed, else None."""
-        ws = self.propose(vehicle, goal, path)
+        ws, self.windowed = self._choose(vehicle, goal, path)
         self._placed = True
-        self.windowed = self._windowing
         if ws == self.current:
             return None
         self.current = ws
