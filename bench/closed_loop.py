@@ -457,7 +457,8 @@ def main() -> None:
         perception.add_arguments(scan_parser)
         scan_parser.add_argument("--perception", default="scan")
         perception.run_suite(scan_parser.parse_args(
-            rest + [f"--jobs={known.jobs}", f"--timing={known.timing}"]
+            rest + [f"--jobs={known.jobs}", f"--timing={known.timing}",
+                    f"--slowdown={known.slowdown}"]
             + ([f"--name={known.name}"] if known.name != "closed_loop" else [])))
         return
     args = parser.parse_args()
@@ -514,8 +515,10 @@ def main() -> None:
         f"Machine: {info}; {args.jobs} worker processes",
         "",
         f"PS planner timing: {args.timing}, slowdown {args.slowdown:g}"
-        + (" (iterations: each solve capped at solve_budget / (iteration_cost x slowdown) "
-           "IPOPT iterations; the verdicts do not depend on the machine's load)"
+        + (" (iterations: each solve capped at budget / (iteration_cost x slowdown) IPOPT "
+           "iterations, where the budget is solve_budget stretched to min_solve_iterations; "
+           "each replan's iterations are charged to simulated time, and no replan starts "
+           "before the last one is done; the verdicts do not depend on the machine's load)"
            if args.timing == "iterations" else " (wall clock: the verdicts depend on the load)")
         + ". Collisions while moving / while stopped, and the collision monitor's "
         "interventions, are in the JSON rows and summary.",

@@ -35,16 +35,18 @@ import argparse
 import math
 import multiprocessing
 import sys
-from typing import Any, Dict, List, Tuple
+from typing import Any, Dict, List, Optional, Tuple
 
 from common import machine, markdown_table, write_results
 import numpy as np
 from tqdm import tqdm
 from ugv_ps_planner.core.datatypes import Goal
+from ugv_ps_planner.planning.config import PlannerConfig
 from ugv_ps_planner.planning.problem import UGVProblemConfig, UGVTrajectoryOptimizer
 from ugv_ps_planner.sim.crowd import Agent, Crowd
 from ugv_ps_planner.sim.scenario import parse_scenario
 from ugv_ps_planner.sim.simulate import simulate
+import yaml
 
 HALL_X, HALL_Y = (1.5, 14.5), (-6.0, 6.0)
 VEHICLE = {"radius": 0.35, "v_max": 1.5, "omega_max": 2.0, "accel_max": 1.5, "alpha_max": 3.0}
@@ -77,7 +79,9 @@ def agents_of(rng: np.random.Generator) -> List[Agent]:
     return out
 
 
-def scenario_of(seed: int, slowdown: float) -> Dict[str, Any]:
+def scenario_of(
+    seed: int, slowdown: float, settings: Optional[Dict[str, Any]] = None
+) -> Dict[str, Any]:
     """Return the scenario mapping of one run (the hall, no static obstacles)."""
     rng = np.random.default_rng(10_000 + seed)
     goal_y = float(rng.uniform(-2.0, 2.0))
@@ -86,7 +90,8 @@ def scenario_of(seed: int, slowdown: float) -> Dict[str, Any]:
         "start": {"x": 0.0, "y": 0.0, "yaw": 0.0}, "goal": {"x": 16.0, "y": goal_y, "yaw": 0.0},
         "obstacles": [], "sensing_range": 8.0, "time_limit": 60.0, "seed": seed,
         "noise": {"obstacle_pos": 0.02},
-        "planner": {"timing": "iterations", "slowdown": slowdown, "yaw_tolerance": math.inf},
+        "planner": {"timing": "iterations", "slowdown": slowdown, "yaw_tolerance": math.inf,
+                    **(settings or {})},
     }
 
 
@@ -98,11 +103,11 @@ def free_time(scenario: Any) -> float:
     return float(sol.tf)
 
 
-def run(task: Tuple[int, float]) -> Dict[str, Any]:
+def run(task: Tuple[int, float, Dict[str, Any]]) -> Dict[str, Any]:
     """Simulate one seeded crowd; return its row."""
-    seed, slowdown = task
+    seed, slowdown, settings = task
     rng = np.random.default_rng(seed)
-    scenario = parse_scenario(scenario_of(seed, slowdown), f"<crowd {seed}>")
+    scenario = parse_scenario(scenario_of(seed, slowdown, settings), f"<crowd {seed}>")
     agents = agents_of(rng)
     crowd = Crowd(agents, scenario.vehicle.radius)
     m = simulate(scenario, crowd=crowd).metrics
@@ -122,6 +127,17 @@ def run(task: Tuple[int, float]) -> Dict[str, Any]:
     }
 
 
+def parse_settings(items: List[str]) -> Dict[str, Any]:
+    """Return ``NAME=VALUE`` items as a settings mapping (values read as YAML scalars)."""
+    out: Dict[str, Any] = {}
+    for item in items:
+        name, sep, value = item.partition("=")
+        if not sep or not name:
+            raise SystemExit(f"error: --set {item!r}: expected NAME=VALUE")
+        out[name.strip()] = yaml.safe_load(value)
+    return out
+
+
 def main(argv: List[str]) -> int:
     """Run the crowds and write the tables."""
     parser = argparse.ArgumentParser(description=__doc__.strip().splitlines()[0])
@@ -130,8 +146,17 @@ def main(argv: List[str]) -> int:
     parser.add_argument("--jobs", type=int, default=2)
     parser.add_argument("--slowdown", type=float, default=1.0)
     parser.add_argument("--name", default="crowds")
+    parser.add_argument(
+        "--set", action="append", default=[], metavar="NAME=VALUE",
+        help="a planner setting for every run, e.g. tracker.reach_accel=0 (repeatable)")
     args = parser.parse_args(argv)
-    tasks = [(args.seed + k, args.slowdown) for k in range(args.runs)]
+    settings = parse_settings(args.set)
+    try:
+        PlannerConfig.from_mapping(settings, "--set ")
+    except ValueError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    tasks = [(args.seed + k, args.slowdown, settings) for k in range(args.runs)]
     with multiprocessing.get_context("spawn").Pool(args.jobs) as pool:
         rows = list(tqdm(pool.imap(run, tasks), total=len(tasks), unit="run",
                          file=sys.stderr, dynamic_ncols=True))
@@ -169,7 +194,8 @@ def main(argv: List[str]) -> int:
     text = "\n".join([
         "# Reactive crowds", "", f"Machine: {info}; {args.jobs} worker processes", "",
         f"Command: `python bench/crowds.py --runs {args.runs} --seed {args.seed} --jobs "
-        f"{args.jobs} --slowdown {args.slowdown:g}`", "",
+        f"{args.jobs} --slowdown {args.slowdown:g}"
+        + "".join(f" --set {item}" for item in args.set) + "`", "",
         "Timing: iterations (each replan charged iterations x iteration_cost of simulated "
         "time, slowdown "
         f"{args.slowdown:g}): the same verdicts on any machine.", "",

@@ -80,12 +80,12 @@ def optimal_time(scenario: Scenario) -> float:
     return length / scenario.vehicle.v_max
 
 
-def run(task: Tuple[str, Scenario, str, float, str, bool]) -> Dict[str, Any]:
+def run(task: Tuple[str, Scenario, str, float, str, bool, float]) -> Dict[str, Any]:
     """Run one world in one perception mode and return its row."""
-    name, scenario, mode, t_opt, timing, sight = task
+    name, scenario, mode, t_opt, timing, sight, slowdown = task
     monitor = {**scenario.planner.get("monitor", {}), "sight": sight}
     scenario = replace(scenario, planner={**scenario.planner, "timing": timing,
-                                          "monitor": monitor})
+                                          "slowdown": slowdown, "monitor": monitor})
     if mode == "objects":
         # Today's behaviour: exact obstacles in the NLP's slots, no corridor.
         planner = {k: v for k, v in scenario.planner.items() if k != "corridor_planes"}
@@ -139,6 +139,9 @@ def add_arguments(parser: argparse.ArgumentParser, name: str = "perception") -> 
         help="solve bound: wall clock (verdicts depend on the load) or reproducible iterations",
     )
     parser.add_argument(
+        "--slowdown", type=float, default=1.0, help="emulate a computer this many times slower"
+    )
+    parser.add_argument(
         "--sight", choices=("on", "off"), default="on",
         help="the collision monitor's speed limit to the seen free space (monitor.sight)",
     )
@@ -157,9 +160,9 @@ def run_suite(args: argparse.Namespace) -> None:
     for name, sc in worlds(args.fields, args.posts, args.field_seed):
         t_opt = optimal_time(sc)
         sight = args.sight == "on"
-        tasks.append((name, sc, "scan", t_opt, args.timing, sight))
+        tasks.append((name, sc, "scan", t_opt, args.timing, sight, args.slowdown))
         if sc.map_grid is None:
-            tasks.append((name, sc, "objects", t_opt, args.timing, sight))
+            tasks.append((name, sc, "objects", t_opt, args.timing, sight, args.slowdown))
     with multiprocessing.get_context("spawn").Pool(args.jobs) as pool:
         rows = pool.map(run, tasks, chunksize=1)
     sums = [summary(rows, "scan"), summary(rows, "objects")]
@@ -190,9 +193,10 @@ def run_suite(args: argparse.Namespace) -> None:
         "grid route length / v_max (at most 0.5).", "",
         "Command: `python bench/perception.py " + " ".join(
             f"--{k.replace('_', '-')} {v}" for k, v in vars(args).items()
-            if k in ("fields", "posts", "field_seed", "jobs", "name", "timing", "sight")) + "`",
+            if k in ("fields", "posts", "field_seed", "jobs", "name", "timing", "sight",
+                     "slowdown")) + "`",
         "",
-        f"Timing: {args.timing}" + (
+        f"Timing: {args.timing}, slowdown {args.slowdown:g}" + (
             " (each replan charged iterations x iteration_cost of simulated time: the same "
             "verdicts on any machine; replan ms are modelled)" if args.timing == "iterations"
             else " (wall clock: the verdicts depend on the load)"), "",

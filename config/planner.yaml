@@ -52,9 +52,10 @@
     tighten_limit: 0.5  # Deepest dense-check deficit fixed by raising the margin (deeper: a jump over an obstacle, and the solve fails), m. [0, 5]
     replan_period: 0.2  # Period of the periodic replans, s. [0.02, 5]
     solve_budget: 0.1  # Wall-time cap of one solve, and the look-ahead of the latency compensation, s. [0.005, 2]
-    timing: "wall"  # How a solve is bounded: wall (IPOPT wall-time cap solve_budget / slowdown; the node's default) or iterations (reproducible on any machine: a cap of solve_budget / (iteration_cost x slowdown) iterations, and replans timed as iterations x iteration_cost x slowdown). (wall | iterations)
+    timing: "wall"  # How a solve is bounded: wall (IPOPT wall-time cap budget / slowdown; the node's default) or iterations (reproducible on any machine: a cap of budget / (iteration_cost x slowdown) iterations, and replans timed as iterations x iteration_cost x slowdown); budget is solve_budget, stretched by min_solve_iterations. (wall | iterations)
     iteration_cost: 0.003  # Modelled cost of one IPOPT iteration with timing: iterations, s (about this machine's at N = 20: 2.5-3.5 ms). [1e-05, 1]
-    slowdown: 1.0  # Emulate a computer this many times slower: the solve cap (time or iterations) is divided by it. [1, 100]
+    slowdown: 1.0  # Emulate a computer this many times slower: each iteration costs this many times more (the budget is then stretched by min_solve_iterations). [1, 100]
+    min_solve_iterations: 30  # A slower computer plans further ahead instead of solving less: the solve budget grows to hold this many IPOPT iterations at iteration_cost x slowdown each (0 keeps solve_budget as it is). [0, 1000]
     horizon: 8.0  # Length of the bounded horizon used when the goal is far, s. [1, 60]
     max_free_time: 20.0  # Largest estimated time to go for which the goal is planned with a free final time, s. [1, 120]
     path_tolerance: 0.5  # With a global path: how far the straight line from the vehicle to the horizon's target may leave the path, m (the target is the farthest point along it that keeps this). [0.05, 100]
@@ -104,6 +105,8 @@
     tracker.inflation_sigma: 2.0  # Predicted radii grow at this multiple of the velocity standard deviation. [0, 10]
     tracker.max_growth: 0.5  # Cap on the growth rate of predicted radii, m/s. [0, 10]
     tracker.max_inflation: 1.0  # Cap on the inflation of predicted radii (the growth saturates there), m. (0, 10]
+    tracker.reach_accel: 1.0  # Unknown acceleration a moving track's predicted set covers: its radius grows with the reach growth t + reach_accel t^2 / 2 (0: a constant-velocity tube), m/s^2. [0, 20]
+    tracker.reach_speed: 2.0  # Largest speed of the obstacles' class: the reach grows no faster than it plus the track's estimated speed (the fastest a position can leave its prediction), m/s. [0, 50]
     tracker.static_speed: 0.1  # A track slower than this, once static_age old, is static: zero velocity, no inflation, m/s. [0, 5]
     tracker.static_age: 1.0  # Age a track needs before it can be classified static, s. [0, 60]
     tracker.max_future: 0.05  # Observation stamps ahead of the clock are clamped to the clock; beyond this lead they are also counted as clock faults, s. [0, 10]

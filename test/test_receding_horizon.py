@@ -28,7 +28,7 @@ from ugv_ps_planner.planning.receding_horizon import check_planner_setup, Recedi
 from ugv_ps_planner.planning.route import GridRouter
 from ugv_ps_planner.planning.workspace import MAX_ROUTE_CELLS
 from ugv_ps_planner.sim.clutter import FieldSpec, post_field
-from ugv_ps_planner.sim.scenario import parse_scenario
+from ugv_ps_planner.sim.scenario import load_scenario, parse_scenario
 from ugv_ps_planner.sim.simulate import simulate
 import yaml
 
@@ -231,11 +231,12 @@ def test_in_a_post_field_a_failed_solve_never_leaves_the_vehicle_without_a_safe_
 
 
 def test_iteration_timing_caps_iterations_and_gives_the_same_run_twice():
-    config = PlannerConfig().updated(timing="iterations", iteration_cost=0.002, slowdown=4.0)
+    config = PlannerConfig().updated(timing="iterations", iteration_cost=0.002, slowdown=4.0,
+                                     min_solve_iterations=0)
     solver = config.problem_config().solver
     assert math.isinf(solver.max_wall_time)
     assert solver.max_iter == solver.warm_max_iter == int(0.1 / (0.002 * 4.0))
-    wall = PlannerConfig().updated(slowdown=2.0).problem_config().solver
+    wall = PlannerConfig().updated(slowdown=2.0, min_solve_iterations=0).problem_config().solver
     assert math.isclose(wall.max_wall_time, 0.05)
     scenario = parse_scenario(yaml.safe_load(PARKED), "parked")
     runs = []
@@ -245,6 +246,38 @@ def test_iteration_timing_caps_iterations_and_gives_the_same_run_twice():
         runs.append((m["replans"], m["fallbacks"], m["solve_ms"], m["min_clearance"],
                      m["trajectory"]["x"][-1]))
     assert runs[0] == runs[1]
+
+
+def test_a_slow_computer_stretches_the_budget_to_a_cold_solve_and_plans_further_ahead():
+    # 12 ms per iteration (slowdown 4): 0.1 s would hold 8 iterations, fewer than any cold
+    # solve needs; the budget stretches to min_solve_iterations instead.
+    config = PlannerConfig().updated(timing="iterations", slowdown=4.0)
+    assert math.isclose(config.budget(), 30 * 0.003 * 4.0)
+    assert config.problem_config().solver.max_iter == 30
+    wall = PlannerConfig().updated(slowdown=4.0).problem_config().solver
+    assert math.isclose(wall.max_wall_time, 30 * 0.003)  # the same iterations at full speed
+    # The machine's own speed changes nothing at slowdown 1 (30 x 3 ms < 0.1 s).
+    assert PlannerConfig().budget() == PlannerConfig().solve_budget
+
+
+@pytest.mark.parametrize("name", ["thesis_free_45_45", "thesis_multiple_obstacles", "walls"])
+def test_a_four_times_slower_computer_still_reaches_the_goal_and_replans_only_when_done(name):
+    # With the fixed 0.1 s budget, these stood on fallbacks at slowdown 4 (8 iterations).
+    scenario = load_scenario(f"scenarios/closed_loop/{name}.yaml")
+    scenario = replace(scenario, planner={**scenario.planner, "timing": "iterations",
+                                          "slowdown": 4.0})
+    starts = []
+
+    def on_control(t, planner):
+        if planner.stats.replans > len(starts):
+            starts.append((t, planner.stats.solve_times[-1]))
+
+    m = simulate(scenario, on_control=on_control).metrics
+    assert m["reached"] and m["collisions"] == 0
+    # A replan's computation is charged to simulated time: none starts before the last ends.
+    # (on_control sees a replan at the next control step, so both times lag it equally.)
+    for (t0, busy), (t1, _) in zip(starts, starts[1:]):
+        assert t1 - t0 >= busy - 1e-6, (t0, busy, t1)
 
 
 def test_position_only_goals_in_a_scenario_file_reach_without_turning_round():

@@ -85,6 +85,85 @@ def test_shifted_capped_obstacle_continues_the_same_curve():
     assert later.radius_at(2.0)[0] == pytest.approx(ob.radius_at(3.5)[0], abs=0.05)
 
 
+@pytest.mark.parametrize("dt", [0.05, 0.3, 1.0, 2.5])
+def test_a_shifted_reachable_set_continues_with_the_same_value_and_slope(dt):
+    ob = CircleObstacle(0, 0, 0.3, 1.0, 0.0, growth=0.2, growth_cap=1.5, accel=1.0,
+                        reach_time=1.5)
+    later = ob.shifted(dt)
+    assert later.radius == pytest.approx(ob.radius_at(dt)[0])
+    h = 1e-5
+    slope = (ob.radius_at(dt + h)[0] - ob.radius_at(dt)[0]) / h
+    assert (later.radius_at(h)[0] - later.radius) / h == pytest.approx(slope, rel=1e-3)
+    assert later.radius_at(1.0)[0] == pytest.approx(ob.radius_at(dt + 1.0)[0], abs=0.06)
+    assert later.radius_at(100.0)[0] == pytest.approx(0.3 + 1.5, abs=1e-6)
+
+
+def test_the_reach_accelerates_then_grows_no_faster_than_the_class_speed_allows():
+    t = np.linspace(0.0, 6.0, 61)
+    ob = CircleObstacle(0, 0, 0.3, 1.0, 0.0, growth=0.1, accel=1.0, reach_time=2.0)
+    grown = ob.radius_at(t) - 0.3
+    early = t <= 2.0
+    np.testing.assert_allclose(grown[early], 0.1 * t[early] + 0.5 * t[early] ** 2)
+    late = t >= 2.0
+    # After reach_time it grows at the rate it had there: 0.1 + 1.0 x 2.0.
+    np.testing.assert_allclose(np.diff(grown[late]) / 0.1, 2.1, rtol=1e-9)
+    assert ob.reach_rate == pytest.approx(2.1)
+    # A saturating cap keeps it below max_inflation, and 90 % of the reach holds up to half of
+    # it (cap tanh(u / cap) >= 0.92 u for u <= cap / 2).
+    capped = CircleObstacle(0, 0, 0.3, 1.0, 0.0, growth=0.1, growth_cap=1.0, accel=1.0)
+    u = 0.1 * t + 0.5 * t ** 2
+    inner = capped.radius_at(t) - 0.3
+    assert np.all(inner < 1.0) and np.all(inner[u <= 0.5] >= 0.92 * u[u <= 0.5])
+
+
+def test_the_tracker_predicts_a_reachable_set_for_movers_and_none_for_static_tracks():
+    cfg = TrackerConfig(reach_accel=1.5, reach_speed=2.0)
+    tracker = feed(ObstacleTracker(cfg), (1.0, 0.0), noise=0.02)
+    mover = tracker.predict(5.0)[0]
+    assert mover.accel == pytest.approx(1.5, rel=0.05)
+    # Its reach grows at most at reach_speed plus its own speed (about 1 m/s).
+    assert mover.reach_rate == pytest.approx(3.0, abs=0.1)
+    parked = feed(ObstacleTracker(cfg), (0.0, 0.0), noise=0.02)
+    assert parked.predict(5.0)[0].accel == 0.0
+    tube = feed(ObstacleTracker(TrackerConfig(reach_accel=0.0)), (1.0, 0.0), noise=0.02)
+    assert tube.predict(5.0)[0].accel == 0.0
+
+
+@pytest.mark.parametrize("seed", range(20))
+def test_an_agent_that_changes_its_mind_within_the_bounds_stays_in_its_predicted_set(seed):
+    # Random accelerations of at most reach_accel (stops, turns, sidesteps) from a known
+    # velocity: for the first second (while the inflation stays below half its cap) the true
+    # position lies inside the predicted circle grown by 10 % of the reach.
+    rng = np.random.default_rng(seed)
+    cfg = TrackerConfig(reach_accel=1.0, reach_speed=2.0, max_inflation=1.0)
+    tracker = feed(ObstacleTracker(cfg), (1.2, 0.0), noise=0.0, start=(0.0, 0.0))
+    ob = tracker.predict(5.0)[0]
+    p, v, dt = np.array([ob.x, ob.y]), np.array([ob.vx, ob.vy]), 0.01
+    for k in range(1, 101):
+        if k % 20 == 1:
+            a = rng.normal(size=2)
+            a *= 1.0 * rng.uniform(0.5, 1.0) / np.linalg.norm(a)
+        v = v + a * dt
+        p = p + v * dt
+        t = k * dt
+        off = float(np.hypot(*(p - ob.position(t)[0])))
+        assert off <= ob.radius_at(t)[0] - ob.radius + 1e-3 + 0.1 * 0.5 * t * t
+
+
+def test_the_nlp_slot_and_the_check_agree_on_the_reachable_radius():
+    import casadi as ca
+    from ugv_ps_planner.obstacles.circle import CIRCLE_SLOTS
+
+    ob = CircleObstacle(1.0, 2.0, 0.4, 0.5, -0.2, growth=0.2, growth_cap=0.9, accel=1.2,
+                        reach_time=1.1)
+    p = CIRCLE_SLOTS.pack(ob, 0.0)
+    x, y, t = ca.SX.sym("x"), ca.SX.sym("y"), ca.SX.sym("t")
+    gap = ca.Function("g", [x, y, t], [CIRCLE_SLOTS.gap(x, y, t, ca.DM(p))[0]])
+    for tk in (0.0, 0.5, 1.1, 2.0, 4.0):
+        expect = ob.clearance(np.array([[3.0, 0.5]]), np.array([tk]), inflated=True)[0]
+        assert float(gap(3.0, 0.5, tk)) == pytest.approx(expect, abs=1e-9)
+
+
 def test_sensing_range_filter():
     obs = [
         ObstacleObservation("near", 5, 0, 1, 0),

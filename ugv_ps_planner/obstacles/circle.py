@@ -16,13 +16,20 @@
 Circles: the shape of every tracked obstacle, static or moving at constant velocity.
 
 A :class:`CircleObstacle` is a circle of ``radius`` whose centre moves as ``(x + vx t, y + vy
-t)`` from the time it was described (``t = 0``). ``growth`` inflates the predicted radius with
-prediction time to cover velocity uncertainty, saturating at ``growth_cap``: ``radius + cap
-tanh(growth t / cap)`` (linear, ``radius + growth t``, with an infinite cap). Without the cap a
-long horizon would see a barely-tracked obstacle swell to many metres.
+t)`` from the time it was described (``t = 0``). Its predicted radius grows with prediction
+time to hold every position the obstacle can reach (a reachable set, not a constant-velocity
+tube): ``radius + cap tanh(u(t) / cap)``, with the reach
 
-:class:`CircleSlots` is its NLP slot family: ``(x, y, vx, vy, R, growth, active, cap)`` per
-slot, with the clearance ``|p(t) - o(t)| - R(t) >= 0``. :func:`circle_arrays` and
+    ``u(t) = growth t + accel t^2 / 2`` up to ``t* = reach_time``, then growing at the rate it
+    had there, ``growth + accel t*``.
+
+``growth`` covers the velocity's uncertainty, ``accel`` an acceleration the prediction does not
+know (a person who stops, turns or sets off), and ``t*`` caps the reach's rate at the class's
+largest speed. ``growth_cap`` saturates the inflation (linear in ``u`` with an infinite cap):
+without it a long horizon would see a barely-tracked obstacle swell to many metres.
+
+:class:`CircleSlots` is its NLP slot family: ``(x, y, vx, vy, R, growth, active, cap, accel,
+t*)`` per slot, with the clearance ``|p(t) - o(t)| - R(t) >= 0``. :func:`circle_arrays` and
 :func:`inflation_matrix` vectorise the geometry over many circles.
 """
 
@@ -30,7 +37,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 import math
-from typing import Any, Hashable, Sequence, Tuple
+from typing import Any, Hashable, Optional, Sequence, Tuple
 
 import casadi as ca
 import numpy as np
@@ -62,6 +69,10 @@ class CircleObstacle:
         Largest inflation, m (> 0; ``inf`` for linear growth).
     ident : str
         Track identity (free text).
+    accel : float
+        Unknown acceleration the reach covers, m/s^2 (>= 0).
+    reach_time : float
+        Time after which the reach grows no faster, s (> 0; ``inf``: it keeps accelerating).
 
     """
 
@@ -73,9 +84,11 @@ class CircleObstacle:
     growth: float = 0.0
     ident: str = ""
     growth_cap: float = math.inf
+    accel: float = 0.0
+    reach_time: float = math.inf
 
     def __post_init__(self) -> None:
-        for name in ("x", "y", "radius", "vx", "vy", "growth"):
+        for name in ("x", "y", "radius", "vx", "vy", "growth", "accel"):
             value = getattr(self, name)
             if not math.isfinite(value):
                 raise ValueError(f"obstacle {name} must be finite, got {value!r}")
@@ -85,6 +98,17 @@ class CircleObstacle:
             raise ValueError(f"obstacle growth must be >= 0, got {self.growth}")
         if not self.growth_cap > 0:
             raise ValueError(f"obstacle growth_cap must be > 0, got {self.growth_cap}")
+        if self.accel < 0:
+            raise ValueError(f"obstacle accel must be >= 0, got {self.accel}")
+        if not self.reach_time > 0:
+            raise ValueError(f"obstacle reach_time must be > 0, got {self.reach_time}")
+
+    @property
+    def reach_rate(self) -> float:
+        """Return the fastest the reach grows, m/s (``inf`` when it keeps accelerating)."""
+        if self.accel == 0.0:
+            return self.growth
+        return self.growth + self.accel * self.reach_time
 
     @property
     def moving(self) -> bool:
@@ -144,19 +168,27 @@ class CircleObstacle:
     def radius_at(self, t: ArrayLike) -> FloatArray:
         """Predicted (inflated) radius at times ``t``."""
         times = np.atleast_1d(np.asarray(t, dtype=float))
-        return self.radius + inflation(times, self.growth, self.growth_cap)
+        return self.radius + inflation(
+            times, self.growth, self.growth_cap, self.accel, self.reach_time
+        )
 
     def shifted(self, dt: float) -> "CircleObstacle":
-        """Return the same obstacle described ``dt`` seconds later (its prediction re-based)."""
+        """
+        Return the same obstacle described ``dt`` seconds later (its prediction re-based).
+
+        The inflation continues from where it is: what has grown joins the radius, the cap
+        keeps what is left, and the reach goes on at its slope there (with its acceleration
+        until ``reach_time``), both scaled by the saturation's slope at ``dt``.
+        """
         dt = max(dt, 0.0)
-        grown = float(inflation(np.array([dt]), self.growth, self.growth_cap)[0])
-        cap = self.growth_cap - grown if math.isfinite(self.growth_cap) else math.inf
-        # The saturating growth continues from where it is: its slope there, and what is left.
-        rate = (
-            self.growth
-            if not math.isfinite(self.growth_cap)
-            else self.growth * (1.0 - (grown / self.growth_cap) ** 2)
-        )
+        grown = float(inflation(np.array([dt]), self.growth, self.growth_cap, self.accel,
+                                self.reach_time)[0])
+        finite = math.isfinite(self.growth_cap)
+        cap = self.growth_cap - grown if finite else math.inf
+        slope = 1.0 - (grown / self.growth_cap) ** 2 if finite else 1.0
+        ramp = min(dt, self.reach_time)
+        rate = (self.growth + self.accel * ramp) * slope
+        left = self.reach_time - ramp
         return CircleObstacle(
             self.x + self.vx * dt,
             self.y + self.vy * dt,
@@ -166,16 +198,33 @@ class CircleObstacle:
             max(rate, 0.0),
             self.ident,
             max(cap, 1e-6),
+            self.accel * slope if left > 0.0 else 0.0,
+            left if left > 0.0 else math.inf,
         )
 
 
-def inflation(times: FloatArray, growth: float, cap: float) -> FloatArray:
-    """Radius inflation ``cap tanh(growth t / cap)`` (``growth t`` when ``cap`` is infinite)."""
-    if growth == 0.0:
+def reach(times: FloatArray, growth: Any, accel: Any, reach_time: Any) -> Any:
+    """
+    Return the reach ``u(t)``: ``growth t + accel t^2 / 2`` until ``reach_time``, then linear.
+
+    Broadcasts like numpy (times against per-obstacle arrays).
+    """
+    ramp = np.minimum(times, reach_time)
+    rate = growth + accel * ramp
+    return growth * ramp + 0.5 * accel * ramp * ramp + rate * (times - ramp)
+
+
+def inflation(
+    times: FloatArray, growth: float, cap: float, accel: float = 0.0,
+    reach_time: float = math.inf,
+) -> FloatArray:
+    """Radius inflation ``cap tanh(u(t) / cap)`` (``u(t)`` when ``cap`` is infinite)."""
+    if growth == 0.0 and accel == 0.0:
         return np.zeros_like(times)
+    u = reach(times, growth, accel, reach_time)
     if not math.isfinite(cap):
-        return growth * times
-    return cap * np.tanh(growth * times / cap)
+        return u
+    return cap * np.tanh(u / cap)
 
 
 def segment_circle_gaps(
@@ -199,37 +248,45 @@ def segment_circle_gaps(
 
 def circle_arrays(obstacles: Sequence[CircleObstacle]) -> FloatArray:
     """
-    Return the circles as one array, rows ``(x, y, vx, vy, radius, growth, cap)``.
+    Return the circles as one array, rows ``(x, y, vx, vy, radius, growth, cap, accel, t*)``.
 
-    An infinite cap is kept as ``inf``.
+    An infinite cap or reach time is kept as ``inf``.
     """
     return np.array(
-        [(o.x, o.y, o.vx, o.vy, o.radius, o.growth, o.growth_cap) for o in obstacles],
+        [(o.x, o.y, o.vx, o.vy, o.radius, o.growth, o.growth_cap, o.accel, o.reach_time)
+         for o in obstacles],
         dtype=float,
-    ).reshape(-1, 7)
+    ).reshape(-1, 9)
 
 
-def inflation_matrix(times: FloatArray, growth: FloatArray, cap: FloatArray) -> FloatArray:
+def inflation_matrix(
+    times: FloatArray, growth: FloatArray, cap: FloatArray, accel: Optional[FloatArray] = None,
+    reach_time: Optional[FloatArray] = None,
+) -> FloatArray:
     """:func:`inflation` for many circles at once: shape ``(len(times), len(growth))``."""
     t = np.asarray(times, dtype=float)[:, None]
+    a = np.zeros_like(growth) if accel is None else accel
+    ts = np.full_like(growth, np.inf) if reach_time is None else reach_time
+    u = reach(t, growth, a, ts)
     finite = np.isfinite(cap)
     safe_cap = np.where(finite, cap, 1.0)
-    saturating = safe_cap * np.tanh(growth * t / safe_cap)
-    return np.where(finite, saturating, growth * t)
+    return np.where(finite, safe_cap * np.tanh(u / safe_cap), u)
 
 
 class CircleSlots:
     """The NLP slot family of circles (see the module docstring)."""
 
     name = "circle"
-    size = 8
+    size = 10
 
     def gap(self, x: Any, y: Any, t: Any, p: Any) -> Tuple[Any, Any]:
         """Return ``(|p(t) - o(t)| - R(t), active)`` of one circle slot."""
         ox = p[0] + p[2] * t
         oy = p[1] + p[3] * t
         cap = p[7]
-        radius = p[4] + cap * ca.tanh(p[5] * t / cap)
+        ramp = ca.fmin(t, p[9])
+        u = p[5] * ramp + 0.5 * p[8] * ramp * ramp + (p[5] + p[8] * ramp) * (t - ramp)
+        radius = p[4] + cap * ca.tanh(u / cap)
         dist = ca.sqrt((x - ox) ** 2 + (y - oy) ** 2 + 1e-12)
         return dist - radius, p[6]
 
@@ -237,12 +294,14 @@ class CircleSlots:
         """Return the slot parameters of a circle grown by ``pad``."""
         ob = obstacle
         cap = ob.growth_cap if math.isfinite(ob.growth_cap) else UNCAPPED
-        return np.array([ob.x, ob.y, ob.vx, ob.vy, ob.radius + pad, ob.growth, 1.0, cap])
+        ramp = ob.reach_time if math.isfinite(ob.reach_time) else UNCAPPED
+        return np.array([ob.x, ob.y, ob.vx, ob.vy, ob.radius + pad, ob.growth, 1.0, cap,
+                         ob.accel, ramp])
 
     def park(self, index: int, count: int) -> FloatArray:
         """Return an unused circle slot: far away, inactive."""
         x, y = parked_position(index, count)
-        return np.array([x, y, 0.0, 0.0, 1.0, 0.0, 0.0, UNCAPPED])
+        return np.array([x, y, 0.0, 0.0, 1.0, 0.0, 0.0, UNCAPPED, 0.0, UNCAPPED])
 
 
 CIRCLE_SLOTS = CircleSlots()

@@ -56,7 +56,9 @@ def surface_clearance(
         t = times[:, None]
         dx = positions[:, 0:1] - (c[:, 0] + c[:, 2] * t)
         dy = positions[:, 1:2] - (c[:, 1] + c[:, 3] * t)
-        radius = c[:, 4] + (inflation_matrix(times, c[:, 5], c[:, 6]) if inflated else 0.0)
+        radius = c[:, 4] + (
+            inflation_matrix(times, c[:, 5], c[:, 6], c[:, 7], c[:, 8]) if inflated else 0.0
+        )
         out[:, circles] = np.hypot(dx, dy) - radius
     for i, ob in enumerate(obstacles):
         if not isinstance(ob, CircleObstacle):
@@ -64,17 +66,21 @@ def surface_clearance(
     return out - vehicle_radius
 
 
-def closing_rates(obstacles: Sequence[Obstacle], inflated: bool = False) -> FloatArray:
+def closing_rates(
+    obstacles: Sequence[Obstacle], inflated: bool = False, duration: float = math.inf
+) -> FloatArray:
     """
-    Return, per obstacle, a bound on how fast its surface can move: m/s.
+    Return, per obstacle, a bound on how fast its surface can move within ``duration``: m/s.
 
-    A circle moves at its velocity and, ``inflated``, grows at most at its growth rate (the
-    saturating inflation grows fastest at the start). Every other shape is static.
+    A circle moves at its velocity and, ``inflated``, grows at most as fast as its reach
+    does (the saturation only slows it): ``growth + accel min(duration, reach_time)``.
+    Every other shape is static.
     """
     out = np.zeros(len(obstacles))
     for i, ob in enumerate(obstacles):
         if isinstance(ob, CircleObstacle):
-            out[i] = math.hypot(ob.vx, ob.vy) + (ob.growth if inflated else 0.0)
+            grow = ob.growth + ob.accel * min(duration, ob.reach_time) if ob.accel else ob.growth
+            out[i] = math.hypot(ob.vx, ob.vy) + (grow if inflated else 0.0)
     return out
 
 

@@ -75,6 +75,20 @@ class TrackerConfig:
         high=10.0,
         strict=True,
     )
+    reach_accel: float = setting(
+        1.0,
+        "Unknown acceleration a moving track's predicted set covers: its radius grows with the "
+        "reach growth t + reach_accel t^2 / 2 (0: a constant-velocity tube), m/s^2.",
+        low=0.0,
+        high=20.0,
+    )
+    reach_speed: float = setting(
+        2.0,
+        "Largest speed of the obstacles' class: the reach grows no faster than it plus the "
+        "track's estimated speed (the fastest a position can leave its prediction), m/s.",
+        low=0.0,
+        high=50.0,
+    )
     static_speed: float = setting(
         0.1,
         "A track slower than this, once static_age old, is static: zero velocity, no "
@@ -471,6 +485,20 @@ class ObstacleTracker:
         out.extend(shape for shape, _ in self.shapes.values())
         return out
 
+    def reach_limits(self, growth: float, speed: float) -> Tuple[float, float]:
+        """
+        Return a moving track's reach ``(accel, reach_time)``.
+
+        Its position can leave the constant-velocity prediction at most at ``reach_speed``
+        plus its speed ``speed``: the reach accelerates at ``reach_accel`` from ``growth``
+        until it grows that fast.
+        """
+        accel = self.config.reach_accel
+        rate = self.config.reach_speed + speed
+        if accel <= 0.0 or rate <= growth:
+            return 0.0, math.inf
+        return accel, (rate - growth) / accel
+
     def predict(self, t: float, inflate: bool = True) -> List[Obstacle]:
         """
         Every track as a :class:`CircleObstacle` described at time ``t``.
@@ -478,8 +506,9 @@ class ObstacleTracker:
         Static shapes (polygons) come out as they are. Tracks classified static come out with
         zero velocity and no inflation. For the others,
         the centre is the filter prediction; with ``inflate`` the radius grows over the
-        prediction gap and keeps growing, from ``inflation_sigma`` times the velocity uncertainty,
-        saturating at ``max_inflation``.
+        prediction gap and keeps growing as the set of positions it can reach: from
+        ``inflation_sigma`` times the velocity uncertainty, accelerating at ``reach_accel``
+        up to the class's speed (:meth:`reach_limits`), saturating at ``max_inflation``.
         """
         out = []
         for track in self.tracks.values():
@@ -493,15 +522,20 @@ class ObstacleTracker:
                 if inflate
                 else 0.0
             )
+            accel, reach_time = (
+                self.reach_limits(growth, math.hypot(vx, vy)) if inflate else (0.0, math.inf)
+            )
             base = CircleObstacle(
                 track.s[0],
                 track.s[1],
                 track.radius,
                 vx,
                 vy,
-                growth,
+                min(growth, self.config.reach_speed + math.hypot(vx, vy)),
                 track.ident,
                 self.config.max_inflation,
+                accel,
+                reach_time,
             )
             out.append(base.shifted(dt))
         out.extend(shape for shape, _ in self.shapes.values())

@@ -93,10 +93,11 @@ class PlannerConfig:
     )
     timing: str = setting(
         "wall",
-        "How a solve is bounded: wall (IPOPT wall-time cap solve_budget / slowdown; the node's "
-        "default) or iterations (reproducible on any machine: a cap of solve_budget / "
+        "How a solve is bounded: wall (IPOPT wall-time cap budget / slowdown; the node's "
+        "default) or iterations (reproducible on any machine: a cap of budget / "
         "(iteration_cost x slowdown) iterations, and replans timed as iterations x "
-        "iteration_cost x slowdown).",
+        "iteration_cost x slowdown); budget is solve_budget, stretched by "
+        "min_solve_iterations.",
         choices=("wall", "iterations"),
         rebuild=True,
     )
@@ -110,10 +111,19 @@ class PlannerConfig:
     )
     slowdown: float = setting(
         1.0,
-        "Emulate a computer this many times slower: the solve cap (time or iterations) is "
-        "divided by it.",
+        "Emulate a computer this many times slower: each iteration costs this many times more "
+        "(the budget is then stretched by min_solve_iterations).",
         low=1.0,
         high=100.0,
+        rebuild=True,
+    )
+    min_solve_iterations: int = setting(
+        30,
+        "A slower computer plans further ahead instead of solving less: the solve budget "
+        "grows to hold this many IPOPT iterations at iteration_cost x slowdown each (0 keeps "
+        "solve_budget as it is).",
+        low=0,
+        high=1000,
         rebuild=True,
     )
     horizon: float = setting(
@@ -287,22 +297,37 @@ class PlannerConfig:
             key.append(tuple(sorted(value.items())) if isinstance(value, dict) else value)
         return tuple(key)
 
+    def budget(self) -> float:
+        """
+        Return the effective solve budget, s: the look-ahead of every plan and its solve's cap.
+
+        It is ``solve_budget``, stretched on a slow computer to hold ``min_solve_iterations``
+        iterations of ``iteration_cost x slowdown`` each: a cold solve needs 20-35 iterations
+        (a warm one 3-10), and a cap below that makes every cold solve fail, so the vehicle
+        would stand on fallbacks. A longer budget plans from a state predicted further ahead;
+        meanwhile the vehicle follows its verified continuation (measured in the README's
+        slow-computer section).
+        """
+        return max(self.solve_budget,
+                   self.min_solve_iterations * self.iteration_cost * self.slowdown)
+
     def problem_config(self) -> UGVProblemConfig:
         """
-        Return the NLP settings: ``problem`` with the solver capped by the solve budget.
+        Return the NLP settings: ``problem`` with the solver capped by :meth:`budget`.
 
-        ``timing: wall`` caps IPOPT's wall time at ``solve_budget / slowdown``; ``timing:
-        iterations`` caps its iterations at ``solve_budget / (iteration_cost x slowdown)`` and
+        ``timing: wall`` caps IPOPT's wall time at ``budget / slowdown``; ``timing:
+        iterations`` caps its iterations at ``budget / (iteration_cost x slowdown)`` and
         lifts the wall-time cap, so the same inputs give the same plans on any machine.
         """
         solver = self.problem.solver
+        budget = self.budget()
         if self.timing == "iterations":
-            cap = max(int(self.solve_budget / (self.iteration_cost * self.slowdown)), 1)
+            cap = max(int(budget / (self.iteration_cost * self.slowdown) + 1e-9), 1)
             solver = replace(solver, max_wall_time=math.inf, max_iter=min(solver.max_iter, cap),
                              warm_max_iter=min(solver.warm_max_iter, cap))
         else:
-            budget = self.solve_budget / self.slowdown
-            solver = replace(solver, max_wall_time=min(solver.max_wall_time, budget))
+            wall = min(solver.max_wall_time, budget / self.slowdown)
+            solver = replace(solver, max_wall_time=wall)
         return replace(self.problem, solver=solver)
 
     def compute_time(self, wall: float, iterations: int) -> float:

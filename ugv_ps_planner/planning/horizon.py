@@ -28,6 +28,7 @@ are filled with the most relevant obstacles of that shape along the expected pat
 
 from __future__ import annotations
 
+from dataclasses import replace
 import math
 from typing import Hashable, List, Optional, Sequence, Tuple
 
@@ -433,9 +434,7 @@ def soften(obstacles: Sequence[Obstacle], x0: FloatArray, need: float) -> List[O
             if gap < 0.02:
                 shrink = 0.02 - gap
                 cap = ob.growth_cap + shrink if math.isfinite(ob.growth_cap) else math.inf
-                ob = CircleObstacle(
-                    ob.x, ob.y, max(ob.radius - shrink, 0.05), ob.vx, ob.vy, ob.growth + shrink,
-                    ob.ident, cap,
-                )
+                ob = replace(ob, radius=max(ob.radius - shrink, 0.05),
+                             growth=ob.growth + shrink, growth_cap=cap)
         out.append(ob)
     return out

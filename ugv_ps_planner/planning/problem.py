@@ -610,7 +610,7 @@ class UGVTrajectoryOptimizer:
         """Return the certified minimum clearance of ``result`` (see :meth:`_dense_clearance`)."""
         veh = self.vehicle
         accel = veh.accel_max + veh.alpha_max * abs(veh.offset_d)
-        rates = closing_rates(obstacles, inflated)
+        rates = closing_rates(obstacles, inflated, result.tf)
         target = self.config.verified_clearance
         tau = self._verify_tau
         per, speed = self._sample(result, tau, self._verify_matrix, self._verify_speed_matrix,

@@ -25,7 +25,8 @@ feed-forward plus :mod:`~ugv_ps_planner.planning.tracking_law` feedback), and a 
 
 **Replanning.** Every ``replan_period``, and at once on a new goal, a new obstacle, a predicted
 contact, a tracking deviation or the end of the plan. Each solve plans from the state predicted
-at the moment the plan takes effect (``now + solve_budget + command_latency``), and is warm
+at the moment the plan takes effect (``now + budget + command_latency``, see
+:meth:`~.config.PlannerConfig.budget`), and is warm
 started from the previous solution shifted in time. What it plans toward and which obstacles
 fill its slots is the :mod:`~ugv_ps_planner.planning.horizon` policy.
 
@@ -180,6 +181,8 @@ class RecedingHorizonPlanner:
         self.state: Optional[StateEstimate] = None
         self.last_solution: Optional[TimedPlan] = None
         self.last_replan = -math.inf
+        #: When the last replan's computation started and until when it runs (modelled), s.
+        self._busy = (math.inf, -math.inf)
         self.last_result: Optional[UGVSolution] = None
         self._goal_changed = False
         self._reached = False
@@ -701,7 +704,11 @@ class RecedingHorizonPlanner:
             self._set_plans(plan, None)
 
     def _replan_reason(self, now: float, created: List[str]) -> str:
-        """Why a replan is due now, or an empty string."""
+        """Why a replan is due now, or an empty string (none while the last one computes)."""
+        if self._busy[0] <= now < self._busy[1] - 1e-9:
+            # The computer is still on the last replan (its modelled or emulated time: with
+            # timing: wall and no slowdown this never holds, as the solve itself took it).
+            return ""
         if self._goal_changed:
             return "goal"
         current = self.pending or self.plan
@@ -718,7 +725,8 @@ class RecedingHorizonPlanner:
         if current.kind == "optimal":
             hit = self._first_collision(current, now)
             speed = abs(self.state.v) if self.state is not None else 0.0
-            if hit - now <= speed / self.vehicle.accel_max + URGENT_LOOKAHEAD:
+            urgent = speed / self.vehicle.accel_max + URGENT_LOOKAHEAD + self.config.budget()
+            if hit - now <= urgent:
                 return "predicted_collision"
             if waiting:
                 return ""
@@ -793,7 +801,7 @@ class RecedingHorizonPlanner:
         cfg = self.config
         self.stats.replans += 1
         self.stats.count_reason(reason)
-        t_apply = now + cfg.solve_budget + cfg.command_latency
+        t_apply = now + cfg.budget() + cfg.command_latency
         x0 = self._predict_start(t_apply)
         if self.last_solution is not None:
             # Estimates wrap at +-pi, plans do not: keep the heading continuous with the plan.
@@ -844,13 +852,14 @@ class RecedingHorizonPlanner:
             self._fallback(now, t_apply)
             self.stats.solve_times.append(cfg.compute_time(time.perf_counter() - wall, 0))
             self.stats.solver_times.append(0.0)
+            self._busy = (now, now + self.stats.solve_times[-1])
             return
         spent = solution.iterations
         if (
             not solution.usable
             and use_warm
             and cfg.compute_time(time.perf_counter() - wall, solution.iterations)
-            < 0.3 * cfg.solve_budget
+            < 0.3 * cfg.budget()
         ):
             try:
                 solution = self._solve(
@@ -897,7 +906,8 @@ class RecedingHorizonPlanner:
         elapsed = cfg.compute_time(time.perf_counter() - wall, spent)
         self.stats.solve_times.append(elapsed)
         self.stats.solver_times.append(solution.solve_time)
-        if elapsed > cfg.solve_budget:
+        self._busy = (now, now + elapsed)
+        if elapsed > cfg.budget():
             self.late_solves += 1
 
     def _solve(
@@ -948,7 +958,8 @@ class RecedingHorizonPlanner:
             hit = self._first_collision(current, now)
             stop_time = abs(self.state.v) / self.vehicle.accel_max
             kept = self._continue_safely(current, now, hit)
-            if kept is not None and (math.isinf(hit) or hit - now > stop_time + BRAKE_RESERVE):
+            reserve = stop_time + BRAKE_RESERVE + self.config.budget()
+            if kept is not None and (math.isinf(hit) or hit - now > reserve):
                 if kept is not current:
                     with self._swap:
                         if current is self.pending:
