@@ -279,3 +279,24 @@ def test_seeded_random_movers_never_get_a_clearance_above_the_truth():
         if not sol.result.success:
             continue
         assert sol.min_clearance <= true_minimum(sol, movers) + 1e-9
+
+
+@pytest.mark.parametrize("gap_y", [-6.0, 3.0, 7.5])
+def test_a_cold_solve_through_a_wall_with_one_gap_follows_a_route_and_converges(gap_y):
+    # A wall of touching posts across the way with one 3 m gap. The line bent round the posts
+    # put guess points on both sides of them: 234 iterations and a failure (gap at y = 3).
+    wall = [CircleObstacle(10.0, float(y), 0.5) for y in np.arange(-10.0, 10.1, 1.0)
+            if abs(y - gap_y) > 1.2]
+    opt = UGVTrajectoryOptimizer(VehicleParams(),
+                                 UGVProblemConfig(nodes=20, slots=len(wall), margin=0.05))
+    start = np.zeros(5)
+    route = opt.guess_route(start, np.array([20.0, 0.0, 0.0, 0.0, 0.0]), wall)
+    assert route is not None and np.any(np.abs(route[:, 1] - gap_y) < 1.0)
+    sol = opt.solve(start, Goal(20.0, 0.0, 0.0), wall, Workspace(-5, 25, -15, 15))
+    assert sol.success and sol.iterations <= 40, (sol.status, sol.iterations)
+    assert sol.min_clearance >= 0.0
+    times = np.linspace(0.0, sol.tf, 2000)
+    xy = sol.state(times)[:, :2]
+    assert surface_clearance(xy, times, wall, VehicleParams().radius).min() > -1e-6
+    # The straight line is clear of posts beside the way: no route, the old guess.
+    assert opt.guess_route(start, np.array([8.0, 0.0, 0.0, 0.0, 0.0]), wall) is None

@@ -109,14 +109,20 @@ def bend_path(
             if not inside.any():
                 continue
             moved = True
-            side = float(np.sign(np.dot(centre[inside].mean(axis=0) - p0, normal)))
-            side = -side if side != 0.0 else 1.0
             away = rel[inside] / np.maximum(dist[inside], 1e-9)[:, None]
-            # A point almost at the centre has no radial direction: push it sideways.
             centred = dist[inside] < 0.2 * radius
-            away[centred] = side * normal
-            # Bias the push to the chosen side so the path does not split around the circle.
-            away = away + 0.5 * side * normal
+            if through is not None:
+                # A route already passes on the side it chose (with room): push straight out,
+                # a point at the centre across the route's local direction.
+                local = _local_normals(pts)[inside]
+                away[centred] = local[centred]
+            else:
+                side = float(np.sign(np.dot(centre[inside].mean(axis=0) - p0, normal)))
+                side = -side if side != 0.0 else 1.0
+                # A point almost at the centre has no radial direction: push it sideways.
+                away[centred] = side * normal
+                # Bias the push to the chosen side so the path does not split round the circle.
+                away = away + 0.5 * side * normal
             away /= np.maximum(np.hypot(away[:, 0], away[:, 1]), 1e-9)[:, None]
             pts[inside] = centre[inside] + away * radius * 1.05
         if not moved and (through is None or _ >= passes // 2):
@@ -125,6 +131,13 @@ def bend_path(
         smoothed[1:-1] = 0.25 * pts[:-2] + 0.5 * pts[1:-1] + 0.25 * pts[2:]
         pts = smoothed
     return pts
+
+
+def _local_normals(pts: FloatArray) -> FloatArray:
+    """Return the unit normal (to the left) of a polyline's local direction at each point."""
+    d = np.gradient(pts, axis=0)
+    n = np.column_stack([-d[:, 1], d[:, 0]])
+    return n / np.maximum(np.hypot(n[:, 0], n[:, 1]), 1e-9)[:, None]
 
 
 def speed_profile(

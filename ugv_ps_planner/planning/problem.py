@@ -53,7 +53,9 @@ from numpy.typing import ArrayLike
 from .freespace import Corridor, UNUSED_PLANE
 from .initial_guess import straight_guess
 from .problem_config import check_nlp_size, slot_counts, UGVProblemConfig
+from .route import GridRouter, segment_clear, segments_clear
 from .verification import FEASIBLE_TOL, UGVSolution
+from .workspace import box_of
 from ..core.angles import unwrap_near
 from ..core.datatypes import FloatArray, Goal, Workspace
 from ..models.vehicle import DiffDriveModel, N_STATE, VehicleParams, YAW
@@ -78,6 +80,17 @@ CORRIDOR_BLOCK = "corridor"
 CERTIFY_SPLITS = 6
 #: Below the lowest sample, an interval bound within this is decided, m.
 CERTIFY_TOL = 1e-3
+#: A cold solve given no route, whose straight line is blocked by static obstacles, follows a
+#: grid route round them: its finest cell, m, its most cells, and its padding round the start,
+#: the goal and the obstacles, m.
+GUESS_ROUTE_RESOLUTION = 0.2
+GUESS_ROUTE_CELLS = 40_000
+GUESS_ROUTE_PAD = 3.0
+#: Room a cold guess keeps beyond the vehicle's radius and the margin, m ...
+GUESS_ROOM = 0.3
+#: Its route keeps that room too where there is space for it, if that makes it at most this
+#: much longer than the tightest route.
+GUESS_ROUTE_DETOUR = 1.1
 
 
 def _clearance_penalty(gap: ca.SX) -> ca.SX:
@@ -436,13 +449,13 @@ class UGVTrajectoryOptimizer:
             guess = None
         else:
             start_point = None
-            guess = self.initial_guess(
-                x0,
-                xf if xf is not None else np.r_[target, x0[YAW], 0.0, 0.0],
-                obstacles,
-                horizon,
-                route,
-            )
+            end = xf if xf is not None else np.r_[target, x0[YAW], 0.0, 0.0]
+            guess = self.initial_guess(x0, end, obstacles, horizon, route)
+            if route is None and not self._guess_clear(guess, obstacles):
+                # The bent line is a good start round one obstacle, not through a wall.
+                route = self.guess_route(x0, end, obstacles, workspace)
+                if route is not None:
+                    guess = self.initial_guess(x0, end, obstacles, horizon, route)
         rows = None
         if corridor is not None and self.config.corridor_planes:
             nodes = guess.x if guess is not None else self.ocp.unpack(start_point.z)[1]
@@ -567,6 +580,60 @@ class UGVTrajectoryOptimizer:
         xf[YAW] = unwrap_near(xf[YAW], reference)
         return xf
 
+    def _guess_clear(self, guess: OCPGuess, obstacles: Sequence[Obstacle]) -> bool:
+        """Whether a guess's node polyline keeps the radius and margin from the statics."""
+        statics = [o for o in obstacles if not o.moving]
+        if not statics:
+            return True
+        xy = guess.x[:, :2]
+        clearance = self.vehicle.radius + self.config.margin
+        return bool(np.all(segments_clear(xy[:-1], xy[1:], statics, clearance)))
+
+    def guess_route(
+        self,
+        start: FloatArray,
+        goal: FloatArray,
+        obstacles: Sequence[Obstacle],
+        workspace: Optional[Workspace] = None,
+    ) -> Optional[FloatArray]:
+        """
+        Return a grid route round the static obstacles for a cold guess, or None.
+
+        :meth:`solve` asks for one when no route is given and the line bent round the
+        obstacles still runs into one (round a single large obstacle the bent line is the
+        better start: 10 iterations against 126 along a route). Bent round a wall of posts,
+        the line puts its points on both sides of them and the solve stalls (a wall with one
+        gap: 234 iterations and a failure, measured in the peer benchmark). The shortest
+        8-connected route (:class:`~.route.GridRouter`) on a grid of at most
+        ``GUESS_ROUTE_CELLS`` cells over the workspace (or the box round the start, the goal
+        and the obstacles) goes through the gap instead. None when the straight line is
+        clear, or no route exists.
+        """
+        statics = [o for o in obstacles if not o.moving]
+        clearance = self.vehicle.radius + self.config.margin
+        p0, p1 = np.asarray(start[:2], dtype=float), np.asarray(goal[:2], dtype=float)
+        if not statics or segment_clear(p0, p1, statics, clearance):
+            return None
+        if workspace is None:
+            corners = [p0, p1]
+            for ob in statics:
+                c = ob.bounding_circle()
+                corners += [np.array([c.x - c.radius, c.y - c.radius]),
+                            np.array([c.x + c.radius, c.y + c.radius])]
+            workspace = box_of(np.array(corners), GUESS_ROUTE_PAD)
+        area = (workspace.x_max - workspace.x_min) * (workspace.y_max - workspace.y_min)
+        resolution = max(GUESS_ROUTE_RESOLUTION, math.sqrt(area / GUESS_ROUTE_CELLS))
+        # The route keeps as much room as it can (one that grazes the posts is smoothed into
+        # them, and the sparse middle nodes cut its corners) unless that makes it longer than
+        # GUESS_ROUTE_DETOUR times the tightest: a narrow gap beats the way round the wall.
+        found = [GridRouter(workspace, resolution, clearance + room).route(p0, p1, statics)
+                 for room in (GUESS_ROOM, 0.0)]
+        routes = [r for r in found if r is not None]
+        if not routes:
+            return None
+        shortest = min(r.length for r in routes)
+        return next(r.points for r in routes if r.length <= GUESS_ROUTE_DETOUR * shortest)
+
     def initial_guess(
         self,
         start: FloatArray,
@@ -580,7 +647,7 @@ class UGVTrajectoryOptimizer:
 
         The guess comes with a speed profile.
         """
-        clearance = self.vehicle.radius + self.config.margin + 0.3
+        clearance = self.vehicle.radius + self.config.margin + GUESS_ROOM
         tf, xs, us = straight_guess(
             start, goal, self.ocp.tau, self.vehicle, obstacles, clearance, tf=horizon, route=route
         )
