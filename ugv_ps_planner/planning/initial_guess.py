@@ -80,11 +80,14 @@ def bend_path(
     through : numpy.ndarray, optional
         A polyline to start from (e.g. a grid route) instead of the straight segment. Its
         corners are rounded by at least ``passes // 2`` smoothing passes (each followed by the
-        push out of the obstacles), since a heading jump makes a poor dynamic guess.
+        push out of the obstacles), since a heading jump makes a poor dynamic guess. With a
+        corner (more than two points) points are pushed straight out of a circle: the route
+        chose its side, which need not be the straight line's.
 
     """
     p0 = np.asarray(start, dtype=float)
     p1 = np.asarray(goal, dtype=float)
+    routed = through is not None and len(through) > 2
     if through is not None and len(through) >= 2:
         pts = resample(np.vstack([p0, np.asarray(through, dtype=float)[1:-1], p1]), samples)
     else:
@@ -111,9 +114,9 @@ def bend_path(
             moved = True
             away = rel[inside] / np.maximum(dist[inside], 1e-9)[:, None]
             centred = dist[inside] < 0.2 * radius
-            if through is not None:
-                # A route already passes on the side it chose (with room): push straight out,
-                # a point at the centre across the route's local direction.
+            if routed:
+                # A route round obstacles already passes on the side it chose (with room):
+                # push straight out, a point at the centre across the route's local direction.
                 local = _local_normals(pts)[inside]
                 away[centred] = local[centred]
             else:
