@@ -60,6 +60,7 @@ from ..core.angles import unwrap_near
 from ..core.datatypes import FloatArray, Goal, Workspace
 from ..models.vehicle import DiffDriveModel, N_STATE, VehicleParams, YAW
 from ..obstacles.base import Obstacle, SlotFamily, split_by_family
+from ..obstacles.circle import CircleObstacle
 from ..obstacles.queries import closing_rates, interval_bounds, surface_clearance
 from ..ocp import chebyshev as cheb
 from ..ocp.layout import ParameterLayout
@@ -671,7 +672,10 @@ class UGVTrajectoryOptimizer:
         if not obstacles:
             return float("inf"), float("inf")
         obs = list(obstacles)
-        return (self._certify(result, obs, False), self._certify(result, obs, True))
+        inflated = self._certify(result, obs, True)
+        if not any(isinstance(o, CircleObstacle) and (o.growth or o.accel) for o in obs):
+            return inflated, inflated  # nothing grows: the two bounds are the same numbers
+        return self._certify(result, obs, False), inflated
 
     def _certify(self, result: OCPResult, obstacles: List[Obstacle], inflated: bool) -> float:
         """Return the certified minimum clearance of ``result`` (see :meth:`_dense_clearance`)."""
