@@ -85,7 +85,7 @@ CERTIFY_TOL = 1e-3
 #: grid route round them: its finest cell, m, its most cells, and its padding round the start,
 #: the goal and the obstacles, m.
 GUESS_ROUTE_RESOLUTION = 0.2
-GUESS_ROUTE_CELLS = 40_000
+GUESS_ROUTE_CELLS = 20_000
 GUESS_ROUTE_PAD = 3.0
 #: Room a cold guess keeps beyond the vehicle's radius and the margin, m ...
 GUESS_ROOM = 0.3
@@ -627,13 +627,16 @@ class UGVTrajectoryOptimizer:
         # The route keeps as much room as it can (one that grazes the posts is smoothed into
         # them, and the sparse middle nodes cut its corners) unless that makes it longer than
         # GUESS_ROUTE_DETOUR times the tightest: a narrow gap beats the way round the wall.
-        found = [GridRouter(workspace, resolution, clearance + room).route(p0, p1, statics)
-                 for room in (GUESS_ROOM, 0.0)]
-        routes = [r for r in found if r is not None]
-        if not routes:
-            return None
-        shortest = min(r.length for r in routes)
-        return next(r.points for r in routes if r.length <= GUESS_ROUTE_DETOUR * shortest)
+        roomy = GridRouter(workspace, resolution, clearance + GUESS_ROOM).route(p0, p1, statics)
+        straight = float(np.hypot(*(p1 - p0)))
+        if roomy is not None and roomy.length <= GUESS_ROUTE_DETOUR * straight:
+            return roomy.points  # no tighter route can be shorter than the straight line
+        tight = GridRouter(workspace, resolution, clearance).route(p0, p1, statics)
+        if tight is None or (
+            roomy is not None and roomy.length <= GUESS_ROUTE_DETOUR * tight.length
+        ):
+            return None if roomy is None else roomy.points
+        return tight.points
 
     def initial_guess(
         self,
