@@ -107,6 +107,7 @@
     tracker.max_inflation: 1.0  # Cap on the inflation of predicted radii (the growth saturates there), m. (0, 10]
     tracker.reach_accel: 1.0  # Unknown acceleration a moving track's predicted set covers: its radius grows with the reach growth t + reach_accel t^2 / 2 (0: a constant-velocity tube), m/s^2. [0, 20]
     tracker.reach_speed: 2.0  # Largest speed of the obstacles' class: the reach grows no faster than it plus the track's estimated speed (the fastest a position can leave its prediction), m/s. [0, 50]
+    tracker.classes: ""  # Reach limits per obstacle class, 'name=accel/speed' separated by commas (e.g. 'people=1.5/2.0,forklifts=2.5/5.0'): a track whose identity starts with 'name/' (a marker namespace) or 'name:' uses them instead of reach_accel and reach_speed.
     tracker.static_speed: 0.1  # A track slower than this, once static_age old, is static: zero velocity, no inflation, m/s. [0, 5]
     tracker.static_age: 1.0  # Age a track needs before it can be classified static, s. [0, 60]
     tracker.max_future: 0.05  # Observation stamps ahead of the clock are clamped to the clock; beyond this lead they are also counted as clock faults, s. [0, 10]

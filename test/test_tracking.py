@@ -277,3 +277,26 @@ def test_a_steady_walker_is_not_a_maneuver(seed):
     tracker = ObstacleTracker(TrackerConfig(position_noise=0.05))
     feed(tracker, (1.2, -0.4), 0.05, seconds=20.0, seed=seed)
     assert tracker.counters.maneuvers <= 1  # 200 updates at a 0.1 % false-alarm rate
+
+
+def test_reach_limits_follow_the_class_of_the_identity_and_a_bad_table_names_the_field():
+    cfg = TrackerConfig(reach_accel=1.0, reach_speed=2.0,
+                        classes="forklifts=2.5/5.0, people=1.5/1.8")
+    tracker = ObstacleTracker(cfg)
+    for ident in ("forklifts/3", "people:7", "scan:4", "carts/1"):
+        rng = np.random.default_rng(0)
+        for k in range(51):
+            t = k / 10.0
+            tracker.update([ObstacleObservation(ident, 1.0 * t + rng.normal(0, 0.01), 0.0, 0.4,
+                                                t)], t)
+    rows = {o.ident: o for o in tracker.predict(5.0)}
+    assert rows["forklifts/3"].accel == pytest.approx(2.5, rel=0.05)
+    assert rows["forklifts/3"].reach_rate == pytest.approx(5.0 + 1.0, abs=0.1)
+    assert rows["people:7"].accel == pytest.approx(1.5, rel=0.05)
+    assert rows["people:7"].reach_rate == pytest.approx(1.8 + 1.0, abs=0.1)
+    for other in ("scan:4", "carts/1"):  # not in the table: the default class
+        assert rows[other].accel == pytest.approx(1.0, rel=0.05)
+        assert rows[other].reach_rate == pytest.approx(2.0 + 1.0, abs=0.1)
+    for bad in ("people=1.5", "people", "=1/2", "people=a/2", "people=-1/2"):
+        with pytest.raises(ValueError, match="tracker.classes"):
+            TrackerConfig(classes=bad)

@@ -89,6 +89,12 @@ class TrackerConfig:
         low=0.0,
         high=50.0,
     )
+    classes: str = setting(
+        "",
+        "Reach limits per obstacle class, 'name=accel/speed' separated by commas (e.g. "
+        "'people=1.5/2.0,forklifts=2.5/5.0'): a track whose identity starts with 'name/' (a "
+        "marker namespace) or 'name:' uses them instead of reach_accel and reach_speed.",
+    )
     static_speed: float = setting(
         0.1,
         "A track slower than this, once static_age old, is static: zero velocity, no "
@@ -129,6 +135,31 @@ class TrackerConfig:
 
     def __post_init__(self) -> None:
         validate_settings(self, "tracker.")
+        self.class_limits()  # a malformed table is reported now, naming the field
+
+    def class_limits(self) -> Dict[str, Tuple[float, float]]:
+        """Return the ``classes`` table as ``{name: (accel, speed)}`` (ValueError if malformed)."""
+        out: Dict[str, Tuple[float, float]] = {}
+        for item in filter(None, (part.strip() for part in self.classes.split(","))):
+            name, sep, limits = item.partition("=")
+            accel, slash, speed = limits.partition("/")
+            try:
+                values = (float(accel), float(speed))
+            except ValueError:
+                values = (math.nan, math.nan)
+            if not (sep and slash and name.strip() and all(
+                    math.isfinite(v) and v >= 0.0 for v in values)):
+                raise ValueError(
+                    f"tracker.classes: {item!r} is not 'name=accel/speed' with two numbers >= 0"
+                )
+            out[name.strip()] = values
+        return out
+
+
+def class_of(ident: str) -> str:
+    """Return an identity's class: what comes before its first '/' or ':' (else empty)."""
+    cut = min((i for i in (ident.find("/"), ident.find(":")) if i >= 0), default=-1)
+    return ident[:cut] if cut > 0 else ""
 
 
 @dataclass
@@ -280,6 +311,19 @@ class ObstacleTracker:
         self.shapes: Dict[str, Tuple[Obstacle, float]] = {}
         self.counters = TrackerCounters()
         self.maneuvered: List[str] = []
+        self._class_cache: Tuple[Optional[TrackerConfig], Dict[str, Tuple[float, float]]] = (
+            None, {})
+
+    @property
+    def _classes(self) -> Dict[str, Tuple[float, float]]:
+        """Return the parsed ``classes`` table of the current configuration (it can change)."""
+        if self._class_cache[0] is not self.config:
+            self._class_cache = (self.config, self.config.class_limits())
+        return self._class_cache[1]
+
+    def _speed_cap(self, ident: str) -> float:
+        """Return the largest speed of a track's class, m/s."""
+        return self._classes.get(class_of(ident), (0.0, self.config.reach_speed))[1]
 
     def reset(self) -> None:
         """Forget every track and shape."""
@@ -485,16 +529,18 @@ class ObstacleTracker:
         out.extend(shape for shape, _ in self.shapes.values())
         return out
 
-    def reach_limits(self, growth: float, speed: float) -> Tuple[float, float]:
+    def reach_limits(self, growth: float, speed: float, ident: str = "") -> Tuple[float, float]:
         """
         Return a moving track's reach ``(accel, reach_time)``.
 
-        Its position can leave the constant-velocity prediction at most at ``reach_speed``
-        plus its speed ``speed``: the reach accelerates at ``reach_accel`` from ``growth``
-        until it grows that fast.
+        Its position can leave the constant-velocity prediction at most at its class's speed
+        (``reach_speed``, or its entry in ``classes``) plus its own speed ``speed``: the reach
+        accelerates at the class's acceleration from ``growth`` until it grows that fast.
         """
-        accel = self.config.reach_accel
-        rate = self.config.reach_speed + speed
+        accel, top = self._classes.get(
+            class_of(ident), (self.config.reach_accel, self.config.reach_speed)
+        )
+        rate = top + speed
         if accel <= 0.0 or rate <= growth:
             return 0.0, math.inf
         return accel, (rate - growth) / accel
@@ -523,7 +569,8 @@ class ObstacleTracker:
                 else 0.0
             )
             accel, reach_time = (
-                self.reach_limits(growth, math.hypot(vx, vy)) if inflate else (0.0, math.inf)
+                self.reach_limits(growth, math.hypot(vx, vy), track.ident)
+                if inflate else (0.0, math.inf)
             )
             base = CircleObstacle(
                 track.s[0],
@@ -531,7 +578,7 @@ class ObstacleTracker:
                 track.radius,
                 vx,
                 vy,
-                min(growth, self.config.reach_speed + math.hypot(vx, vy)),
+                min(growth, self._speed_cap(track.ident) + math.hypot(vx, vy)),
                 track.ident,
                 self.config.max_inflation,
                 accel,
