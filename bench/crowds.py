@@ -41,7 +41,6 @@ from common import machine, markdown_table, write_results
 import numpy as np
 from tqdm import tqdm
 from ugv_ps_planner.core.datatypes import Goal
-from ugv_ps_planner.planning.config import PlannerConfig
 from ugv_ps_planner.planning.problem import UGVProblemConfig, UGVTrajectoryOptimizer
 from ugv_ps_planner.sim.crowd import Agent, Crowd
 from ugv_ps_planner.sim.scenario import parse_scenario
@@ -128,13 +127,17 @@ def run(task: Tuple[int, float, Dict[str, Any]]) -> Dict[str, Any]:
 
 
 def parse_settings(items: List[str]) -> Dict[str, Any]:
-    """Return ``NAME=VALUE`` items as a settings mapping (values read as YAML scalars)."""
+    """Return ``NAME=VALUE`` items as a nested settings mapping (values read as YAML)."""
     out: Dict[str, Any] = {}
     for item in items:
         name, sep, value = item.partition("=")
-        if not sep or not name:
+        if not sep or not name.strip():
             raise SystemExit(f"error: --set {item!r}: expected NAME=VALUE")
-        out[name.strip()] = yaml.safe_load(value)
+        *groups, key = name.strip().split(".")  # tracker.reach_accel: the scenario's nesting
+        block = out
+        for group in groups:
+            block = block.setdefault(group, {})
+        block[key] = yaml.safe_load(value)
     return out
 
 
@@ -152,7 +155,7 @@ def main(argv: List[str]) -> int:
     args = parser.parse_args(argv)
     settings = parse_settings(args.set)
     try:
-        PlannerConfig.from_mapping(settings, "--set ")
+        parse_scenario(scenario_of(args.seed, args.slowdown, settings), "--set")
     except ValueError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
