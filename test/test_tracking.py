@@ -300,3 +300,31 @@ def test_reach_limits_follow_the_class_of_the_identity_and_a_bad_table_names_the
     for bad in ("people=1.5", "people", "=1/2", "people=a/2", "people=-1/2"):
         with pytest.raises(ValueError, match="tracker.classes"):
             TrackerConfig(classes=bad)
+
+
+def test_a_walker_who_stops_keeps_a_reachable_set_and_a_post_does_not():
+    # The typical case: a person pauses, then sets off sideways. Classified static by
+    # speed, a paused walker lost its inflation: a vehicle passing 0.7 m away had no margin
+    # for the set-off (crowd seed 173: contact at 0.3 m/s).
+    cfg = TrackerConfig(reach_accel=1.0, reach_speed=2.0, pause_memory=10.0)
+    tracker = ObstacleTracker(cfg)
+    post = ObstacleTracker(cfg)
+    rng = np.random.default_rng(3)
+    for k in range(81):
+        t = k / 10.0
+        x = min(t, 3.0)  # walks at 1 m/s for 3 s, then stands for 5 s
+        tracker.update([ObstacleObservation("p", x + rng.normal(0, 0.01), 0.0, 0.3, t)], t)
+        post.update([ObstacleObservation("q", 2.0 + rng.normal(0, 0.01), 1.0, 0.3, t)], t)
+    paused = tracker.predict(8.0)[0]
+    assert math.hypot(paused.vx, paused.vy) < cfg.static_speed  # standing
+    assert paused.moving and paused.accel == pytest.approx(1.0, rel=0.05)
+    assert paused.radius_at(1.0)[0] - paused.radius >= 0.45  # it can be 0.5 m off in 1 s
+    still = post.predict(8.0)[0]
+    assert not still.moving and still.accel == 0.0 and still.growth == 0.0
+    # Raw observations: the paused walker is a mover (the monitor leaves movers to the plan).
+    assert tracker.raw()[0].moving and not post.raw()[0].moving
+    # After pause_memory of standing it is structure again.
+    for k in range(81, 200):
+        t = k / 10.0
+        tracker.update([ObstacleObservation("p", 3.0 + rng.normal(0, 0.01), 0.0, 0.3, t)], t)
+    assert not tracker.predict(20.0)[0].moving

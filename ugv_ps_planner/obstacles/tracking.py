@@ -105,6 +105,13 @@ class TrackerConfig:
     static_age: float = setting(
         1.0, "Age a track needs before it can be classified static, s.", low=0.0, high=60.0
     )
+    pause_memory: float = setting(
+        10.0,
+        "A track seen moving within this time that now stands still is a paused mover, not "
+        "structure: it keeps its reachable set (a person who stops can set off again), s.",
+        low=0.0,
+        high=600.0,
+    )
     max_future: float = setting(
         0.05,
         "Observation stamps ahead of the clock are clamped to the clock; beyond this lead they "
@@ -214,10 +221,32 @@ class Track:
     updates: int = 1
     #: The last raw observation (centre): what the collision monitor uses.
     z: Tuple[float, float] = (math.nan, math.nan)
+    #: The last stamp at which it was seen moving (:meth:`moving_now`); -inf: never.
+    moved_at: float = -math.inf
 
     def is_static(self, speed: float, age: float) -> bool:
         """Slower than ``speed`` and observed for at least ``age`` seconds."""
         return self.stamp - self.first_seen >= age and math.hypot(self.s[2], self.s[3]) < speed
+
+    def moving_now(self, speed: float, age: float) -> bool:
+        """
+        Return True when it is certainly moving: ``age`` old, faster than twice ``speed``.
+
+        The speed must also exceed twice its standard deviation, so a post's noisy first
+        velocity estimates do not count.
+        """
+        v = math.hypot(self.s[2], self.s[3])
+        return (self.stamp - self.first_seen >= age and v >= 2.0 * speed
+                and v > 2.0 * self.speed_std())
+
+    def paused(self, memory: float) -> bool:
+        """Return True when it moved within ``memory`` seconds: a mover that stands still."""
+        return self.stamp - self.moved_at <= memory
+
+    def stands(self, cfg: "TrackerConfig") -> bool:
+        """Return True for static structure: static by speed and age, and not a paused mover."""
+        return self.is_static(cfg.static_speed, cfg.static_age) and not self.paused(
+            cfg.pause_memory)
 
     def speed_std(self) -> float:
         """Largest standard deviation of the velocity estimate, m/s (the axes are uncoupled)."""
@@ -386,6 +415,8 @@ class ObstacleTracker:
             track.stamp = stamp
             track.z = (float(ob.x), float(ob.y))
             track.updates += 1
+            if track.moving_now(cfg.static_speed, cfg.static_age):
+                track.moved_at = stamp
         self.prune(now)
         self._limit(now, origin)
         return [ident for ident in created if ident in self.tracks or ident in self.shapes]
@@ -519,7 +550,7 @@ class ObstacleTracker:
         out: List[Obstacle] = []
         for track in self.tracks.values():
             zx, zy = track.z if math.isfinite(track.z[0]) else (track.s[0], track.s[1])
-            if track.is_static(cfg.static_speed, cfg.static_age):
+            if track.stands(cfg):
                 out.append(CircleObstacle(zx, zy, track.radius, ident=track.ident))
             else:
                 vx, vy = float(track.s[2]), float(track.s[3])
@@ -550,7 +581,8 @@ class ObstacleTracker:
         Every track as a :class:`CircleObstacle` described at time ``t``.
 
         Static shapes (polygons) come out as they are. Tracks classified static come out with
-        zero velocity and no inflation. For the others,
+        zero velocity and no inflation, unless they are paused movers (seen moving within
+        ``pause_memory``: a person who stopped can set off again). For the others,
         the centre is the filter prediction; with ``inflate`` the radius grows over the
         prediction gap and keeps growing as the set of positions it can reach: from
         ``inflation_sigma`` times the velocity uncertainty, accelerating at ``reach_accel``
@@ -560,9 +592,11 @@ class ObstacleTracker:
         for track in self.tracks.values():
             dt = max(t - track.stamp, 0.0)
             x, y, vx, vy = track.s
-            if track.is_static(self.config.static_speed, self.config.static_age):
+            if track.stands(self.config):
                 out.append(CircleObstacle(track.s[0], track.s[1], track.radius, ident=track.ident))
                 continue
+            if vx == 0.0 and vy == 0.0:
+                vx = 1e-9  # a mover at rest for an instant (or paused) is still a mover
             growth = (
                 min(self.config.inflation_sigma * track.speed_std(), self.config.max_growth)
                 if inflate
