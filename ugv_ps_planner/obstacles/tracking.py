@@ -106,9 +106,11 @@ class TrackerConfig:
         1.0, "Age a track needs before it can be classified static, s.", low=0.0, high=60.0
     )
     pause_memory: float = setting(
-        10.0,
+        0.0,
         "A track seen moving within this time that now stands still is a paused mover, not "
-        "structure: it keeps its reachable set (a person who stops can set off again), s.",
+        "structure: it keeps its reachable set (a person who stops can set off again); 0: "
+        "off (measured on the crowd bench, 10 s and 3 s froze more crossings than they "
+        "saved), s.",
         low=0.0,
         high=600.0,
     )
@@ -595,8 +597,9 @@ class ObstacleTracker:
             if track.stands(self.config):
                 out.append(CircleObstacle(track.s[0], track.s[1], track.radius, ident=track.ident))
                 continue
-            if vx == 0.0 and vy == 0.0:
-                vx = 1e-9  # a mover at rest for an instant (or paused) is still a mover
+            if vx == 0.0 and vy == 0.0 and track.is_static(
+                    self.config.static_speed, self.config.static_age):
+                vx = 1e-9  # a paused mover is still a mover
             growth = (
                 min(self.config.inflation_sigma * track.speed_std(), self.config.max_growth)
                 if inflate
