@@ -104,9 +104,10 @@ def test_optimizer_packs_a_circle_and_a_polygon_into_their_named_slots():
     opt = UGVTrajectoryOptimizer(vehicle, config)
     layout = opt.layout
     assert layout.scalars == SCALARS
-    assert layout.blocks == (("circle", 8, 2), ("polygon", 3 * MAX_EDGES + 1, 2))
-    assert layout.size == len(SCALARS) + 2 * 8 + 2 * 25
-    circle = CircleObstacle(5.0, -2.0, 1.5, vx=0.5, vy=-0.25, growth=0.1, growth_cap=0.8)
+    assert layout.blocks == (("circle", 10, 2), ("polygon", 3 * MAX_EDGES + 1, 2))
+    assert layout.size == len(SCALARS) + 2 * 10 + 2 * 25
+    circle = CircleObstacle(5.0, -2.0, 1.5, vx=0.5, vy=-0.25, growth=0.1, growth_cap=0.8,
+                            accel=1.2, reach_time=1.5)
     box = PolygonObstacle.rectangle(10.0, 3.0, 4.0, 2.0)
     p = opt.parameters([box, circle], extra_margin=0.05, target=(7.0, 8.0), w_terminal=2.5)
     assert p.shape == (layout.size,)
@@ -116,11 +117,11 @@ def test_optimizer_packs_a_circle_and_a_polygon_into_their_named_slots():
     for name, value in expected.items():
         assert layout.scalar(p, name) == pytest.approx(value), name
     np.testing.assert_allclose(layout.slot(p, "circle", 0),
-                               [5.0, -2.0, 0.5, -0.25, 1.5 + pad, 0.1, 1.0, 0.8])
+                               [5.0, -2.0, 0.5, -0.25, 1.5 + pad, 0.1, 1.0, 0.8, 1.2, 1.5])
     # The unused circle slot is parked far away and inactive.
     parked = layout.slot(p, "circle", 1)
     assert math.hypot(parked[0], parked[1]) == pytest.approx(PARK_DISTANCE)
-    assert parked[6] == 0.0 and parked[7] == UNCAPPED
+    assert parked[6] == 0.0 and parked[7] == UNCAPPED and parked[8] == 0.0
     poly = layout.slot(p, "polygon", 0)
     edges = poly[:3 * MAX_EDGES].reshape(MAX_EDGES, 3)
     # The rectangle [8, 12] x [2, 4]: outward normals and offsets grown by the pad.
