@@ -257,7 +257,9 @@ class FaultRun:
         node = self.node
         result = node.result("ps", _NoStats())
         m = result.metrics
-        stamps = np.array([t for t in node.cmd_times if t > self.started + 1.0])
+        # A copy first: the node's control timer appends from its own thread, and iterating
+        # the deque while it grows raises (seen once under load). tuple() copies in one step.
+        stamps = np.array([t for t in tuple(node.cmd_times) if t > self.started + 1.0])
         gaps = np.diff(stamps) * 1e3 if stamps.size > 2 else np.array([math.nan])
         traj = m["trajectory"]
         t = np.asarray(traj["t"])
