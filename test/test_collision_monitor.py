@@ -158,3 +158,22 @@ def test_seeded_random_views_never_let_a_stop_leave_what_was_seen():
         v, w = mon.check(HOME, command, [], view)
         assert abs(v) <= abs(command[0]) + 1e-12 and abs(w) <= abs(command[1]) + 1e-12
         assert v == 0.0 or mon.stop_seen(HOME, v, w, view)
+
+
+def test_a_manoeuvre_is_vetoed_exactly_when_some_command_along_it_would_be_limited():
+    # The scanner looks forward (270 deg): reversing runs into space never seen, driving
+    # ahead into the open view does not, and without scan perception nothing is vetoed.
+    mon = monitor()
+    view = [fan_of(lambda a: math.inf)]
+    t = np.linspace(0.0, 1.0, 26)
+    ahead = np.column_stack([0.5 * t, 0 * t, 0 * t, 0.5 + 0 * t, 0 * t])
+    behind = np.column_stack([-0.5 * t, 0 * t, 0 * t, -0.5 + 0 * t, 0 * t])
+    turning = np.column_stack([0 * t, 0 * t, 2.0 * t, 0 * t, 2.0 + 0 * t])
+    assert not mon.vetoes(ahead, view)
+    assert mon.vetoes(behind, view)
+    assert not mon.vetoes(turning, view)  # turning on the spot covers no new ground
+    assert not mon.vetoes(behind, None)
+    for row in behind[np.abs(behind[:, 3]) > 1e-3]:
+        assert mon.check(row, (row[3], row[4]), [], view)[0] != row[3]  # what it predicts
+    mon.config = MonitorConfig(sight=False)
+    assert not mon.vetoes(behind, view)

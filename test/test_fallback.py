@@ -249,3 +249,60 @@ def test_with_no_clear_manoeuvre_the_least_bad_is_one_that_is_stopped_at_contact
     plan = brake_plan(x0, 0.0, vehicle, ring, margin=0.05)
     assert plan.clearance < 0.0  # nothing is clear
     assert moving_clearance(plan, ring, vehicle) >= 0.0, plan.kind
+
+
+def _corridor_and_walker():
+    # A 1.85 m corridor along x (walls y < 0 and y > 1.85) and a person walking down it at
+    # 1.8 m/s, 0.45 m off the lower wall, towards a vehicle that stands 0.86 m off that wall:
+    # standing gets it walked into, every held move of the classic family meets a wall or the
+    # person, but a short step aside to the upper half keeps the margin from both.
+    from ugv_ps_planner.obstacles.polygon import PolygonObstacle
+    walls = [PolygonObstacle(((-20.0, -1.0), (20.0, -1.0), (20.0, 0.0), (-20.0, 0.0))),
+             PolygonObstacle(((-20.0, 1.85), (20.0, 1.85), (20.0, 3.0), (-20.0, 3.0)))]
+    walker = CircleObstacle(4.0, 0.45, 0.3, vx=-1.8)
+    vehicle = VehicleParams(v_max=2.0, accel_max=3.0, omega_max=3.0, alpha_max=6.0, radius=0.25)
+    return walls, walker, vehicle
+
+
+@pytest.mark.parametrize("yaw0", [0.0, 0.3, -0.4, math.pi])
+def test_at_rest_in_a_corridor_it_steps_aside_from_a_walker_instead_of_being_walked_into(yaw0):
+    # Found in the office world (scan perception): the vehicle stood in the corridor, every
+    # evasion candidate of the held-move family hit a wall, and the person walked into it.
+    walls, walker, vehicle = _corridor_and_walker()
+    x0 = np.array([0.0, 0.86, yaw0, 0.0, 0.0])
+    obstacles = [*walls, walker]
+    grid = np.linspace(0.0, FALLBACK_LOOKAHEAD, 301)
+    standing = float(surface_clearance(np.repeat(x0[None, :2], len(grid), 0), grid,
+                                       [walker], vehicle.radius).min())
+    assert standing < 0.0  # the scene is the one described: standing is walked into
+    plan = brake_plan(x0, 0.0, vehicle, obstacles, margin=0.05)
+    times = np.linspace(0.0, max(plan.duration, FALLBACK_LOOKAHEAD), 3000)
+    states = plan.states(times)
+    clear = float(surface_clearance(states, times, obstacles, vehicle.radius).min())
+    assert plan.kind == PlanKind.EVADE
+    assert clear >= 0.05 - 1e-6, clear
+    assert abs(plan.clearance - clear) < 0.01
+    assert np.all(np.abs(states[:, V]) <= vehicle.v_max + 1e-9)
+    assert np.all(np.abs(states[:, OMEGA]) <= vehicle.omega_max + 1e-9)
+    assert abs(states[-1, V]) < 1e-6 and abs(states[-1, OMEGA]) < 1e-6  # it ends at rest
+
+
+def test_an_evasion_the_monitor_would_stop_is_never_chosen_over_the_straight_stop():
+    # Found in the office world: the best evasion reversed into space the forward-looking
+    # scanner had never seen, the collision monitor stopped every such command, and the
+    # vehicle stood where the walker walked into it. With the monitor's verdict known, the
+    # fallback steps aside forwards instead (or stays, when nothing else is allowed).
+    walls, walker, vehicle = _corridor_and_walker()
+    x0 = np.array([0.0, 0.86, 0.0, 0.0, 0.0])
+
+    def no_reversing(states):
+        return bool(np.any(states[:, V] < -1e-3))
+
+    plan = brake_plan(x0, 0.0, vehicle, [*walls, walker], margin=0.05, vetoed=no_reversing)
+    states = plan.states(np.linspace(0.0, plan.duration, 2000))
+    assert not no_reversing(states)
+    assert plan.kind == PlanKind.EVADE and plan.clearance >= 0.05
+    # Vetoing every move leaves the straight stop (here: standing still).
+    plan = brake_plan(x0, 0.0, vehicle, [*walls, walker], margin=0.05,
+                      vetoed=lambda states: True)
+    assert plan.kind == PlanKind.BRAKE

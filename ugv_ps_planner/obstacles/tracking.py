@@ -171,6 +171,14 @@ def class_of(ident: str) -> str:
     return ident[:cut] if cut > 0 else ""
 
 
+def _reach(growth: float, speed: float, accel: float, top: float) -> Tuple[float, float]:
+    """Return ``(accel, reach_time)``: the reach accelerates until it grows at ``top + speed``."""
+    rate = top + speed
+    if accel <= 0.0 or rate <= growth:
+        return 0.0, math.inf
+    return accel, (rate - growth) / accel
+
+
 @dataclass
 class TrackerCounters:
     """
@@ -352,9 +360,11 @@ class ObstacleTracker:
             self._class_cache = (self.config, self.config.class_limits())
         return self._class_cache[1]
 
-    def _speed_cap(self, ident: str) -> float:
-        """Return the largest speed of a track's class, m/s."""
-        return self._classes.get(class_of(ident), (0.0, self.config.reach_speed))[1]
+    def _class_limits(self, ident: str) -> Tuple[float, float]:
+        """Return a track's class limits ``(accel, speed)``: its ``classes`` entry or defaults."""
+        return self._classes.get(
+            class_of(ident), (self.config.reach_accel, self.config.reach_speed)
+        )
 
     def reset(self) -> None:
         """Forget every track and shape."""
@@ -570,13 +580,7 @@ class ObstacleTracker:
         (``reach_speed``, or its entry in ``classes``) plus its own speed ``speed``: the reach
         accelerates at the class's acceleration from ``growth`` until it grows that fast.
         """
-        accel, top = self._classes.get(
-            class_of(ident), (self.config.reach_accel, self.config.reach_speed)
-        )
-        rate = top + speed
-        if accel <= 0.0 or rate <= growth:
-            return 0.0, math.inf
-        return accel, (rate - growth) / accel
+        return _reach(growth, speed, *self._class_limits(ident))
 
     def predict(self, t: float, inflate: bool = True) -> List[Obstacle]:
         """
@@ -594,28 +598,27 @@ class ObstacleTracker:
         for track in self.tracks.values():
             dt = max(t - track.stamp, 0.0)
             x, y, vx, vy = track.s
-            if track.stands(self.config):
+            static = track.is_static(self.config.static_speed, self.config.static_age)
+            if static and not track.paused(self.config.pause_memory):  # (track.stands)
                 out.append(CircleObstacle(track.s[0], track.s[1], track.radius, ident=track.ident))
                 continue
-            if vx == 0.0 and vy == 0.0 and track.is_static(
-                    self.config.static_speed, self.config.static_age):
+            if static and vx == 0.0 and vy == 0.0:
                 vx = 1e-9  # a paused mover is still a mover
             growth = (
                 min(self.config.inflation_sigma * track.speed_std(), self.config.max_growth)
                 if inflate
                 else 0.0
             )
-            accel, reach_time = (
-                self.reach_limits(growth, math.hypot(vx, vy), track.ident)
-                if inflate else (0.0, math.inf)
-            )
+            speed = math.hypot(vx, vy)
+            limits = self._class_limits(track.ident)
+            accel, reach_time = _reach(growth, speed, *limits) if inflate else (0.0, math.inf)
             base = CircleObstacle(
                 track.s[0],
                 track.s[1],
                 track.radius,
                 vx,
                 vy,
-                min(growth, self._speed_cap(track.ident) + math.hypot(vx, vy)),
+                min(growth, limits[1] + speed),
                 track.ident,
                 self.config.max_inflation,
                 accel,

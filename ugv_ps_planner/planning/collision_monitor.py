@@ -210,6 +210,22 @@ class CollisionMonitor:
             return True
         return bool(np.all(seen_through(pts, fans, SIGHT_MARGIN)))
 
+    def vetoes(
+        self, states: FloatArray, sensed: Optional[Sequence[RayFan]], every: int = 5
+    ) -> bool:
+        """
+        Return True when the sight limit would slow or stop a manoeuvre along ``states``.
+
+        ``states`` are sampled rows (``x, y, yaw, v, omega``); every ``every``-th row that
+        moves is tested as the command the monitor would see (:meth:`stop_seen`). Without
+        scan perception (``sensed`` None) or with ``sight`` off nothing is vetoed.
+        """
+        if not (self.config.enabled and self.config.sight) or sensed is None:
+            return False
+        rows = np.asarray(states, dtype=float)
+        rows = rows[np.abs(rows[:, 3]) > 1e-3][::every]
+        return any(not self.stop_seen(row, float(row[3]), float(row[4]), sensed) for row in rows)
+
     def _rollout_clearance(
         self, x: FloatArray, v: float, omega: float, obstacles: Sequence[Obstacle], span: float
     ) -> float:

@@ -31,7 +31,7 @@ vehicle never runs out of a plan at a speed it cannot stop from.
 from __future__ import annotations
 
 import math
-from typing import Optional, Sequence, Tuple
+from typing import Callable, Optional, Sequence, Tuple
 
 import numpy as np
 
@@ -43,6 +43,12 @@ from ..obstacles.circle import CircleObstacle
 from ..obstacles.queries import surface_clearance
 
 
+#: Headings of the step-aside candidates, relative to the vehicle's, rad.
+STEP_HEADINGS = tuple(k * math.pi / 4.0 for k in (2, -2, 1, -1, 3, -3, 4, 0))
+#: Distances of the step-aside candidates, m.
+STEP_DISTANCES = (0.3, 0.7, 1.5)
+
+
 def brake_plan(
     x0: FloatArray,
     t0: float,
@@ -51,6 +57,7 @@ def brake_plan(
     step: float = 0.02,
     margin: float = 0.0,
     workspace: Optional[Workspace] = None,
+    vetoed: Optional[Callable[[FloatArray], bool]] = None,
 ) -> TimedPlan:
     """
     Return the safest fallback from ``x0``: a straight stop, or an evasive manoeuvre.
@@ -70,14 +77,25 @@ def brake_plan(
     clearance for as long as the vehicle moves (any contact is something walking into a
     stopped vehicle) beats every one that meets an obstacle while driving, whatever their
     minimum clearances: contact while moving is the last resort, and among such manoeuvres the
-    one with the largest clearance while moving is taken.
+    one with the largest clearance while moving is taken. When every held move meets a wall
+    or a mover, short steps aside are tried (stop, turn in place by a multiple of 45 degrees,
+    drive ``STEP_DISTANCES``, stop).
+
+    ``vetoed(states)`` says whether the vehicle's last safeguard (the collision monitor) would
+    stop an evasion with those states, say because it drives into space no scan has seen:
+    such an evasion would leave the vehicle standing where it is, so it is never chosen over
+    the straight stop.
     """
     obstacles = list(obstacles)
     lookahead = FALLBACK_LOOKAHEAD
 
-    def score(times: FloatArray, states: FloatArray) -> Tuple[int, float, float]:
+    def score(
+        times: FloatArray, states: FloatArray, evasion: bool = True
+    ) -> Tuple[int, float, float]:
         """Rank a manoeuvre: clear, else passively safe (stopped at contact), else least bad."""
         if workspace is not None and not all(workspace.contains(x, y) for x, y in states[:, :2]):
+            return (-1, -math.inf, -math.inf)
+        if evasion and vetoed is not None and vetoed(states):
             return (-1, -math.inf, -math.inf)
         if not obstacles:
             return (2, math.inf, math.inf)
@@ -94,7 +112,7 @@ def brake_plan(
     times, states = _brake_profile(x0, vehicle, 0.0, step)
     times, states = _hold_still(times, states, lookahead, 5 * step)
     best: Tuple[Tuple[int, float, float], FloatArray, FloatArray, str] = (
-        score(times, states), times, states, "brake"
+        score(times, states, evasion=False), times, states, "brake"
     )
 
     def better(rank: Tuple[int, float, float]) -> bool:
@@ -119,6 +137,17 @@ def brake_plan(
                 rank = score(times, states)
                 if better(rank):
                     best = (rank, times, states, "evade")
+        if best[0][0] < 2:
+            # Short steps aside (stop, turn in place, drive a little, stop): in a corridor
+            # every held move meets a wall, yet a few tenths of a metre clear a walker.
+            for offset in STEP_HEADINGS:
+                heading = float(x0[YAW]) + offset
+                for distance in STEP_DISTANCES:
+                    times, states = _step_profile(x0, vehicle, heading, distance, 2.0 * step)
+                    times, states = _hold_still(times, states, lookahead, 5 * step)
+                    rank = score(times, states)
+                    if better(rank):
+                        best = (rank, times, states, "evade")
     (_, _, clear), times, states, kind = best
 
     def evaluate(rel: FloatArray) -> FloatArray:
@@ -247,27 +276,8 @@ def turn_plan(
     The yaw rate ramps at the angular acceleration limit, is held at half the yaw-rate limit and
     ramps down so the turn ends at ``heading`` (within the stepping) and at rest.
     """
-    x = np.asarray(x0, dtype=float).copy()
-    x[V] = 0.0
-    rows, times, t = [x.copy()], [0.0], 0.0
-    limit = math.pi / (0.5 * vehicle.omega_max) + 2.0 * vehicle.omega_max / vehicle.alpha_max
-    while t < limit:
-        error = math.remainder(heading - float(x[YAW]), 2.0 * math.pi)
-        if abs(error) < 0.02 and abs(float(x[OMEGA])) < 1e-3:
-            break
-        # The fastest yaw rate from which a stop at alpha_max ends at the heading.
-        reach = math.sqrt(2.0 * vehicle.alpha_max * abs(error))
-        target = math.copysign(min(0.5 * vehicle.omega_max, reach), error)
-        x = step_toward(x, 0.0, target, step, vehicle)
-        t += step
-        rows.append(x.copy())
-        times.append(t)
-    if float(x[OMEGA]) != 0.0:  # the last few mrad/s: one step at alpha_max ends at rest
-        x = step_toward(x, 0.0, 0.0, step, vehicle)
-        t += step
-        rows.append(x.copy())
-        times.append(t)
-    times_a, states = _hold_still(np.array(times), np.array(rows), FALLBACK_LOOKAHEAD, 5 * step)
+    times, rows = _turn_profile(x0, heading, vehicle, step, 0.5 * vehicle.omega_max)
+    times_a, states = _hold_still(times, rows, FALLBACK_LOOKAHEAD, 5 * step)
     clear = math.inf
     if workspace is not None and not workspace.contains(float(x0[0]), float(x0[1])):
         clear = -math.inf
@@ -278,6 +288,83 @@ def turn_plan(
         return np.stack([np.interp(rel, times_a, states[:, i]) for i in range(5)], axis=-1)
 
     return TimedPlan(t0, "turn", float(times_a[-1]), evaluate, None, "", clear)
+
+
+def _turn_profile(
+    x0: FloatArray, heading: float, vehicle: VehicleParams, step: float, rate: float
+) -> Tuple[FloatArray, FloatArray]:
+    """
+    Integrate a turn in place from rest to face ``heading``, ending at rest.
+
+    The yaw rate ramps at the angular acceleration limit, is held at ``rate`` (rad/s) and
+    ramps down so that the turn ends at ``heading`` (within the stepping).
+    """
+    x = np.asarray(x0, dtype=float).copy()
+    x[V] = 0.0
+    rows, times, t = [x.copy()], [0.0], 0.0
+    limit = math.pi / rate + 2.0 * rate / vehicle.alpha_max
+    while t < limit:
+        error = math.remainder(heading - float(x[YAW]), 2.0 * math.pi)
+        if abs(error) < 0.02 and abs(float(x[OMEGA])) < 1e-3:
+            break
+        # The fastest yaw rate from which a stop at alpha_max ends at the heading.
+        reach = math.sqrt(2.0 * vehicle.alpha_max * abs(error))
+        target = math.copysign(min(rate, reach), error)
+        x = step_toward(x, 0.0, target, step, vehicle)
+        t += step
+        rows.append(x.copy())
+        times.append(t)
+    if float(x[OMEGA]) != 0.0:  # the last few mrad/s: one step at alpha_max ends at rest
+        x = step_toward(x, 0.0, 0.0, step, vehicle)
+        t += step
+        rows.append(x.copy())
+        times.append(t)
+    return np.array(times), np.array(rows)
+
+
+def _step_profile(
+    x0: FloatArray,
+    vehicle: VehicleParams,
+    heading: float,
+    distance: float,
+    step: float,
+) -> Tuple[FloatArray, FloatArray]:
+    """
+    Integrate a step aside: stop straight, turn in place to ``heading``, drive ``distance``.
+
+    The turn runs at the yaw-rate limit; the drive is forward, at the speed from which a stop
+    at the acceleration limit still ends after ``distance`` (at most ``v_max``), and a
+    straight stop ends it at rest.
+    """
+    parts_t: list = []
+    parts_x: list = []
+
+    def append(times: FloatArray, states: FloatArray) -> FloatArray:
+        """Append a profile that starts where the last one ended; return its end state."""
+        offset = float(parts_t[-1][-1]) if parts_t else 0.0
+        parts_t.append(offset + times[1:] if parts_t else times)
+        parts_x.append(states[1:] if parts_x else states)
+        if not len(parts_t[-1]):
+            parts_t.pop()
+            parts_x.pop()
+        return states[-1]
+
+    x = append(*_brake_profile(x0, vehicle, 0.0, step))
+    x = append(*_turn_profile(x, heading, vehicle, step, vehicle.omega_max)).copy()
+    start = x[:2].copy()
+    rows, times = [x.copy()], [0.0]
+    limit = distance / max(vehicle.v_max, 1e-6) + 2.0 * vehicle.v_max / vehicle.accel_max
+    while times[-1] < limit:
+        left = distance - float(np.hypot(*(x[:2] - start)))
+        if left <= 0.0:
+            break
+        v_cmd = min(vehicle.v_max, math.sqrt(2.0 * vehicle.accel_max * left))
+        x = step_toward(x, v_cmd, 0.0, step, vehicle)
+        rows.append(x.copy())
+        times.append(times[-1] + step)
+    x = append(np.array(times), np.array(rows))
+    append(*_brake_profile(x, vehicle, 0.0, step))
+    return np.concatenate(parts_t), np.vstack(parts_x)
 
 
 def _brake_profile(

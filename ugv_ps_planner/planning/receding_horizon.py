@@ -251,6 +251,10 @@ class RecedingHorizonPlanner:
         """
         self.sensed = None if fans is None else tuple(fans)
 
+    def _monitor_vetoes(self, states: FloatArray) -> bool:
+        """Whether the collision monitor would stop an evasion along ``states`` (unseen space)."""
+        return self.monitor.vetoes(states, self.sensed)
+
     def _follow_workspace(self) -> None:
         """Move the workspace with the vehicle, the goal and the global path (when it moves)."""
         ws = self.workspace_policy.update(*self._workspace_inputs())
@@ -494,6 +498,7 @@ class RecedingHorizonPlanner:
             self._predict_now(now),
             margin=self.config.problem.margin,
             workspace=self.workspace,
+            vetoed=self._monitor_vetoes,
         )
         self._set_plans(plan, None)
         self.stats.count_reason(f"hold_{reason}")
@@ -697,6 +702,7 @@ class RecedingHorizonPlanner:
             obstacles,
             margin=self.config.problem.margin,
             workspace=self.workspace,
+            vetoed=self._monitor_vetoes,
         )
         if plan.kind == "evade":
             self.stats.count_reason("parked_threat")
@@ -976,6 +982,7 @@ class RecedingHorizonPlanner:
             self._predict_now(now),
             margin=self.config.problem.margin,
             workspace=self.workspace,
+            vetoed=self._monitor_vetoes,
         )
         plan = self._recovery_turn(plan, x_now, now)
         self._set_plans(plan, None)
