@@ -79,26 +79,41 @@ def test_bad_scans_and_maps_are_dropped_counted_and_the_node_keeps_its_period():
         established = node.world.static_points().points.copy()
         start = len(probe.commands())
         t0 = time.monotonic()
+        # Each message is stamped when it is sent (the node drops scans older than
+        # max_scan_age: one stamped before the others were sent would be refused as stale).
+        def too_long():
+            msg = scan_message(node)
+            msg.angle_max = 0.5                                 # length vs angles
+            return msg
+
+        def huge():
+            msg = scan_message(node, np.full(100_000, 3.0), inc=2 * math.pi / 100_000)
+            msg.angle_min = -math.pi
+            msg.angle_max = math.pi
+            return msg
+
         bad = [
-            scan_message(node, np.full(401, np.nan)),          # every beam invalid
-            scan_message(node, np.full(401, np.inf)),          # every beam no return
-            scan_message(node, np.full(401, 0.01)),            # below range_min
-            scan_message(node, inc=0.0),                       # angle_increment 0
-            scan_message(node, inc=-0.01),                     # negative
-            scan_message(node, frame="camera"),                # wrong frame
-            scan_message(node, shift=30.0),                    # future
-            scan_message(node, shift=-30.0),                   # too old
+            lambda: scan_message(node, np.full(401, np.nan)),  # every beam invalid
+            lambda: scan_message(node, np.full(401, np.inf)),  # every beam no return
+            lambda: scan_message(node, np.full(401, 0.01)),    # below range_min
+            lambda: scan_message(node, inc=0.0),               # angle_increment 0
+            lambda: scan_message(node, inc=-0.01),             # negative
+            lambda: scan_message(node, frame="camera"),        # wrong frame
+            lambda: scan_message(node, shift=30.0),            # future
+            lambda: scan_message(node, shift=-30.0),           # too old
+            too_long,
+            huge,
         ]
-        length = scan_message(node)
-        length.angle_max = 0.5                                  # length vs angles
-        bad.append(length)
-        huge = scan_message(node, np.full(100_000, 3.0), inc=2 * math.pi / 100_000)
-        huge.angle_min = -math.pi
-        huge.angle_max = math.pi
-        bad += [huge, huge, huge]  # 400 kB, best effort: sent three times
-        for msg in bad:
-            probe.scan_pub.publish(msg)
+        for make in bad:
+            probe.scan_pub.publish(make())
             time.sleep(0.05)
+        # 400 kB over best effort can lose a fragment on a loaded machine: like a sensor
+        # stream, the huge scan is sent again (at most 10 times) until one arrives.
+        for _ in range(10):
+            if node._throttle.counts.get("drop:scan_thinned", 0):
+                break
+            time.sleep(0.2)
+            probe.scan_pub.publish(huge())
         probe.map_pub.publish(grid_message(node, resolution=0.0))
         time.sleep(0.2)
         probe.map_pub.publish(grid_message(node, data=np.zeros(7)))

@@ -614,8 +614,11 @@ class PlannerNode(LifecycleNode):
             if accepted:
                 self.planner.set_sensed_space(self.world.fans)
             thinned = self.world.counters.get("beams_thinned", 0) - before.get("beams_thinned", 0)
+            # The world model's cause: refused (inconsistent), stale or future against the clock.
+            cause = next((k for k in ("scan_stale", "scan_future")
+                          if self.world.counters.get(k, 0) > before.get(k, 0)), "scan_refused")
         if not accepted:
-            self._drop("scan_refused", f"dropped a scan: {reason}")
+            self._drop(cause, f"dropped a scan: {reason}")
         elif thinned:
             self._drop("scan_thinned", f"a scan of {len(scan.ranges)} beams was thinned to "
                        f"at most {MAX_BEAMS} ({thinned} beams dropped)", 1)
