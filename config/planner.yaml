@@ -37,6 +37,7 @@
     w_effort: 0.1  # Weight of the control effort |U|^2 (time_effort objectives). [0, 100]
     w_clearance: 1.0  # Weight of the 1/(d - r) clearance term (time_effort_clearance). [0, 100]
     slots: 8  # Circle slots of the NLP (the most relevant tracks fill them). [0, 64]
+    slot_ladder: true  # Solve with the smallest of 1, 4, 16, ... circle slots (up to slots) that holds the circles: fewer constraint rows, faster iterations (with timing: wall every size is built with the planner, otherwise at its first use).
     polygon_slots: 0  # Convex-polygon slots of the NLP (static structure). [0, 16]
     corridor_planes: 0  # Half-planes of each convex free region of static structure (0: no free-space corridor, static obstacles take slots; otherwise >= 4, the region's box included). [0, 16]
     check_points: 1  # Clearance check points inside each node interval (-1: automatic, max(3, ceil(64/N) - 1), so a coarse grid cannot jump over an obstacle). [0, 20]

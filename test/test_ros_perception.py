@@ -79,6 +79,7 @@ def test_bad_scans_and_maps_are_dropped_counted_and_the_node_keeps_its_period():
         established = node.world.static_points().points.copy()
         start = len(probe.commands())
         t0 = time.monotonic()
+
         # Each message is stamped when it is sent (the node drops scans older than
         # max_scan_age: one stamped before the others were sent would be refused as stale).
         def too_long():

@@ -14,6 +14,7 @@
 
 """The UGV problem: analytic optimum, kinematics, dense clearance, warm starts, options."""
 
+from dataclasses import replace
 import math
 
 import numpy as np
@@ -198,7 +199,8 @@ def test_horizon_mode_makes_minimum_time_progress_toward_the_goal():
 def test_parked_slots_do_not_change_the_answer():
     obstacle = CircleObstacle(15.0, 15.0, 3.0)
     one = optimizer(nodes=14, slots=1).solve(START, GOAL, [obstacle])
-    eight = optimizer(nodes=14, slots=8).solve(START, GOAL, [obstacle])
+    eight = optimizer(nodes=14, slots=8, slot_ladder=False).solve(START, GOAL, [obstacle])
+    assert eight.circle_slots == 8  # parked slots really in the NLP
     assert one.tf == pytest.approx(eight.tf, rel=1e-6)
 
 
@@ -300,3 +302,68 @@ def test_a_cold_solve_through_a_wall_with_one_gap_follows_a_route_and_converges(
     assert surface_clearance(xy, times, wall, VehicleParams().radius).min() > -1e-6
     # The straight line is clear of posts beside the way: no route, the old guess.
     assert opt.guess_route(start, np.array([8.0, 0.0, 0.0, 0.0, 0.0]), wall) is None
+
+
+@pytest.mark.parametrize("count, size", [(0, 1), (1, 1), (2, 4), (4, 4), (5, 8), (8, 8)])
+def test_the_slot_ladder_solves_with_the_smallest_size_that_holds_the_circles(count, size):
+    # Circles along the way (and off it), so every one of them takes a slot.
+    obstacles = [CircleObstacle(6.0 + 3.0 * i, 6.0 + 3.0 * i + (2.0 if i % 2 else -2.0), 0.6)
+                 for i in range(count)]
+    ladder = optimizer(nodes=16, slots=8)
+    assert ladder.ladder_sizes == (1, 4, 8)
+    fixed = optimizer(nodes=16, slots=8, slot_ladder=False)
+    a = ladder.solve(START, GOAL, obstacles)
+    b = fixed.solve(START, GOAL, obstacles)
+    assert a.circle_slots == size and b.circle_slots == 8
+    assert a.success and b.success
+    # Parked slots never change the answer (to the solver tolerance, 1e-6 on the KKT error).
+    assert a.tf == pytest.approx(b.tf, rel=1e-5)
+    assert a.min_clearance == pytest.approx(b.min_clearance, abs=1e-4)
+
+
+def test_a_warm_start_from_another_ladder_size_maps_its_multipliers_slot_by_slot():
+    # One mover: the 1-slot NLP. A second one appears: the 4-slot NLP, warm from the first,
+    # with the first slot's multipliers where they were and the new slots at zero.
+    opt = optimizer(nodes=20, slots=8, lateral_accel_limit=True,
+                    vehicle=VehicleParams(a_lat=4.0))
+    first = CircleObstacle(15.0, 15.0, 3.0)
+    cold = opt.solve(START, GOAL, [first])
+    assert cold.circle_slots == 1
+    target = opt.variant(2)
+    adopted = target._adopt(cold)
+    assert adopted.circle_slots == 4
+    start, points, width = opt.variant(1).ocp.path_block
+    start_b, points_b, width_b = target.ocp.path_block
+    assert (start, points, width, width_b) == (start_b, points_b, 2, 5)  # + lateral row
+    old = cold.result.warm.lam_g[start:start + points * width].reshape(points, width)
+    new = adopted.result.warm.lam_g[start:start + points * width_b].reshape(points, width_b)
+    np.testing.assert_array_equal(new[:, 0], old[:, 0])  # the mover's slot
+    np.testing.assert_array_equal(new[:, 1:4], 0.0)     # new slots
+    np.testing.assert_array_equal(new[:, 4], old[:, 1])  # the lateral-acceleration rows
+    np.testing.assert_array_equal(adopted.result.warm.lam_g[:start],
+                                  cold.result.warm.lam_g[:start])
+    assert np.abs(old[:, 0]).max() > 0.0  # the mover's constraint was active somewhere
+    # Solving from it: the same answer as a cold solve, in fewer iterations than without
+    # its multipliers.
+    second = CircleObstacle(26.0, 22.0, 0.5)
+    shifted_start = cold.state(0.1)[0]
+    moved = [first, second]
+    warm = opt.solve(shifted_start, GOAL, moved, warm=cold, shift=0.1)
+    unmapped = replace(cold, circle_slots=-1)  # unknown size: multipliers start at zero
+    bare = opt.solve(shifted_start, GOAL, moved, warm=unmapped, shift=0.1)
+    again = opt.solve(shifted_start, GOAL, moved)
+    assert warm.success and bare.success and again.success
+    assert warm.circle_slots == 4
+    assert warm.tf == pytest.approx(again.tf, rel=1e-3)
+    assert warm.iterations <= bare.iterations
+
+
+def test_settings_given_to_the_optimizer_reach_every_ladder_size():
+    opt = optimizer(nodes=12, slots=8)
+    small = opt.variant(0)
+    opt.config = replace(opt.config, margin=0.2, w_effort=0.5)
+    assert small.config.margin == 0.2 and small.config.w_effort == 0.5
+    assert small.config.slots == 1 and not small.config.slot_ladder
+    assert opt.config.slots == 8
+    opt.prepare(ladder=True)
+    assert sorted(opt._variants) == [1, 4, 8]

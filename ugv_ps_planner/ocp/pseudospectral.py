@@ -365,6 +365,17 @@ class PseudospectralOCP:
         self._f_fn = ca.Function("f", [z, p], [cost])
         self.dynamics_fn = self._dynamics_function()
 
+    @property
+    def path_block(self) -> Tuple[int, int, int]:
+        """
+        Return where the path constraints sit in ``g``: ``(first row, points, rows per point)``.
+
+        They follow the dynamics defects and the lifting equalities, point-major (every
+        node, then every check point), each point's components in the problem's order.
+        """
+        start = (self.n + 1) * self.problem.n_x + self._n_check * self._n_lift
+        return start, self._path_rows, self._n_path
+
     def _points(self, xs: SX, us: SX, cs: SX) -> List[Tuple[SX, SX, float]]:
         """
         Return ``(x, u, tau)`` at every constrained point: the nodes, then the check points.

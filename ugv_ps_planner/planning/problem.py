@@ -42,9 +42,10 @@ bounds without rebuilding. It adds to :mod:`ugv_ps_planner.ocp.pseudospectral`:
 
 from __future__ import annotations
 
+from dataclasses import replace
 import math
 import time
-from typing import List, Optional, Sequence, Tuple
+from typing import Dict, List, Optional, Sequence, Tuple
 
 import casadi as ca
 import numpy as np
@@ -60,7 +61,7 @@ from ..core.angles import unwrap_near
 from ..core.datatypes import FloatArray, Goal, Workspace
 from ..models.vehicle import DiffDriveModel, N_STATE, VehicleParams, YAW
 from ..obstacles.base import Obstacle, SlotFamily, split_by_family
-from ..obstacles.circle import CircleObstacle
+from ..obstacles.circle import CIRCLE_SLOTS, CircleObstacle
 from ..obstacles.queries import closing_rates, interval_bounds, surface_clearance
 from ..ocp import chebyshev as cheb
 from ..ocp.layout import ParameterLayout
@@ -101,6 +102,12 @@ def _clearance_penalty(gap: ca.SX) -> ca.SX:
     return ca.if_else(gap >= e, 1.0 / ca.fmax(gap, e), quad)
 
 
+#: Each size of the slot ladder holds this many times the circles of the one below (1, 4, 16,
+#: ..., then ``slots``): few NLPs to build, and most solves with a handful of movers use one
+#: with a fraction of the rows.
+LADDER_FACTOR = 4
+
+
 class UGVTrajectoryOptimizer:
     """
     Build-once, solve-many minimum-time trajectory optimiser for a differential-drive UGV.
@@ -119,8 +126,12 @@ class UGVTrajectoryOptimizer:
     ) -> None:
         self.vehicle = vehicle or VehicleParams()
         self.model = DiffDriveModel(self.vehicle)
+        #: The NLPs of the slot ladder by circle-slot count (this one under ``config.slots``).
+        self._variants: Dict[int, UGVTrajectoryOptimizer] = {}
+        self._owner = True
         self.config = config or UGVProblemConfig()
         self.config.validate()
+        self._variants[self.config.slots] = self
         blocks = tuple((f.name, f.size, n) for f, n in self.families)
         if self.config.corridor_planes:
             blocks += ((CORRIDOR_BLOCK, 6 * self.config.corridor_planes,
@@ -143,6 +154,90 @@ class UGVTrajectoryOptimizer:
         #: d/dtau at the nodes, and of the interpolant at the dense samples (x 2 / tf: d/dt).
         self._diff = cheb.differentiation_matrix(self.config.nodes)
         self._verify_speed_matrix = self._verify_matrix @ self._diff
+
+    # ------------------------------------------------------------------ slot ladder
+    @property
+    def config(self) -> UGVProblemConfig:
+        """Return the NLP settings (assigning them passes them on to the ladder's sizes)."""
+        return self._config
+
+    @config.setter
+    def config(self, config: UGVProblemConfig) -> None:
+        self._config = config
+        if self._owner:  # the ladder's owner passes them on
+            for slots, other in self._variants.items():
+                if other is not self:
+                    other.config = replace(config, slots=slots, slot_ladder=False)
+
+    @property
+    def ladder_sizes(self) -> Tuple[int, ...]:
+        """Return the circle-slot counts the ladder solves with: 1, 4, 16, ... below, and slots."""
+        top = self.config.slots
+        if not self.config.slot_ladder or top <= 1:
+            return (top,)
+        sizes = []
+        size = 1
+        while size < top:
+            sizes.append(size)
+            size *= LADDER_FACTOR
+        return (*sizes, top)
+
+    def variant(self, circles: int) -> "UGVTrajectoryOptimizer":
+        """
+        Return the optimizer of the smallest ladder size that holds ``circles`` circles.
+
+        Its NLP is built on first use (:meth:`prepare` builds every size at once). More
+        circles than ``slots`` get this optimizer, which refuses them with the reason.
+        """
+        size = next((k for k in self.ladder_sizes if k >= circles), self.config.slots)
+        found = self._variants.get(size)
+        if found is None:
+            found = UGVTrajectoryOptimizer(
+                self.vehicle, replace(self.config, slots=size, slot_ladder=False)
+            )
+            found._variants = self._variants  # one ladder: each size can read the others
+            found._owner = False
+            self._variants[size] = found
+        return found
+
+    def prepare(self, ladder: bool = False) -> None:
+        """Build the solvers now (not at the first solve); with ``ladder``, every size's."""
+        sizes = self.ladder_sizes if ladder else (self.config.slots,)
+        for size in sizes:
+            self.variant(size).ocp.prepare()
+
+    def _adopt(self, warm: Optional[UGVSolution]) -> Optional[UGVSolution]:
+        """
+        Return ``warm`` with its multipliers mapped onto this NLP's circle-slot count.
+
+        The sizes of the ladder differ only in the circle columns of the path block (circles
+        come first at each point): slot ``i`` keeps its multipliers for ``i`` below both counts,
+        new slots start at zero, and the other path components move with the circle count.
+        A warm start from elsewhere (sizes that do not match) is returned as it is: the shift
+        then starts its multipliers at zero.
+        """
+        if warm is None or warm.circle_slots in (-1, self.config.slots):
+            return warm
+        source = self._variants.get(warm.circle_slots)
+        lam_g = warm.result.warm.lam_g
+        if source is None or lam_g.size != source.ocp.n_g:
+            return warm
+        start, points, width = source.ocp.path_block
+        start_b, points_b, width_b = self.ocp.path_block
+        k_a, k_b = warm.circle_slots, self.config.slots
+        if (start, points) != (start_b, points_b) or width - k_a != width_b - k_b:
+            return warm
+        block = lam_g[start:start + points * width].reshape(points, width)
+        mapped = np.zeros((points, width_b))
+        common = min(k_a, k_b)
+        mapped[:, :common] = block[:, :common]
+        mapped[:, k_b:] = block[:, k_a:]
+        lam = np.concatenate([lam_g[:start], mapped.ravel(), lam_g[start + points * width:]])
+        if lam.size != self.ocp.n_g:
+            return warm
+        result = replace(warm.result, warm=WarmStart(warm.result.warm.z, warm.result.warm.lam_x,
+                                                     lam))
+        return replace(warm, result=result, circle_slots=k_b)
 
     # ------------------------------------------------------------------ NLP definition
     @property
@@ -416,6 +511,14 @@ class UGVTrajectoryOptimizer:
         UGVSolution
 
         """
+        circles = len(split_by_family(obstacles).get(CIRCLE_SLOTS.name, ()))
+        chosen = self.variant(circles)
+        if chosen is not self:
+            return chosen.solve(
+                start, goal, obstacles, workspace, chosen._adopt(warm), shift, horizon, target,
+                w_terminal, route, corridor, statics, free_heading,
+            )
+        warm = self._adopt(warm)
         x0 = np.asarray(start, dtype=float).ravel()
         if x0.size != N_STATE or not np.all(np.isfinite(x0)):
             raise ValueError(
@@ -540,6 +643,7 @@ class UGVTrajectoryOptimizer:
             feasible=bool(
                 np.isfinite(result.max_violation) and result.max_violation <= FEASIBLE_TOL
             ),
+            circle_slots=self.config.slots,
         )
 
     # ------------------------------------------------------------------ helpers

@@ -63,6 +63,11 @@ class UGVProblemConfig:
                                  "(time_effort_clearance).", low=0.0, high=100.0)
     slots: int = setting(8, "Circle slots of the NLP (the most relevant tracks fill them).",
                          low=0, high=64, rebuild=True)
+    slot_ladder: bool = setting(
+        True, "Solve with the smallest of 1, 4, 16, ... circle slots (up to slots) that holds "
+        "the circles: fewer constraint rows, faster iterations (with timing: wall every size is "
+        "built with the planner, otherwise at its first use).", rebuild=True,
+    )
     polygon_slots: int = setting(0, "Convex-polygon slots of the NLP (static structure).",
                                  low=0, high=16, rebuild=True)
     corridor_planes: int = setting(

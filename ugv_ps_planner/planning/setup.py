@@ -89,5 +89,7 @@ def build_optimizer(vehicle: VehicleParams, config: PlannerConfig) -> UGVTraject
         alpha_max=vehicle.alpha_max * config.control_authority,
     )
     optimizer = UGVTrajectoryOptimizer(limits, config.problem_config())
-    optimizer.ocp.prepare()
+    # On the wall clock every size of the slot ladder is built now: one built at its first use
+    # would stall that replan. Modelled timing does not charge the build, so it stays lazy.
+    optimizer.prepare(ladder=config.timing == "wall")
     return optimizer

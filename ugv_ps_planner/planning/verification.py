@@ -50,6 +50,8 @@ class UGVSolution:
     solve stopped by its time budget can still be a feasible, verified, merely suboptimal plan,
     which the receding-horizon planner may use (:meth:`usable`). ``solve_time`` is the total
     solver time (all tightening attempts); ``verify_time`` the time of the dense checks.
+    ``circle_slots`` is the circle-slot count of the NLP that produced it (the slot ladder's
+    size; -1 when unknown), so a warm start from another size can map its multipliers.
     """
 
     result: OCPResult
@@ -67,6 +69,7 @@ class UGVSolution:
     horizon: bool = False
     verified: bool = False
     feasible: bool = False
+    circle_slots: int = -1
 
     @property
     def usable(self) -> bool:
