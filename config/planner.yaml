@@ -48,8 +48,8 @@
     tf_min: 0.1  # Smallest final time, s. (0, 100]
     tf_max: 100.0  # Largest final time, s. [0.1, 10000]
     verify_samples: 25  # Dense verification samples per node interval. [2, 1000]
-    verify_integration: false  # Re-integrate the controls with CVODES and report the position error.
-    tighten_attempts: 3  # Re-solves allowed when the dense check finds a cut corner. [0, 10]
+    verify_integration: false  # Re-integrate the controls with CVODES and report the position error (when the solution's integration_error is first read).
+    tighten_attempts: 3  # Re-solves allowed when the dense check finds a cut corner (none once solver.max_wall_time is spent). [0, 10]
     tighten_limit: 0.5  # Deepest dense-check deficit fixed by raising the margin (deeper: a jump over an obstacle, and the solve fails), m. [0, 5]
     replan_period: 0.2  # Period of the periodic replans, s. [0.02, 5]
     solve_budget: 0.1  # Wall-time cap of one solve, and the look-ahead of the latency compensation, s. [0.005, 2]

@@ -131,6 +131,17 @@ def test_sag_between_check_points_is_removed_by_tightening():
     assert not loose.success and loose.status == "collision_between_nodes"
     assert tight.success and tight.attempts > 1 and tight.min_clearance >= 0.0
     assert tight.tf == pytest.approx(loose.tf, rel=1e-3)
+    # The wall-time budget covers every attempt: once it is spent, no re-solve starts (the
+    # cut answer is reported as such, not late). Each attempt is made to report 1 s.
+    from dataclasses import replace as dc_replace
+
+    from ugv_ps_planner.ocp.solver import SolverOptions
+    capped = optimizer(tighten_attempts=4, solver=SolverOptions(max_wall_time=0.5), **settings)
+    real = capped.ocp.solve
+    capped.ocp.solve = lambda *a, **k: dc_replace(real(*a, **k), solve_time=1.0)
+    spent = capped.solve(start, goal, [obstacle])
+    assert tight.attempts > 1 and spent.attempts == 1
+    assert not spent.success and spent.status == "collision_between_nodes"
 
 
 def test_warm_start_after_shift_needs_fewer_iterations_than_cold():

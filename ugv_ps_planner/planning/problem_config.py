@@ -102,9 +102,11 @@ class UGVProblemConfig:
     verify_samples: int = setting(25, "Dense verification samples per node interval.", low=2,
                                   high=1000)
     verify_integration: bool = setting(True, "Re-integrate the controls with CVODES and report "
-                                       "the position error.")
+                                       "the position error (when the solution's "
+                                       "integration_error is first read).")
     tighten_attempts: int = setting(3, "Re-solves allowed when the dense check finds a cut "
-                                    "corner.", low=0, high=10)
+                                    "corner (none once solver.max_wall_time is spent).",
+                                    low=0, high=10)
     tighten_limit: float = setting(
         0.5, "Deepest dense-check deficit fixed by raising the margin (deeper: a jump over an "
         "obstacle, and the solve fails), m.", low=0.0, high=5.0,

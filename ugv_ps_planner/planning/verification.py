@@ -26,7 +26,9 @@ re-integrating its controls (CVODES). A budget-stopped but feasible and verified
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Dict, List, Tuple
+from functools import cached_property
+import math
+from typing import Callable, Dict, List, Tuple
 
 from numpy.typing import ArrayLike
 
@@ -50,6 +52,7 @@ class UGVSolution:
     solve stopped by its time budget can still be a feasible, verified, merely suboptimal plan,
     which the receding-horizon planner may use (:meth:`usable`). ``solve_time`` is the total
     solver time (all tightening attempts); ``verify_time`` the time of the dense checks.
+    ``integration`` computes :attr:`integration_error` when it is first read.
     ``circle_slots`` is the circle-slot count of the NLP that produced it (the slot ladder's
     size; -1 when unknown), so a warm start from another size can map its multipliers.
     """
@@ -58,7 +61,7 @@ class UGVSolution:
     success: bool
     status: str
     min_clearance: float
-    integration_error: float
+    integration: Callable[[], float]
     solve_time: float
     verify_time: float
     iterations: int
@@ -70,6 +73,17 @@ class UGVSolution:
     verified: bool = False
     feasible: bool = False
     circle_slots: int = -1
+
+    @cached_property
+    def integration_error(self) -> float:
+        """
+        Max position error of re-integrating the controls (CVODES), m; NaN when not checked.
+
+        Computed at the first read, not in the solve: nothing on the planning path needs it
+        (it is telemetry of the transcription), and it costs about as much as the dense check.
+        """
+        value = float(self.integration())
+        return value if math.isfinite(value) else math.nan
 
     @property
     def usable(self) -> bool:
