@@ -614,7 +614,7 @@ class UGVTrajectoryOptimizer:
         checked = self.config.verify_integration and result.success
 
         def integration() -> float:
-            """The re-integration error, computed when it is first read (telemetry)."""
+            """Return the re-integration error (telemetry: computed when first read)."""
             return self.integration_error(result) if checked else math.nan
 
         status = result.status
