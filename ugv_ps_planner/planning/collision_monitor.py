@@ -224,7 +224,12 @@ class CollisionMonitor:
             return False
         rows = np.asarray(states, dtype=float)
         rows = rows[np.abs(rows[:, 3]) > 1e-3][::every]
-        return any(not self.stop_seen(row, float(row[3]), float(row[4]), sensed) for row in rows)
+        if not len(rows):
+            return False
+        # One visibility query for the stops of every sampled command (as stop_seen each).
+        pts = [self.stop_points(row, float(row[3]), float(row[4])) for row in rows]
+        pts = np.vstack(pts)
+        return bool(len(pts)) and not bool(np.all(seen_through(pts, sensed, SIGHT_MARGIN)))
 
     def _rollout_clearance(
         self, x: FloatArray, v: float, omega: float, obstacles: Sequence[Obstacle], span: float

@@ -30,8 +30,9 @@ vehicle never runs out of a plan at a speed it cannot stop from.
 
 from __future__ import annotations
 
+from dataclasses import astuple
 import math
-from typing import Callable, Optional, Sequence, Tuple
+from typing import Callable, Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 
@@ -43,7 +44,7 @@ from ..obstacles.circle import CircleObstacle
 from ..obstacles.queries import surface_clearance
 
 
-#: Headings of the step-aside candidates, relative to the vehicle's, rad.
+#: Turns of the step-aside candidates, from the heading at which the vehicle stops, rad.
 STEP_HEADINGS = tuple(k * math.pi / 4.0 for k in (2, -2, 1, -1, 3, -3, 4, 0))
 #: Distances of the step-aside candidates, m.
 STEP_DISTANCES = (0.3, 0.7, 1.5)
@@ -89,13 +90,9 @@ def brake_plan(
     obstacles = list(obstacles)
     lookahead = FALLBACK_LOOKAHEAD
 
-    def score(
-        times: FloatArray, states: FloatArray, evasion: bool = True
-    ) -> Tuple[int, float, float]:
+    def score(times: FloatArray, states: FloatArray) -> Tuple[int, float, float]:
         """Rank a manoeuvre: clear, else passively safe (stopped at contact), else least bad."""
         if workspace is not None and not all(workspace.contains(x, y) for x, y in states[:, :2]):
-            return (-1, -math.inf, -math.inf)
-        if evasion and vetoed is not None and vetoed(states):
             return (-1, -math.inf, -math.inf)
         if not obstacles:
             return (2, math.inf, math.inf)
@@ -112,18 +109,21 @@ def brake_plan(
     times, states = _brake_profile(x0, vehicle, 0.0, step)
     times, states = _hold_still(times, states, lookahead, 5 * step)
     best: Tuple[Tuple[int, float, float], FloatArray, FloatArray, str] = (
-        score(times, states, evasion=False), times, states, "brake"
+        score(times, states), times, states, "brake"
     )
 
-    def better(rank: Tuple[int, float, float]) -> bool:
-        return rank[0] > best[0][0] or (rank[0] == best[0][0] and rank[1] > best[0][1] + 1e-3)
+    def better(rank: Tuple[int, float, float], states: FloatArray) -> bool:
+        """Whether an evasion beats the best so far (and the monitor would let it run)."""
+        wins = rank[0] > best[0][0] or (rank[0] == best[0][0] and rank[1] > best[0][1] + 1e-3)
+        # The veto is the costly test: only a candidate that would win is put to it.
+        return wins and (vetoed is None or not vetoed(states))
 
     if best[0][0] < 2:
         for fraction in (0.5, -0.5, 1.0, -1.0):
             times, states = _brake_profile(x0, vehicle, fraction * vehicle.omega_max, step)
             times, states = _hold_still(times, states, lookahead, 5 * step)
             rank = score(times, states)
-            if better(rank):
+            if better(rank, states):
                 best = (rank, times, states, "evade")
         for speed in EVADE_SPEEDS:
             v_target = float(np.clip(speed * vehicle.v_max, vehicle.speed_min, vehicle.v_max))
@@ -135,18 +135,18 @@ def brake_plan(
                 )
                 times, states = _hold_still(times, states, lookahead, 5 * step)
                 rank = score(times, states)
-                if better(rank):
+                if better(rank, states):
                     best = (rank, times, states, "evade")
         if best[0][0] < 2:
             # Short steps aside (stop, turn in place, drive a little, stop): in a corridor
             # every held move meets a wall, yet a few tenths of a metre clear a walker.
+            stop = _brake_profile(x0, vehicle, 0.0, 2.0 * step)
             for offset in STEP_HEADINGS:
-                heading = float(x0[YAW]) + offset
                 for distance in STEP_DISTANCES:
-                    times, states = _step_profile(x0, vehicle, heading, distance, 2.0 * step)
+                    times, states = _step_profile(stop, vehicle, offset, distance, 2.0 * step)
                     times, states = _hold_still(times, states, lookahead, 5 * step)
                     rank = score(times, states)
-                    if better(rank):
+                    if better(rank, states):
                         best = (rank, times, states, "evade")
     (_, _, clear), times, states, kind = best
 
@@ -323,39 +323,65 @@ def _turn_profile(
 
 
 def _step_profile(
-    x0: FloatArray,
+    stop: Tuple[FloatArray, FloatArray],
     vehicle: VehicleParams,
-    heading: float,
+    offset: float,
     distance: float,
     step: float,
 ) -> Tuple[FloatArray, FloatArray]:
     """
-    Integrate a step aside: stop straight, turn in place to ``heading``, drive ``distance``.
+    Return a step aside: the straight ``stop``, a turn in place by ``offset``, ``distance``.
+
+    ``stop`` is the straight brake from the start (:func:`_brake_profile`, shared by every
+    step aside). What follows starts at rest and is the same for every start up to a rigid
+    motion (the model is invariant under translations and rotations), so it is integrated once
+    per vehicle (:func:`_rest_step`) and placed at the pose where the stop ends.
+    """
+    times, states = stop
+    rest_t, rest = _rest_step(vehicle, offset, distance, step)
+    px, py, yaw = states[-1, 0], states[-1, 1], states[-1, YAW]
+    c, s = math.cos(yaw), math.sin(yaw)
+    placed = rest[1:].copy()
+    placed[:, 0] = px + c * rest[1:, 0] - s * rest[1:, 1]
+    placed[:, 1] = py + s * rest[1:, 0] + c * rest[1:, 1]
+    placed[:, YAW] += yaw
+    return np.concatenate([times, times[-1] + rest_t[1:]]), np.vstack([states, placed])
+
+
+#: Step-aside profiles from rest at the origin, by vehicle limits, offset, distance and step.
+_REST_STEPS: Dict[Tuple[object, ...], Tuple[FloatArray, FloatArray]] = {}
+
+
+def _rest_step(
+    vehicle: VehicleParams, offset: float, distance: float, step: float
+) -> Tuple[FloatArray, FloatArray]:
+    """
+    Return a step aside from rest at the origin: turn by ``offset``, drive ``distance``, stop.
 
     The turn runs at the yaw-rate limit; the drive is forward, at the speed from which a stop
     at the acceleration limit still ends after ``distance`` (at most ``v_max``), and a
-    straight stop ends it at rest.
+    straight stop ends it at rest. Cached (the arrays are shared: do not modify them).
     """
-    parts_t: list = []
-    parts_x: list = []
+    key = (astuple(vehicle), offset, distance, step)
+    found = _REST_STEPS.get(key)
+    if found is not None:
+        return found
+    parts_t: List[FloatArray] = []
+    parts_x: List[FloatArray] = []
 
     def append(times: FloatArray, states: FloatArray) -> FloatArray:
         """Append a profile that starts where the last one ended; return its end state."""
-        offset = float(parts_t[-1][-1]) if parts_t else 0.0
-        parts_t.append(offset + times[1:] if parts_t else times)
+        start = float(parts_t[-1][-1]) if parts_t else 0.0
+        parts_t.append(start + times[1:] if parts_t else times)
         parts_x.append(states[1:] if parts_x else states)
-        if not len(parts_t[-1]):
-            parts_t.pop()
-            parts_x.pop()
         return states[-1]
 
-    x = append(*_brake_profile(x0, vehicle, 0.0, step))
-    x = append(*_turn_profile(x, heading, vehicle, step, vehicle.omega_max)).copy()
-    start = x[:2].copy()
+    x = append(*_turn_profile(np.zeros(5), offset, vehicle, step, vehicle.omega_max)).copy()
+    begin = x[:2].copy()
     rows, times = [x.copy()], [0.0]
     limit = distance / max(vehicle.v_max, 1e-6) + 2.0 * vehicle.v_max / vehicle.accel_max
     while times[-1] < limit:
-        left = distance - float(np.hypot(*(x[:2] - start)))
+        left = distance - float(np.hypot(*(x[:2] - begin)))
         if left <= 0.0:
             break
         v_cmd = min(vehicle.v_max, math.sqrt(2.0 * vehicle.accel_max * left))
@@ -364,8 +390,11 @@ def _step_profile(
         times.append(times[-1] + step)
     x = append(np.array(times), np.array(rows))
     append(*_brake_profile(x, vehicle, 0.0, step))
-    return np.concatenate(parts_t), np.vstack(parts_x)
-
+    if len(_REST_STEPS) > 512:
+        _REST_STEPS.clear()
+    found = (np.concatenate(parts_t), np.vstack(parts_x))
+    _REST_STEPS[key] = found
+    return found
 
 def _brake_profile(
     x0: FloatArray, vehicle: VehicleParams, omega_target: float, step: float
