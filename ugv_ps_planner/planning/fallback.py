@@ -396,6 +396,7 @@ def _rest_step(
     _REST_STEPS[key] = found
     return found
 
+
 def _brake_profile(
     x0: FloatArray, vehicle: VehicleParams, omega_target: float, step: float
 ) -> Tuple[FloatArray, FloatArray]:
