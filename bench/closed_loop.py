@@ -154,7 +154,8 @@ def _optimizer(scenario: Scenario, nodes: int, slots: int, objective: str, w_eff
         )
         opt = UGVTrajectoryOptimizer(scenario.vehicle, config)
         _ORACLES[key] = opt
-    opt.config.w_effort = w_effort
+    if opt.config.w_effort != w_effort:
+        opt.config = replace(opt.config, w_effort=w_effort)
     return opt
 
 

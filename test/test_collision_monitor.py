@@ -160,9 +160,10 @@ def test_seeded_random_views_never_let_a_stop_leave_what_was_seen():
         assert v == 0.0 or mon.stop_seen(HOME, v, w, view)
 
 
-def test_a_manoeuvre_is_vetoed_exactly_when_some_command_along_it_would_be_limited():
+def test_a_manoeuvre_is_vetoed_when_the_sight_limit_would_all_but_stop_it():
     # The scanner looks forward (270 deg): reversing runs into space never seen, driving
-    # ahead into the open view does not, and without scan perception nothing is vetoed.
+    # ahead into the open view does not, braking never is, and without scan perception
+    # nothing is vetoed.
     mon = monitor()
     view = [fan_of(lambda a: math.inf)]
     t = np.linspace(0.0, 1.0, 26)
@@ -172,6 +173,8 @@ def test_a_manoeuvre_is_vetoed_exactly_when_some_command_along_it_would_be_limit
     assert not mon.vetoes(ahead, view)
     assert mon.vetoes(behind, view)
     assert not mon.vetoes(turning, view)  # turning on the spot covers no new ground
+    braking_back = np.column_stack([-0.1 * t, 0 * t, 0 * t, -(1.0 - t), 0 * t])
+    assert not mon.vetoes(braking_back, view)  # a stop: the monitor only shortens it
     assert not mon.vetoes(behind, None)
     for row in behind[np.abs(behind[:, 3]) > 1e-3]:
         assert mon.check(row, (row[3], row[4]), [], view)[0] != row[3]  # what it predicts

@@ -77,6 +77,7 @@ def test_bad_scans_and_maps_are_dropped_counted_and_the_node_keeps_its_period():
             time.sleep(0.12)
         assert wait_for(lambda: node.world.static_points() is not None, 3.0)
         established = node.world.static_points().points.copy()
+        time.sleep(1.0)  # the odometry history now reaches back further than the stale scan
         start = len(probe.commands())
         t0 = time.monotonic()
 
@@ -102,6 +103,7 @@ def test_bad_scans_and_maps_are_dropped_counted_and_the_node_keeps_its_period():
             lambda: scan_message(node, frame="camera"),        # wrong frame
             lambda: scan_message(node, shift=30.0),            # future
             lambda: scan_message(node, shift=-30.0),           # too old
+            lambda: scan_message(node, shift=-0.9),            # stale (odometry still known)
             too_long,
             huge,
         ]
@@ -130,6 +132,7 @@ def test_bad_scans_and_maps_are_dropped_counted_and_the_node_keeps_its_period():
         assert counts.get("drop:scan_frame", 0) >= 1
         assert counts.get("drop:scan_refused", 0) >= 3  # increment 0, negative, length
         assert counts.get("drop:scan_no_pose", 0) >= 2  # future and too old stamps
+        assert counts.get("drop:scan_stale", 0) >= 1  # older than world.max_scan_age
         assert counts.get("drop:scan_thinned", 0) >= 1
         assert counts.get("drop:map_refused", 0) >= 3
         assert not any(k.startswith("exception:") for k in counts), counts

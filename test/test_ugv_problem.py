@@ -132,13 +132,14 @@ def test_sag_between_check_points_is_removed_by_tightening():
     assert tight.success and tight.attempts > 1 and tight.min_clearance >= 0.0
     assert tight.tf == pytest.approx(loose.tf, rel=1e-3)
     # The wall-time budget covers every attempt: once it is spent, no re-solve starts (the
-    # cut answer is reported as such, not late). Each attempt is made to report 1 s.
+    # cut answer is reported as such, not late). Each attempt is made to report 10 s of a
+    # 15 s budget: a second one would end past it.
     from dataclasses import replace as dc_replace
 
     from ugv_ps_planner.ocp.solver import SolverOptions
-    capped = optimizer(tighten_attempts=4, solver=SolverOptions(max_wall_time=0.5), **settings)
+    capped = optimizer(tighten_attempts=4, solver=SolverOptions(max_wall_time=15.0), **settings)
     real = capped.ocp.solve
-    capped.ocp.solve = lambda *a, **k: dc_replace(real(*a, **k), solve_time=1.0)
+    capped.ocp.solve = lambda *a, **k: dc_replace(real(*a, **k), solve_time=10.0)
     spent = capped.solve(start, goal, [obstacle])
     assert tight.attempts > 1 and spent.attempts == 1
     assert not spent.success and spent.status == "collision_between_nodes"
@@ -378,3 +379,33 @@ def test_settings_given_to_the_optimizer_reach_every_ladder_size():
     assert opt.config.slots == 8
     opt.prepare(ladder=True)
     assert sorted(opt._variants) == [1, 4, 8]
+
+
+def test_settings_changed_in_place_reach_the_ladder_size_that_solves():
+    opt = optimizer(nodes=12, slots=8, objective="time_effort")
+    first = opt.solve(START, GOAL)
+    assert first.circle_slots == 1
+    opt.config.w_effort = 5.0  # in place, as a caller may do
+    second = opt.solve(START, GOAL)
+    assert opt.variant(0).config.w_effort == 5.0 and opt.variant(0).config.slots == 1
+    reference = optimizer(nodes=12, slots=1, objective="time_effort", w_effort=5.0)
+    assert second.tf == pytest.approx(reference.solve(START, GOAL).tf, rel=1e-5)
+    assert second.tf > first.tf  # more weight on effort: slower
+
+
+def test_obstacles_given_as_a_generator_are_all_used():
+    post = CircleObstacle(15.0, 15.0, 3.0)
+    opt = optimizer(nodes=16, slots=8)
+    listed = opt.solve(START, GOAL, [post])
+    generated = opt.solve(START, GOAL, (o for o in [post]))
+    assert len(generated.obstacles) == 1
+    assert generated.tf == pytest.approx(listed.tf, rel=1e-9)
+
+
+def test_a_solution_pickles_with_its_integration_error():
+    import pickle
+    solution = optimizer(nodes=14, slots=1).solve(START, GOAL, [CircleObstacle(15, 15, 3.0)])
+    copy = pickle.loads(pickle.dumps(solution))
+    assert copy.integration_error == solution.integration_error
+    assert math.isfinite(copy.integration_error) and copy.integration_error < 1e-2
+    assert copy.tf == solution.tf

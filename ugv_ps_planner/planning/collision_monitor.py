@@ -101,6 +101,10 @@ class MonitorConfig:
         validate_settings(self)
 
 
+#: A manoeuvre is vetoed when the sight limit would cut its commands below this fraction.
+VETO_FRACTION = 0.25
+
+
 class CollisionMonitor:
     """Roll commands forward against raw obstacles; slow down or stop (module docstring)."""
 
@@ -214,21 +218,30 @@ class CollisionMonitor:
         self, states: FloatArray, sensed: Optional[Sequence[RayFan]], every: int = 5
     ) -> bool:
         """
-        Return True when the sight limit would slow or stop a manoeuvre along ``states``.
+        Return True when the sight limit would all but stop a manoeuvre along ``states``.
 
-        ``states`` are sampled rows (``x, y, yaw, v, omega``); every ``every``-th row that
-        moves is tested as the command the monitor would see (:meth:`stop_seen`). Without
-        scan perception (``sensed`` None) or with ``sight`` off nothing is vetoed.
+        ``states`` are sampled rows (``x, y, yaw, v, omega``). Every ``every``-th row that
+        drives (moving, and not slowing down: a braking command that the monitor limits only
+        stops sooner) is tested as the command the monitor would see, scaled to
+        ``VETO_FRACTION``: when even that much of it leaves the seen free space
+        (:meth:`stop_seen`), the monitor would cut the command to nearly nothing and the
+        manoeuvre would not happen. Without scan perception (``sensed`` None) or with
+        ``sight`` off nothing is vetoed.
         """
         if not (self.config.enabled and self.config.sight) or sensed is None:
             return False
         rows = np.asarray(states, dtype=float)
-        rows = rows[np.abs(rows[:, 3]) > 1e-3][::every]
+        speed = np.abs(rows[:, 3])
+        driving = speed > 1e-3
+        driving[:-1] &= speed[1:] >= speed[:-1] - 1e-9  # not slowing down toward the next
+        rows = rows[driving][::every]
         if not len(rows):
             return False
         # One visibility query for the stops of every sampled command (as stop_seen each).
-        pts = [self.stop_points(row, float(row[3]), float(row[4])) for row in rows]
-        pts = np.vstack(pts)
+        pts = np.vstack([
+            self.stop_points(row, VETO_FRACTION * float(row[3]), VETO_FRACTION * float(row[4]))
+            for row in rows
+        ])
         return bool(len(pts)) and not bool(np.all(seen_through(pts, sensed, SIGHT_MARGIN)))
 
     def _rollout_clearance(

@@ -106,6 +106,8 @@ def _clearance_penalty(gap: ca.SX) -> ca.SX:
 #: ..., then ``slots``): few NLPs to build, and most solves with a handful of movers use one
 #: with a fraction of the rows.
 LADDER_FACTOR = 4
+#: The settings in which the ladder's sizes differ from their owner.
+LADDER_KEYS = ("slots", "slot_ladder")
 
 
 class UGVTrajectoryOptimizer:
@@ -199,6 +201,13 @@ class UGVTrajectoryOptimizer:
             found._owner = False
             self._variants[size] = found
         return found
+
+    def _sync(self, other: "UGVTrajectoryOptimizer") -> None:
+        """Give a ladder size this one's settings again if they were changed in place."""
+        mine = {k: v for k, v in vars(self._config).items() if k not in LADDER_KEYS}
+        theirs = {k: v for k, v in vars(other._config).items() if k not in LADDER_KEYS}
+        if mine != theirs:
+            other.config = replace(self._config, slots=other._config.slots, slot_ladder=False)
 
     def prepare(self, ladder: bool = False) -> None:
         """Build the solvers now (not at the first solve); with ``ladder``, every size's."""
@@ -511,9 +520,11 @@ class UGVTrajectoryOptimizer:
         UGVSolution
 
         """
+        obstacles = tuple(obstacles)
         circles = len(split_by_family(obstacles).get(CIRCLE_SLOTS.name, ()))
         chosen = self.variant(circles)
         if chosen is not self:
+            self._sync(chosen)
             return chosen.solve(
                 start, goal, obstacles, workspace, chosen._adopt(warm), shift, horizon, target,
                 w_terminal, route, corridor, statics, free_heading,
@@ -603,7 +614,9 @@ class UGVTrajectoryOptimizer:
             deficit = self.config.verified_clearance - inflated
             cut = result.success and deficit > self.config.solver.constr_viol_tol
             sag = deficit <= self.config.tighten_limit
-            over = total >= self.config.solver.max_wall_time  # the budget covers every attempt
+            # The budget covers every attempt: no re-solve that would not finish inside it
+            # (one more attempt taken to cost what the last one did).
+            over = total + result.solve_time > self.config.solver.max_wall_time
             if not cut or not sag or attempts > self.config.tighten_attempts or over:
                 break
             # The sag between check points does not depend on the margin, so raising the posed

@@ -25,9 +25,8 @@ re-integrating its controls (CVODES). A budget-stopped but feasible and verified
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from functools import cached_property
-import math
 from typing import Callable, Dict, List, Tuple
 
 from numpy.typing import ArrayLike
@@ -39,6 +38,17 @@ from ..ocp.solver import OCPResult
 
 #: Largest constraint violation of a returned point that still counts as feasible.
 FEASIBLE_TOL = 1e-4
+
+
+@dataclass(frozen=True)
+class _Known:
+    """A computed value standing in for a deferred computation (picklable)."""
+
+    value: float
+
+    def __call__(self) -> float:
+        """Return the value."""
+        return self.value
 
 
 @dataclass
@@ -61,7 +71,7 @@ class UGVSolution:
     success: bool
     status: str
     min_clearance: float
-    integration: Callable[[], float]
+    integration: Callable[[], float] = field(compare=False, repr=False)
     solve_time: float
     verify_time: float
     iterations: int
@@ -82,8 +92,13 @@ class UGVSolution:
         Computed at the first read, not in the solve: nothing on the planning path needs it
         (it is telemetry of the transcription), and it costs about as much as the dense check.
         """
-        value = float(self.integration())
-        return value if math.isfinite(value) else math.nan
+        return float(self.integration())
+
+    def __getstate__(self) -> Dict[str, object]:
+        """Pickle with the error computed: the callable holds the optimizer."""
+        state = dict(self.__dict__)
+        state["integration"] = _Known(self.integration_error)
+        return state
 
     @property
     def usable(self) -> bool:
