@@ -209,10 +209,7 @@ class CollisionMonitor:
         self, x: FloatArray, v: float, omega: float, fans: Sequence[RayFan]
     ) -> bool:
         """Return True when the stop of the command lies in the space ``fans`` saw free."""
-        pts = self.stop_points(x, v, omega)
-        if not len(pts):
-            return True
-        return bool(np.all(seen_through(pts, fans, SIGHT_MARGIN)))
+        return _all_seen(self.stop_points(x, v, omega), fans)
 
     def vetoes(
         self, states: FloatArray, sensed: Optional[Sequence[RayFan]], every: int = 5
@@ -242,7 +239,7 @@ class CollisionMonitor:
             self.stop_points(row, VETO_FRACTION * float(row[3]), VETO_FRACTION * float(row[4]))
             for row in rows
         ])
-        return bool(len(pts)) and not bool(np.all(seen_through(pts, sensed, SIGHT_MARGIN)))
+        return not _all_seen(pts, sensed)
 
     def _rollout_clearance(
         self, x: FloatArray, v: float, omega: float, obstacles: Sequence[Obstacle], span: float
@@ -267,6 +264,11 @@ def held_arc(
         px = x[0] + v * math.cos(x[2]) * times
         py = x[1] + v * math.sin(x[2]) * times
     return px, py, yaw
+
+
+def _all_seen(pts: FloatArray, fans: Sequence[RayFan]) -> bool:
+    """Return True when every stop point lies in the space ``fans`` saw free (none: True)."""
+    return not len(pts) or bool(np.all(seen_through(pts, fans, SIGHT_MARGIN)))
 
 
 def _moving(ob: Obstacle) -> bool:

@@ -526,7 +526,7 @@ class UGVTrajectoryOptimizer:
         if chosen is not self:
             self._sync(chosen)
             return chosen.solve(
-                start, goal, obstacles, workspace, chosen._adopt(warm), shift, horizon, target,
+                start, goal, obstacles, workspace, warm, shift, horizon, target,
                 w_terminal, route, corridor, statics, free_heading,
             )
         warm = self._adopt(warm)
@@ -543,7 +543,6 @@ class UGVTrajectoryOptimizer:
                 if xf is None:
                     raise ValueError("horizon mode needs a target or a goal")
                 target = (float(xf[0]), float(xf[1]))
-        obstacles = tuple(obstacles)
         bounds = self.bounds(x0, xf, workspace, horizon, free_heading)
         p_weight = w_terminal if horizon is not None else 0.0
         extra = 0.0
