@@ -114,6 +114,15 @@ class TrackerConfig:
         low=0.0,
         high=600.0,
     )
+    onset_speed: float = setting(
+        1.2,
+        "Fastest a standing mover may already be walking while the tracker still holds it "
+        "static (a start it has not yet seen): the stop guard's reachable set of a standing "
+        "mover starts growing at this rate. 1.2 covers the 95th percentile measured by the "
+        "tests for starts at 1-3 m/s^2 with 5 cm position noise at 10 Hz, m/s.",
+        low=0.0,
+        high=10.0,
+    )
     max_future: float = setting(
         0.05,
         "Observation stamps ahead of the clock are clamped to the clock; beyond this lead they "
@@ -581,6 +590,34 @@ class ObstacleTracker:
         accelerates at the class's acceleration from ``growth`` until it grows that fast.
         """
         return _reach(growth, speed, *self._class_limits(ident))
+
+    def standing_movers(self, t: float) -> List[CircleObstacle]:
+        """
+        Return every standing mover as the set it can reach, described at time ``t``.
+
+        A standing mover is a track classified static that was seen moving before (a person
+        who stopped, whatever ``pause_memory`` says): :meth:`predict` holds it still, but it
+        can set off at any moment, and a start takes the tracker a few observations to see.
+        Its set is centred on its last observation; its reach starts growing at
+        ``onset_speed`` (the speed a start may reach unseen) and accelerates at the class's
+        acceleration up to its speed (:meth:`reach_limits`), saturating at ``max_inflation``.
+        What the planner's stop guard checks a stop against.
+        """
+        cfg = self.config
+        out: List[CircleObstacle] = []
+        for track in self.tracks.values():
+            if not (math.isfinite(track.moved_at)
+                    and track.is_static(cfg.static_speed, cfg.static_age)):
+                continue
+            accel, speed = self._class_limits(track.ident)
+            growth = min(cfg.onset_speed, speed)
+            zx, zy = track.z if math.isfinite(track.z[0]) else (track.s[0], track.s[1])
+            _, reach_time = _reach(growth, 0.0, accel, speed)
+            out.append(CircleObstacle(
+                float(zx), float(zy), track.radius, 0.0, 0.0, growth, track.ident,
+                cfg.max_inflation, accel, reach_time,
+            ).shifted(max(t - track.stamp, 0.0)))
+        return out
 
     def predict(self, t: float, inflate: bool = True) -> List[Obstacle]:
         """

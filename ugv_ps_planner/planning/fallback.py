@@ -181,6 +181,30 @@ def stop_clearance(
     return float(clear.min()), times, states
 
 
+def moving_stop_clearance(
+    x: FloatArray,
+    t_rel: float,
+    vehicle: VehicleParams,
+    obstacles: Sequence[CircleObstacle],
+    step: float = 0.04,
+) -> float:
+    """
+    Return the smallest clearance of a straight stop from ``x`` while the vehicle still moves.
+
+    The stop starts ``t_rel`` s after ``obstacles`` are described; their predicted sets count
+    (inflated), and what happens once the vehicle stands is not part of it: the passive-safety
+    test (anything that then reaches it walks into a stopped vehicle). Inf without obstacles.
+    """
+    if not obstacles:
+        return math.inf
+    times, states = _brake_profile(x, vehicle, 0.0, step)
+    moving = (np.abs(states[:, V]) > MOVING_SPEED) | (np.abs(states[:, OMEGA]) > MOVING_SPEED)
+    moving[0] = True
+    gaps = surface_clearance(states[moving], times[moving] + t_rel, list(obstacles),
+                             vehicle.radius, inflated=True)
+    return float(gaps.min())
+
+
 def safe_continuation(
     plan: TimedPlan,
     now: float,

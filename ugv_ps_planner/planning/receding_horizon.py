@@ -55,11 +55,11 @@ import numpy as np
 
 from .collision_monitor import CollisionMonitor
 from .config import PlannerConfig
-from .fallback import brake_plan, safe_continuation, turn_plan
+from .fallback import brake_plan, moving_stop_clearance, safe_continuation, turn_plan
 from .freespace import Corridor
 from .guide import GuidePath
 from .horizon import ExpectedPath, HorizonPolicy, ROUTER_EXTRA, soften
-from .plans import FALLBACK_LOOKAHEAD, optimal_plan, PlannerSnapshot, TimedPlan
+from .plans import FALLBACK_LOOKAHEAD, MOVING_SPEED, optimal_plan, PlannerSnapshot, TimedPlan
 from .problem import UGVTrajectoryOptimizer
 from .protocol import PlannerStats
 from .route import GridRouter, Route
@@ -461,7 +461,59 @@ class RecedingHorizonPlanner:
             why = self._replan_reason(now, created)
             if why:
                 self._replan(now, why)
+            self._guard_standing(now)
         self._take_snapshot(now)
+
+    def _guard_standing(self, now: float) -> None:
+        """
+        Brake now when a standing mover could reach the vehicle before a later stop would end.
+
+        A person who stopped is held still by the prediction, so no plan accounts for them
+        setting off. At every update, while an optimal plan drives the vehicle, a straight
+        stop begun one control period (plus ``command_latency``) from now, when the next
+        update could begin it, is checked until the vehicle stands against what every
+        standing mover can reach (:meth:`~ugv_ps_planner.obstacles.tracking.ObstacleTracker.
+        standing_movers`). When it could be run into while still moving, the vehicle stops
+        now (the safest fallback, :func:`brake_plan`), counted in ``standing_brakes``: the
+        speed near standing people stays one from which the vehicle can stop before they can
+        reach it. Contact after that is something walking into a stopped vehicle.
+        """
+        assert self.state is not None
+        current = self.pending or self.plan
+        if current is None or current.kind != "optimal" or abs(self.state.v) < MOVING_SPEED:
+            return
+        movers = self.tracker.standing_movers(now)
+        if not movers:
+            return
+        commit = self._control_period() + self.config.command_latency
+        x_now = self._predict_start(now) if self.state.t < now else self.state.vector()
+        here = surface_clearance(x_now[None, :], np.zeros(1), movers, self.vehicle.radius,
+                                 inflated=True)
+        later = moving_stop_clearance(self._predict_start(now + commit), commit, self.vehicle,
+                                      movers)
+        if min(float(here.min()), later) >= 0.0:
+            return
+        self.stats.standing_brakes += 1
+        self.stats.brakes += 1
+        plan = brake_plan(
+            x_now,
+            now,
+            self.vehicle,
+            self._predict_now(now),
+            margin=self.config.problem.margin,
+            workspace=self.workspace,
+            vetoed=self._monitor_vetoes,
+        )
+        if plan.kind == "evade":
+            self.stats.evasions += 1
+        self._set_plans(plan, None)
+
+    def _control_period(self) -> float:
+        """Return the median interval between :meth:`command` calls (``2 DEFAULT_LEAD`` before)."""
+        times = self._command_times
+        if len(times) < 2:
+            return 2.0 * DEFAULT_LEAD
+        return float(min(np.median(np.diff(np.asarray(times))), 2.0 * MAX_AUTO_LEAD))
 
     def _state_fault(self, state: StateEstimate, now: float) -> str:
         """Why a state estimate cannot be used, or an empty string."""
@@ -523,8 +575,7 @@ class RecedingHorizonPlanner:
             return float(self.config.feedforward_lead)
         if len(times) < 2:
             return DEFAULT_LEAD
-        period = float(np.median(np.diff(np.asarray(times))))
-        return float(np.clip(0.5 * period, 0.0, MAX_AUTO_LEAD))
+        return float(np.clip(0.5 * self._control_period(), 0.0, MAX_AUTO_LEAD))
 
     def command(self, state: Optional[StateEstimate], now: float) -> Tuple[float, float]:
         """

@@ -38,7 +38,7 @@ from dataclasses import dataclass, field, replace
 import json
 import math
 import os
-from typing import Any, Callable, Dict, List, Optional, Tuple
+from typing import Any, Callable, Dict, List, Mapping, Optional, Tuple
 
 import numpy as np
 from numpy.typing import NDArray
@@ -110,6 +110,12 @@ class SimResult:
             )
 
 
+def _sets(block: Mapping[str, Any], group: str, name: str) -> bool:
+    """Whether a settings mapping sets ``group.name`` (nested, or by its dotted name)."""
+    nested = block.get(group)
+    return f"{group}.{name}" in block or (isinstance(nested, Mapping) and name in nested)
+
+
 def make_planner(kind: str, scenario: Scenario, **overrides: Any) -> LocalPlanner:
     """
     Build the named planner (see :mod:`~ugv_ps_planner.registry`) calibrated for a scenario.
@@ -121,7 +127,8 @@ def make_planner(kind: str, scenario: Scenario, **overrides: Any) -> LocalPlanne
     # The planner knows its sensors' noise and the base's latency, as a calibrated robot would.
     if scenario.latency > 0 and "command_latency" not in scenario.planner:
         config.command_latency = scenario.latency
-    if scenario.noise.obstacle_pos > 0 and "tracker" not in scenario.planner:
+    if scenario.noise.obstacle_pos > 0 and not _sets(scenario.planner, "tracker",
+                                                     "position_noise"):
         config.tracker = replace(
             config.tracker, position_noise=max(scenario.noise.obstacle_pos, 1e-3)
         )
