@@ -112,6 +112,7 @@
     tracker.static_speed: 0.1  # A track slower than this, once static_age old, is static: zero velocity, no inflation, m/s. [0, 5]
     tracker.static_age: 1.0  # Age a track needs before it can be classified static, s. [0, 60]
     tracker.pause_memory: 0.0  # A track seen moving within this time that now stands still is a paused mover, not structure: it keeps its reachable set (a person who stops can set off again); 0: off (measured on the crowd bench, 10 s and 3 s froze more crossings than they saved), s. [0, 600]
+    tracker.onset_speed: 1.2  # Fastest a standing mover may already be walking while the tracker still holds it static (a start it has not yet seen): the stop guard's reachable set of a standing mover starts growing at this rate. 1.2 covers the 95th percentile measured by the tests for starts at 1-3 m/s^2 with 5 cm position noise at 10 Hz, m/s. [0, 10]
     tracker.max_future: 0.05  # Observation stamps ahead of the clock are clamped to the clock; beyond this lead they are also counted as clock faults, s. [0, 10]
     tracker.max_lag: 3.0  # Observations stamped older than this are dropped and counted; younger lagging ones are predicted forward from their stamp, s. [0.1, 60]
     tracker.maneuver_gate: 13.8  # Normalised innovation squared above which an observation is a maneuver (13.8: the 99.9 % point of chi-square with 2 degrees of freedom); the track's velocity is reset. [1, 1000]

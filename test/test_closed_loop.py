@@ -354,3 +354,20 @@ def test_contacts_are_split_into_while_moving_and_while_stopped():
     m = recorder.result("test", PlannerStats(), 0.3).metrics
     assert m["collisions"] == 2
     assert m["collisions_stopped"] == 1 and m["collisions_moving"] == 1
+
+
+@pytest.mark.parametrize("tracker, expected", [
+    ({}, 0.02),
+    ({"tracker": {"maneuver_gate": 9.2}}, 0.02),  # another tracker field keeps the calibration
+    ({"tracker": {"position_noise": 0.07}}, 0.07),
+])
+def test_the_simulated_planner_knows_the_sensor_noise_unless_the_scenario_sets_it(
+        tracker, expected):
+    from ugv_ps_planner.sim.simulate import make_planner
+    scenario = parse_scenario({
+        "name": "calibrated", "start": {"x": 0.0, "y": 0.0, "yaw": 0.0},
+        "goal": {"x": 3.0, "y": 0.0, "yaw": 0.0}, "noise": {"obstacle_pos": 0.02},
+        "planner": tracker,
+    }, "<calibrated>")
+    planner = make_planner("ps", scenario)
+    assert planner.tracker.config.position_noise == pytest.approx(expected)

@@ -350,3 +350,36 @@ def test_replans_every_cycle_do_not_keep_a_pending_plan_from_taking_over():
     assert any(taken), "the plan from the vehicle's position never took over"
     start = planner.plan.state(planner.plan.t0)
     assert math.hypot(start[0] - 1.0, start[1] - 1.5) < 0.2
+
+
+def _pass_by(stood_before: bool):
+    """Drive past someone standing 0.3 m beside the straight path; return planner, speeds."""
+    vehicle = VehicleParams(radius=0.35, v_max=1.5, accel_max=1.5, alpha_max=3.0, omega_max=2.0)
+    planner = RecedingHorizonPlanner(vehicle, PlannerConfig())
+    planner.set_goal(Goal(14.0, 0.0, 0.0), 0.0)
+    state = StateEstimate(0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+    t, passing = 0.0, []
+    while t < 20.0 and not planner.goal_reached:
+        # A walker ahead, walking the same way, stops at (7, 0.95) at t = 1.5 s; or a post.
+        x = 7.0 - (max(1.5 - t, 0.0) if stood_before else 0.0)
+        planner.update(state, [ObstacleObservation("p", x, 0.95, 0.3, t)], t)
+        t += 0.05
+        plan = planner.pending or planner.plan
+        if plan is None:
+            break
+        state = StateEstimate(t, *plan.state(t))
+        if abs(state.x - 7.0) < 1.0:
+            passing.append(abs(state.v))
+    return planner, passing
+
+
+def test_the_vehicle_passes_a_standing_person_no_faster_than_it_can_stop_before_they_reach_it():
+    # A person who stopped can set off: passing 0.4 m from them at full speed, a start
+    # unseen yet would meet the vehicle before it could stop. A post cannot: no guard brake.
+    post, post_speeds = _pass_by(stood_before=False)
+    person, person_speeds = _pass_by(stood_before=True)
+    assert post.stats.standing_brakes == 0
+    assert person.stats.standing_brakes >= 1
+    assert max(person_speeds) < max(post_speeds) - 0.2, (max(person_speeds), max(post_speeds))
+    # Both still get there.
+    assert post.goal_reached and person.goal_reached

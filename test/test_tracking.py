@@ -328,3 +328,61 @@ def test_a_walker_who_stops_keeps_a_reachable_set_and_a_post_does_not():
         t = k / 10.0
         tracker.update([ObstacleObservation("p", 3.0 + rng.normal(0, 0.01), 0.0, 0.3, t)], t)
     assert not tracker.predict(20.0)[0].moving
+
+
+def test_a_standing_mover_gets_a_reachable_set_for_the_stop_guard_and_a_post_does_not():
+    cfg = TrackerConfig(reach_accel=1.0, reach_speed=2.0, onset_speed=1.2)
+    tracker = ObstacleTracker(cfg)
+    rng = np.random.default_rng(5)
+    for k in range(61):
+        t = k / 10.0
+        x = min(t, 2.0)  # walks at 1 m/s for 2 s, then stands for 4 s
+        tracker.update([ObstacleObservation("p", x + rng.normal(0, 0.01), 0.0, 0.3, t),
+                        ObstacleObservation("q", 4.0 + rng.normal(0, 0.01), 1.0, 0.3, t)], t)
+    # Both stand, so the planning prediction holds both still ...
+    assert all(not o.moving and o.growth == 0.0 for o in tracker.predict(6.0))
+    # ... but only the one seen walking can set off: the guard's set for it, from its last
+    # observation, grows at onset_speed and then accelerates at the class's acceleration.
+    (person,) = tracker.standing_movers(6.0)
+    assert person.ident == "p" and person.x == pytest.approx(2.0, abs=0.05)
+    assert person.growth == pytest.approx(1.2) and person.accel == pytest.approx(1.0)
+    grown = person.radius_at(np.array([0.5]))[0] - person.radius
+    assert grown == pytest.approx(inflation(np.array([0.5]), 1.2, 1.0, 1.0, 0.8)[0], rel=1e-6)
+    assert 0.55 < grown < 0.725  # 1.2 * 0.5 + 0.5 * 0.25, saturating towards max_inflation
+    # A stale description is shifted to the time asked for.
+    later = tracker.standing_movers(6.4)[0]
+    assert later.radius > person.radius + 0.3
+
+
+def _undetected_start_speeds(cfg, trials, seed):
+    """Speed a start at 1-3 m/s^2 reaches before the tracker stops holding it static."""
+    rng = np.random.default_rng(seed)
+    speeds = []
+    for _ in range(trials):
+        accel, heading = rng.uniform(1.0, 3.0), rng.uniform(0.0, 2.0 * math.pi)
+        tracker = ObstacleTracker(cfg)
+        t_on = 3.0 + rng.uniform(0.0, 0.1)
+        for k in range(60):
+            t = k / 10.0
+            s = max(t - t_on, 0.0)
+            d = 0.5 * accel * s * s
+            zx = d * math.cos(heading) + rng.normal(0, cfg.position_noise)
+            zy = d * math.sin(heading) + rng.normal(0, cfg.position_noise)
+            tracker.update([ObstacleObservation("p", zx, zy, 0.3, t)], t)
+            track = tracker.tracks["p"]
+            if t >= t_on and not track.is_static(cfg.static_speed, cfg.static_age):
+                speeds.append(accel * s)
+                break
+        else:
+            speeds.append(math.inf)
+    return np.array(speeds)
+
+
+def test_onset_speed_covers_the_starts_the_tracker_does_not_yet_see():
+    # The default is a measured figure: the 95th percentile of the speed a start reaches while
+    # the track is still held static, at the default position noise (5 cm) and 10 Hz.
+    cfg = TrackerConfig()
+    speeds = _undetected_start_speeds(cfg, 200, seed=11)
+    assert np.isfinite(speeds).all()  # every start is seen within 3 s
+    p95 = float(np.percentile(speeds, 95))
+    assert 0.6 < p95 <= cfg.onset_speed, p95

@@ -111,9 +111,9 @@ class SimResult:
 
 
 def _sets(block: Mapping[str, Any], group: str, name: str) -> bool:
-    """Whether a settings mapping sets ``group.name`` (nested, or by its dotted name)."""
+    """Whether a scenario's planner block sets ``group.name``."""
     nested = block.get(group)
-    return f"{group}.{name}" in block or (isinstance(nested, Mapping) and name in nested)
+    return isinstance(nested, Mapping) and name in nested
 
 
 def make_planner(kind: str, scenario: Scenario, **overrides: Any) -> LocalPlanner:
