@@ -352,7 +352,7 @@ def test_replans_every_cycle_do_not_keep_a_pending_plan_from_taking_over():
     assert math.hypot(start[0] - 1.0, start[1] - 1.5) < 0.2
 
 
-def _pass_by(stood_before: bool):
+def _pass_by(stood_before: bool, step: float = 0.05):
     """Drive past someone standing 0.3 m beside the straight path; return planner, speeds."""
     vehicle = VehicleParams(radius=0.35, v_max=1.5, accel_max=1.5, alpha_max=3.0, omega_max=2.0)
     planner = RecedingHorizonPlanner(vehicle, PlannerConfig())
@@ -363,7 +363,7 @@ def _pass_by(stood_before: bool):
         # A walker ahead, walking the same way, stops at (7, 0.95) at t = 1.5 s; or a post.
         x = 7.0 - (max(1.5 - t, 0.0) if stood_before else 0.0)
         planner.update(state, [ObstacleObservation("p", x, 0.95, 0.3, t)], t)
-        t += 0.05
+        t += step
         plan = planner.pending or planner.plan
         if plan is None:
             break
@@ -383,3 +383,16 @@ def test_the_vehicle_passes_a_standing_person_no_faster_than_it_can_stop_before_
     assert max(person_speeds) < max(post_speeds) - 0.2, (max(person_speeds), max(post_speeds))
     # Both still get there.
     assert post.goal_reached and person.goal_reached
+
+
+def test_the_stop_guard_allows_for_the_longest_recent_gap_between_updates():
+    # A solve that holds the planning thread leaves a longer gap before the next check: the
+    # guard's stop must start after it, not after the typical interval.
+    planner = RecedingHorizonPlanner(VehicleParams(), PlannerConfig())
+    for t in (0.0, 0.05, 0.1, 0.35, 0.4, 0.4):
+        planner.update(StateEstimate(t, 0.0, 0.0, 0.0, 0.0, 0.0), [], t)
+    assert planner._update_gap() == pytest.approx(0.25)
+    for k in range(1, 40):  # a long idle pause ages out of the window, and is capped
+        t = 5.0 + 0.05 * k
+        planner.update(StateEstimate(t, 0.0, 0.0, 0.0, 0.0, 0.0), [], t)
+    assert planner._update_gap() == pytest.approx(0.05)

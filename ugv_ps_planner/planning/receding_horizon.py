@@ -134,6 +134,8 @@ LEAD_WINDOW = 21
 DEFAULT_LEAD = 0.025
 #: Cap on the automatic lead, s.
 MAX_AUTO_LEAD = 0.25
+#: Cap on the update gap the stop guard allows for (a long idle pause is not a cadence), s.
+MAX_UPDATE_GAP = 0.5
 
 
 class RecedingHorizonPlanner:
@@ -193,6 +195,7 @@ class RecedingHorizonPlanner:
         self.snapshot = PlannerSnapshot()
         self.late_solves = 0
         self._command_times: Deque[float] = deque(maxlen=LEAD_WINDOW)
+        self._update_times: Deque[float] = deque(maxlen=LEAD_WINDOW)
         self._last_route: Optional[Route] = None
         self._rest_failures = 0
         #: The global path being followed (None: the grid router's own route).
@@ -442,6 +445,8 @@ class RecedingHorizonPlanner:
         ingested. A vehicle without a goal, or parked at it, is still protected: if standing
         still would be run into, it evades.
         """
+        if not self._update_times or now > self._update_times[-1]:
+            self._update_times.append(now)
         reason = self._state_fault(state, now)
         if reason:
             self.rejected_states[reason] = self.rejected_states.get(reason, 0) + 1
@@ -470,8 +475,9 @@ class RecedingHorizonPlanner:
 
         A person who stopped is held still by the prediction, so no plan accounts for them
         setting off. At every update, while an optimal plan drives the vehicle, a straight
-        stop begun one control period (plus ``command_latency``) from now, when the next
-        update could begin it, is checked until the vehicle stands against what every
+        stop begun when the next update could begin it (the longest recent gap between
+        updates, :meth:`_update_gap`, plus ``command_latency``) is checked until the
+        vehicle stands against what every
         standing mover can reach (:meth:`~ugv_ps_planner.obstacles.tracking.ObstacleTracker.
         standing_movers`). When it could be run into while still moving, the vehicle stops
         now (the safest fallback, :func:`brake_plan`), counted in ``standing_brakes``: the
@@ -485,7 +491,7 @@ class RecedingHorizonPlanner:
         movers = self.tracker.standing_movers(now)
         if not movers:
             return
-        commit = self._control_period() + self.config.command_latency
+        commit = self._update_gap() + self.config.command_latency
         x_now = self._predict_start(now) if self.state.t < now else self.state.vector()
         here = surface_clearance(x_now[None, :], np.zeros(1), movers, self.vehicle.radius,
                                  inflated=True)
@@ -507,6 +513,19 @@ class RecedingHorizonPlanner:
         if plan.kind == "evade":
             self.stats.evasions += 1
         self._set_plans(plan, None)
+
+    def _update_gap(self) -> float:
+        """
+        Return the longest of the recent gaps between :meth:`update` calls, s.
+
+        Measured on the planner's clock, so a solve that holds the planning thread (the ROS
+        node, wall clock) counts in the gap after it. ``2 DEFAULT_LEAD`` until two updates
+        have been seen; at most ``MAX_UPDATE_GAP``.
+        """
+        times = self._update_times
+        if len(times) < 2:
+            return 2.0 * DEFAULT_LEAD
+        return float(min(np.max(np.diff(np.asarray(times))), MAX_UPDATE_GAP))
 
     def _control_period(self) -> float:
         """Return the median interval between :meth:`command` calls (``2 DEFAULT_LEAD`` before)."""
