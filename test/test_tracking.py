@@ -354,6 +354,21 @@ def test_a_standing_mover_gets_a_reachable_set_for_the_stop_guard_and_a_post_doe
     assert later.radius > person.radius + 0.3
 
 
+def test_a_post_whose_estimate_once_looked_like_motion_is_not_a_standing_mover():
+    # Three glitched observations 0.35 m off make the filter see motion for a moment (it
+    # was a standing mover by speed alone), but the post was never observed 0.5 m away.
+    tracker = ObstacleTracker(TrackerConfig(position_noise=0.05))
+    rng = np.random.default_rng(2)
+    for k in range(80):
+        t = k / 10.0
+        jump = 0.35 if k in (30, 31, 32) else 0.0
+        tracker.update([ObstacleObservation("q", 2.0 + jump + rng.normal(0, 0.05),
+                                            1.0 + rng.normal(0, 0.05), 0.3, t)], t)
+    track = tracker.tracks["q"]
+    assert math.isfinite(track.moved_at) and not track.travelled
+    assert tracker.standing_movers(8.0) == []
+
+
 def _undetected_start_speeds(cfg, trials, seed):
     """Speed a start at 1-3 m/s^2 reaches before the tracker stops holding it static."""
     rng = np.random.default_rng(seed)

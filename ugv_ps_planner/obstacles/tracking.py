@@ -242,6 +242,11 @@ class Track:
     z: Tuple[float, float] = (math.nan, math.nan)
     #: The last stamp at which it was seen moving (:meth:`moving_now`); -inf: never.
     moved_at: float = -math.inf
+    #: Where it was first observed (its centre).
+    origin: Tuple[float, float] = (math.nan, math.nan)
+    #: Whether an observation was ever ``TRAVEL`` metres (or more) from ``origin``: real
+    #: motion, which a noisy post's velocity estimate alone is not.
+    travelled: bool = False
 
     def is_static(self, speed: float, age: float) -> bool:
         """Slower than ``speed`` and observed for at least ``age`` seconds."""
@@ -331,6 +336,10 @@ def _fuse(track: Track, zx: float, zy: float, dt: float, accel_noise: float, r: 
         cov[vel, vel] = pvv - k1 * pxv
 
 
+#: How far from where it was first seen a track must be observed before it counts as a mover
+#: that may set off again when it stands (:meth:`ObstacleTracker.standing_movers`), m: ten
+#: times the largest position noise the tests use, so noise alone never gets there.
+TRAVEL = 0.5
 #: Observations of one identity stamped within this many seconds are simultaneous.
 SIMULTANEOUS = 1e-3
 #: Two simultaneous observations of one identity closer than this are one object, m.
@@ -416,7 +425,7 @@ class ObstacleTracker:
                 p0 = np.diag([cfg.position_noise**2] * 2 + [cfg.initial_speed_std**2] * 2)
                 self.tracks[ident] = Track(
                     ident, np.array([ob.x, ob.y, 0.0, 0.0]), p0, ob.radius, stamp, stamp, now,
-                    z=(float(ob.x), float(ob.y)),
+                    z=(float(ob.x), float(ob.y)), origin=(float(ob.x), float(ob.y)),
                 )
                 created.append(ident)
                 continue
@@ -435,6 +444,9 @@ class ObstacleTracker:
             track.radius = ob.radius
             track.stamp = stamp
             track.z = (float(ob.x), float(ob.y))
+            if not track.travelled and math.hypot(
+                    track.z[0] - track.origin[0], track.z[1] - track.origin[1]) >= TRAVEL:
+                track.travelled = True
             track.updates += 1
             if track.moving_now(cfg.static_speed, cfg.static_age):
                 track.moved_at = stamp
@@ -595,8 +607,10 @@ class ObstacleTracker:
         """
         Return every standing mover as the set it can reach, described at time ``t``.
 
-        A standing mover is a track classified static that was seen moving before (a person
-        who stopped, whatever ``pause_memory`` says): :meth:`predict` holds it still, but it
+        A standing mover is a track classified static that was seen moving before and was
+        observed ``TRAVEL`` metres or more from where it was first seen (a person who walked
+        and stopped, whatever ``pause_memory`` says; a post whose noisy velocity estimate
+        once looked like motion is not one): :meth:`predict` holds it still, but it
         can set off at any moment, and a start takes the tracker a few observations to see.
         Its set is centred on its last observation; its reach starts growing at
         ``onset_speed`` (the speed a start may reach unseen) and accelerates at the class's
@@ -606,13 +620,13 @@ class ObstacleTracker:
         cfg = self.config
         out: List[CircleObstacle] = []
         for track in self.tracks.values():
-            if not (math.isfinite(track.moved_at)
+            if not (track.travelled and math.isfinite(track.moved_at)
                     and track.is_static(cfg.static_speed, cfg.static_age)):
                 continue
             accel, speed = self._class_limits(track.ident)
             growth = min(cfg.onset_speed, speed)
             zx, zy = track.z if math.isfinite(track.z[0]) else (track.s[0], track.s[1])
-            _, reach_time = _reach(growth, 0.0, accel, speed)
+            accel, reach_time = _reach(growth, 0.0, accel, speed)
             out.append(CircleObstacle(
                 float(zx), float(zy), track.radius, 0.0, 0.0, growth, track.ident,
                 cfg.max_inflation, accel, reach_time,

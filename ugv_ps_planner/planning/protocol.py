@@ -69,7 +69,7 @@ class PlannerStats:
         stop keeps the margin, and stopped there: their end was not a safe stop.
     standing_brakes : int
         Stops forced because a person standing (a track seen moving before) could set off
-        and reach the vehicle before a stop begun one control period later would end
+        and reach the vehicle before a stop begun at the next update would end
         (:meth:`~ugv_ps_planner.obstacles.tracking.ObstacleTracker.standing_movers`).
     recovery_turns : int
         Turns in place to face the route, after solves kept failing at rest (kind ``turn``).

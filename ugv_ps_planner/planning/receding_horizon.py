@@ -479,25 +479,39 @@ class RecedingHorizonPlanner:
         updates, :meth:`_update_gap`, plus ``command_latency``) is checked until the
         vehicle stands against what every
         standing mover can reach (:meth:`~ugv_ps_planner.obstacles.tracking.ObstacleTracker.
-        standing_movers`). When it could be run into while still moving, the vehicle stops
-        now (the safest fallback, :func:`brake_plan`), counted in ``standing_brakes``: the
-        speed near standing people stays one from which the vehicle can stop before they can
-        reach it. Contact after that is something walking into a stopped vehicle.
+        standing_movers`), and so is the plan until then. When that could be run into while
+        still moving but a stop begun now could not, this is the last moment to keep
+        passive safety: the vehicle stops now (the safest fallback, :func:`brake_plan`),
+        counted in ``standing_brakes``. The speed near standing people stays one from which
+        the vehicle can stop before they can reach it; contact after that is something
+        walking into a stopped vehicle. When even a stop now could be run into (already
+        close, e.g. crawling past someone in a doorway), the guard leaves the plan be.
         """
         assert self.state is not None
-        current = self.pending or self.plan
-        if current is None or current.kind != "optimal" or abs(self.state.v) < MOVING_SPEED:
+        commit = self._update_gap() + self.config.command_latency
+        pending = self.pending
+        # What drives the vehicle until the next update: the active plan, or the pending one
+        # if it takes over before then.
+        driver = pending if pending is not None and pending.t0 <= now + commit else self.plan
+        if driver is None or driver.kind != "optimal" or abs(self.state.v) < MOVING_SPEED:
             return
         movers = self.tracker.standing_movers(now)
         if not movers:
             return
-        commit = self._update_gap() + self.config.command_latency
-        x_now = self._predict_start(now) if self.state.t < now else self.state.vector()
-        here = surface_clearance(x_now[None, :], np.zeros(1), movers, self.vehicle.radius,
-                                 inflated=True)
-        later = moving_stop_clearance(self._predict_start(now + commit), commit, self.vehicle,
-                                      movers)
-        if min(float(here.min()), later) >= 0.0:
+        x_now = (dead_reckon(self.state, driver, now, self.vehicle, 2 * MAX_STATE_AGE)
+                 if self.state.t < now else self.state.vector())
+        x_later = dead_reckon(self.state, driver, now + commit, self.vehicle, 2 * MAX_STATE_AGE)
+        radius = self.vehicle.radius
+        between = np.linspace(0.0, commit, 4)
+        window = surface_clearance(driver.states(now + between), between, movers, radius,
+                                   inflated=True)
+        later = moving_stop_clearance(x_later, commit, self.vehicle, movers)
+        if min(float(window.min()), later) >= 0.0:
+            return
+        if moving_stop_clearance(x_now, 0.0, self.vehicle, movers) < 0.0:
+            # Too close already: a stop now cannot be kept clear of them either, so braking
+            # buys no passive safety (the plan and the fallback, against the prediction, keep
+            # the margin); a vehicle crawling past someone in a doorway is not held there.
             return
         self.stats.standing_brakes += 1
         self.stats.brakes += 1
