@@ -123,7 +123,7 @@ def run(task: Tuple[int, float, Dict[str, Any]]) -> Dict[str, Any]:
         "replans": int(m["replans"]),
         "monitor_slowdowns": int(m["monitor_slowdowns"]),
         "monitor_stops": int(m["monitor_stops"]),
-        "standing_brakes": int(m["standing_brakes"]),
+        "standing_slowdowns": int(m["standing_slowdowns"]),
     }
 
 

@@ -20,7 +20,7 @@ import math
 import numpy as np
 import pytest
 from ugv_ps_planner.core.datatypes import Goal, ObstacleObservation, StateEstimate, Workspace
-from ugv_ps_planner.models.vehicle import VehicleParams
+from ugv_ps_planner.models.vehicle import step_toward, VehicleParams
 from ugv_ps_planner.planning.config import PlannerConfig
 from ugv_ps_planner.planning.fallback import brake_plan
 from ugv_ps_planner.planning.protocol import PlannerStats, SOLVE_WINDOW
@@ -357,19 +357,18 @@ def _pass_by(stood_before: bool, step: float = 0.05):
     vehicle = VehicleParams(radius=0.35, v_max=1.5, accel_max=1.5, alpha_max=3.0, omega_max=2.0)
     planner = RecedingHorizonPlanner(vehicle, PlannerConfig())
     planner.set_goal(Goal(14.0, 0.0, 0.0), 0.0)
-    state = StateEstimate(0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+    x = np.zeros(5)
     t, passing = 0.0, []
-    while t < 20.0 and not planner.goal_reached:
+    while t < 25.0 and not planner.goal_reached:
         # A walker ahead, walking the same way, stops at (7, 0.95) at t = 1.5 s; or a post.
-        x = 7.0 - (max(1.5 - t, 0.0) if stood_before else 0.0)
-        planner.update(state, [ObstacleObservation("p", x, 0.95, 0.3, t)], t)
+        px = 7.0 - (max(1.5 - t, 0.0) if stood_before else 0.0)
+        state = StateEstimate(t, *x)
+        planner.update(state, [ObstacleObservation("p", px, 0.95, 0.3, t)], t)
+        v, w = planner.command(state, t)
+        x = step_toward(x, v, w, step, vehicle)  # a base that follows its commands
         t += step
-        plan = planner.pending or planner.plan
-        if plan is None:
-            break
-        state = StateEstimate(t, *plan.state(t))
-        if abs(state.x - 7.0) < 1.0:
-            passing.append(abs(state.v))
+        if abs(x[0] - 7.0) < 1.0:
+            passing.append(abs(x[3]))
     return planner, passing
 
 
@@ -378,8 +377,8 @@ def test_the_vehicle_passes_a_standing_person_no_faster_than_it_can_stop_before_
     # unseen yet would meet the vehicle before it could stop. A post cannot: no guard brake.
     post, post_speeds = _pass_by(stood_before=False)
     person, person_speeds = _pass_by(stood_before=True)
-    assert post.stats.standing_brakes == 0
-    assert person.stats.standing_brakes >= 1
+    assert post.stats.standing_slowdowns == 0
+    assert person.stats.standing_slowdowns >= 1
     assert max(person_speeds) < max(post_speeds) - 0.2, (max(person_speeds), max(post_speeds))
     # Both still get there.
     assert post.goal_reached and person.goal_reached

@@ -67,9 +67,9 @@ class PlannerStats:
     safe_stops : int
         Plans (new, or kept after a failed solve) cut at their last point from which a straight
         stop keeps the margin, and stopped there: their end was not a safe stop.
-    standing_brakes : int
-        Stops forced because a person standing (a track seen moving before) could set off
-        and reach the vehicle before a stop begun at the next update would end
+    standing_slowdowns : int
+        Commands slowed because a person standing (a track seen walking before) could set
+        off and reach the vehicle before a stop begun at the next update would end
         (:meth:`~ugv_ps_planner.obstacles.tracking.ObstacleTracker.standing_movers`).
     recovery_turns : int
         Turns in place to face the route, after solves kept failing at rest (kind ``turn``).
@@ -97,7 +97,7 @@ class PlannerStats:
     evasions: int = 0
     kept_plans: int = 0
     safe_stops: int = 0
-    standing_brakes: int = 0
+    standing_slowdowns: int = 0
     recovery_turns: int = 0
     workspace_moves: int = 0
     monitor_slowdowns: int = 0
@@ -126,7 +126,7 @@ class PlannerStats:
             "evasions": int(self.evasions),
             "kept_plans": int(self.kept_plans),
             "safe_stops": int(self.safe_stops),
-            "standing_brakes": int(self.standing_brakes),
+            "standing_slowdowns": int(self.standing_slowdowns),
             "recovery_turns": int(self.recovery_turns),
             "workspace_moves": int(self.workspace_moves),
             "monitor_slowdowns": int(self.monitor_slowdowns),

@@ -63,14 +63,14 @@ from .plans import FALLBACK_LOOKAHEAD, MOVING_SPEED, optimal_plan, PlannerSnapsh
 from .problem import UGVTrajectoryOptimizer
 from .protocol import PlannerStats
 from .route import GridRouter, Route
-from .safety import dead_reckon, first_collision, standing_clearance
+from .safety import dead_reckon, first_collision, RECKONING_STEP, standing_clearance
 from .setup import build_optimizer, check_planner_setup
 from .tracking_law import kanayama, offset_point, TrackingGains
 from .verification import UGVSolution
 from .workspace import largest_side, WorkspacePolicy
 from ..core.angles import unwrap_near, wrap_angle
 from ..core.datatypes import FloatArray, Goal, ObstacleObservation, StateEstimate, Workspace
-from ..models.vehicle import OMEGA, V, VehicleParams, YAW
+from ..models.vehicle import OMEGA, step_toward, V, VehicleParams, YAW
 from ..obstacles.base import Obstacle
 from ..obstacles.circle import CircleObstacle
 from ..obstacles.queries import (
@@ -136,6 +136,8 @@ DEFAULT_LEAD = 0.025
 MAX_AUTO_LEAD = 0.25
 #: Cap on the update gap the stop guard allows for (a long idle pause is not a cadence), s.
 MAX_UPDATE_GAP = 0.5
+#: Speeds (fractions of the current one) the stop guard tries as its cap, largest first.
+GUARD_FRACTIONS = (0.8, 0.6, 0.45, 0.3, 0.2, 0.1, 0.0)
 
 
 class RecedingHorizonPlanner:
@@ -196,6 +198,8 @@ class RecedingHorizonPlanner:
         self.late_solves = 0
         self._command_times: Deque[float] = deque(maxlen=LEAD_WINDOW)
         self._update_times: Deque[float] = deque(maxlen=LEAD_WINDOW)
+        #: The stop guard's speed cap until the next update (:meth:`_guard_standing`), m/s.
+        self._speed_cap = math.inf
         self._last_route: Optional[Route] = None
         self._rest_failures = 0
         #: The global path being followed (None: the grid router's own route).
@@ -447,6 +451,7 @@ class RecedingHorizonPlanner:
         """
         if not self._update_times or now > self._update_times[-1]:
             self._update_times.append(now)
+        self._speed_cap = math.inf
         reason = self._state_fault(state, now)
         if reason:
             self.rejected_states[reason] = self.rejected_states.get(reason, 0) + 1
@@ -471,23 +476,25 @@ class RecedingHorizonPlanner:
 
     def _guard_standing(self, now: float) -> None:
         """
-        Brake now when a standing mover could reach the vehicle before a later stop would end.
+        Cap the speed so that a stop begun at the next update keeps clear of standing movers.
 
         A person who stopped is held still by the prediction, so no plan accounts for them
         setting off. At every update, while an optimal plan drives the vehicle, a straight
         stop begun when the next update could begin it (the longest recent gap between
         updates, :meth:`_update_gap`, plus ``command_latency``) is checked until the
-        vehicle stands against what every
-        standing mover can reach (:meth:`~ugv_ps_planner.obstacles.tracking.ObstacleTracker.
-        standing_movers`), and so is the plan until then. When that could be run into while
-        still moving but a stop begun now could not, this is the last moment to keep
-        passive safety: the vehicle stops now (the safest fallback, :func:`brake_plan`),
-        counted in ``standing_brakes``. The speed near standing people stays one from which
-        the vehicle can stop before they can reach it; contact after that is something
-        walking into a stopped vehicle. When even a stop now could be run into (already
-        close, e.g. crawling past someone in a doorway), the guard leaves the plan be.
+        vehicle stands against what every standing mover can reach
+        (:meth:`~ugv_ps_planner.obstacles.tracking.ObstacleTracker.standing_movers`), and so
+        is the plan until then. When that could be run into while the vehicle still moves,
+        the command's speed is capped (:meth:`command`, counted in ``standing_slowdowns``)
+        at the largest of ``GUARD_FRACTIONS`` of the speed from which, slowing toward it
+        until the next update and then stopping, the vehicle would stand before they could
+        reach it (zero: slow to a stop); contact after that is something walking into a
+        stopped vehicle. When even a stop begun now could be run into (already close, e.g.
+        crawling past someone in a doorway), braking buys no passive safety and the guard
+        leaves the plan be (the plan and the fallback keep the margin to the prediction).
         """
         assert self.state is not None
+        self._speed_cap = math.inf
         commit = self._update_gap() + self.config.command_latency
         pending = self.pending
         # What drives the vehicle until the next update: the active plan, or the pending one
@@ -501,32 +508,37 @@ class RecedingHorizonPlanner:
         x_now = (dead_reckon(self.state, driver, now, self.vehicle, 2 * MAX_STATE_AGE)
                  if self.state.t < now else self.state.vector())
         x_later = dead_reckon(self.state, driver, now + commit, self.vehicle, 2 * MAX_STATE_AGE)
-        radius = self.vehicle.radius
         between = np.linspace(0.0, commit, 4)
-        window = surface_clearance(driver.states(now + between), between, movers, radius,
-                                   inflated=True)
+        window = surface_clearance(driver.states(now + between), between, movers,
+                                   self.vehicle.radius, inflated=True)
         later = moving_stop_clearance(x_later, commit, self.vehicle, movers)
         if min(float(window.min()), later) >= 0.0:
             return
         if moving_stop_clearance(x_now, 0.0, self.vehicle, movers) < 0.0:
-            # Too close already: a stop now cannot be kept clear of them either, so braking
-            # buys no passive safety (the plan and the fallback, against the prediction, keep
-            # the margin); a vehicle crawling past someone in a doorway is not held there.
-            return
-        self.stats.standing_brakes += 1
-        self.stats.brakes += 1
-        plan = brake_plan(
-            x_now,
-            now,
-            self.vehicle,
-            self._predict_now(now),
-            margin=self.config.problem.margin,
-            workspace=self.workspace,
-            vetoed=self._monitor_vetoes,
-        )
-        if plan.kind == "evade":
-            self.stats.evasions += 1
-        self._set_plans(plan, None)
+            return  # too close already: a stop now cannot keep clear of them either
+        speed = max(abs(float(x_now[V])), abs(float(x_later[V])))
+        for fraction in GUARD_FRACTIONS:
+            cap = fraction * speed
+            if self._slowed_stop_clear(x_now, cap, fraction, commit, movers):
+                break
+        self._speed_cap = cap
+
+    def _slowed_stop_clear(self, x_now: FloatArray, cap: float, fraction: float,
+                           commit: float, movers: Sequence[CircleObstacle]) -> bool:
+        """Whether slowing toward ``cap`` until ``commit``, then stopping, keeps clear."""
+        x = np.asarray(x_now, dtype=float)
+        v_cmd = math.copysign(cap, float(x[V]))
+        w_cmd = float(x[OMEGA]) * fraction
+        states, times = [x], [0.0]
+        steps = max(int(math.ceil(commit / RECKONING_STEP)), 1)
+        for k in range(steps):
+            x = step_toward(x, v_cmd, w_cmd, commit / steps, self.vehicle)
+            states.append(x)
+            times.append(commit * (k + 1) / steps)
+        window = surface_clearance(np.array(states), np.array(times), movers,
+                                   self.vehicle.radius, inflated=True)
+        return (float(window.min()) >= 0.0
+                and moving_stop_clearance(x, commit, self.vehicle, movers) >= 0.0)
 
     def _update_gap(self) -> float:
         """
@@ -632,6 +644,12 @@ class RecedingHorizonPlanner:
         veh = self.vehicle
         v = float(np.clip(v, veh.speed_min, veh.v_max))
         w = float(np.clip(w, -veh.omega_max, veh.omega_max))
+        cap = self._speed_cap
+        if plan.kind == "optimal" and abs(v) > cap:
+            # The stop guard's cap (standing people nearby): slow along the same curve.
+            scale = cap / abs(v)
+            v, w = v * scale, w * scale
+            self.stats.standing_slowdowns += 1
         if plan.kind == "brake":
             v = _no_faster(v, self._last_command[0])
             w = _no_faster(w, self._last_command[1])

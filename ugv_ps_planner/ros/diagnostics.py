@@ -123,7 +123,7 @@ def planner_status(
         ("evasions", stats.get("evasions", 0)),
         ("kept_plans", stats.get("kept_plans", 0)),
         ("safe_stops", stats.get("safe_stops", 0)),
-        ("standing_brakes", stats.get("standing_brakes", 0)),
+        ("standing_slowdowns", stats.get("standing_slowdowns", 0)),
         ("monitor_slowdowns", stats.get("monitor_slowdowns", 0)),
         ("monitor_stops", stats.get("monitor_stops", 0)),
         ("monitor_sight_limits", stats.get("monitor_sight_limits", 0)),
