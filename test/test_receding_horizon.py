@@ -367,20 +367,22 @@ def _pass_by(stood_before: bool, step: float = 0.05):
         v, w = planner.command(state, t)
         x = step_toward(x, v, w, step, vehicle)  # a base that follows its commands
         t += step
-        if abs(x[0] - 7.0) < 1.0:
+        if abs(x[0] - 7.0) < 0.3:  # abreast of them
             passing.append(abs(x[3]))
     return planner, passing
 
 
 def test_the_vehicle_passes_a_standing_person_no_faster_than_it_can_stop_before_they_reach_it():
-    # A person who stopped can set off: passing 0.4 m from them at full speed, a start
-    # unseen yet would meet the vehicle before it could stop. A post cannot: no guard brake.
+    # A person who stopped can set off: passing 0.3 m from them at full speed, a start
+    # unseen yet would meet the vehicle before it could stop. A post cannot: no slowdown.
     post, post_speeds = _pass_by(stood_before=False)
     person, person_speeds = _pass_by(stood_before=True)
-    assert post.stats.standing_slowdowns == 0
+    assert post.stats.standing_slowdowns == 0 and min(post_speeds) > 1.4
     assert person.stats.standing_slowdowns >= 1
-    assert max(person_speeds) < max(post_speeds) - 0.2, (max(person_speeds), max(post_speeds))
-    # Both still get there.
+    # Abreast of the person it is slow (a stop from there takes < 0.5 s), and it slowed
+    # rather than stopping and setting off again.
+    assert max(person_speeds) < 0.7, max(person_speeds)
+    assert min(person_speeds) > 0.1 and person.stats.brakes == 0
     assert post.goal_reached and person.goal_reached
 
 
