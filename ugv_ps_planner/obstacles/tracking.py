@@ -272,6 +272,12 @@ class Track:
         return self.is_static(cfg.static_speed, cfg.static_age) and not self.paused(
             cfg.pause_memory)
 
+    def observed(self) -> Tuple[float, float]:
+        """Return the last raw observation's centre (the filter's estimate before any)."""
+        if math.isfinite(self.z[0]):
+            return self.z
+        return float(self.s[0]), float(self.s[1])
+
     def speed_std(self) -> float:
         """Largest standard deviation of the velocity estimate, m/s (the axes are uncoupled)."""
         return math.sqrt(max(self.P[2, 2], self.P[3, 3], 0.0))
@@ -582,7 +588,7 @@ class ObstacleTracker:
         cfg = self.config
         out: List[Obstacle] = []
         for track in self.tracks.values():
-            zx, zy = track.z if math.isfinite(track.z[0]) else (track.s[0], track.s[1])
+            zx, zy = track.observed()
             if track.stands(cfg):
                 out.append(CircleObstacle(zx, zy, track.radius, ident=track.ident))
             else:
@@ -625,7 +631,7 @@ class ObstacleTracker:
                 continue
             accel, speed = self._class_limits(track.ident)
             growth = min(cfg.onset_speed, speed)
-            zx, zy = track.z if math.isfinite(track.z[0]) else (track.s[0], track.s[1])
+            zx, zy = track.observed()
             accel, reach_time = _reach(growth, 0.0, accel, speed)
             out.append(CircleObstacle(
                 float(zx), float(zy), track.radius, 0.0, 0.0, growth, track.ident,

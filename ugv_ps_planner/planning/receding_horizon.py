@@ -494,7 +494,6 @@ class RecedingHorizonPlanner:
         leaves the plan be (the plan and the fallback keep the margin to the prediction).
         """
         assert self.state is not None
-        self._speed_cap = math.inf
         commit = self._update_gap() + self.config.command_latency
         pending = self.pending
         # What drives the vehicle until the next update: the active plan, or the pending one
@@ -552,13 +551,6 @@ class RecedingHorizonPlanner:
         if len(times) < 2:
             return 2.0 * DEFAULT_LEAD
         return float(min(np.max(np.diff(np.asarray(times))), MAX_UPDATE_GAP))
-
-    def _control_period(self) -> float:
-        """Return the median interval between :meth:`command` calls (``2 DEFAULT_LEAD`` before)."""
-        times = self._command_times
-        if len(times) < 2:
-            return 2.0 * DEFAULT_LEAD
-        return float(min(np.median(np.diff(np.asarray(times))), 2.0 * MAX_AUTO_LEAD))
 
     def _state_fault(self, state: StateEstimate, now: float) -> str:
         """Why a state estimate cannot be used, or an empty string."""
@@ -620,7 +612,8 @@ class RecedingHorizonPlanner:
             return float(self.config.feedforward_lead)
         if len(times) < 2:
             return DEFAULT_LEAD
-        return float(np.clip(0.5 * self._control_period(), 0.0, MAX_AUTO_LEAD))
+        period = float(np.median(np.diff(np.asarray(times))))
+        return float(np.clip(0.5 * period, 0.0, MAX_AUTO_LEAD))
 
     def command(self, state: Optional[StateEstimate], now: float) -> Tuple[float, float]:
         """
