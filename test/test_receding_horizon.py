@@ -24,7 +24,9 @@ from ugv_ps_planner.models.vehicle import step_toward, VehicleParams
 from ugv_ps_planner.planning.config import PlannerConfig
 from ugv_ps_planner.planning.fallback import brake_plan
 from ugv_ps_planner.planning.protocol import PlannerStats, SOLVE_WINDOW
-from ugv_ps_planner.planning.receding_horizon import check_planner_setup, RecedingHorizonPlanner
+from ugv_ps_planner.planning.receding_horizon import (
+    check_planner_setup, first_sight_range, RecedingHorizonPlanner,
+)
 from ugv_ps_planner.planning.route import GridRouter
 from ugv_ps_planner.planning.workspace import MAX_ROUTE_CELLS
 from ugv_ps_planner.sim.clutter import FieldSpec, post_field
@@ -397,3 +399,21 @@ def test_the_stop_guard_allows_for_the_longest_recent_gap_between_updates():
         t = 5.0 + 0.05 * k
         planner.update(StateEstimate(t, 0.0, 0.0, 0.0, 0.0, 0.0), [], t)
     assert planner._update_gap() == pytest.approx(0.05)
+
+
+def test_the_first_sight_range_is_what_a_mover_and_the_vehicle_close_before_it_is_certain():
+    veh = VehicleParams(radius=0.25, v_max=2.0, accel_max=3.0)
+    cfg = PlannerConfig()
+    planner = RecedingHorizonPlanner(veh, cfg)
+    uncertain = (cfg.tracker.static_age + cfg.replan_period + cfg.budget()
+                 + cfg.command_latency)
+    expected = ((cfg.tracker.reach_speed + 2.0) * uncertain + 2.0**2 / 6.0 + 0.25
+                + cfg.problem.margin)
+    assert planner.tracker.first_sight == pytest.approx(expected)
+    # A faster class widens it; a slower computer (a longer budget) too.
+    fast = replace(cfg, tracker=replace(cfg.tracker, classes="carts=2.0/5.0"))
+    slow = replace(cfg, slowdown=4.0)
+    assert first_sight_range(fast, veh) > expected
+    assert first_sight_range(slow, veh) >= expected
+    planner.reconfigure(replace(cfg, tracker=replace(cfg.tracker, first_sight_range=3.0)))
+    assert planner.tracker.first_sight == 3.0

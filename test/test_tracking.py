@@ -369,13 +369,19 @@ def test_a_post_whose_estimate_once_looked_like_motion_is_not_a_standing_mover()
     assert tracker.standing_movers(8.0) == []
 
 
-def _undetected_start_speeds(cfg, trials, seed):
-    """Speed a start at 1-3 m/s^2 reaches before the tracker stops holding it static."""
+def _undetected_start_speeds(cfg, trials, seed, first_sight=math.inf):
+    """
+    Speed a start at 1-3 m/s^2 reaches before the tracker stops holding it static.
+
+    The vehicle stands 10 m away: with ``first_sight`` below that, the track is held static
+    from its first observation.
+    """
     rng = np.random.default_rng(seed)
     speeds = []
     for _ in range(trials):
         accel, heading = rng.uniform(1.0, 3.0), rng.uniform(0.0, 2.0 * math.pi)
         tracker = ObstacleTracker(cfg)
+        tracker.auto_first_sight = first_sight
         t_on = 3.0 + rng.uniform(0.0, 0.1)
         for k in range(60):
             t = k / 10.0
@@ -383,9 +389,9 @@ def _undetected_start_speeds(cfg, trials, seed):
             d = 0.5 * accel * s * s
             zx = d * math.cos(heading) + rng.normal(0, cfg.position_noise)
             zy = d * math.sin(heading) + rng.normal(0, cfg.position_noise)
-            tracker.update([ObstacleObservation("p", zx, zy, 0.3, t)], t)
+            tracker.update([ObstacleObservation("p", zx, zy, 0.3, t)], t, origin=(10.0, 0.0))
             track = tracker.tracks["p"]
-            if t >= t_on and not track.is_static(cfg.static_speed, cfg.static_age):
+            if t >= t_on and not track.static(cfg):
                 speeds.append(accel * s)
                 break
         else:
@@ -401,3 +407,76 @@ def test_onset_speed_covers_the_starts_the_tracker_does_not_yet_see():
     assert np.isfinite(speeds).all()  # every start is seen within 3 s
     p95 = float(np.percentile(speeds, 95))
     assert 0.6 < p95 <= cfg.onset_speed, p95
+
+
+def test_a_person_held_static_since_first_sight_is_released_as_soon_as_a_start_shows():
+    # Held static from its first observation (seen beyond the first-sight range), a standing
+    # person who sets off is released by the same evidence: the stop guard's onset speed
+    # covers the starts it has not yet seen, as for a track classified static by its speed.
+    cfg = TrackerConfig()
+    speeds = _undetected_start_speeds(cfg, 200, seed=11, first_sight=5.0)
+    assert np.isfinite(speeds).all()
+    assert float(np.percentile(speeds, 95)) <= cfg.onset_speed
+
+
+def _post_field_moving_fraction(first_sight, seed=4, posts=60, seconds=6.0):
+    """Fraction of (post, update) predictions that are movers, for noisy posts 5-10 m away."""
+    rng = np.random.default_rng(seed)
+    cfg = TrackerConfig(position_noise=0.05)
+    tracker = ObstacleTracker(cfg)
+    tracker.auto_first_sight = first_sight
+    centres = rng.uniform(5.0, 10.0, posts) * np.exp(1j * rng.uniform(0, 2 * np.pi, posts))
+    moving = total = 0
+    for k in range(int(seconds * 10)):
+        t = k / 10.0
+        noise = rng.normal(0.0, 0.05, (posts, 2))
+        tracker.update([ObstacleObservation(f"post{i}", c.real + dx, c.imag + dy, 0.1, t)
+                        for i, (c, (dx, dy)) in enumerate(zip(centres, noise))], t,
+                       origin=(0.0, 0.0))
+        pred = tracker.predict(t)
+        moving += sum(o.moving or o.growth > 0 for o in pred)
+        total += len(pred)
+    return moving / total, tracker.counters.released
+
+
+def test_posts_coming_into_view_are_structure_not_movers_of_unknown_velocity():
+    # Seen from beyond the first-sight range, noisy posts are static from their first
+    # observation, and noise alone seldom releases one (chi-square gate at 99.9 %); without
+    # the range every new post is an inflated mover for its first second, and noise makes
+    # some flicker after it.
+    held, released = _post_field_moving_fraction(first_sight=4.0)
+    plain, _ = _post_field_moving_fraction(first_sight=math.inf)
+    assert held < 0.01, held
+    assert plain > 0.15, plain
+    assert released <= 3
+
+
+def test_a_walker_first_seen_far_is_released_within_a_few_observations_and_replanned():
+    cfg = TrackerConfig(position_noise=0.05)
+    tracker = ObstacleTracker(cfg)
+    tracker.auto_first_sight = 5.0
+    rng = np.random.default_rng(3)
+    released_at = None
+    for k in range(20):
+        t = k / 10.0
+        x = 9.0 - 1.3 * t + rng.normal(0, 0.05)
+        tracker.update([ObstacleObservation("w", x, 1.0 + rng.normal(0, 0.05), 0.3, t)], t,
+                       origin=(0.0, 0.0))
+        if k == 0:
+            held = tracker.predict(t)[0]  # far away and just seen: structure
+            assert not held.moving and held.growth == 0.0
+        if released_at is None and not tracker.tracks["w"].static(cfg):
+            released_at = t
+            assert "w" in tracker.maneuvered  # the planner replans at once
+    assert released_at is not None and released_at <= 0.4, released_at
+    assert tracker.counters.released == 1
+    assert tracker.predict(2.0)[0].moving
+
+
+def test_a_track_first_seen_near_is_a_mover_until_static_age():
+    tracker = ObstacleTracker(TrackerConfig())
+    tracker.auto_first_sight = 5.0
+    tracker.update([ObstacleObservation("n", 3.0, 0.0, 0.2, 0.0)], 0.0, origin=(0.0, 0.0))
+    assert tracker.predict(0.0)[0].growth > 0.0  # velocity unknown: an inflated mover
+    tracker.config = TrackerConfig(first_sight_range=2.0)  # an explicit range wins
+    assert tracker.first_sight == 2.0

@@ -115,13 +115,24 @@ class TrackerConfig:
         high=600.0,
     )
     onset_speed: float = setting(
-        1.2,
+        1.25,
         "Fastest a standing mover may already be walking while the tracker still holds it "
         "static (a start it has not yet seen): the stop guard's reachable set of a standing "
-        "mover starts growing at this rate. 1.2 covers the 95th percentile measured by the "
+        "mover starts growing at this rate. 1.25 covers the 95th percentile measured by the "
         "tests for starts at 1-3 m/s^2 with 5 cm position noise at 10 Hz, m/s.",
         low=0.0,
         high=10.0,
+    )
+    first_sight_range: Optional[float] = setting(
+        None,
+        "A track first observed farther than this from the vehicle (centre distance less its "
+        "radius) is held static from its first observation until it shows motion (a "
+        "significant velocity, a displacement or a maneuver, each at maneuver_gate): a post "
+        "coming into view is not a mover of unknown velocity. -1: automatic, the distance "
+        "within which a mover at the class speed could reach a vehicle at full speed before "
+        "its motion is certain (the planner derives it); inf: off, every new track is a "
+        "mover until static_age, m.",
+        kind="float", low=0.0, finite=False, optional=True, none_as=-1.0,
     )
     max_future: float = setting(
         0.05,
@@ -207,6 +218,9 @@ class TrackerCounters:
     maneuvers : int
         Observations outside their track's predicted set (normalised innovation above
         ``maneuver_gate``): the obstacle changed its mind, and the track's velocity was reset.
+    released : int
+        Tracks held static since they came into view (``first_sight_range``) whose
+        observations then showed motion: movers from then on.
 
     """
 
@@ -215,6 +229,7 @@ class TrackerCounters:
     duplicates: int = 0
     over_capacity: int = 0
     maneuvers: int = 0
+    released: int = 0
 
     def as_dict(self) -> Dict[str, int]:
         """Return the counters by name."""
@@ -247,6 +262,13 @@ class Track:
     #: Whether an observation was ever ``TRAVEL`` metres (or more) from ``origin``: real
     #: motion, which a noisy post's velocity estimate alone is not.
     travelled: bool = False
+    #: Held static since its first observation (first seen beyond ``first_sight_range``) and
+    #: not yet released by evidence of motion (:meth:`ObstacleTracker._release`).
+    held: bool = False
+    #: Classified static by its speed (:meth:`ObstacleTracker._settle`): it became slower than
+    #: ``static_speed`` once ``static_age`` old, and has not since been faster than
+    #: ``SETTLED_EXIT`` times that, nor maneuvered.
+    settled: bool = False
 
     def is_static(self, speed: float, age: float) -> bool:
         """Slower than ``speed`` and observed for at least ``age`` seconds."""
@@ -267,10 +289,34 @@ class Track:
         """Return True when it moved within ``memory`` seconds: a mover that stands still."""
         return self.stamp - self.moved_at <= memory
 
+    def static(self, cfg: "TrackerConfig") -> bool:
+        """
+        Return True when the track is classified static: held, or static by speed and age.
+
+        A held track is static while younger than ``HELD_AGES`` times ``static_age`` (unless
+        released); after that the speed classification decides, as for any track.
+        """
+        if self.held and self.stamp - self.first_seen < HELD_AGES * cfg.static_age:
+            return True
+        return self.settled
+
     def stands(self, cfg: "TrackerConfig") -> bool:
-        """Return True for static structure: static by speed and age, and not a paused mover."""
-        return self.is_static(cfg.static_speed, cfg.static_age) and not self.paused(
-            cfg.pause_memory)
+        """Return True for static structure: classified static, and not a paused mover."""
+        return self.static(cfg) and not self.paused(cfg.pause_memory)
+
+    def shows_motion(self, gate: float, r: float) -> bool:
+        """
+        Return True when its observations show motion at the chi-square ``gate`` (2 dof).
+
+        Either the velocity estimate is significant (its normalised square above ``gate``)
+        or the last observation lies outside ``gate`` of the first (both noisy: variance
+        ``2 r``).
+        """
+        var_v = max(self.P[2, 2], self.P[3, 3], 1e-12)
+        if (self.s[2] ** 2 + self.s[3] ** 2) / var_v > gate:
+            return True
+        dx, dy = self.z[0] - self.origin[0], self.z[1] - self.origin[1]
+        return (dx * dx + dy * dy) / (2.0 * r) > gate
 
     def observed(self) -> Tuple[float, float]:
         """Return the last raw observation's centre (the filter's estimate before any)."""
@@ -346,6 +392,14 @@ def _fuse(track: Track, zx: float, zy: float, dt: float, accel_noise: float, r: 
 #: that may set off again when it stands (:meth:`ObstacleTracker.standing_movers`), m: ten
 #: times the largest position noise the tests use, so noise alone never gets there.
 TRAVEL = 0.5
+#: A track held static since its first sight stays so for this many ``static_age`` unless its
+#: observations show motion; then the speed test decides, as for any track. At one
+#: ``static_age`` a post's velocity estimate (5 cm noise, 10 Hz) still exceeds 0.1 m/s about
+#: one time in five (its filter starts from ``initial_speed_std``).
+HELD_AGES = 2.0
+#: A track classified static by its speed leaves that class when faster than this many
+#: ``static_speed`` (or at a maneuver).
+SETTLED_EXIT = 1.4
 #: Observations of one identity stamped within this many seconds are simultaneous.
 SIMULTANEOUS = 1e-3
 #: Two simultaneous observations of one identity closer than this are one object, m.
@@ -374,6 +428,9 @@ class ObstacleTracker:
         self.shapes: Dict[str, Tuple[Obstacle, float]] = {}
         self.counters = TrackerCounters()
         self.maneuvered: List[str] = []
+        #: The automatic first-sight range (what ``first_sight_range: -1`` means), m: set by
+        #: the planner from the vehicle and its timing; a tracker on its own holds none.
+        self.auto_first_sight = math.inf
         self._class_cache: Tuple[Optional[TrackerConfig], Dict[str, Tuple[float, float]]] = (
             None, {})
 
@@ -432,6 +489,7 @@ class ObstacleTracker:
                 self.tracks[ident] = Track(
                     ident, np.array([ob.x, ob.y, 0.0, 0.0]), p0, ob.radius, stamp, stamp, now,
                     z=(float(ob.x), float(ob.y)), origin=(float(ob.x), float(ob.y)),
+                    held=self._first_seen_far(ob, origin),
                 )
                 created.append(ident)
                 continue
@@ -445,11 +503,19 @@ class ObstacleTracker:
                 _restart(track, float(ob.x), float(ob.y), dt, r, cfg.initial_speed_std)
                 self.counters.maneuvers += 1
                 self.maneuvered.append(ident)
+                track.held = False
             else:
                 _fuse(track, float(ob.x), float(ob.y), dt, cfg.accel_noise, r)
             track.radius = ob.radius
             track.stamp = stamp
             track.z = (float(ob.x), float(ob.y))
+            self._settle(track, maneuvered=bool(self.maneuvered)
+                         and self.maneuvered[-1] == ident)
+            if track.held and track.shows_motion(cfg.maneuver_gate, r):
+                # Its static prediction no longer holds: a mover from now on, replanned at once.
+                track.held = False
+                self.counters.released += 1
+                self.maneuvered.append(ident)
             if not track.travelled and math.hypot(
                     track.z[0] - track.origin[0], track.z[1] - track.origin[1]) >= TRAVEL:
                 track.travelled = True
@@ -459,6 +525,40 @@ class ObstacleTracker:
         self.prune(now)
         self._limit(now, origin)
         return [ident for ident in created if ident in self.tracks or ident in self.shapes]
+
+    def _settle(self, track: Track, maneuvered: bool) -> None:
+        """
+        Update a track's speed classification, with hysteresis.
+
+        It settles (static) once ``static_age`` old and slower than ``static_speed``; it
+        leaves at a maneuver or faster than ``SETTLED_EXIT`` times ``static_speed``. A post's
+        velocity estimate (5 cm noise, 10 Hz) is above 0.1 m/s in about 3 % of its updates:
+        without the band posts flicker into movers of unknown velocity. Measured over 60 posts
+        for 10 s: 1.3 % of their predictions are movers with an exit at 1.2 times, 0.6 % at
+        1.4, 0.6 % at 1.6; the start a standing person makes unseen (p95, ``onset_speed``)
+        grows from 1.06 m/s without the band to 1.22, 1.24 and 1.28 m/s.
+        """
+        cfg = self.config
+        if maneuvered:
+            track.settled = False
+        elif track.settled:
+            track.settled = math.hypot(track.s[2], track.s[3]) <= SETTLED_EXIT * cfg.static_speed
+        else:
+            track.settled = track.is_static(cfg.static_speed, cfg.static_age)
+
+    @property
+    def first_sight(self) -> float:
+        """Return the range beyond which a new track starts held static, m (inf: none)."""
+        value = self.config.first_sight_range
+        return self.auto_first_sight if value is None else float(value)
+
+    def _first_seen_far(self, ob: "ObstacleObservationLike",
+                        origin: Optional[Tuple[float, float]]) -> bool:
+        """Whether a new track starts held static: first seen beyond the first-sight range."""
+        reach = self.first_sight
+        if origin is None or not math.isfinite(reach):
+            return False
+        return math.hypot(ob.x - origin[0], ob.y - origin[1]) - ob.radius > reach
 
     def _admit(
         self, observations: Iterable["ObstacleObservationLike"], now: float
@@ -626,8 +726,7 @@ class ObstacleTracker:
         cfg = self.config
         out: List[CircleObstacle] = []
         for track in self.tracks.values():
-            if not (track.travelled and math.isfinite(track.moved_at)
-                    and track.is_static(cfg.static_speed, cfg.static_age)):
+            if not (track.travelled and math.isfinite(track.moved_at) and track.static(cfg)):
                 continue
             accel, speed = self._class_limits(track.ident)
             growth = min(cfg.onset_speed, speed)
@@ -655,7 +754,7 @@ class ObstacleTracker:
         for track in self.tracks.values():
             dt = max(t - track.stamp, 0.0)
             x, y, vx, vy = track.s
-            static = track.is_static(self.config.static_speed, self.config.static_age)
+            static = track.static(self.config)
             if static and not track.paused(self.config.pause_memory):  # (track.stands)
                 out.append(CircleObstacle(track.s[0], track.s[1], track.radius, ident=track.ident))
                 continue

@@ -102,6 +102,26 @@ ARRIVAL_SLIP = 1.0
 # ---------------------------------------------------------------------------- plans
 
 
+def first_sight_range(config: PlannerConfig, vehicle: VehicleParams) -> float:
+    """
+    Return the automatic first-sight range of the tracker, m.
+
+    A track first seen farther away is held static until it shows motion (see
+    ``tracker.first_sight_range``). The range is how far a mover at the fastest class speed
+    and the vehicle at full speed close up while the motion is not yet certain (the track's
+    ``static_age``, then one replan: its period, budget and the command latency), plus the
+    vehicle's stopping distance, radius and margin: a mover first seen beyond it is known to
+    move, and planned round, while the vehicle can still stop short of it.
+    """
+    tracker = config.tracker
+    speeds = [tracker.reach_speed] + [speed for _, speed in tracker.class_limits().values()]
+    top = max(abs(vehicle.v_max), abs(vehicle.speed_min))
+    uncertain = (tracker.static_age + config.replan_period + config.budget()
+                 + config.command_latency)
+    stop = top * top / (2.0 * vehicle.accel_max)
+    return (max(speeds) + top) * uncertain + stop + vehicle.radius + config.problem.margin
+
+
 def _no_faster(value: float, last: float) -> float:
     """``value`` limited to the magnitude (and sign) of ``last``: a stop never speeds up."""
     if value * last <= 0.0:
@@ -174,6 +194,7 @@ class RecedingHorizonPlanner:
         check_planner_setup(self.config, self.vehicle, self.workspace)
         self.optimizer = build_optimizer(self.vehicle, self.config)
         self.tracker = ObstacleTracker(self.config.tracker)
+        self.tracker.auto_first_sight = first_sight_range(self.config, self.vehicle)
         self.horizon = HorizonPolicy(self.vehicle, self._make_router(self.config))
         self.stats = PlannerStats()
         self.monitor = CollisionMonitor(self.vehicle, self.config.monitor, self.stats)
@@ -329,6 +350,7 @@ class RecedingHorizonPlanner:
         self.workspace_policy = policy
         self.workspace = policy.current
         self.tracker.config = config.tracker
+        self.tracker.auto_first_sight = first_sight_range(config, self.vehicle)
         self.monitor.config = config.monitor
         self.horizon = HorizonPolicy(self.vehicle, self._make_router(config))
         if rebuild:
