@@ -18,10 +18,11 @@ Perception benchmark: scan-only (and map) worlds, BARN-style score, beside objec
 Worlds: ``--fields`` seeded post fields (``--posts`` posts of 5-10 cm in a 20 m x 8 m field,
 0.25 m vehicle; :func:`~ugv_ps_planner.sim.clutter.post_field`), plus every scenario in
 ``scenarios/perception`` (office map, office with an unmapped box, corridor). Each world runs
-with ``perception: scan`` (the planner sees only ray-cast scans, and the map if any) and, for
-comparison, with ``perception: objects`` as the planner ran before this benchmark existed
-(exact circles and polygons in the NLP's slots, no corridor; map worlds excluded, since a map
-has no objects form).
+with ``perception: scan`` (the planner sees only ray-cast scans, and the map if any), with
+``perception: objects`` (the obstacles as tracked circles and polygons, the default
+``corridor_planes``: posts the slots cannot hold go into a corridor), and as ``slots``
+(objects with ``corridor_planes: 0``, every obstacle competing for the NLP's slots, as the
+planner ran before corridors). Map worlds have no objects form.
 
 Per run: reached, contact, time to goal, replans, fallbacks (% of replans), replan ms p95, and
 the BARN benchmark's score ``success x T_opt / clip(T, 2 T_opt, 8 T_opt)`` (at most 0.5) with
@@ -86,9 +87,13 @@ def run(task: Tuple[str, Scenario, str, float, str, bool, float]) -> Dict[str, A
     monitor = {**scenario.planner.get("monitor", {}), "sight": sight}
     scenario = replace(scenario, planner={**scenario.planner, "timing": timing,
                                           "slowdown": slowdown, "monitor": monitor})
-    if mode == "objects":
-        # Today's behaviour: exact obstacles in the NLP's slots, no corridor.
+    if mode in ("objects", "slots"):
+        # objects: the tracked circles and polygons with the default corridor_planes (the
+        # posts go into a corridor when the slots cannot hold them); slots: corridor_planes
+        # 0, every obstacle competes for the NLP's slots (the planner before corridors).
         planner = {k: v for k, v in scenario.planner.items() if k != "corridor_planes"}
+        if mode == "slots":
+            planner["corridor_planes"] = 0
         scenario = replace(scenario, perception="objects", planner=planner)
     m = simulate(scenario).metrics
     reached = bool(m["reached"]) and not m["collided"]
@@ -162,10 +167,11 @@ def run_suite(args: argparse.Namespace) -> None:
         sight = args.sight == "on"
         tasks.append((name, sc, "scan", t_opt, args.timing, sight, args.slowdown))
         if sc.map_grid is None:
-            tasks.append((name, sc, "objects", t_opt, args.timing, sight, args.slowdown))
+            for mode in ("objects", "slots"):
+                tasks.append((name, sc, mode, t_opt, args.timing, sight, args.slowdown))
     with multiprocessing.get_context("spawn").Pool(args.jobs) as pool:
         rows = pool.map(run, tasks, chunksize=1)
-    sums = [summary(rows, "scan"), summary(rows, "objects")]
+    sums = [summary(rows, mode) for mode in ("scan", "objects", "slots")]
     headers = ["mode", "runs", "reached", "runs with contact", "fallbacks % of replans",
                "replan ms p95 (median of worlds, worst)", "BARN score mean"]
     table = markdown_table(headers, [[
@@ -188,8 +194,10 @@ def run_suite(args: argparse.Namespace) -> None:
         "asked, "
         "5-10 cm, gap >= 0.6 m, 20 m x 8 m, 0.25 m vehicle at 2 m/s) and the scenarios in "
         "scenarios/perception. scan: the planner sees only ray-cast scans (720 beams, 10 m, "
-        "1 cm noise) and the map if any; objects: exact circles and polygons (map worlds have "
-        "no objects form). BARN score: success x T_opt / clip(T, 2 T_opt, 8 T_opt), T_opt = "
+        "1 cm noise) and the map if any; objects: the obstacles as tracked circles and polygons "
+        "(the simulator's position noise), with the default corridor_planes; slots: the same "
+        "with corridor_planes 0, every obstacle in the NLP's slots (map worlds have no "
+        "objects form). BARN score: success x T_opt / clip(T, 2 T_opt, 8 T_opt), T_opt = "
         "grid route length / v_max (at most 0.5).", "",
         "Command: `python bench/perception.py " + " ".join(
             f"--{k.replace('_', '-')} {v}" for k, v in vars(args).items()

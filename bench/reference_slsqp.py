@@ -59,6 +59,8 @@ def solve_slsqp(
     ftol: float = 1e-6,
 ) -> ReferenceResult:
     """Solve the optimiser's NLP with SLSQP from the optimiser's own cold-start guess."""
+    # The ladder size the optimiser itself solves these obstacles with (no corridor rows).
+    optimizer = optimizer.variant(len(obstacles), corridor=False)
     ocp = optimizer.ocp
     x0 = np.asarray(start, dtype=float)
     xf = optimizer.unwrapped_goal(x0, goal)

@@ -138,8 +138,9 @@ def test_sag_between_check_points_is_removed_by_tightening():
 
     from ugv_ps_planner.ocp.solver import SolverOptions
     capped = optimizer(tighten_attempts=4, solver=SolverOptions(max_wall_time=15.0), **settings)
-    real = capped.ocp.solve
-    capped.ocp.solve = lambda *a, **k: dc_replace(real(*a, **k), solve_time=10.0)
+    solving = capped.variant(1, corridor=False).ocp  # the ladder size that solves it
+    real = solving.solve
+    solving.solve = lambda *a, **k: dc_replace(real(*a, **k), solve_time=10.0)
     spent = capped.solve(start, goal, [obstacle])
     assert tight.attempts > 1 and spent.attempts == 1
     assert not spent.success and spent.status == "collision_between_nodes"
@@ -378,7 +379,7 @@ def test_settings_given_to_the_optimizer_reach_every_ladder_size():
     assert small.config.slots == 1 and not small.config.slot_ladder
     assert opt.config.slots == 8
     opt.prepare(ladder=True)
-    assert sorted(opt._variants) == [1, 4, 8]
+    assert sorted(opt._variants) == [(k, c) for k in (1, 4, 8) for c in (False, True)]
 
 
 def test_settings_changed_in_place_reach_the_ladder_size_that_solves():

@@ -45,6 +45,7 @@ from ..core.datatypes import FloatArray, Goal
 from ..models.vehicle import VehicleParams, X, Y
 from ..obstacles.base import Obstacle, split_by_family
 from ..obstacles.circle import CircleObstacle
+from ..obstacles.points import POINT_SLOTS
 from ..obstacles.queries import closest_approach, select_relevant
 
 #: Obstacles whose closest approach to the expected path is within this gap (m) must all fit
@@ -54,14 +55,14 @@ CROWD_DISTANCE = 1.5
 MIN_HORIZON = 2.0
 
 
-def competing(config: PlannerConfig, predicted: Sequence[Obstacle]) -> List[Obstacle]:
+def competing(predicted: Sequence[Obstacle], corridor: bool) -> List[Obstacle]:
     """
     Return the obstacles that compete for the NLP's slots.
 
-    All of them; only the moving ones when the NLP has a corridor (``corridor_planes`` > 0),
-    which holds the static structure.
+    All of them; only the moving ones when the solve has a corridor, which holds the static
+    structure.
     """
-    if config.problem.corridor_planes:
+    if corridor:
         return [o for o in predicted if o.moving]
     return list(predicted)
 
@@ -233,6 +234,7 @@ class HorizonPolicy:
         predicted: Sequence[Obstacle],
         route: Optional[Route],
         expected: "ExpectedPath",
+        corridor: bool = False,
     ) -> Tuple[str, Optional[float], Optional[Tuple[float, float]]]:
         """
         Return ``(mode, horizon, target)``: free final time to the goal, or a bounded horizon.
@@ -240,10 +242,11 @@ class HorizonPolicy:
         Free final time when the time to go along the route is within ``max_free_time`` and
         the obstacles near the expected path fit the slots; otherwise a horizon of ``horizon``
         seconds, shortened (to no less than 2 s) to end before the first obstacle of a shape
-        whose slots it would overflow, so every obstacle the plan can reach is in the NLP.
+        whose slots it would overflow, so every obstacle the plan can reach is in the NLP
+        (with ``corridor``, the static structure is in the corridor and only movers count).
         """
         veh = self.vehicle
-        predicted = competing(config, predicted)
+        predicted = competing(predicted, corridor)
         length = route.length if route is not None else math.hypot(goal.x - x0[X], goal.y - x0[Y])
         time_to_go = length / veh.v_max + veh.v_max / veh.accel_max
         horizon = None if time_to_go <= config.max_free_time else config.horizon
@@ -272,6 +275,31 @@ class HorizonPolicy:
         ahead = min(veh.v_max * horizon, reach)
         target = tuple(route.point_at(ahead)) if route is not None else (goal.x, goal.y)
         return "horizon", horizon, target
+
+    def wants_corridor(self, config: PlannerConfig, predicted: Sequence[Obstacle]) -> bool:
+        """
+        Return whether this replan puts the static structure in a corridor.
+
+        Only when the NLP has one (``corridor_planes`` > 0) and the slots cannot hold what
+        there is: point sets (scan returns, map cells: no slots), or more obstacles of a shape
+        than its slots. Otherwise every obstacle takes a slot: exact, and a smaller NLP. Once
+        in use for a goal, the corridor stays while more than half the slots would be full,
+        so a count that hovers at the slot count does not switch NLPs (and lose the warm
+        start) at every replan.
+        """
+        if not config.problem.corridor_planes or all(o.moving for o in predicted):
+            return False
+        if any(o.slot_family.name == POINT_SLOTS.name for o in predicted if not o.moving):
+            return True
+        kept = self._corridor is not None
+        for _, obstacles, slots in self._families(config, predicted):
+            if len(obstacles) > slots or (kept and 2 * len(obstacles) > slots):
+                return True
+        return False
+
+    def forget_corridor(self) -> None:
+        """Drop the kept corridor (the static structure went back into the slots)."""
+        self._corridor = None
 
     def corridor(
         self,
@@ -336,14 +364,15 @@ class HorizonPolicy:
         predicted: Sequence[Obstacle],
         expected: "ExpectedPath",
         span: float,
+        corridor: bool = False,
     ) -> List[Obstacle]:
         """
         Return the most relevant obstacles of each shape along the expected path.
 
-        With a corridor in the NLP, static obstacles are in the corridor, and only the moving
-        ones compete for slots.
+        With a corridor (``corridor``), static obstacles are in it, and only the moving ones
+        compete for slots.
         """
-        predicted = competing(config, predicted)
+        predicted = competing(predicted, corridor)
         chosen: List[Obstacle] = []
         for _, obstacles, slots in self._families(config, predicted):
             if len(obstacles) <= slots:

@@ -107,7 +107,10 @@ def _clearance_penalty(gap: ca.SX) -> ca.SX:
 #: with a fraction of the rows.
 LADDER_FACTOR = 4
 #: The settings in which the ladder's sizes differ from their owner.
-LADDER_KEYS = ("slots", "slot_ladder")
+LADDER_KEYS = ("slots", "slot_ladder", "corridor_planes")
+
+#: A ladder size: circle slots, and whether the NLP has the corridor's rows.
+LadderKey = Tuple[int, bool]
 
 
 class UGVTrajectoryOptimizer:
@@ -128,12 +131,13 @@ class UGVTrajectoryOptimizer:
     ) -> None:
         self.vehicle = vehicle or VehicleParams()
         self.model = DiffDriveModel(self.vehicle)
-        #: The NLPs of the slot ladder by circle-slot count (this one under ``config.slots``).
-        self._variants: Dict[int, UGVTrajectoryOptimizer] = {}
+        #: The NLPs of the slot ladder by circle-slot count and corridor (this one under its
+        #: own; see :meth:`variant`).
+        self._variants: Dict[LadderKey, UGVTrajectoryOptimizer] = {}
         self._owner = True
         self.config = config or UGVProblemConfig()
         self.config.validate()
-        self._variants[self.config.slots] = self
+        self._variants[self.key] = self
         blocks = tuple((f.name, f.size, n) for f, n in self.families)
         if self.config.corridor_planes:
             blocks += ((CORRIDOR_BLOCK, 6 * self.config.corridor_planes,
@@ -167,9 +171,20 @@ class UGVTrajectoryOptimizer:
     def config(self, config: UGVProblemConfig) -> None:
         self._config = config
         if self._owner:  # the ladder's owner passes them on
-            for slots, other in self._variants.items():
+            for key, other in self._variants.items():
                 if other is not self:
-                    other.config = replace(config, slots=slots, slot_ladder=False)
+                    other.config = self._size_config(key)
+
+    @property
+    def key(self) -> LadderKey:
+        """Return this NLP's ladder size: ``(circle slots, has the corridor's rows)``."""
+        return self._config.slots, bool(self._config.corridor_planes)
+
+    def _size_config(self, key: LadderKey) -> UGVProblemConfig:
+        """Return the owner's settings for the ladder size ``key``."""
+        slots, corridor = key
+        return replace(self._config, slots=slots, slot_ladder=False,
+                       corridor_planes=self._config.corridor_planes if corridor else 0)
 
     @property
     def ladder_sizes(self) -> Tuple[int, ...]:
@@ -184,22 +199,27 @@ class UGVTrajectoryOptimizer:
             size *= LADDER_FACTOR
         return (*sizes, top)
 
-    def variant(self, circles: int) -> "UGVTrajectoryOptimizer":
+    def variant(self, circles: int, corridor: Optional[bool] = None) -> "UGVTrajectoryOptimizer":
         """
         Return the optimizer of the smallest ladder size that holds ``circles`` circles.
 
-        Its NLP is built on first use (:meth:`prepare` builds every size at once). More
-        circles than ``slots`` get this optimizer, which refuses them with the reason.
+        ``corridor`` says whether the solve has a corridor: without one, the NLP without the
+        corridor's rows is used (fewer constraints: the static structure then takes slots);
+        None: as this optimizer has. Its NLP is built on first use (:meth:`prepare` builds
+        every size at once). More circles than ``slots`` get the largest size, which refuses
+        them with the reason.
         """
         size = next((k for k in self.ladder_sizes if k >= circles), self.config.slots)
-        found = self._variants.get(size)
+        rows = bool(self.config.corridor_planes) and (corridor is None or corridor)
+        key = (size, rows)
+        found = self._variants.get(key)
         if found is None:
-            found = UGVTrajectoryOptimizer(
-                self.vehicle, replace(self.config, slots=size, slot_ladder=False)
-            )
+            owner = self if self._owner else next(
+                o for o in self._variants.values() if o._owner)
+            found = UGVTrajectoryOptimizer(self.vehicle, owner._size_config(key))
             found._variants = self._variants  # one ladder: each size can read the others
             found._owner = False
-            self._variants[size] = found
+            self._variants[key] = found
         return found
 
     def _sync(self, other: "UGVTrajectoryOptimizer") -> None:
@@ -207,13 +227,20 @@ class UGVTrajectoryOptimizer:
         mine = {k: v for k, v in vars(self._config).items() if k not in LADDER_KEYS}
         theirs = {k: v for k, v in vars(other._config).items() if k not in LADDER_KEYS}
         if mine != theirs:
-            other.config = replace(self._config, slots=other._config.slots, slot_ladder=False)
+            other.config = self._size_config(other.key)
 
     def prepare(self, ladder: bool = False) -> None:
-        """Build the solvers now (not at the first solve); with ``ladder``, every size's."""
+        """
+        Build the solvers now (not at the first solve).
+
+        With ``ladder``, every size's: each circle-slot count, with and without the
+        corridor's rows when the NLP has a corridor.
+        """
         sizes = self.ladder_sizes if ladder else (self.config.slots,)
+        corridors = (True, False) if ladder and self.config.corridor_planes else (None,)
         for size in sizes:
-            self.variant(size).ocp.prepare()
+            for corridor in corridors:
+                self.variant(size, corridor).ocp.prepare()
 
     def _adopt(self, warm: Optional[UGVSolution]) -> Optional[UGVSolution]:
         """
@@ -225,9 +252,11 @@ class UGVTrajectoryOptimizer:
         A warm start from elsewhere (sizes that do not match) is returned as it is: the shift
         then starts its multipliers at zero.
         """
-        if warm is None or warm.circle_slots in (-1, self.config.slots):
+        if warm is None or warm.circle_slots == -1 or warm.corridor != self.key[1]:
+            return warm  # another layout of rows: only the primal carries over
+        if warm.circle_slots == self.config.slots:
             return warm
-        source = self._variants.get(warm.circle_slots)
+        source = self._variants.get((warm.circle_slots, warm.corridor))
         lam_g = warm.result.warm.lam_g
         if source is None or lam_g.size != source.ocp.n_g:
             return warm
@@ -522,7 +551,7 @@ class UGVTrajectoryOptimizer:
         """
         obstacles = tuple(obstacles)
         circles = len(split_by_family(obstacles).get(CIRCLE_SLOTS.name, ()))
-        chosen = self.variant(circles)
+        chosen = self.variant(circles, corridor is not None)
         if chosen is not self:
             self._sync(chosen)
             return chosen.solve(
@@ -656,6 +685,7 @@ class UGVTrajectoryOptimizer:
                 np.isfinite(result.max_violation) and result.max_violation <= FEASIBLE_TOL
             ),
             circle_slots=self.config.slots,
+            corridor=self.key[1],
         )
 
     # ------------------------------------------------------------------ helpers

@@ -73,6 +73,7 @@ from ..core.datatypes import FloatArray, Goal, ObstacleObservation, StateEstimat
 from ..models.vehicle import OMEGA, step_toward, V, VehicleParams, YAW
 from ..obstacles.base import Obstacle
 from ..obstacles.circle import CircleObstacle
+from ..obstacles.points import POINT_SLOTS
 from ..obstacles.queries import (
     in_sensing_range,
     surface_clearance,
@@ -939,13 +940,22 @@ class RecedingHorizonPlanner:
         expected = ExpectedPath(
             self.pending or self.plan, t_apply, x0, self.goal, route, self.vehicle.v_max
         )
+        wanted = self.horizon.wants_corridor(cfg, predicted)
         mode, horizon, target = self.horizon.choose(
-            cfg, self.goal, x0, predicted, route, expected
+            cfg, self.goal, x0, predicted, route, expected, wanted
         )
         span = horizon or cfg.max_free_time
-        obstacles = self.horizon.select(cfg, predicted, expected, span)
+        corridor = None
+        if wanted:
+            corridor = self.horizon.corridor(cfg, x0, self.goal, route, statics, span)
+        else:
+            self.horizon.forget_corridor()
+        # Without a sound corridor this time, the most relevant obstacles take the slots; point
+        # sets have none (the plans then fail verification against them: the vehicle stops).
+        points = any(o.slot_family.name == POINT_SLOTS.name for o in statics)
+        obstacles = self.horizon.select(cfg, predicted, expected, span,
+                                        corridor is not None or points)
         obstacles = soften(obstacles, x0, self.vehicle.radius + cfg.problem.margin)
-        corridor = self.horizon.corridor(cfg, x0, self.goal, route, statics, span)
         structure = statics if corridor is not None else []
         warm = self.last_solution
         if warm is None and corridor is not None:

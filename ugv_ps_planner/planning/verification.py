@@ -64,7 +64,8 @@ class UGVSolution:
     solver time (all tightening attempts); ``verify_time`` the time of the dense checks.
     ``integration`` computes :attr:`integration_error` when it is first read.
     ``circle_slots`` is the circle-slot count of the NLP that produced it (the slot ladder's
-    size; -1 when unknown), so a warm start from another size can map its multipliers.
+    size; -1 when unknown), so a warm start from another size can map its multipliers;
+    ``corridor`` whether that NLP had the corridor's rows.
     """
 
     result: OCPResult
@@ -83,6 +84,7 @@ class UGVSolution:
     verified: bool = False
     feasible: bool = False
     circle_slots: int = -1
+    corridor: bool = False
 
     @cached_property
     def integration_error(self) -> float:
