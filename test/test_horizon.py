@@ -43,3 +43,37 @@ def test_a_cached_route_is_not_kept_through_a_post_the_vehicle_went_round(seed):
     np.testing.assert_allclose(pts[0], vehicle)
     for p, q in zip(pts[:-1], pts[1:]):
         assert segment_clear(p, q, [post], 0.5 * CLEARANCE), (p, q)
+
+
+def _posts(count, moving=0):
+    out = [CircleObstacle(2.0 + k, 1.0, 0.1, ident=f"p{k}") for k in range(count)]
+    out += [CircleObstacle(2.0 + k, -1.0, 0.2, 0.5, 0.0, ident=f"m{k}") for k in range(moving)]
+    return out
+
+
+def test_the_static_structure_goes_into_a_corridor_only_when_the_slots_cannot_hold_it():
+    from dataclasses import replace
+
+    from ugv_ps_planner.obstacles.points import PointSetObstacle
+    from ugv_ps_planner.planning.config import PlannerConfig
+
+    policy = HorizonPolicy(VehicleParams(), GridRouter(Workspace(-5, 15, -8, 8), 0.25, CLEARANCE))
+    cfg = PlannerConfig()
+    assert cfg.problem.corridor_planes == 8 and cfg.problem.slots == 8
+    assert not policy.wants_corridor(cfg, _posts(5, moving=3))  # 8 fit 8 slots: all exact
+    assert policy.wants_corridor(cfg, _posts(6, moving=3))  # 9 do not
+    assert not policy.wants_corridor(cfg, _posts(0, moving=12))  # movers only: nothing static
+    scan = PointSetObstacle(np.array([[3.0, 0.5], [3.0, 0.6]]), 0.05, "scan")
+    assert policy.wants_corridor(cfg, [scan])  # point sets have no slots
+    off = replace(cfg, problem=replace(cfg.problem, corridor_planes=0))
+    assert not policy.wants_corridor(off, _posts(30))
+    # Once a corridor is in use, it stays while more than half the slots would be full.
+    goal = Goal(12.0, -0.5, 0.0)
+    x0 = np.array([0.0, -0.5, 0.0, 0.0, 0.0])
+    statics = _posts(12)
+    route = policy.route(x0, goal, statics, None)
+    assert policy.corridor(cfg, x0, goal, route, statics, 5.0) is not None
+    assert policy.wants_corridor(cfg, _posts(5))
+    assert not policy.wants_corridor(cfg, _posts(4))
+    policy.forget_corridor()
+    assert not policy.wants_corridor(cfg, _posts(5))

@@ -417,3 +417,20 @@ def test_the_first_sight_range_is_what_a_mover_and_the_vehicle_close_before_it_i
     assert first_sight_range(slow, veh) >= expected
     planner.reconfigure(replace(cfg, tracker=replace(cfg.tracker, first_sight_range=3.0)))
     assert planner.tracker.first_sight == 3.0
+
+
+def test_a_field_of_marker_posts_is_crossed_through_a_corridor_with_few_fallbacks():
+    # ~200 noisy posts as tracked circles (objects mode, no scans): they come into view as
+    # structure, the slots cannot hold them, so they go into the corridor. With every new post
+    # a mover of unknown velocity for its first second and the posts in the slots, this world
+    # ran on fallbacks for all 437 of its replans and never arrived. What remains are solves
+    # that reach their iteration cap as the corridor changes (29 of 107 here, measured).
+    doc = post_field(103, FieldSpec(length=20.0, width=8.0, posts=260, gap=0.6),
+                     sensing_range=10.0, name="marker_posts")
+    doc.update(vehicle={"radius": 0.25, "v_max": 2.0, "omega_max": 3.0, "accel_max": 3.0,
+                        "alpha_max": 6.0}, perception="objects")
+    doc.setdefault("planner", {})["timing"] = "iterations"
+    m = simulate(parse_scenario(doc, "marker_posts")).metrics
+    assert m["reached"] and not m["collided"]
+    assert m["fallbacks"] <= 0.35 * m["replans"], (m["fallbacks"], m["replans"])
+    assert m["time_to_goal"] < 25.0

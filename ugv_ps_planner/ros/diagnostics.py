@@ -145,6 +145,7 @@ def planner_status(
         ("stamps_clamped", tracker.get("future_clamped", 0)),
         ("observations_too_old", tracker.get("too_old", 0)),
         ("maneuvers", tracker.get("maneuvers", 0)),
+        ("tracks_released", tracker.get("released", 0)),
         ("duplicate_identities", tracker.get("duplicates", 0)),
         ("tracks_over_capacity", tracker.get("over_capacity", 0)),
         ("rejected_states", sum(snap.rejected_states.values())),
