@@ -39,7 +39,7 @@
     slots: 8  # Circle slots of the NLP (the most relevant tracks fill them). [0, 64]
     slot_ladder: true  # Solve with the smallest of 1, 4, 16, ... circle slots (up to slots) that holds the circles: fewer constraint rows, faster iterations (with timing: wall every size is built with the planner, otherwise at its first use).
     polygon_slots: 0  # Convex-polygon slots of the NLP (static structure). [0, 16]
-    corridor_planes: 8  # Half-planes of each convex free region of static structure, the region's box included (>= 4). A replan puts the static structure in a corridor of such regions when the slots cannot hold it (scan returns and map cells, or more obstacles than slots); otherwise every obstacle takes a slot. 0: never (static obstacles always compete for the slots). [0, 16]
+    corridor_planes: 8  # Half-planes of each convex free region of static structure, the region's box included (>= 4; the planner's default is 8). A replan puts the static structure in a corridor of such regions when the slots cannot hold it (scan returns and map cells, or more obstacles than slots); otherwise every obstacle takes a slot. 0: never (static obstacles always compete for the slots; an open-loop solve's default). [0, 16]
     check_points: 1  # Clearance check points inside each node interval (-1: automatic, max(3, ceil(64/N) - 1), so a coarse grid cannot jump over an obstacle). [0, 20]
     margin: 0.15  # Clearance kept at every node and check point, m. [0, 2]
     verified_clearance: 0.0  # Clearance the dense check guarantees everywhere (against the inflated predictions), m. [0, 1]

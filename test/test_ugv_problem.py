@@ -379,7 +379,10 @@ def test_settings_given_to_the_optimizer_reach_every_ladder_size():
     assert small.config.slots == 1 and not small.config.slot_ladder
     assert opt.config.slots == 8
     opt.prepare(ladder=True)
-    assert sorted(opt._variants) == [(k, c) for k in (1, 4, 8) for c in (False, True)]
+    assert sorted(opt._variants) == [(1, False), (4, False), (8, False)]
+    with_rows = optimizer(nodes=12, slots=8, corridor_planes=8)
+    with_rows.prepare(ladder=True)  # both forms of each size: with and without the corridor
+    assert sorted(with_rows._variants) == [(k, c) for k in (1, 4, 8) for c in (False, True)]
 
 
 def test_settings_changed_in_place_reach_the_ladder_size_that_solves():

@@ -54,7 +54,8 @@ def planner_problem() -> UGVProblemConfig:
     margin still guarantee the clearance, and on 40 random scenarios it halved the median
     replan time against 3 with the same success. The margin absorbs tracking error and
     prediction noise; the acceleration limits hold between the nodes too, so plans stay
-    trackable; re-integrating each plan is left off (a few ms per solve).
+    trackable; re-integrating each plan is left off (a few ms per solve). Static structure the
+    slots cannot hold goes into a corridor of 8-plane regions (corridor on demand).
     """
     return UGVProblemConfig(
         w_effort=0.1,
@@ -62,6 +63,7 @@ def planner_problem() -> UGVProblemConfig:
         check_points=1,
         limits_between_nodes=True,
         verify_integration=False,
+        corridor_planes=8,
     )
 
 

@@ -71,11 +71,11 @@ class UGVProblemConfig:
     polygon_slots: int = setting(0, "Convex-polygon slots of the NLP (static structure).",
                                  low=0, high=16, rebuild=True)
     corridor_planes: int = setting(
-        8, "Half-planes of each convex free region of static structure, the region's box "
-        "included (>= 4). A replan puts the static structure in a corridor of such regions "
-        "when the slots cannot hold it (scan returns and map cells, or more obstacles than "
-        "slots); otherwise every obstacle takes a slot. 0: never (static obstacles always "
-        "compete for the slots).",
+        0, "Half-planes of each convex free region of static structure, the region's box "
+        "included (>= 4; the planner's default is 8). A replan puts the static structure in a "
+        "corridor of such regions when the slots cannot hold it (scan returns and map cells, "
+        "or more obstacles than slots); otherwise every obstacle takes a slot. 0: never "
+        "(static obstacles always compete for the slots; an open-loop solve's default).",
         low=0, high=16, rebuild=True,
     )
     check_points: Optional[int] = setting(

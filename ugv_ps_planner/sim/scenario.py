@@ -290,10 +290,11 @@ class Scenario:
         Build the NLP configuration: defaults, then the ``ocp:`` block, then ``overrides``.
 
         Obstacle slots default to the number of obstacles of each shape (at least one circle
-        slot).
+        slot), and there is no corridor (``corridor_planes`` 0): an open-loop solve holds every
+        obstacle in a slot.
         """
         shapes = [o.at_start().slot_family.name for o in self.obstacles]
-        values: Dict[str, Any] = {"objective": self.objective}
+        values: Dict[str, Any] = {"objective": self.objective, "corridor_planes": 0}
         for family, name in SLOT_FAMILIES:
             values[name] = shapes.count(family.name)
         circles = SLOT_FAMILIES[0][1]
