@@ -405,7 +405,8 @@ def _undetected_start_speeds(cfg, trials, seed, first_sight=math.inf, walked=Fal
 def test_onset_speed_covers_the_starts_the_tracker_does_not_yet_see():
     # The default is a measured figure: the 95th percentile of the speed a start reaches while
     # the track is still held static, at the default position noise (5 cm) and 10 Hz.
-    # The stop guard's standing movers walked before they stood.
+    # The stop guard's standing movers walked before they stood (p95 1.24 m/s; 1.24 too for
+    # people standing from their first observation, the other test).
     cfg = TrackerConfig()
     speeds = _undetected_start_speeds(cfg, 200, seed=11, walked=True)
     assert np.isfinite(speeds).all()  # every start is seen within 3 s
@@ -415,9 +416,9 @@ def test_onset_speed_covers_the_starts_the_tracker_does_not_yet_see():
 
 def test_a_person_held_static_since_first_sight_is_released_as_soon_as_a_start_shows():
     # Held static from its first observation (seen beyond the first-sight range), a person
-    # standing since then who sets off is seen no later than one first seen near. Never seen
-    # moving, both leave the static class only above 1.4 x static_speed (the hysteresis that
-    # keeps posts from flickering), which costs ~0.2 m/s of unseen start (p95 1.24 m/s).
+    # standing since then who sets off is seen no later than one first seen near. Both leave
+    # the static class only above 1.4 x static_speed (the hysteresis that keeps posts from
+    # flickering), which costs ~0.2 m/s of unseen start (p95 1.24 m/s; 1.06 without it).
     cfg = TrackerConfig()
     near = _undetected_start_speeds(cfg, 200, seed=11)
     held = _undetected_start_speeds(cfg, 200, seed=11, first_sight=5.0)

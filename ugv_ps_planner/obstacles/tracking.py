@@ -119,8 +119,7 @@ class TrackerConfig:
         "Fastest a standing mover may already be walking while the tracker still holds it "
         "static (a start it has not yet seen): the stop guard's reachable set of a standing "
         "mover starts growing at this rate. 1.25 covers the 95th percentile measured by the "
-        "tests (1.20) for starts at 1-3 m/s^2 of people who walked, then stood, with 5 cm "
-        "position noise at 10 Hz, m/s.",
+        "tests for starts at 1-3 m/s^2 with 5 cm position noise at 10 Hz, m/s.",
         low=0.0,
         high=10.0,
     )
@@ -532,10 +531,7 @@ class ObstacleTracker:
         Update a track's speed classification, with hysteresis.
 
         It settles (static) once ``static_age`` old and slower than ``static_speed``; it
-        leaves at a maneuver or faster than ``SETTLED_EXIT`` times ``static_speed``, unless it
-        was seen moving (``moved_at``): a walker who stood leaves above ``static_speed``
-        itself, as the stop guard's ``onset_speed`` assumes, since a late sight of a start
-        costs more there than a flicker (measured on the crowd bench). A post's
+        leaves at a maneuver or faster than ``SETTLED_EXIT`` times ``static_speed``. A post's
         velocity estimate (5 cm noise, 10 Hz) is above 0.1 m/s in about 3 % of its updates:
         without the band posts flicker into movers of unknown velocity. Measured over 60 posts
         for 10 s: 1.3 % of their predictions are movers with an exit at 1.2 times, 0.6 % at
@@ -545,7 +541,7 @@ class ObstacleTracker:
         cfg = self.config
         if maneuvered:
             track.settled = False
-        elif track.settled and not math.isfinite(track.moved_at):
+        elif track.settled:
             track.settled = math.hypot(track.s[2], track.s[3]) <= SETTLED_EXIT * cfg.static_speed
         else:
             track.settled = track.is_static(cfg.static_speed, cfg.static_age)
