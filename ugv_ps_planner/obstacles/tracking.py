@@ -263,7 +263,8 @@ class Track:
     #: motion, which a noisy post's velocity estimate alone is not.
     travelled: bool = False
     #: Held static since its first observation (first seen beyond ``first_sight_range``) and
-    #: not yet released by evidence of motion (:meth:`ObstacleTracker._release`).
+    #: not yet released by evidence of motion (:meth:`shows_motion`, in
+    #: :meth:`ObstacleTracker.update`).
     held: bool = False
     #: Classified static by its speed (:meth:`ObstacleTracker._settle`): it became slower than
     #: ``static_speed`` once ``static_age`` old, and has not since been faster than
@@ -497,9 +498,10 @@ class ObstacleTracker:
             dt = stamp - track.stamp
             if dt < 0:
                 continue
-            if track.updates >= 2 and _innovation(
+            maneuver = track.updates >= 2 and _innovation(
                 track, float(ob.x), float(ob.y), dt, cfg.accel_noise, r
-            ) > cfg.maneuver_gate:
+            ) > cfg.maneuver_gate
+            if maneuver:
                 _restart(track, float(ob.x), float(ob.y), dt, r, cfg.initial_speed_std)
                 self.counters.maneuvers += 1
                 self.maneuvered.append(ident)
@@ -509,8 +511,7 @@ class ObstacleTracker:
             track.radius = ob.radius
             track.stamp = stamp
             track.z = (float(ob.x), float(ob.y))
-            self._settle(track, maneuvered=bool(self.maneuvered)
-                         and self.maneuvered[-1] == ident)
+            self._settle(track, maneuver)
             if track.held and track.shows_motion(cfg.maneuver_gate, r):
                 # Its static prediction no longer holds: a mover from now on, replanned at once.
                 track.held = False

@@ -55,6 +55,11 @@ CROWD_DISTANCE = 1.5
 MIN_HORIZON = 2.0
 
 
+def has_point_sets(obstacles: Sequence[Obstacle]) -> bool:
+    """Whether any of ``obstacles`` is a point set (scan returns, map cells: no NLP slots)."""
+    return any(o.slot_family.name == POINT_SLOTS.name for o in obstacles)
+
+
 def competing(predicted: Sequence[Obstacle], corridor: bool) -> List[Obstacle]:
     """
     Return the obstacles that compete for the NLP's slots.
@@ -289,7 +294,7 @@ class HorizonPolicy:
         """
         if not config.problem.corridor_planes or all(o.moving for o in predicted):
             return False
-        if any(o.slot_family.name == POINT_SLOTS.name for o in predicted if not o.moving):
+        if has_point_sets([o for o in predicted if not o.moving]):
             return True
         kept = self._corridor is not None
         for _, obstacles, slots in self._families(config, predicted):

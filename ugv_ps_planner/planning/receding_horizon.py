@@ -58,7 +58,7 @@ from .config import PlannerConfig
 from .fallback import brake_plan, moving_stop_clearance, safe_continuation, turn_plan
 from .freespace import Corridor
 from .guide import GuidePath
-from .horizon import ExpectedPath, HorizonPolicy, ROUTER_EXTRA, soften
+from .horizon import ExpectedPath, has_point_sets, HorizonPolicy, ROUTER_EXTRA, soften
 from .plans import FALLBACK_LOOKAHEAD, MOVING_SPEED, optimal_plan, PlannerSnapshot, TimedPlan
 from .problem import UGVTrajectoryOptimizer
 from .protocol import PlannerStats
@@ -73,7 +73,6 @@ from ..core.datatypes import FloatArray, Goal, ObstacleObservation, StateEstimat
 from ..models.vehicle import OMEGA, step_toward, V, VehicleParams, YAW
 from ..obstacles.base import Obstacle
 from ..obstacles.circle import CircleObstacle
-from ..obstacles.points import POINT_SLOTS
 from ..obstacles.queries import (
     in_sensing_range,
     surface_clearance,
@@ -952,9 +951,8 @@ class RecedingHorizonPlanner:
             self.horizon.forget_corridor()
         # Without a sound corridor this time, the most relevant obstacles take the slots; point
         # sets have none (the plans then fail verification against them: the vehicle stops).
-        points = any(o.slot_family.name == POINT_SLOTS.name for o in statics)
         obstacles = self.horizon.select(cfg, predicted, expected, span,
-                                        corridor is not None or points)
+                                        corridor is not None or has_point_sets(statics))
         obstacles = soften(obstacles, x0, self.vehicle.radius + cfg.problem.margin)
         structure = statics if corridor is not None else []
         warm = self.last_solution
