@@ -77,9 +77,9 @@ def brake_plan(
     stop is the least-bad manoeuvre. Among evasions that keep the margin, the one that keeps
     the most clearance from everything the movers could reach (their inflated predicted sets)
     while the vehicle moves wins: an estimate lags a walker's turn, and an evasion that drives
-    along a faster walker's way is reached while moving. When no manoeuvre keeps the margin, one that keeps
-    clearance for as long as the vehicle moves (any contact is something walking into a
-    stopped vehicle) beats every one that meets an obstacle while driving, whatever their
+    along a faster walker's way is reached while moving. When no manoeuvre keeps the margin,
+    one that keeps clearance for as long as the vehicle moves (any contact is something walking
+    into a stopped vehicle) beats every one that meets an obstacle while driving, whatever their
     minimum clearances: contact while moving is the last resort, and among such manoeuvres the
     one with the largest clearance while moving is taken. When every held move meets a wall
     or a mover, short steps aside are tried (stop, turn in place by a multiple of 45 degrees,
