@@ -41,7 +41,7 @@ from typing import Any, Dict, List, Optional
 from common import machine, markdown_table, ROOT, write_results  # noqa: I100
 
 os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
-os.environ.setdefault("ROS_DOMAIN_ID", str(random.randint(150, 220)))
+os.environ.setdefault("ROS_DOMAIN_ID", str(random.randint(1, 101)))
 
 from geometry_msgs.msg import Twist  # noqa: E402
 import rclpy  # noqa: E402

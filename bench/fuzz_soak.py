@@ -41,7 +41,7 @@ from common import machine, markdown_table, ROOT, write_results
 sys.path.insert(0, str(ROOT / "test"))
 
 os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
-os.environ.setdefault("ROS_DOMAIN_ID", str(random.randint(150, 220)))
+os.environ.setdefault("ROS_DOMAIN_ID", str(random.randint(1, 101)))
 
 from diagnostic_msgs.msg import DiagnosticArray  # noqa: E402
 from fuzzing import FuzzPeer, message_strategy, run_fuzz  # noqa: E402

@@ -39,7 +39,7 @@ import time
 from common import machine, markdown_table, percentile, write_results
 
 os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
-os.environ.setdefault("ROS_DOMAIN_ID", str(random.randint(150, 220)))
+os.environ.setdefault("ROS_DOMAIN_ID", str(random.randint(1, 101)))
 
 from diagnostic_msgs.msg import DiagnosticArray  # noqa: E402
 from geometry_msgs.msg import PoseStamped, Twist  # noqa: E402

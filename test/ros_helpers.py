@@ -32,13 +32,23 @@ from rclpy.context import Context
 from rclpy.executors import MultiThreadedExecutor
 from rclpy.node import Node
 
-_DOMAINS = itertools.count()
-_BASE = 100 + (os.getpid() % 10) * 12
+#: Domain ids whose DDS ports lie below Linux's ephemeral port range (0-101) or above it
+#: (215-232, the highest Fast DDS accepts: beyond it the middleware exits the process with
+#: code 1), less the one the environment gives this process.
+POOL = tuple(d for d in (*range(0, 102), *range(215, 233))
+             if str(d) != os.environ.get("ROS_DOMAIN_ID"))
+_DOMAINS = itertools.count((os.getpid() * 7) % len(POOL))
 
 
 def next_domain() -> int:
-    """Return a domain id that no other test in this process has used."""
-    return _BASE + next(_DOMAINS)
+    """
+    Return a domain id for a new test context: distinct from the last ``len(POOL) - 1``.
+
+    They cycle through :data:`POOL` from an offset set by the process id (so that two suites
+    running side by side mostly use different ones); a context is shut down before the cycle
+    comes back to its domain.
+    """
+    return POOL[next(_DOMAINS) % len(POOL)]
 
 
 class RosHarness:

@@ -97,3 +97,32 @@ def test_write_params_needs_a_file_name():
         [sys.executable, "-m", "ugv_ps_planner.ros.planner_node", "--write-params"],
         capture_output=True, text=True, timeout=60, env=env)
     assert proc.returncode == 2 and "usage" in proc.stderr
+
+
+@pytest.mark.parametrize("value", ["233", "1000", "-1", "five"])
+def test_a_domain_id_dds_cannot_use_is_refused_naming_it_before_dds_ends_the_process(value):
+    # Fast DDS exits the process with code 1 (and a line a user may never see) at the first
+    # node on a domain above 232: the cause of an aborted test suite with no traceback.
+    env = dict(os.environ, PYTHONPATH=str(ROOT), ROS_DOMAIN_ID=value)
+    for module in ("ugv_ps_planner.ros.planner_node", "ugv_ps_planner.ros.sim_node"):
+        proc = subprocess.run([sys.executable, "-m", module], capture_output=True, text=True,
+                              timeout=60, env=env)
+        assert proc.returncode == 2, (module, proc.returncode, proc.stderr)
+        assert "ROS_DOMAIN_ID" in proc.stderr and "Traceback" not in proc.stderr, proc.stderr
+
+
+def test_domain_problem_accepts_what_dds_accepts():
+    from ugv_ps_planner.ros.runtime import domain_problem, MAX_DOMAIN_ID
+    for good in (None, "", "0", "61", str(MAX_DOMAIN_ID), " 7 "):
+        assert domain_problem(good) == "", good
+    assert "got 233" in domain_problem(str(MAX_DOMAIN_ID + 1))
+
+
+def test_the_test_harness_never_hands_out_a_domain_dds_refuses():
+    from ros_helpers import next_domain, POOL
+    from ugv_ps_planner.ros.runtime import MAX_DOMAIN_ID
+    domains = [next_domain() for _ in range(3 * len(POOL))]
+    assert all(0 <= d <= MAX_DOMAIN_ID for d in domains)
+    assert str(os.environ["ROS_DOMAIN_ID"]) not in map(str, domains)
+    # Consecutive contexts never share a domain.
+    assert all(a != b for a, b in zip(domains, domains[1:]))

@@ -33,7 +33,7 @@ import os
 import random
 
 os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
-os.environ.setdefault("ROS_DOMAIN_ID", str(random.randint(120, 200)))
+os.environ.setdefault("ROS_DOMAIN_ID", str(random.randint(1, 101)))
 
 import argparse  # noqa: E402, I100
 import json  # noqa: E402
@@ -116,6 +116,12 @@ def run(argv: Optional[List[str]] = None) -> int:
         help="record the run's topics into this MCAP bag (e.g. out/demo.mcap)",
     )
     args = parser.parse_args(argv)
+    from .runtime import domain_problem
+
+    problem = domain_problem(os.environ.get("ROS_DOMAIN_ID"))
+    if problem:
+        print(f"error: {problem}", file=sys.stderr)
+        return 2
     if args.bag_out and not args.bag_out.endswith(".mcap"):
         print(f"error: --bag: {args.bag_out!r} must end in .mcap", file=sys.stderr)
         return 2

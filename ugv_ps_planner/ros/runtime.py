@@ -17,7 +17,9 @@ Process runtime shared by the package's nodes: start-up, shutdown, throttled log
 
 :func:`run_node` initialises rclpy, spins one node and turns every start-up error a user can
 make (a mistyped argument, an unreadable parameter file, a rejected value, a bad scenario) into
-one line on stderr and exit code 2. :class:`Throttle` counts events by kind and says when one
+one line on stderr and exit code 2, and so does a ``ROS_DOMAIN_ID`` that DDS cannot use
+(:func:`domain_problem`: Fast DDS ends the process with exit code 1 on a domain above 232).
+:class:`Throttle` counts events by kind and says when one
 may be logged, so a flood of bad input costs one log line per ``period``.
 """
 
@@ -25,6 +27,7 @@ from __future__ import annotations
 
 import difflib
 import math
+import os
 import signal
 import sys
 import threading
@@ -36,6 +39,10 @@ from rclpy.exceptions import ParameterException
 from rclpy.executors import Executor, ExternalShutdownException
 from rclpy.node import Node
 from rclpy.utilities import remove_ros_args
+
+#: The largest domain id Fast DDS accepts: its ports (7400 + 250 x domain + offsets) must fit
+#: in 16 bits. Above it the middleware exits the process with code 1 at the first node.
+MAX_DOMAIN_ID = 232
 
 #: The command-line options rcl understands after ``--ros-args``.
 ROS_OPTIONS = (
@@ -144,6 +151,24 @@ def unknown_ros_argument_message(exc: Exception) -> str:
     return f"unknown ROS argument(s) after --ros-args: {text}{suggestion}"
 
 
+def domain_problem(value: Optional[str]) -> str:
+    """
+    Say why a ``ROS_DOMAIN_ID`` value cannot be used, or return an empty string.
+
+    Unset or empty is the default domain (0). Otherwise it must be a whole number in
+    ``[0, MAX_DOMAIN_ID]``.
+    """
+    if value is None or not value.strip():
+        return ""
+    text = value.strip()
+    if not text.isdigit():
+        return f"ROS_DOMAIN_ID: must be a whole number in [0, {MAX_DOMAIN_ID}], got {value!r}"
+    if int(text) > MAX_DOMAIN_ID:
+        return (f"ROS_DOMAIN_ID: must be in [0, {MAX_DOMAIN_ID}] (the DDS port range), "
+                f"got {int(text)}")
+    return ""
+
+
 def run_node(
     make_node: Callable[[], Node],
     make_executor: Callable[[], Executor],
@@ -153,12 +178,13 @@ def run_node(
     """
     Initialise rclpy, spin one node until Ctrl-C or SIGTERM, then clean up.
 
-    Bad command-line arguments, an unreadable parameter file, rejected parameter values and
-    invalid scenario files end the process with a one-line message and exit code 2 (no
-    traceback). ``on_exit`` runs before the node is destroyed (e.g. to send a zero command).
+    A ``ROS_DOMAIN_ID`` DDS cannot use, bad command-line arguments, an unreadable parameter
+    file, rejected parameter values and invalid scenario files end the process with a one-line
+    message and exit code 2 (no traceback). ``on_exit`` runs before the node is destroyed
+    (e.g. to send a zero command).
     """
     argv = list(sys.argv if args is None else ["prog", *args])
-    problem = argument_problem(argv[1:])
+    problem = domain_problem(os.environ.get("ROS_DOMAIN_ID")) or argument_problem(argv[1:])
     if problem:
         print(f"error: {problem}", file=sys.stderr)
         sys.exit(2)
