@@ -163,6 +163,22 @@ def test_warm_start_converges_in_fewer_iterations():
     assert warm.tf == pytest.approx(cold.tf, abs=1e-8)
 
 
+def test_the_warm_solver_reuses_the_cold_solvers_derivatives_and_solves_the_same():
+    # Differentiating the NLP is most of a solver's construction; the node builds both solvers
+    # of every slot-ladder size at start-up, so the second takes the first one's functions.
+    shared = brachistochrone(20)
+    cold = shared.solve(guess=linear_guess(shared))
+    warm = shared.solve(warm_start=cold.warm)
+    for name in ("nlp_grad_f", "nlp_jac_g", "nlp_hess_l"):
+        assert hash(shared._solver(True).get_function(name)) == hash(
+            shared._solver(False).get_function(name))
+    # The same answers as a warm solver that differentiated the NLP itself.
+    alone = brachistochrone(20)
+    alone_warm = alone.solve(warm_start=cold.warm)
+    assert warm.iterations == alone_warm.iterations
+    assert np.allclose(warm.warm.z, alone_warm.warm.z, rtol=0.0, atol=1e-12)
+
+
 def test_shift_reinterpolates_the_polynomial():
     ocp = double_integrator(8)
     result = ocp.solve()
