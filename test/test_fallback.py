@@ -307,32 +307,3 @@ def test_an_evasion_the_monitor_would_stop_is_never_chosen_over_the_straight_sto
                       vetoed=lambda states: True)
     assert plan.kind == PlanKind.BRAKE
 
-
-def test_among_evasions_clear_of_the_prediction_the_one_no_mover_can_reach_while_moving_wins():
-    # Found in the reactive-crowd bench (seed 73): standing, the vehicle would be walked into,
-    # and several evasions kept the margin to the constant-velocity prediction. The first with
-    # the largest nominal clearance was taken; the walker (whose estimate lagged its turn)
-    # could still reach it while it drove, and did, 0.8 s later. Another evasion kept clear
-    # of everything every walker could reach for as long as the vehicle moved.
-    vehicle = VehicleParams(v_max=1.5, accel_max=1.5, omega_max=2.0, alpha_max=3.0,
-                            radius=0.35)
-
-    def walker(x, y, radius, vx, vy, reach_time):
-        return CircleObstacle(x, y, radius, vx, vy, growth=0.17, growth_cap=0.99, accel=1.0,
-                              reach_time=reach_time)
-
-    walkers = [walker(3.194, -5.343, 0.238, 0.376, 0.169, 2.216),
-               walker(4.021, -2.057, 0.247, 0.254, 0.005, 2.093),
-               walker(7.591, -4.024, 0.303, -0.588, 0.050, 2.429),
-               walker(3.992, -2.944, 0.251, 0.459, 0.034, 2.298),
-               walker(5.186, -4.150, 0.285, -0.195, -1.118, 2.974)]
-    x0 = np.array([3.78, -4.47, 1.29, 0.0, 0.0])
-    plan = brake_plan(x0, 0.0, vehicle, walkers, margin=0.05)
-    assert plan.kind == PlanKind.EVADE
-    times = np.linspace(0.0, max(plan.duration, FALLBACK_LOOKAHEAD), 3000)
-    states = plan.states(times)
-    assert float(surface_clearance(states, times, walkers, vehicle.radius).min()) >= 0.05 - 1e-6
-    moving = (np.abs(states[:, V]) > 0.05) | (np.abs(states[:, OMEGA]) > 0.05)
-    reach = surface_clearance(states[moving], times[moving], walkers, vehicle.radius,
-                              inflated=True)
-    assert float(reach.min()) >= 0.0, float(reach.min())

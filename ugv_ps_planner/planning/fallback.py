@@ -74,12 +74,9 @@ def brake_plan(
     vehicle may) with each yaw rate, held for ``EVADE_HOLD`` seconds and then braked to a stop,
     kept inside ``workspace``. The one with the largest minimum clearance over the same
     look-ahead is taken (kind ``evade``) when it beats the straight stop; otherwise the straight
-    stop is the least-bad manoeuvre. Among evasions that keep the margin, the one that keeps
-    the most clearance from everything the movers could reach (their inflated predicted sets)
-    while the vehicle moves wins: an estimate lags a walker's turn, and an evasion that drives
-    along a faster walker's way is reached while moving. When no manoeuvre keeps the margin,
-    one that keeps clearance for as long as the vehicle moves (any contact is something walking
-    into a stopped vehicle) beats every one that meets an obstacle while driving, whatever their
+    stop is the least-bad manoeuvre. When no manoeuvre keeps the margin, one that keeps
+    clearance for as long as the vehicle moves (any contact is something walking into a
+    stopped vehicle) beats every one that meets an obstacle while driving, whatever their
     minimum clearances: contact while moving is the last resort, and among such manoeuvres the
     one with the largest clearance while moving is taken. When every held move meets a wall
     or a mover, short steps aside are tried (stop, turn in place by a multiple of 45 degrees,
@@ -101,14 +98,9 @@ def brake_plan(
             return (2, math.inf, math.inf)
         gaps = surface_clearance(states, times, obstacles, vehicle.radius).min(axis=1)
         clear = float(gaps.min())
-        moving = (np.abs(states[:, V]) > MOVING_SPEED) | (np.abs(states[:, OMEGA]) > MOVING_SPEED)
         if clear >= margin:
-            # Among manoeuvres clear of the prediction, the one that keeps farthest from all
-            # that the movers could reach while it drives: a mover's estimate lags its turns.
-            reach = (float(surface_clearance(states[moving], times[moving], obstacles,
-                                             vehicle.radius, inflated=True).min())
-                     if moving.any() else math.inf)
-            return (2, min(reach, clear), clear)
+            return (2, clear, clear)
+        moving = (np.abs(states[:, V]) > MOVING_SPEED) | (np.abs(states[:, OMEGA]) > MOVING_SPEED)
         while_moving = float(gaps[moving].min()) if moving.any() else math.inf
         if while_moving >= 0.0:
             return (1, clear, clear)
