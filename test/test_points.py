@@ -47,6 +47,32 @@ def test_segment_distance_is_a_lower_bound_within_half_a_step():
     assert isinstance(CLOUD.segment_distance(starts[0], ends[0]), float)
 
 
+@pytest.mark.parametrize("upper", [0.0, 0.3, 1.0])
+def test_a_bounded_segment_distance_is_exact_below_the_bound_and_above_it_beyond(upper):
+    # The router's clearance tests pass their clearance as the bound (the k-d tree prunes).
+    starts = RNG.uniform(-6, 6, size=(200, 2))
+    ends = starts + RNG.uniform(-2, 2, size=(200, 2))
+    full = CLOUD.segment_distance(starts, ends)
+    bounded = CLOUD.segment_distance(starts, ends, upper)
+    below = full < upper
+    np.testing.assert_allclose(bounded[below], full[below])
+    assert np.all(bounded[~below] >= upper)
+    assert below.any() and (~below).any()
+
+
+def test_the_signature_is_the_set_of_occupied_cells():
+    shuffled = PointSetObstacle(CLOUD.points[::-1], CLOUD.radius)
+    assert shuffled.signature() == CLOUD.signature()
+    far = PointSetObstacle(np.vstack([CLOUD.points, [[40.0, 40.0]]]), CLOUD.radius)
+    assert far.signature() != CLOUD.signature()
+    # Cells with negative indices keep apart (one 64-bit key per cell).
+    def one(x, y):
+        return PointSetObstacle(np.array([[x, y]]), 0.0).signature()
+    assert one(-0.2, 0.3) == one(-0.3, 0.4)  # both in cell (-1, 0)
+    assert one(-0.2, 0.3) != one(0.3, -0.2)
+    assert one(-0.2, -0.3) != one(0.2, -0.3)
+
+
 def test_occupancy_marks_grid_points_within_the_pad():
     gx, gy = np.meshgrid(np.linspace(-6, 6, 40), np.linspace(-6, 6, 30), indexing="ij")
     occ = CLOUD.occupancy(gx, gy, 0.3)

@@ -26,6 +26,7 @@ module here, plus its message and scenario parsing.
 
 from __future__ import annotations
 
+import math
 from typing import Any, Hashable, Protocol, Sequence, Tuple
 
 import numpy as np
@@ -99,12 +100,14 @@ class Obstacle(Protocol):
     def bounding_circle(self) -> Any:
         """Return the smallest-known enclosing :class:`CircleObstacle` (same motion)."""
 
-    def segment_distance(self, p: FloatArray, q: FloatArray) -> Any:
+    def segment_distance(self, p: FloatArray, q: FloatArray, upper: float = math.inf) -> Any:
         """
         Return the smallest distance from the segment ``p -> q`` to the obstacle (t = 0).
 
         ``p`` and ``q`` are points ``(2,)`` (a float is returned) or rows of points ``(n, 2)``
-        (an array ``(n,)``, one distance per segment).
+        (an array ``(n,)``, one distance per segment). A distance above ``upper`` may be
+        returned as any value above it (``inf``): a clearance test needs no more, and a
+        search that knows its bound can stop early.
         """
 
     def occupancy(self, gx: FloatArray, gy: FloatArray, pad: float) -> np.ndarray:

@@ -137,8 +137,8 @@ class CircleObstacle:
         """Return the circle itself."""
         return self
 
-    def segment_distance(self, p: FloatArray, q: FloatArray) -> Any:
-        """Smallest distance from segments ``p -> q`` to the circle (at ``t = 0``)."""
+    def segment_distance(self, p: FloatArray, q: FloatArray, upper: float = math.inf) -> Any:
+        """Smallest distance from segments ``p -> q`` to the circle (at ``t = 0``; exact)."""
         pa, qa = np.asarray(p, dtype=float), np.asarray(q, dtype=float)
         gaps = segment_circle_gaps(
             pa.reshape(-1, 2), qa.reshape(-1, 2), np.array([[self.x, self.y]]),

@@ -167,7 +167,7 @@ class PolygonObstacle:
         far = max(math.hypot(x - c.x, y - c.y) for x, y in self.vertices)
         return CircleObstacle(float(c.x), float(c.y), max(far, 1e-3), ident=self.ident)
 
-    def segment_distance(self, p: FloatArray, q: FloatArray) -> Any:
+    def segment_distance(self, p: FloatArray, q: FloatArray, upper: float = math.inf) -> Any:
         """Smallest distance from segments ``p -> q`` to the polygon (0 when one crosses)."""
         pa, qa = np.asarray(p, dtype=float), np.asarray(q, dtype=float)
         lines = shapely.linestrings(np.stack([pa.reshape(-1, 2), qa.reshape(-1, 2)], axis=1))

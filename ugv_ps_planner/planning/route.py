@@ -111,7 +111,7 @@ def segments_clear(
             ok[k:k + SEGMENT_BATCH] = np.all(gaps >= clearance, axis=1)
     for ob in obstacles:
         if not isinstance(ob, CircleObstacle) and ok.any():
-            ok[ok] = np.asarray(ob.segment_distance(p[ok], q[ok])) >= clearance
+            ok[ok] = np.asarray(ob.segment_distance(p[ok], q[ok], clearance)) >= clearance
     return ok
 
 
