@@ -306,4 +306,3 @@ def test_an_evasion_the_monitor_would_stop_is_never_chosen_over_the_straight_sto
     plan = brake_plan(x0, 0.0, vehicle, [*walls, walker], margin=0.05,
                       vetoed=lambda states: True)
     assert plan.kind == PlanKind.BRAKE
-

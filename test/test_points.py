@@ -65,6 +65,7 @@ def test_the_signature_is_the_set_of_occupied_cells():
     assert shuffled.signature() == CLOUD.signature()
     far = PointSetObstacle(np.vstack([CLOUD.points, [[40.0, 40.0]]]), CLOUD.radius)
     assert far.signature() != CLOUD.signature()
+
     # Cells with negative indices keep apart (one 64-bit key per cell).
     def one(x, y):
         return PointSetObstacle(np.array([[x, y]]), 0.0).signature()
