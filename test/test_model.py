@@ -213,3 +213,21 @@ def test_state_bounds_come_from_the_box_and_the_vehicle_limits():
 def test_vehicle_params_reject_bad_values_naming_the_field(changes, needle):
     with pytest.raises(ValueError, match=needle):
         VehicleParams(**changes)
+
+
+def test_one_state_steps_bit_for_bit_as_the_midpoint_rule_on_the_model():
+    # step_toward's float path (one state) must equal the model's midpoint rule exactly: the
+    # simulator, dead reckoning and the fallback rollouts all go through it, and the
+    # reproducible benchmarks' verdicts depend on every bit.
+    rng = np.random.default_rng(3)
+    for vehicle in (VehicleParams(), VehicleParams(offset_d=0.2, accel_max=1.5, alpha_max=2.0)):
+        for _ in range(3000):
+            x = rng.normal(size=5) * [10.0, 10.0, 4.0, 2.0, 2.0]
+            v_cmd, w_cmd = rng.normal(size=2) * 2.0
+            dt = float(rng.choice([0.013, 0.02, 0.04, 0.1]))
+            u = np.array([np.clip((v_cmd - x[V]) / dt, -vehicle.accel_max, vehicle.accel_max),
+                          np.clip((w_cmd - x[OMEGA]) / dt, -vehicle.alpha_max,
+                                  vehicle.alpha_max)])
+            mid = x + 0.5 * dt * kinematics(x, u, vehicle.offset_d)
+            expected = x + dt * kinematics(mid, u, vehicle.offset_d)
+            assert np.array_equal(step_toward(x, v_cmd, w_cmd, dt, vehicle), expected)
