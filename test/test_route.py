@@ -177,3 +177,33 @@ def test_occupancy_grows_each_shape_by_the_clearance():
     box = grid.occupancy([rect(5.0, 5.0, 2.0, 2.0)])  # [4, 6]^2 grown by 0.5, mitred
     assert box.sum() == 5 * 5 and box[8:13, 8:13].all()
     assert not grid.occupancy([]).any()
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_pulling_a_route_tight_keeps_the_farthest_visible_point_each_time(seed):
+    # The shortcuts are tested in batches; the points kept must be those of one test per
+    # shortcut, from the farthest down (the greedy string pull), on posts and a point set.
+    from ugv_ps_planner.obstacles.points import PointSetObstacle
+
+    rng = np.random.default_rng(seed)
+    posts = [CircleObstacle(float(x), float(y), 0.3)
+             for x, y in rng.uniform([1.0, -4.0], [19.0, 4.0], size=(25, 2))]
+    cloud = PointSetObstacle(rng.uniform([2.0, -5.0], [18.0, 5.0], size=(300, 2)), 0.05)
+    obstacles = [*posts, cloud]
+    grid = GridRouter(Workspace(-2.0, 22.0, -8.0, 8.0), 0.25, CLEARANCE)
+    walk = np.column_stack([np.linspace(0.0, 20.0, 41), 3.0 * np.sin(np.linspace(0, 6, 41))])
+
+    def one_by_one(pts):
+        out, i = [pts[0]], 0
+        while i < len(pts) - 1:
+            j = len(pts) - 1
+            while j > i + 1 and not segment_clear(pts[i], pts[j], obstacles,
+                                                  CLEARANCE * 0.999):
+                j -= 1
+            out.append(pts[j])
+            i = j
+        return np.array(out)
+
+    expected = one_by_one(walk)
+    assert len(expected) > 2  # the walk is not seen end to end: there is something to pull
+    np.testing.assert_array_equal(grid._string_pull(walk, obstacles), expected)

@@ -91,6 +91,8 @@ class Route:
 
 #: Segments checked against the circles per batch (bounds the (segments, circles) arrays).
 SEGMENT_BATCH = 4096
+#: Shortcuts tested per call when a grid route is pulled tight.
+PULL_BATCH = 8
 
 
 def segments_clear(
@@ -294,15 +296,26 @@ class GridRouter:
         return Route(pulled, float(np.hypot(*np.diff(pulled, axis=0).T).sum()), blocked=True)
 
     def _string_pull(self, pts: FloatArray, obstacles: Sequence[Obstacle]) -> FloatArray:
-        """Drop intermediate points while the shortcut stays clear."""
+        """
+        Drop intermediate points while the shortcut stays clear.
+
+        From each kept point, the farthest later point it sees in a straight line (keeping
+        the clearance) is kept next. The shortcuts are tested ``PULL_BATCH`` at a time, from
+        the farthest, in one :func:`segments_clear` call each: the same points as one test per
+        shortcut, with a fraction of the calls.
+        """
+        clearance = self.clearance * 0.999
         out = [pts[0]]
         i = 0
         while i < len(pts) - 1:
-            j = len(pts) - 1
-            while j > i + 1 and not segment_clear(
-                pts[i], pts[j], obstacles, self.clearance * 0.999
-            ):
-                j -= 1
+            j = i + 1
+            for top in range(len(pts) - 1, i + 1, -PULL_BATCH):
+                ends = np.arange(top, max(top - PULL_BATCH, i + 1), -1)
+                clear = segments_clear(np.repeat(pts[i:i + 1], len(ends), axis=0), pts[ends],
+                                       obstacles, clearance)
+                if clear.any():
+                    j = int(ends[int(np.argmax(clear))])
+                    break
             out.append(pts[j])
             i = j
         return np.array(out)
