@@ -207,3 +207,17 @@ def test_pulling_a_route_tight_keeps_the_farthest_visible_point_each_time(seed):
     expected = one_by_one(walk)
     assert len(expected) > 2  # the walk is not seen end to end: there is something to pull
     np.testing.assert_array_equal(grid._string_pull(walk, obstacles), expected)
+
+
+def test_the_occupancy_within_a_larger_pad_is_the_same_grid():
+    from ugv_ps_planner.obstacles.points import PointSetObstacle
+
+    rng = np.random.default_rng(5)
+    obstacles = [CircleObstacle(6.0, 1.0, 0.8), rect(12.0, -2.0, 2.0, 1.5),
+                 PolygonObstacle(((15.0, 3.0), (18.0, 2.0), (17.0, 6.0))),
+                 PointSetObstacle(rng.uniform([0.0, -8.0], [20.0, 8.0], size=(200, 2)), 0.05)]
+    grid = router()
+    near = grid.occupancy(obstacles, CLEARANCE + 0.25 / math.sqrt(2.0))
+    full = grid.occupancy(obstacles)
+    assert full.any() and (near & ~full).any()
+    np.testing.assert_array_equal(grid.occupancy(obstacles, within=near), full)

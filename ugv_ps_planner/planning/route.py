@@ -176,13 +176,29 @@ class GridRouter:
         return min(max(i, 0), self.nx - 1), min(max(j, 0), self.ny - 1)
 
     def occupancy(
-        self, obstacles: Sequence[Obstacle], pad: Optional[float] = None
+        self,
+        obstacles: Sequence[Obstacle],
+        pad: Optional[float] = None,
+        within: Optional[NDArray[np.bool_]] = None,
     ) -> NDArray[np.bool_]:
-        """Boolean grid: True where a grid point is inside an obstacle grown by ``pad``."""
+        """
+        Boolean grid: True where a grid point is inside an obstacle grown by ``pad``.
+
+        ``within``, the grid grown by a larger pad, limits the test to its True points (an
+        obstacle grown less lies inside the same obstacle grown more): the same grid, with the
+        grid points far from everything left out of the queries.
+        """
         grow = self.clearance if pad is None else pad
         occ = np.zeros((self.nx, self.ny), dtype=bool)
+        if within is None:
+            for ob in obstacles:
+                occ |= ob.occupancy(self._gx, self._gy, grow)
+            return occ
+        gx, gy = self._gx[within], self._gy[within]
+        inside = np.zeros(gx.shape, dtype=bool)
         for ob in obstacles:
-            occ |= ob.occupancy(self._gx, self._gy, grow)
+            inside |= ob.occupancy(gx, gy, grow)
+        occ[within] = inside
         return occ
 
     def _nearest_reachable(
@@ -262,8 +278,8 @@ class GridRouter:
         statics = [o for o in obstacles if not o.moving]
         if segment_clear(p0, p1, statics, self.clearance):
             return Route(np.array([p0, p1]), float(np.hypot(*(p1 - p0))), blocked=False)
-        occupied = self.occupancy(statics)
         near = self.occupancy(statics, self.clearance + self.resolution / math.sqrt(2.0))
+        occupied = self.occupancy(statics, within=near)
         field = self.distance_field(p1, occupied, near, statics)
         cell = self._cell(p0)
         if not np.isfinite(field[cell]):
