@@ -116,6 +116,8 @@ def test_domain_problem_accepts_what_dds_accepts():
     for good in (None, "", "0", "61", str(MAX_DOMAIN_ID), " 7 "):
         assert domain_problem(good) == "", good
     assert "got 233" in domain_problem(str(MAX_DOMAIN_ID + 1))
+    for bad in ("\u00b2", "\u0663", "1e2", "0x10", "+5"):  # not plain ASCII digits
+        assert "ROS_DOMAIN_ID" in domain_problem(bad), bad
 
 
 def test_the_test_harness_never_hands_out_a_domain_dds_refuses():

@@ -19,8 +19,8 @@ Process runtime shared by the package's nodes: start-up, shutdown, throttled log
 make (a mistyped argument, an unreadable parameter file, a rejected value, a bad scenario) into
 one line on stderr and exit code 2, and so does a ``ROS_DOMAIN_ID`` that DDS cannot use
 (:func:`domain_problem`: Fast DDS ends the process with exit code 1 on a domain above 232).
-:class:`Throttle` counts events by kind and says when one
-may be logged, so a flood of bad input costs one log line per ``period``.
+:class:`Throttle` counts events by kind and says when one may be logged, so a flood of bad
+input costs one log line per ``period``.
 """
 
 from __future__ import annotations
@@ -161,7 +161,7 @@ def domain_problem(value: Optional[str]) -> str:
     if value is None or not value.strip():
         return ""
     text = value.strip()
-    if not text.isdigit():
+    if not (text.isascii() and text.isdigit()):  # what rcl parses: ASCII digits only
         return f"ROS_DOMAIN_ID: must be a whole number in [0, {MAX_DOMAIN_ID}], got {value!r}"
     if int(text) > MAX_DOMAIN_ID:
         return (f"ROS_DOMAIN_ID: must be in [0, {MAX_DOMAIN_ID}] (the DDS port range), "
