@@ -121,8 +121,7 @@ class PointSetObstacle:
         """
         query = np.asarray(points, dtype=float)
         query = query.reshape(-1, query.shape[-1])[:, :2]
-        bound = upper + self.radius if math.isfinite(upper) else math.inf
-        d, _ = self._tree.query(query, distance_upper_bound=bound)
+        d, _ = self._tree.query(query, distance_upper_bound=upper + self.radius)
         return np.asarray(d, dtype=float) - self.radius
 
     def clearance(

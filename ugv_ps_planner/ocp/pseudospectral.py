@@ -435,14 +435,14 @@ class PseudospectralOCP:
             name = "ps_warm" if warm else "ps_cold"
             options = self.options.ipopt_options(warm)
             built = next(iter(self._solvers.values()), None)
-            solver = None
-            if built is not None:
-                shared = {key: built.get_function(f"nlp_{part}") for key, part in DERIVATIVES}
-                try:
-                    solver = ca.nlpsol(name, "ipopt", self._nlp, {**options, **shared})
-                except RuntimeError:
-                    solver = None  # a CasADi without these options: differentiate again
-            if solver is None:
+            shared = ({key: built.get_function(f"nlp_{part}") for key, part in DERIVATIVES}
+                      if built is not None else {})
+            try:
+                solver = ca.nlpsol(name, "ipopt", self._nlp, {**options, **shared})
+            except RuntimeError:
+                if not shared:
+                    raise
+                # A CasADi without these options: differentiate again.
                 solver = ca.nlpsol(name, "ipopt", self._nlp, options)
             self._solvers[warm] = solver
         return self._solvers[warm]

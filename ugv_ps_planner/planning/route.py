@@ -189,15 +189,13 @@ class GridRouter:
         grid points far from everything left out of the queries.
         """
         grow = self.clearance if pad is None else pad
-        occ = np.zeros((self.nx, self.ny), dtype=bool)
-        if within is None:
-            for ob in obstacles:
-                occ |= ob.occupancy(self._gx, self._gy, grow)
-            return occ
-        gx, gy = self._gx[within], self._gy[within]
+        gx, gy = (self._gx, self._gy) if within is None else (self._gx[within], self._gy[within])
         inside = np.zeros(gx.shape, dtype=bool)
         for ob in obstacles:
             inside |= ob.occupancy(gx, gy, grow)
+        if within is None:
+            return inside
+        occ = np.zeros((self.nx, self.ny), dtype=bool)
         occ[within] = inside
         return occ
 
