@@ -33,6 +33,21 @@ os.environ.setdefault("ROS_DOMAIN_ID", "77")
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 
+def require_usable_domain() -> None:
+    """
+    End a ROS benchmark with exit code 2 and one line when ``ROS_DOMAIN_ID`` is unusable.
+
+    The nodes refuse such a domain the same way (:func:`ugv_ps_planner.ros.runtime.
+    domain_problem`); without this check Fast DDS would end the benchmark with exit code 1.
+    """
+    from ugv_ps_planner.ros.runtime import domain_problem
+
+    problem = domain_problem(os.environ.get("ROS_DOMAIN_ID"))
+    if problem:
+        print(f"error: {problem}", file=sys.stderr)
+        sys.exit(2)
+
+
 def machine() -> str:
     """One line describing the CPU, core count, Python and CasADi versions, and the date."""
     cpu = platform.processor() or "unknown CPU"

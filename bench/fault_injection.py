@@ -38,7 +38,9 @@ import threading
 import time
 from typing import Any, Dict, List, Optional
 
-from common import machine, markdown_table, ROOT, write_results  # noqa: I100
+from common import (  # noqa: I100
+    machine, markdown_table, require_usable_domain, ROOT, write_results,
+)
 
 os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
 os.environ.setdefault("ROS_DOMAIN_ID", str(random.randint(1, 101)))
@@ -151,6 +153,7 @@ def main(argv: Optional[List[str]] = None) -> int:
     parser.add_argument("--only", default="", help="comma-separated fault names")
     parser.add_argument("--name", default="fault_injection", help="results file stem")
     args = parser.parse_args(argv)
+    require_usable_domain()
     wanted = {n for n in args.only.split(",") if n}
     results = []
     for make in CATALOGUE:

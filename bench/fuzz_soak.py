@@ -36,7 +36,7 @@ import sys
 import threading
 import time
 
-from common import machine, markdown_table, ROOT, write_results
+from common import machine, markdown_table, require_usable_domain, ROOT, write_results
 
 sys.path.insert(0, str(ROOT / "test"))
 
@@ -64,6 +64,7 @@ def main() -> None:
     parser.add_argument("--minutes", type=float, default=15.0)
     parser.add_argument("--warmup", type=float, default=2.0, help="minutes before RSS counts")
     args = parser.parse_args()
+    require_usable_domain()
     node = subprocess.Popen(
         [sys.executable, "-m", "ugv_ps_planner.ros.planner_node"],
         env=dict(os.environ, PYTHONPATH=str(ROOT)), stdout=subprocess.DEVNULL,

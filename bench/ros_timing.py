@@ -36,7 +36,7 @@ import sys
 import threading
 import time
 
-from common import machine, markdown_table, percentile, write_results
+from common import machine, markdown_table, percentile, require_usable_domain, write_results
 
 os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
 os.environ.setdefault("ROS_DOMAIN_ID", str(random.randint(1, 101)))
@@ -161,6 +161,7 @@ def main() -> None:
     parser.add_argument("--idle", type=float, default=10.0, help="length of the idle phase")
     parser.add_argument("--obstacles", type=int, default=8)
     args = parser.parse_args()
+    require_usable_domain()
     node_proc = subprocess.Popen(
         [sys.executable, "-m", "ugv_ps_planner.ros.planner_node", "--ros-args", "-p", "slots:=8",
          "-p", "nodes:=20", "-p", "bounds.x_min:=-10.0", "-p", "bounds.x_max:=30.0"],
