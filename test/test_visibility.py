@@ -17,7 +17,8 @@ import math
 
 import numpy as np
 from ugv_ps_planner.perception.scan import beam_points, LaserScan
-from ugv_ps_planner.perception.visibility import ray_fan, seen_through
+from ugv_ps_planner.perception.visibility import MAX_SPREAD, min_table, ray_fan, RayFan
+from ugv_ps_planner.perception.visibility import seen_through
 from ugv_ps_planner.sim.raycast import cast_rays
 
 ANGLES = np.linspace(-math.pi / 2, math.pi / 2, 721)
@@ -65,3 +66,55 @@ def test_the_fan_follows_the_sensor_pose():
     fan = ray_fan(scan, (1.0, 1.0, yaw))
     free = seen_through(np.array([[1.0, 4.0], [1.0, 7.0], [3.0, 2.0]]), [fan], 0.2)
     assert free.tolist() == [True, False, True]
+
+
+def _seen_through_by_beams(points, fans, margin, bearing_noise):
+    """Return seen_through by its definition, a point and a beam at a time (the oracle)."""
+    out = []
+    for px, py in points:
+        seen = False
+        for fan in fans:
+            n = len(fan.free)
+            dist = math.hypot(px - fan.x, py - fan.y)
+            slack = margin + dist * bearing_noise
+            rel = ((math.atan2(py - fan.y, px - fan.x) - fan.start) % (2 * math.pi))
+            lower = math.floor(rel / fan.increment)
+            if not (0 <= lower and lower + 1 < n):
+                continue
+            width = min(math.floor(math.atan2(slack, max(dist, 1e-6)) / fan.increment),
+                        MAX_SPREAD)
+            beams = range(max(lower - width, 0), min(lower + width + 1, n - 1) + 1)
+            seen |= min(fan.free[b] for b in beams) > dist + slack
+        out.append(seen)
+    return out
+
+
+def test_the_windowed_minimum_is_the_minimum_over_every_window():
+    rng = np.random.default_rng(7)
+    for n in (1, 2, 3, 7, 64, 721):
+        values = rng.uniform(0.0, 10.0, n)
+        table = min_table(values)
+        fan = RayFan(0.0, 0.0, 0.0, 0.01, values, table)
+        first = rng.integers(-5, n + 5, 300)
+        last = first + rng.integers(0, 70, 300)
+        got = fan.window_min(first, last)
+        for a, b, m in zip(first, last, got):
+            lo, hi = min(max(a, 0), n - 1), min(max(b, 0), n - 1)
+            assert m == values[lo:max(hi, lo) + 1].min()
+
+
+def test_seen_through_agrees_with_the_beam_by_beam_definition_on_random_fans():
+    rng = np.random.default_rng(11)
+    for trial in range(20):
+        fans = []
+        for _ in range(int(rng.integers(1, 5))):
+            n = int(rng.integers(2, 400))
+            free = rng.choice([0.0, 10.0], n, p=[0.3, 0.7]) if trial % 5 == 0 \
+                else rng.uniform(0.0, 10.0, n)
+            fans.append(RayFan(float(rng.uniform(-2, 2)), float(rng.uniform(-2, 2)),
+                               float(rng.uniform(-4, 4)), float(rng.uniform(0.002, 0.05)),
+                               free))
+        pts = rng.uniform(-8.0, 8.0, (200, 2))
+        margin, noise = float(rng.uniform(0.0, 0.5)), float(rng.uniform(0.0, 0.05))
+        fast = seen_through(pts, fans, margin, noise).tolist()
+        assert fast == _seen_through_by_beams(pts, fans, margin, noise)

@@ -25,13 +25,17 @@ ends on the surface, and beside a silhouette one ends on the body that cast it, 
 never "seen through" itself. The margin grows with range by the heading uncertainty between
 scans, which moves far returns sideways.
 
+The least free length over a window of beams is a range-minimum query: each fan keeps a sparse
+table (the minimum of every run of ``2**k`` beams), so one point costs two lookups whatever
+its window, instead of one pass over the fan per beam of the widest window.
+
 Free length of a beam (REP 117): a valid range is its range; ``+inf`` (no return) is free up to
 ``range_max``; NaN, ``-inf`` and out-of-limit values give no evidence (zero).
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 import math
 from typing import Iterable, Tuple
 
@@ -59,6 +63,8 @@ class RayFan:
         Angle between beams, rad (positive).
     free : ndarray
         Free length of every beam, m (see the module docstring).
+    table : ndarray, optional
+        Range-minimum table of ``free`` (:func:`min_table`); made from it when not given.
 
     """
 
@@ -67,6 +73,60 @@ class RayFan:
     start: float
     increment: float
     free: FloatArray
+    table: FloatArray = field(default=None, repr=False, compare=False)  # type: ignore[assignment]
+
+    def __post_init__(self) -> None:
+        if self.table is None:
+            object.__setattr__(self, "table", min_table(np.asarray(self.free, dtype=float)))
+
+    def window_min(self, first: np.ndarray, last: np.ndarray) -> FloatArray:
+        """
+        Return the least free length over beams ``first..last`` (inclusive), per query.
+
+        Parameters
+        ----------
+        first, last : ndarray of int
+            Beam indices, clipped to the fan; ``last`` below ``first`` is read as ``first``.
+
+        Returns
+        -------
+        ndarray
+
+        """
+        n = len(self.free)
+        lo = np.clip(first, 0, n - 1)
+        hi = np.maximum(np.clip(last, 0, n - 1), lo)
+        level = np.floor(np.log2(hi - lo + 1)).astype(np.int64)
+        return np.minimum(self.table[level, lo], self.table[level, hi - (1 << level) + 1])
+
+
+def min_table(values: FloatArray) -> FloatArray:
+    """
+    Return the sparse table of ``values`` for range-minimum queries.
+
+    Row ``k`` holds, at column ``i``, the minimum of ``values[i : i + 2**k]`` (columns whose run
+    would pass the end repeat the last full one; a query never reads them).
+
+    Parameters
+    ----------
+    values : ndarray, shape (n,)
+        The values to query (a fan's free lengths).
+
+    Returns
+    -------
+    ndarray, shape (max(1, floor(log2(n)) + 1), n)
+
+    """
+    n = len(values)
+    levels = max(1, int(math.floor(math.log2(n))) + 1) if n else 1
+    table = np.empty((levels, n))
+    table[0] = values
+    for k in range(1, levels):
+        half = 1 << (k - 1)
+        row = table[k - 1].copy()
+        row[: n - half] = np.minimum(table[k - 1][: n - half], table[k - 1][half:])
+        table[k] = row
+    return table
 
 
 def ray_fan(scan: LaserScan, pose: Tuple[float, float, float]) -> RayFan:
@@ -122,10 +182,6 @@ def seen_through(
         # Beams within ``margin`` sideways: half-width in beams, capped (a point at the sensor).
         spread = np.arctan2(slack, np.maximum(dist, 1e-6)) / fan.increment
         width = np.minimum(np.floor(spread).astype(np.int64), MAX_SPREAD)
-        reach = np.full(len(pts), np.inf)
-        for offset in range(-int(width.max(initial=0)), int(width.max(initial=0)) + 2):
-            near = (offset >= -width) & (offset <= width + 1)
-            beam = np.clip(lower + offset, 0, n - 1)
-            reach = np.where(near, np.minimum(reach, fan.free[beam]), reach)
+        reach = fan.window_min(lower - width, lower + width + 1)
         out |= inside & (reach > dist + slack)
     return out
