@@ -32,6 +32,13 @@ os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
 os.environ.setdefault("ROS_DOMAIN_ID", "77")
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
+from ugv_ps_planner.core import numerics  # noqa: E402
+
+# The same seed gives the same run on any x86-64 CPU: re-run this script once with NumPy's
+# and OpenBLAS's CPU-specific kernels off (UGV_PS_PIN_NUMERICS=0 keeps them; README).
+if Path(sys.argv[0]).resolve().parent == ROOT / "bench":  # a benchmark script, not an import
+    numerics.ensure_pinned()
+
 
 def require_usable_domain() -> None:
     """
@@ -62,7 +69,7 @@ def machine() -> str:
 
     return (
         f"{cpu}, {os.cpu_count()} cores, Python {platform.python_version()}, "
-        f"CasADi {casadi.__version__}, {_dt.date.today().isoformat()}"
+        f"CasADi {casadi.__version__}, {numerics.describe()}, {_dt.date.today().isoformat()}"
     )
 
 

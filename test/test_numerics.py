@@ -1,0 +1,88 @@
+# Copyright 2026 ugv_ps_planner developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+"""Tests of the pinned numeric environment (core/numerics.py)."""
+
+import os
+import subprocess
+import sys
+import textwrap
+
+from ugv_ps_planner.core import numerics
+
+#: A computation whose last bits depend on the OpenBLAS kernel (and so on the CPU).
+PRODUCT = textwrap.dedent("""
+    import hashlib
+    import numpy as np
+    from ugv_ps_planner.core import numerics
+    r = np.random.default_rng(0)
+    a, b = r.standard_normal((97, 61)), r.standard_normal((61, 83))
+    print(hashlib.sha1((a @ b).tobytes()).hexdigest(), numerics.is_pinned())
+""")
+
+
+def _run(code, env):
+    out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True,
+                         timeout=120, check=True)
+    return out.stdout.split()
+
+
+def _clean_env(**extra):
+    env = {k: v for k, v in os.environ.items()
+           if k not in ("NPY_DISABLE_CPU_FEATURES", "OPENBLAS_CORETYPE", numerics.PINNED_FLAG,
+                        numerics.OPT_OUT)}
+    env.update(extra)
+    return env
+
+
+def test_the_pinned_environment_turns_every_numpy_dispatch_target_off():
+    env = numerics.pinned_environment({})
+    assert env["NPY_DISABLE_CPU_FEATURES"].split() == numerics.dispatch_targets()
+    assert env["OPENBLAS_CORETYPE"] == numerics.OPENBLAS_CORE
+    assert env[numerics.PINNED_FLAG] == "1"
+    code = "from ugv_ps_planner.core import numerics; print(numerics.active_targets())"
+    assert _run(code, numerics.pinned_environment(_clean_env())) == ["[]"]
+
+
+def test_the_machine_picks_the_kernels_unpinned_and_not_pinned():
+    # Two machines are emulated by the OpenBLAS kernel each would pick for itself.
+    machines = [_clean_env(OPENBLAS_CORETYPE=core) for core in ("Haswell", "Sandybridge")]
+    unpinned = [_run(PRODUCT, env) for env in machines]
+    assert unpinned[0][0] != unpinned[1][0]  # the last bits differ: the test can fail
+    pinned = [_run(PRODUCT, numerics.pinned_environment(env)) for env in machines]
+    assert pinned[0] == pinned[1]
+    assert pinned[0][1] == "True"
+
+
+def test_ensure_pinned_re_executes_the_program_once_unless_opted_out(tmp_path):
+    script = tmp_path / "prog.py"
+    script.write_text(textwrap.dedent("""
+        import os, sys
+        from ugv_ps_planner.core import numerics
+        print("start", flush=True)
+        numerics.ensure_pinned()
+        print(numerics.is_pinned(), sys.argv[1:], os.environ.get("OPENBLAS_CORETYPE"))
+    """))
+    run = subprocess.run([sys.executable, str(script), "a", "b"], env=_clean_env(),
+                         capture_output=True, text=True, timeout=120, check=True)
+    assert run.stdout.split("\n")[:3] == ["start", "start",
+                                          f"True ['a', 'b'] {numerics.OPENBLAS_CORE}"]
+    run = subprocess.run([sys.executable, str(script)], env=_clean_env(**{numerics.OPT_OUT: "0"}),
+                         capture_output=True, text=True, timeout=120, check=True)
+    assert run.stdout.split("\n")[:2] == ["start", "False [] None"]
+
+
+def test_describe_names_numpy_its_kernels_and_whether_pinned():
+    line = _run("from ugv_ps_planner.core import numerics; print(numerics.describe())",
+                numerics.pinned_environment(_clean_env()))
+    assert " ".join(line).endswith("(baseline only), OpenBLAS core Prescott, numerics pinned")
