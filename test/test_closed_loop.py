@@ -17,6 +17,7 @@
 from dataclasses import replace
 import json
 import math
+import os
 from pathlib import Path
 import subprocess
 import sys
@@ -334,6 +335,26 @@ def test_sim_cli_json_has_every_key(tmp_path):
     assert len(doc["trajectory"]["t"]) == len(doc["trajectory"]["x"]) > 100
     assert png.read_bytes()[:4] == b"\x89PNG"
     assert "REACHED" in proc.stdout
+    assert doc["numerics"].endswith("numerics not pinned")  # wall-clock timing: as it is
+
+
+def test_sim_cli_runs_the_reproducible_mode_with_pinned_numerics(tmp_path):
+    data = yaml.safe_load((CL / "thesis_free_45_45.yaml").read_text())
+    data.update(goal={"x": 4.0, "y": 4.0, "yaw": 0.7853981634}, time_limit=10.0,
+                planner={"timing": "iterations"})
+    scenario, out = tmp_path / "short.yaml", tmp_path / "run.json"
+    scenario.write_text(yaml.safe_dump(data))
+    env = {k: v for k, v in os.environ.items() if not k.startswith(("NPY_", "OPENBLAS_CORE"))}
+    env.pop("UGV_PS_PINNED_NUMERICS", None)
+    env.pop("UGV_PS_PIN_NUMERICS", None)
+    proc = subprocess.run(
+        [sys.executable, "-m", "ugv_ps_planner.cli.sim", str(scenario), "--json", str(out),
+         "--quiet"], capture_output=True, text=True, cwd=ROOT, timeout=300, env=env,
+    )
+    assert proc.returncode == 0, proc.stderr
+    doc = json.loads(out.read_text())
+    assert doc["reached"] and doc["numerics"].endswith("(baseline only), OpenBLAS core "
+                                                       "Prescott, numerics pinned")
 
 
 def test_contacts_are_split_into_while_moving_and_while_stopped():

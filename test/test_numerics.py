@@ -86,3 +86,16 @@ def test_describe_names_numpy_its_kernels_and_whether_pinned():
     line = _run("from ugv_ps_planner.core import numerics; print(numerics.describe())",
                 numerics.pinned_environment(_clean_env()))
     assert " ".join(line).endswith("(baseline only), OpenBLAS core Prescott, numerics pinned")
+
+
+def test_program_argv_starts_a_module_run_as_a_module_again(tmp_path):
+    (tmp_path / "pkg_probe").mkdir()
+    (tmp_path / "pkg_probe" / "__init__.py").write_text("")
+    (tmp_path / "pkg_probe" / "main.py").write_text(textwrap.dedent("""
+        from ugv_ps_planner.core import numerics
+        print(numerics.program_argv())
+    """))
+    env = _clean_env(PYTHONPATH=os.pathsep.join([str(tmp_path), *sys.path]))
+    run = subprocess.run([sys.executable, "-m", "pkg_probe.main", "x"], env=env,
+                         capture_output=True, text=True, timeout=120, check=True)
+    assert run.stdout.strip() == "['-m', 'pkg_probe.main', 'x']"

@@ -24,7 +24,9 @@ surface to surface, whole run), ``time_to_goal`` (s, entering the goal tolerance
 null if not reached), ``time_at_rest`` (s, reached at rest), ``path_length`` (m), ``replans``,
 ``solve_ms`` {``median``, ``p95``, ``max``}, ``solver_failures``, ``fallbacks``, ``trajectory``
 (``t, x, y, yaw, v, omega, v_cmd, omega_cmd, clearance``), plus ``scenario``, ``planner``,
-``brakes``, ``replan_reasons``, ``sim_time`` and ``obstacles`` (their true tracks).
+``brakes``, ``replan_reasons``, ``sim_time``, ``obstacles`` (their true tracks) and ``numerics``
+(NumPy, its kernels and whether they were pinned: a scenario with ``planner: {timing:
+iterations}`` runs pinned, the same on any x86-64 CPU; see ``core/numerics.py``).
 """
 
 from __future__ import annotations
@@ -35,6 +37,7 @@ from pathlib import Path
 import sys
 from typing import Any, Dict, List, Optional
 
+from ..core import numerics
 from ..registry import PLANNERS
 from ..sim.bag import RunBag
 from ..sim.scenario import load_scenario, ScenarioError
@@ -79,6 +82,10 @@ def run(argv: Optional[List[str]] = None) -> int:
     args = build_parser().parse_args(argv)
     try:
         scenario = load_scenario(args.scenario)
+        if argv is None and scenario.planner.get("timing") == "iterations":
+            # The reproducible mode: the same run on any CPU (core/numerics.py), so the
+            # program starts again, once, with the pinned kernels.
+            numerics.ensure_pinned()
         planner = make_planner(args.planner, scenario)
     except (ScenarioError, ValueError) as exc:
         print(f"error: {exc}", file=sys.stderr)
@@ -92,7 +99,7 @@ def run(argv: Optional[List[str]] = None) -> int:
     finally:
         if bag is not None:
             bag.close()
-    m = result.metrics
+    m = {**result.metrics, "numerics": numerics.describe()}
     if args.json_out:
         Path(args.json_out).parent.mkdir(parents=True, exist_ok=True)
         Path(args.json_out).write_text(json.dumps(m, indent=1), encoding="utf-8")

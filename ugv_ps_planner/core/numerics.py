@@ -93,17 +93,25 @@ def is_pinned() -> bool:
     return os.environ.get(PINNED_FLAG) == "1" and not active_targets()
 
 
+def program_argv() -> List[str]:
+    """Return the arguments that start this program again after the interpreter's path."""
+    spec = getattr(sys.modules.get("__main__"), "__spec__", None)
+    if spec is not None and spec.name:  # python -m package.module ...
+        name = spec.name[: -len(".__main__")] if spec.name.endswith(".__main__") else spec.name
+        return ["-m", name, *sys.argv[1:]]
+    return list(sys.argv)
+
+
 def ensure_pinned(argv: Optional[Sequence[str]] = None) -> None:
     """
     Re-execute the running program with the pinned environment, unless it has it already.
 
     Nothing happens in a pinned process, or when :data:`OPT_OUT` is ``0``. ``argv`` defaults
-    to ``sys.argv`` (a script: ``python script.py ...``; run under ``python -m``, pass
-    ``["-m", "package.module", *sys.argv[1:]]``).
+    to :func:`program_argv` (a script, a console entry point or ``python -m``).
     """
     if os.environ.get(PINNED_FLAG) == "1" or os.environ.get(OPT_OUT) == "0":
         return
-    args = list(sys.argv if argv is None else argv)
+    args = program_argv() if argv is None else list(argv)
     sys.stdout.flush()
     sys.stderr.flush()
     os.execve(sys.executable, [sys.executable, *args], pinned_environment())
