@@ -344,7 +344,8 @@ def test_sim_cli_runs_the_reproducible_mode_with_pinned_numerics(tmp_path):
                 planner={"timing": "iterations"})
     scenario, out = tmp_path / "short.yaml", tmp_path / "run.json"
     scenario.write_text(yaml.safe_dump(data))
-    env = {k: v for k, v in os.environ.items() if not k.startswith(("NPY_", "OPENBLAS_CORE"))}
+    env = {k: v for k, v in os.environ.items()
+           if not k.startswith(("NPY_", "OPENBLAS_CORE", "GLIBC_TUNABLES"))}
     env.pop("UGV_PS_PINNED_NUMERICS", None)
     env.pop("UGV_PS_PIN_NUMERICS", None)
     proc = subprocess.run(
@@ -354,7 +355,7 @@ def test_sim_cli_runs_the_reproducible_mode_with_pinned_numerics(tmp_path):
     assert proc.returncode == 0, proc.stderr
     doc = json.loads(out.read_text())
     assert doc["reached"] and doc["numerics"].endswith("(baseline only), OpenBLAS core "
-                                                       "Prescott, numerics pinned")
+                                                       "Prescott, libm baseline, numerics pinned")
 
 
 def test_contacts_are_split_into_while_moving_and_while_stopped():

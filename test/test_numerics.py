@@ -39,8 +39,8 @@ def _run(code, env):
 
 def _clean_env(**extra):
     env = {k: v for k, v in os.environ.items()
-           if k not in ("NPY_DISABLE_CPU_FEATURES", "OPENBLAS_CORETYPE", numerics.PINNED_FLAG,
-                        numerics.OPT_OUT)}
+           if k not in ("NPY_DISABLE_CPU_FEATURES", "OPENBLAS_CORETYPE", "GLIBC_TUNABLES",
+                        numerics.PINNED_FLAG, numerics.OPT_OUT)}
     env.update(extra)
     return env
 
@@ -49,7 +49,11 @@ def test_the_pinned_environment_turns_every_numpy_dispatch_target_off():
     env = numerics.pinned_environment({})
     assert env["NPY_DISABLE_CPU_FEATURES"].split() == numerics.dispatch_targets()
     assert env["OPENBLAS_CORETYPE"] == numerics.OPENBLAS_CORE
+    assert env["GLIBC_TUNABLES"] == numerics.GLIBC_HWCAPS
     assert env[numerics.PINNED_FLAG] == "1"
+    mixed = numerics.pinned_environment({"GLIBC_TUNABLES": "glibc.malloc.check=0:"
+                                                           "glibc.cpu.hwcaps=-SSE4_2"})
+    assert mixed["GLIBC_TUNABLES"] == f"glibc.malloc.check=0:{numerics.GLIBC_HWCAPS}"
     code = "from ugv_ps_planner.core import numerics; print(numerics.active_targets())"
     assert _run(code, numerics.pinned_environment(_clean_env())) == ["[]"]
 
@@ -85,7 +89,8 @@ def test_ensure_pinned_re_executes_the_program_once_unless_opted_out(tmp_path):
 def test_describe_names_numpy_its_kernels_and_whether_pinned():
     line = _run("from ugv_ps_planner.core import numerics; print(numerics.describe())",
                 numerics.pinned_environment(_clean_env()))
-    assert " ".join(line).endswith("(baseline only), OpenBLAS core Prescott, numerics pinned")
+    assert " ".join(line).endswith("(baseline only), OpenBLAS core Prescott, libm baseline, "
+                                   "numerics pinned")
 
 
 def test_program_argv_starts_a_module_run_as_a_module_again(tmp_path):
@@ -99,3 +104,28 @@ def test_program_argv_starts_a_module_run_as_a_module_again(tmp_path):
     run = subprocess.run([sys.executable, "-m", "pkg_probe.main", "x"], env=env,
                          capture_output=True, text=True, timeout=120, check=True)
     assert run.stdout.strip() == "['-m', 'pkg_probe.main', 'x']"
+
+
+def test_libm_s_cpu_specific_variants_are_masked_when_pinned():
+    code = textwrap.dedent("""
+        import hashlib, math, random
+        r = random.Random(0)
+        xs = [r.uniform(-10.0, 10.0) for _ in range(20000)]
+        print(hashlib.sha1(repr([math.sin(x) + math.exp(x) for x in xs]).encode()).hexdigest())
+    """)
+    # This machine, and one without FMA and AVX (its libm would pick the SSE2 variants).
+    machines = [_clean_env(), _clean_env(GLIBC_TUNABLES=numerics.GLIBC_HWCAPS)]
+    unpinned = [_run(code, env) for env in machines]
+    pinned = [_run(code, numerics.pinned_environment(env)) for env in machines]
+    assert pinned[0] == pinned[1]
+    assert unpinned[1] == pinned[0]
+    if " fma " in f" {_cpu_flags()} ":  # then this machine's libm picks other variants
+        assert unpinned[0] != unpinned[1]
+
+
+def _cpu_flags():
+    try:
+        with open("/proc/cpuinfo", encoding="ascii") as info:
+            return next((line.split(":", 1)[1] for line in info if line.startswith("flags")), "")
+    except OSError:
+        return ""

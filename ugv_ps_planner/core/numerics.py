@@ -16,8 +16,9 @@ The numeric environment of a run, and how to pin it so that results do not depen
 
 The simulator's ``timing: iterations`` mode charges computation by IPOPT iterations, so the
 load of the machine does not change a run. The CPU still can: NumPy picks, at import, SIMD
-kernels for the CPU it finds (AVX2 and FMA on one machine, AVX-512 on another), and its
-OpenBLAS picks matrix kernels the same way (Haswell kernels here, others elsewhere). Those
+kernels for the CPU it finds (AVX2 and FMA on one machine, AVX-512 on another), its
+OpenBLAS picks matrix kernels the same way (Haswell kernels here, others elsewhere), and so
+does glibc's libm for ``sin``, ``exp`` and the like (FMA variants where the CPU has FMA). Those
 round differently in the last bit, and a closed loop amplifies a last bit into a different
 run: crowd seed 1 reaches its goal in 25.05 s with this machine's OpenBLAS kernels and in
 28.5 s with an SSE one, as the committed table recorded on an earlier machine (README,
@@ -25,8 +26,9 @@ run: crowd seed 1 reaches its goal in 25.05 s with this machine's OpenBLAS kerne
 
 :func:`pinned_environment` returns an environment that turns NumPy's run-time dispatch off
 (every kernel is the baseline one compiled into the wheel, the same on every x86-64 CPU that
-runs the wheel at all) and fixes OpenBLAS's kernel. The environment has to be set before NumPy
-is imported, so :func:`ensure_pinned` re-executes the current program with it once.
+runs the wheel at all), fixes OpenBLAS's kernel and masks FMA and AVX from libm's choice.
+The environment has to be set before NumPy and libm are loaded, so :func:`ensure_pinned`
+re-executes the current program with it once.
 :func:`describe` is the line a result file records.
 """
 
@@ -43,6 +45,9 @@ OPT_OUT = "UGV_PS_PIN_NUMERICS"
 #: The OpenBLAS kernel of a pinned run (NumPy's OpenBLAS reads it): an SSE3 kernel, which
 #: every x86-64 CPU runs.
 OPENBLAS_CORE = "Prescott"
+#: glibc's libm picks FMA/AVX2 variants of ``sin``, ``exp`` and others by CPU (ifuncs): a
+#: pinned run masks those features from the selection (glibc >= 2.26; others ignore it).
+GLIBC_HWCAPS = "glibc.cpu.hwcaps=-AVX,-AVX2,-FMA,-FMA4,-AVX512F"
 
 
 def _umath():
@@ -78,19 +83,25 @@ def pinned_environment(base: Optional[Mapping[str, str]] = None) -> Dict[str, st
     -------
     dict
         With ``NPY_DISABLE_CPU_FEATURES`` naming every dispatch target of the installed NumPy,
-        ``OPENBLAS_CORETYPE`` set to :data:`OPENBLAS_CORE` and :data:`PINNED_FLAG` set.
+        ``OPENBLAS_CORETYPE`` set to :data:`OPENBLAS_CORE`, :data:`GLIBC_HWCAPS` added to
+        ``GLIBC_TUNABLES`` and :data:`PINNED_FLAG` set.
 
     """
     env = dict(os.environ if base is None else base)
     env["NPY_DISABLE_CPU_FEATURES"] = " ".join(dispatch_targets())
     env["OPENBLAS_CORETYPE"] = OPENBLAS_CORE
+    tunables = [t for t in env.get("GLIBC_TUNABLES", "").split(":")
+                if t and not t.startswith("glibc.cpu.hwcaps=")]
+    env["GLIBC_TUNABLES"] = ":".join([*tunables, GLIBC_HWCAPS])
     env[PINNED_FLAG] = "1"
     return env
 
 
 def is_pinned() -> bool:
     """Whether this process runs pinned (no NumPy dispatch target in use, the flag set)."""
-    return os.environ.get(PINNED_FLAG) == "1" and not active_targets()
+    return (os.environ.get(PINNED_FLAG) == "1" and not active_targets()
+            and os.environ.get("OPENBLAS_CORETYPE") == OPENBLAS_CORE
+            and GLIBC_HWCAPS in os.environ.get("GLIBC_TUNABLES", ""))
 
 
 def program_argv() -> List[str]:
@@ -124,5 +135,7 @@ def describe() -> str:
     active = active_targets()
     kernels = "+".join(active) if active else "baseline only"
     core = os.environ.get("OPENBLAS_CORETYPE", "auto")
+    libm = "libm baseline" if GLIBC_HWCAPS in os.environ.get("GLIBC_TUNABLES", "") else "libm auto"
     pinned = "pinned" if is_pinned() else "not pinned"
-    return f"NumPy {np.__version__} ({kernels}), OpenBLAS core {core}, numerics {pinned}"
+    return (f"NumPy {np.__version__} ({kernels}), OpenBLAS core {core}, {libm}, "
+            f"numerics {pinned}")
