@@ -34,9 +34,24 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 from ugv_ps_planner.core import numerics  # noqa: E402
 
-# The same seed gives the same run on any x86-64 CPU: re-run this script once with NumPy's
-# and OpenBLAS's CPU-specific kernels off (UGV_PS_PIN_NUMERICS=0 keeps them; README).
-if Path(sys.argv[0]).resolve().parent == ROOT / "bench":  # a benchmark script, not an import
+#: Benchmarks that run in the reproducible mode (``timing: iterations``) without a --timing.
+ITERATIONS_BY_DEFAULT = ("crowds.py", "global_path.py")
+
+
+def reproducible_run(argv: Sequence[str]) -> bool:
+    """Whether the benchmark started as ``argv`` runs in iterations timing (the pinned mode)."""
+    for k, arg in enumerate(argv):
+        if arg == "--timing" and k + 1 < len(argv):
+            return argv[k + 1] == "iterations"
+        if arg.startswith("--timing="):
+            return arg.split("=", 1)[1] == "iterations"
+    return Path(argv[0]).name in ITERATIONS_BY_DEFAULT if argv else False
+
+
+# A reproducible-mode benchmark gives the same table on any x86-64 CPU: it runs once more with
+# NumPy's, OpenBLAS's and libm's CPU-specific kernels off (UGV_PS_PIN_NUMERICS=0 keeps them).
+# Wall-clock benchmarks keep the machine's kernels: they measure the machine.
+if Path(sys.argv[0]).resolve().parent == ROOT / "bench" and reproducible_run(sys.argv):
     numerics.ensure_pinned()
 
 
