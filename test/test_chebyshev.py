@@ -123,3 +123,15 @@ def test_bad_degree_is_rejected(bad):
 def test_non_finite_interpolation_points_rejected():
     with pytest.raises(ValueError, match="finite"):
         cheb.interpolation_matrix(4, [0.0, np.nan])
+
+
+@pytest.mark.parametrize("n", [1, 6, 20])
+def test_interpolation_at_a_node_is_a_unit_row_and_elsewhere_sums_to_one(n):
+    nodes = cheb.cgl_nodes(n)
+    points = np.concatenate([nodes[[0, n // 2, -1]], nodes[[1]] + 1e-16, [0.123, -0.77]])
+    mat = cheb.interpolation_matrix(n, points)
+    assert np.array_equal(mat[:3], np.eye(n + 1)[[0, n // 2, n]])
+    assert np.array_equal(mat[3], np.eye(n + 1)[1])  # within 1e-15 of a node: that node
+    assert np.allclose(mat.sum(axis=1), 1.0, atol=1e-14)
+    mat[:] = 0.0  # the result is the caller's: the next call is unaffected
+    assert np.array_equal(cheb.interpolation_matrix(n, points[:1]), np.eye(n + 1)[[0]])

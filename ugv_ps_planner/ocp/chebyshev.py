@@ -28,6 +28,9 @@ pi k / N`` (the seed thesis prints ``cos(2 j tau_k)``, a typo).
 
 from __future__ import annotations
 
+from functools import lru_cache
+from typing import Tuple
+
 import numpy as np
 from numpy.typing import ArrayLike
 
@@ -145,13 +148,12 @@ def interpolation_matrix(n: int, tau: ArrayLike) -> FloatArray:
         Shape ``(len(tau), n + 1)``.
 
     """
-    nodes = cgl_nodes(n)
-    w = barycentric_weights(n)
+    nodes, w = _nodes_and_weights(_check_degree(n))
     t = np.atleast_1d(np.asarray(tau, dtype=float)).ravel()
     if not np.all(np.isfinite(t)):
         raise ValueError("interpolation points must be finite")
     diff = t[:, None] - nodes[None, :]
-    exact = np.isclose(diff, 0.0, rtol=0.0, atol=1e-15)
+    exact = np.abs(diff) <= 1e-15
     diff[exact] = 1.0
     terms = w[None, :] / diff
     mat = terms / terms.sum(axis=1, keepdims=True)
@@ -159,6 +161,15 @@ def interpolation_matrix(n: int, tau: ArrayLike) -> FloatArray:
     if rows.any():
         mat[rows] = exact[rows].astype(float)
     return mat
+
+
+@lru_cache(maxsize=32)
+def _nodes_and_weights(n: int) -> Tuple[FloatArray, FloatArray]:
+    """Return the CGL nodes and barycentric weights of degree ``n`` (cached, read-only)."""
+    nodes, w = cgl_nodes(n), barycentric_weights(n)
+    nodes.setflags(write=False)
+    w.setflags(write=False)
+    return nodes, w
 
 
 def map_to_time(tau: ArrayLike, t0: float, tf: float) -> FloatArray:
