@@ -40,11 +40,14 @@ ITERATIONS_BY_DEFAULT = ("crowds.py", "global_path.py")
 
 def reproducible_run(argv: Sequence[str]) -> bool:
     """Whether the benchmark started as ``argv`` runs in iterations timing (the pinned mode)."""
+    chosen = None  # the last --timing wins, as in argparse
     for k, arg in enumerate(argv):
         if arg == "--timing" and k + 1 < len(argv):
-            return argv[k + 1] == "iterations"
-        if arg.startswith("--timing="):
-            return arg.split("=", 1)[1] == "iterations"
+            chosen = argv[k + 1]
+        elif arg.startswith("--timing="):
+            chosen = arg.split("=", 1)[1]
+    if chosen is not None:
+        return chosen == "iterations"
     return Path(argv[0]).name in ITERATIONS_BY_DEFAULT if argv else False
 
 

@@ -135,3 +135,24 @@ def test_interpolation_at_a_node_is_a_unit_row_and_elsewhere_sums_to_one(n):
     assert np.allclose(mat.sum(axis=1), 1.0, atol=1e-14)
     mat[:] = 0.0  # the result is the caller's: the next call is unaffected
     assert np.array_equal(cheb.interpolation_matrix(n, points[:1]), np.eye(n + 1)[[0]])
+
+
+def _interpolation_by_isclose(n, tau):
+    """Return the barycentric matrix with the node test as np.isclose (the reference)."""
+    nodes, w = cheb.cgl_nodes(n), cheb.barycentric_weights(n)
+    diff = np.asarray(tau, dtype=float)[:, None] - nodes[None, :]
+    exact = np.isclose(diff, 0.0, rtol=0.0, atol=1e-15)
+    diff[exact] = 1.0
+    terms = w[None, :] / diff
+    mat = terms / terms.sum(axis=1, keepdims=True)
+    mat[exact.any(axis=1)] = exact[exact.any(axis=1)].astype(float)
+    return mat
+
+
+def test_interpolation_is_bit_identical_to_the_isclose_form_at_and_near_nodes():
+    rng = np.random.default_rng(3)
+    for n in (1, 2, 7, 20, 41):
+        nodes = cheb.cgl_nodes(n)
+        near = np.concatenate([nodes + d for d in (1e-15, -1e-15, 5e-16, 2e-15, -3e-15)])
+        tau = np.concatenate([rng.uniform(-1.0, 1.0, 200), nodes, np.clip(near, -1.0, 1.0)])
+        assert np.array_equal(cheb.interpolation_matrix(n, tau), _interpolation_by_isclose(n, tau))

@@ -51,6 +51,8 @@ def test_the_pinned_environment_turns_every_numpy_dispatch_target_off():
     assert env["OPENBLAS_CORETYPE"] == numerics.OPENBLAS_CORE
     assert env["GLIBC_TUNABLES"] == numerics.GLIBC_HWCAPS
     assert env[numerics.PINNED_FLAG] == "1"
+    assert "NPY_ENABLE_CPU_FEATURES" not in numerics.pinned_environment(
+        {"NPY_ENABLE_CPU_FEATURES": "X86_V3"})
     mixed = numerics.pinned_environment({"GLIBC_TUNABLES": "glibc.malloc.check=0:"
                                                            "glibc.cpu.hwcaps=-SSE4_2"})
     assert mixed["GLIBC_TUNABLES"] == f"glibc.malloc.check=0:{numerics.GLIBC_HWCAPS}"
@@ -59,13 +61,18 @@ def test_the_pinned_environment_turns_every_numpy_dispatch_target_off():
 
 
 def test_the_machine_picks_the_kernels_unpinned_and_not_pinned():
-    # Two machines are emulated by the OpenBLAS kernel each would pick for itself.
-    machines = [_clean_env(OPENBLAS_CORETYPE=core) for core in ("Haswell", "Sandybridge")]
+    # Two machines are emulated by the OpenBLAS kernel each would pick for itself (an AVX one
+    # needs a CPU with AVX).
+    cores = ("Sandybridge", "Nehalem") if " avx " in f" {_cpu_flags()} " else ("Nehalem",)
+    machines = [_clean_env(OPENBLAS_CORETYPE=core) for core in cores]
     unpinned = [_run(PRODUCT, env) for env in machines]
-    assert unpinned[0][0] != unpinned[1][0]  # the last bits differ: the test can fail
+    if len(unpinned) == 2:
+        assert unpinned[0][0] != unpinned[1][0]  # the last bits differ: the test can fail
     pinned = [_run(PRODUCT, numerics.pinned_environment(env)) for env in machines]
-    assert pinned[0] == pinned[1]
-    assert pinned[0][1] == "True"
+    # Pinned, every machine computes what the pinned kernel computes, whatever its own.
+    reference = _run(PRODUCT, _clean_env(OPENBLAS_CORETYPE=numerics.OPENBLAS_CORE))[0]
+    assert [p[0] for p in pinned] == [reference] * len(machines)
+    assert all(p[1] == "True" for p in pinned)
 
 
 def test_ensure_pinned_re_executes_the_program_once_unless_opted_out(tmp_path):
@@ -84,6 +91,14 @@ def test_ensure_pinned_re_executes_the_program_once_unless_opted_out(tmp_path):
     run = subprocess.run([sys.executable, str(script)], env=_clean_env(**{numerics.OPT_OUT: "0"}),
                          capture_output=True, text=True, timeout=120, check=True)
     assert run.stdout.split("\n")[:2] == ["start", "False [] None"]
+    # python -c CODE and interpreter flags come back as they were; a NumPy feature request of
+    # the user's (which NumPy refuses beside the pin) is dropped.
+    code = script.read_text() + "\nprint(sys.flags.dont_write_bytecode)"
+    run = subprocess.run([sys.executable, "-B", "-c", code, "z"],
+                         env=_clean_env(NPY_ENABLE_CPU_FEATURES="X86_V3"),
+                         capture_output=True, text=True, timeout=120, check=True)
+    assert run.stdout.split("\n")[:4] == ["start", "start",
+                                          f"True ['z'] {numerics.OPENBLAS_CORE}", "1"]
 
 
 def test_describe_names_numpy_its_kernels_and_whether_pinned():

@@ -13,6 +13,7 @@
 # limitations under the License.
 """Tests of the polar free-space evidence (perception/visibility.py)."""
 
+from dataclasses import replace
 import math
 
 import numpy as np
@@ -84,7 +85,7 @@ def _seen_through_by_beams(points, fans, margin, bearing_noise):
             width = min(math.floor(math.atan2(slack, max(dist, 1e-6)) / fan.increment),
                         MAX_SPREAD)
             beams = range(max(lower - width, 0), min(lower + width + 1, n - 1) + 1)
-            seen |= min(fan.free[b] for b in beams) > dist + slack
+            seen |= min((fan.free[b] for b in beams), default=math.inf) > dist + slack
         out.append(seen)
     return out
 
@@ -93,8 +94,8 @@ def test_the_windowed_minimum_is_the_minimum_over_every_window():
     rng = np.random.default_rng(7)
     for n in (1, 2, 3, 7, 64, 721):
         values = rng.uniform(0.0, 10.0, n)
-        table = min_table(values)
-        fan = RayFan(0.0, 0.0, 0.0, 0.01, values, table)
+        fan = RayFan(0.0, 0.0, 0.0, 0.01, values)
+        assert np.array_equal(fan.table, min_table(values))
         first = rng.integers(-5, n + 5, 300)
         last = first + rng.integers(0, 70, 300)
         got = fan.window_min(first, last)
@@ -115,6 +116,16 @@ def test_seen_through_agrees_with_the_beam_by_beam_definition_on_random_fans():
                                float(rng.uniform(-4, 4)), float(rng.uniform(0.002, 0.05)),
                                free))
         pts = rng.uniform(-8.0, 8.0, (200, 2))
-        margin, noise = float(rng.uniform(0.0, 0.5)), float(rng.uniform(0.0, 0.05))
+        margin, noise = float(rng.uniform(-0.1, 0.5)), float(rng.uniform(0.0, 0.05))
         fast = seen_through(pts, fans, margin, noise).tolist()
         assert fast == _seen_through_by_beams(pts, fans, margin, noise)
+
+
+def test_a_fan_keeps_its_own_frozen_copy_of_the_free_lengths():
+    free = np.full(3, 5.0)
+    fan = RayFan(0.0, 0.0, 0.0, 0.1, free)
+    free[:] = 0.0  # the caller's array changes; the fan's evidence does not
+    assert seen_through(np.array([[0.3, 0.01]]), [fan], 0.05).tolist() == [True]
+    assert not fan.free.flags.writeable
+    fresh = replace(fan, free=np.zeros(3))  # a new fan: a new table
+    assert seen_through(np.array([[0.3, 0.01]]), [fresh], 0.05).tolist() == [False]

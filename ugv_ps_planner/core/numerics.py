@@ -35,6 +35,7 @@ re-executes the current program with it once.
 from __future__ import annotations
 
 import os
+import platform
 import sys
 from typing import Dict, List, Mapping, Optional, Sequence
 
@@ -88,6 +89,7 @@ def pinned_environment(base: Optional[Mapping[str, str]] = None) -> Dict[str, st
 
     """
     env = dict(os.environ if base is None else base)
+    env.pop("NPY_ENABLE_CPU_FEATURES", None)  # NumPy refuses to import with both set
     env["NPY_DISABLE_CPU_FEATURES"] = " ".join(dispatch_targets())
     env["OPENBLAS_CORETYPE"] = OPENBLAS_CORE
     tunables = [t for t in env.get("GLIBC_TUNABLES", "").split(":")
@@ -97,32 +99,44 @@ def pinned_environment(base: Optional[Mapping[str, str]] = None) -> Dict[str, st
     return env
 
 
+def supported() -> bool:
+    """Whether pinning applies here: Linux on x86-64 (the OpenBLAS core and glibc tunable)."""
+    return sys.platform.startswith("linux") and platform.machine().lower() in ("x86_64", "amd64")
+
+
 def is_pinned() -> bool:
     """Whether this process runs pinned (no NumPy dispatch target in use, the flag set)."""
-    return (os.environ.get(PINNED_FLAG) == "1" and not active_targets()
+    return (supported() and os.environ.get(PINNED_FLAG) == "1" and not active_targets()
             and os.environ.get("OPENBLAS_CORETYPE") == OPENBLAS_CORE
             and GLIBC_HWCAPS in os.environ.get("GLIBC_TUNABLES", ""))
 
 
-def program_argv() -> List[str]:
-    """Return the arguments that start this program again after the interpreter's path."""
-    spec = getattr(sys.modules.get("__main__"), "__spec__", None)
-    if spec is not None and spec.name:  # python -m package.module ...
-        name = spec.name[: -len(".__main__")] if spec.name.endswith(".__main__") else spec.name
-        return ["-m", name, *sys.argv[1:]]
-    return list(sys.argv)
+def program_argv() -> Optional[List[str]]:
+    """
+    Return the arguments that start this program again after the interpreter's path.
+
+    They are the interpreter's own (``sys.orig_argv``: its flags, ``-m module`` or ``-c code``
+    kept); None for a program read from standard input, which cannot be read twice.
+    """
+    args = list(getattr(sys, "orig_argv", [sys.executable, *sys.argv]))[1:]
+    return None if sys.argv[:1] == ["-"] else args
 
 
 def ensure_pinned(argv: Optional[Sequence[str]] = None) -> None:
     """
     Re-execute the running program with the pinned environment, unless it has it already.
 
-    Nothing happens in a pinned process, or when :data:`OPT_OUT` is ``0``. ``argv`` defaults
-    to :func:`program_argv` (a script, a console entry point or ``python -m``).
+    Nothing happens in a pinned process, when :data:`OPT_OUT` is ``0``, off Linux x86-64
+    (:func:`supported`), or for a program read from standard input (a warning says it runs
+    unpinned). ``argv`` defaults to :func:`program_argv`.
     """
-    if os.environ.get(PINNED_FLAG) == "1" or os.environ.get(OPT_OUT) == "0":
+    if os.environ.get(PINNED_FLAG) == "1" or os.environ.get(OPT_OUT) == "0" or not supported():
         return
     args = program_argv() if argv is None else list(argv)
+    if args is None:
+        print("warning: a program read from stdin cannot be restarted with pinned numerics; "
+              "it runs unpinned", file=sys.stderr)
+        return
     sys.stdout.flush()
     sys.stderr.flush()
     os.execve(sys.executable, [sys.executable, *args], pinned_environment())

@@ -62,9 +62,9 @@ class RayFan:
     increment : float
         Angle between beams, rad (positive).
     free : ndarray
-        Free length of every beam, m (see the module docstring).
-    table : ndarray, optional
-        Range-minimum table of ``free`` (:func:`min_table`); made from it when not given.
+        Free length of every beam, m (see the module docstring); kept as a read-only copy.
+    table : ndarray
+        Range-minimum table of ``free`` (:func:`min_table`), made at construction.
 
     """
 
@@ -73,11 +73,14 @@ class RayFan:
     start: float
     increment: float
     free: FloatArray
-    table: FloatArray = field(default=None, repr=False, compare=False)  # type: ignore[assignment]
+    table: FloatArray = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
-        if self.table is None:
-            object.__setattr__(self, "table", min_table(np.asarray(self.free, dtype=float)))
+        """Freeze a copy of ``free`` and make its range-minimum table."""
+        free = np.array(self.free, dtype=float).ravel()
+        free.setflags(write=False)
+        object.__setattr__(self, "free", free)
+        object.__setattr__(self, "table", min_table(free))
 
     def window_min(self, first: np.ndarray, last: np.ndarray) -> FloatArray:
         """
@@ -96,8 +99,15 @@ class RayFan:
         n = len(self.free)
         lo = np.clip(first, 0, n - 1)
         hi = np.maximum(np.clip(last, 0, n - 1), lo)
-        level = np.floor(np.log2(hi - lo + 1)).astype(np.int64)
+        level = _floor_log2(hi - lo + 1)
         return np.minimum(self.table[level, lo], self.table[level, hi - (1 << level) + 1])
+
+
+def _floor_log2(counts: np.ndarray) -> np.ndarray:
+    """Return ``floor(log2(c))`` of positive integers, exactly (the bit length less one)."""
+    level = np.floor(np.log2(counts)).astype(np.int64)
+    # log2 rounds up just below a power of two for large counts: step back where it did.
+    return level - ((np.int64(1) << level) > counts)
 
 
 def min_table(values: FloatArray) -> FloatArray:
@@ -105,7 +115,7 @@ def min_table(values: FloatArray) -> FloatArray:
     Return the sparse table of ``values`` for range-minimum queries.
 
     Row ``k`` holds, at column ``i``, the minimum of ``values[i : i + 2**k]`` (columns whose run
-    would pass the end repeat the last full one; a query never reads them).
+    would pass the end keep the previous row's value; a query never reads them).
 
     Parameters
     ----------
@@ -182,6 +192,7 @@ def seen_through(
         # Beams within ``margin`` sideways: half-width in beams, capped (a point at the sensor).
         spread = np.arctan2(slack, np.maximum(dist, 1e-6)) / fan.increment
         width = np.minimum(np.floor(spread).astype(np.int64), MAX_SPREAD)
-        reach = fan.window_min(lower - width, lower + width + 1)
+        # A negative margin consults no beam (the window is empty: nothing blocks).
+        reach = np.where(width >= 0, fan.window_min(lower - width, lower + width + 1), np.inf)
         out |= inside & (reach > dist + slack)
     return out
