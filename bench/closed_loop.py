@@ -50,7 +50,9 @@ import sys
 import time
 from typing import Any, Dict, List, Optional, Tuple
 
-from common import machine, markdown_table, percentile, ROOT, write_results  # noqa: I100
+from common import (  # noqa: I100
+    machine, markdown_table, percentile, pin_numerics, ROOT, write_results,
+)
 import numpy as np
 from tqdm import tqdm
 from ugv_ps_planner.core.angles import wrap_angle
@@ -451,6 +453,7 @@ def main() -> None:
         help="objects: this benchmark; scan: the perception suite (bench/perception.py)",
     )
     known, rest = parser.parse_known_args()
+    pin_numerics(known.timing)
     if known.perception == "scan":
         import perception
 

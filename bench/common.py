@@ -34,28 +34,17 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 from ugv_ps_planner.core import numerics  # noqa: E402
 
-#: Benchmarks that run in the reproducible mode (``timing: iterations``) without a --timing.
-ITERATIONS_BY_DEFAULT = ("crowds.py", "global_path.py")
 
+def pin_numerics(timing: str) -> None:
+    """
+    Restart a reproducible-mode benchmark once with pinned numerics (``core/numerics.py``).
 
-def reproducible_run(argv: Sequence[str]) -> bool:
-    """Whether the benchmark started as ``argv`` runs in iterations timing (the pinned mode)."""
-    chosen = None  # the last --timing wins, as in argparse
-    for k, arg in enumerate(argv):
-        if arg == "--timing" and k + 1 < len(argv):
-            chosen = argv[k + 1]
-        elif arg.startswith("--timing="):
-            chosen = arg.split("=", 1)[1]
-    if chosen is not None:
-        return chosen == "iterations"
-    return Path(argv[0]).name in ITERATIONS_BY_DEFAULT if argv else False
-
-
-# A reproducible-mode benchmark gives the same table on any x86-64 CPU: it runs once more with
-# NumPy's, OpenBLAS's and libm's CPU-specific kernels off (UGV_PS_PIN_NUMERICS=0 keeps them).
-# Wall-clock benchmarks keep the machine's kernels: they measure the machine.
-if Path(sys.argv[0]).resolve().parent == ROOT / "bench" and reproducible_run(sys.argv):
-    numerics.ensure_pinned()
+    With ``timing`` ``"iterations"`` the table is then the same on any x86-64 CPU: NumPy's,
+    OpenBLAS's and libm's CPU-specific kernels are off (``UGV_PS_PIN_NUMERICS=0`` keeps them).
+    Wall-clock benchmarks keep the machine's kernels: they measure the machine.
+    """
+    if timing == "iterations":
+        numerics.ensure_pinned()
 
 
 def require_usable_domain() -> None:

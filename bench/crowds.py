@@ -37,7 +37,7 @@ import multiprocessing
 import sys
 from typing import Any, Dict, List, Optional, Tuple
 
-from common import machine, markdown_table, write_results
+from common import machine, markdown_table, pin_numerics, write_results
 import numpy as np
 from tqdm import tqdm
 from ugv_ps_planner.core.datatypes import Goal
@@ -154,6 +154,7 @@ def main(argv: List[str]) -> int:
         "--set", action="append", default=[], metavar="NAME=VALUE",
         help="a planner setting for every run, e.g. tracker.reach_accel=0 (repeatable)")
     args = parser.parse_args(argv)
+    pin_numerics("iterations")  # every crowd runs in iterations timing
     settings = parse_settings(args.set)
     try:
         parse_scenario(scenario_of(args.seed, args.slowdown, settings), "--set")

@@ -36,6 +36,7 @@ from pathlib import Path
 import sys
 from typing import Any, Dict, List
 
+from common import pin_numerics
 import numpy as np
 from tqdm import tqdm
 from ugv_ps_planner.planning.guide import GuidePath, project
@@ -129,6 +130,7 @@ def main(argv: List[str]) -> int:
         help="no bounds (a window moving along the path, default) or a box round the route",
     )
     args = parser.parse_args(argv)
+    pin_numerics(args.timing)
     rows = []
     for seed in tqdm(args.seeds, unit="world", file=sys.stderr, dynamic_ncols=True):
         row = run_world(seed, args.length, args.timing, args.workspace)

@@ -41,7 +41,7 @@ import multiprocessing
 import os
 from typing import Any, Dict, List, Optional, Tuple
 
-from common import machine, markdown_table, ROOT, write_results  # noqa: I100
+from common import machine, markdown_table, pin_numerics, ROOT, write_results  # noqa: I100
 import numpy as np
 from ugv_ps_planner.planning.route import GridRouter
 from ugv_ps_planner.sim.clutter import barn_score, FieldSpec, post_field
@@ -161,6 +161,7 @@ def main() -> None:
 
 def run_suite(args: argparse.Namespace) -> None:
     """Run the suite and write bench/results/<name>.{md,json}."""
+    pin_numerics(args.timing)
     tasks = []
     for name, sc in worlds(args.fields, args.posts, args.field_seed):
         t_opt = optimal_time(sc)

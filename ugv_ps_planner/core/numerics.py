@@ -37,7 +37,7 @@ from __future__ import annotations
 import os
 import platform
 import sys
-from typing import Dict, List, Mapping, Optional, Sequence
+from typing import Dict, List, Mapping, Optional
 
 #: Set (to "1") in a pinned process; :func:`ensure_pinned` re-executes only without it.
 PINNED_FLAG = "UGV_PS_PINNED_NUMERICS"
@@ -107,8 +107,12 @@ def supported() -> bool:
 def is_pinned() -> bool:
     """Whether this process runs pinned (no NumPy dispatch target in use, the flag set)."""
     return (supported() and os.environ.get(PINNED_FLAG) == "1" and not active_targets()
-            and os.environ.get("OPENBLAS_CORETYPE") == OPENBLAS_CORE
-            and GLIBC_HWCAPS in os.environ.get("GLIBC_TUNABLES", ""))
+            and os.environ.get("OPENBLAS_CORETYPE") == OPENBLAS_CORE and _libm_masked())
+
+
+def _libm_masked() -> bool:
+    """Whether this process's glibc tunables mask FMA and AVX from libm (:data:`GLIBC_HWCAPS`)."""
+    return GLIBC_HWCAPS in os.environ.get("GLIBC_TUNABLES", "")
 
 
 def program_argv() -> Optional[List[str]]:
@@ -122,17 +126,17 @@ def program_argv() -> Optional[List[str]]:
     return None if sys.argv[:1] == ["-"] else args
 
 
-def ensure_pinned(argv: Optional[Sequence[str]] = None) -> None:
+def ensure_pinned() -> None:
     """
-    Re-execute the running program with the pinned environment, unless it has it already.
+    Re-execute the running program (:func:`program_argv`) with the pinned environment.
 
     Nothing happens in a pinned process, when :data:`OPT_OUT` is ``0``, off Linux x86-64
     (:func:`supported`), or for a program read from standard input (a warning says it runs
-    unpinned). ``argv`` defaults to :func:`program_argv`.
+    unpinned).
     """
     if os.environ.get(PINNED_FLAG) == "1" or os.environ.get(OPT_OUT) == "0" or not supported():
         return
-    args = program_argv() if argv is None else list(argv)
+    args = program_argv()
     if args is None:
         print("warning: a program read from stdin cannot be restarted with pinned numerics; "
               "it runs unpinned", file=sys.stderr)
@@ -143,13 +147,13 @@ def ensure_pinned(argv: Optional[Sequence[str]] = None) -> None:
 
 
 def describe() -> str:
-    """Return one line naming NumPy, its kernels in use and OpenBLAS's kernel setting."""
+    """Return one line naming NumPy, its kernels in use, OpenBLAS's and libm's settings."""
     import numpy as np
 
     active = active_targets()
     kernels = "+".join(active) if active else "baseline only"
     core = os.environ.get("OPENBLAS_CORETYPE", "auto")
-    libm = "libm baseline" if GLIBC_HWCAPS in os.environ.get("GLIBC_TUNABLES", "") else "libm auto"
+    libm = "libm baseline" if _libm_masked() else "libm auto"
     pinned = "pinned" if is_pinned() else "not pinned"
     return (f"NumPy {np.__version__} ({kernels}), OpenBLAS core {core}, {libm}, "
             f"numerics {pinned}")

@@ -133,9 +133,8 @@ def min_table(values: FloatArray) -> FloatArray:
     table[0] = values
     for k in range(1, levels):
         half = 1 << (k - 1)
-        row = table[k - 1].copy()
-        row[: n - half] = np.minimum(table[k - 1][: n - half], table[k - 1][half:])
-        table[k] = row
+        table[k] = table[k - 1]
+        table[k, : n - half] = np.minimum(table[k - 1, : n - half], table[k - 1, half:])
     return table
 
 
