@@ -21,7 +21,7 @@ demo: $(STAMP)
 
 ## test: the whole test suite
 test: $(STAMP)
-	$(PY) -m pytest -q test
+	$(PY) -m pytest -q -n 2 --dist loadgroup test
 
 ## bench: the benchmarks (tables go to bench/results/)
 bench: $(STAMP)

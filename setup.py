@@ -61,6 +61,8 @@ setup(
         ],
         "test": [
             "pytest>=7",
+            # Two workers: the ROS tests (wall-clock runs, GIL-bound) beside the solver tests.
+            "pytest-xdist>=3",
             "hypothesis>=6",
             # The ament lint tests (flake8 with the plugins its configuration names, pep257).
             "ros-jazzy-ament-flake8",

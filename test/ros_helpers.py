@@ -17,8 +17,12 @@ Launch-free rclpy test harness: one Context and one ROS domain per test.
 
 ``conftest.py`` has already set ``ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST``. Each
 :class:`RosHarness` initialises its own :class:`rclpy.context.Context` on a domain id no other
-test in this process uses, spins a :class:`MultiThreadedExecutor` in a background thread, and
-shuts everything down in ``__exit__`` (the pattern of rclpy's own ``test_executor.py``).
+test in this process uses, spins every node on a :class:`SingleThreadedExecutor` of its own in
+a background thread, and shuts everything down in ``__exit__`` (the pattern of rclpy's own
+``test_executor.py``). One executor per node, as ``planner_node`` runs in production: rclpy's
+MultiThreadedExecutor busy-waits on queued callbacks (rclpy issue #1452), and in one process
+its threads took the GIL from the planner and the simulated world alike (command gaps of 1-2 s
+on a loaded 2-core machine, where the node in its own process keeps 50-90 ms).
 """
 
 import itertools
@@ -29,7 +33,7 @@ from typing import Callable, List
 
 import rclpy
 from rclpy.context import Context
-from rclpy.executors import MultiThreadedExecutor
+from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 
 #: Domain ids whose DDS ports lie below Linux's ephemeral port range (0-101) or above it
@@ -52,37 +56,61 @@ def next_domain() -> int:
 
 
 class RosHarness:
-    """A private ROS context, an executor spinning in the background, and cleanup."""
+    """A private ROS context, one executor per node spinning in the background, and cleanup."""
 
-    def __init__(self, threads: int = 4) -> None:
+    def __init__(self) -> None:
         self.domain = next_domain()
         self.context = Context()
         rclpy.init(context=self.context, domain_id=self.domain)
-        self.executor = MultiThreadedExecutor(num_threads=threads, context=self.context)
         self.nodes: List[Node] = []
-        self._thread = None
+        self.executors: List[SingleThreadedExecutor] = []
+        self._threads: List[threading.Thread] = []
+        self._started = False
+        self._stop = threading.Event()
 
     def add(self, node: Node) -> Node:
-        """Add a node to the executor (and to the cleanup list)."""
+        """Give a node an executor of its own (spinning at once if the harness has started)."""
         self.nodes.append(node)
-        self.executor.add_node(node)
+        executor = SingleThreadedExecutor(context=self.context)
+        executor.add_node(node)
+        self.executors.append(executor)
+        if self._started:
+            self._spin(executor)
         return node
 
+    def _spin(self, executor: SingleThreadedExecutor) -> None:
+        def loop() -> None:
+            while not self._stop.is_set() and self.context.ok():
+                executor.spin_once(timeout_sec=0.05)
+
+        thread = threading.Thread(target=loop, daemon=True)
+        thread.start()
+        self._threads.append(thread)
+
     def start(self) -> None:
-        """Spin the executor in a daemon thread."""
-        self._thread = threading.Thread(target=self.executor.spin, daemon=True)
-        self._thread.start()
+        """Spin every node's executor in a daemon thread of its own."""
+        self._started = True
+        for executor in self.executors:
+            self._spin(executor)
+
+    def spinning(self) -> bool:
+        """Whether every node's spin thread is still alive (no callback killed it)."""
+        return bool(self._threads) and all(t.is_alive() for t in self._threads)
 
     def __enter__(self) -> "RosHarness":
         """Enter the context."""
         return self
 
     def __exit__(self, *exc: object) -> None:
-        """Shut down the executor, destroy the nodes and the context."""
+        """Shut down the executors, destroy the nodes and the context."""
         try:
-            self.executor.shutdown(timeout_sec=5.0)
-            if self._thread is not None:
-                self._thread.join(timeout=5.0)
+            # Stop spinning first, then shut the executors down: shutting one down while its
+            # thread is inside spin_once raced with the guard conditions it destroys.
+            self._stop.set()
+            for thread in self._threads:
+                thread.join(timeout=5.0)
+            for executor in self.executors:
+                executor.shutdown(timeout_sec=5.0)
         finally:
             for node in self.nodes:
                 node.destroy_node()

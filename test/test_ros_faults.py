@@ -22,6 +22,8 @@ fault's own check (a counted drop, a refused parameter, an evasion, a kept comma
 ``bench/fault_injection.py`` runs the same catalogue against planner_node in its own process.
 """
 
+import time
+
 import pytest
 from rclpy.parameter import Parameter
 from ros_helpers import RosHarness
@@ -51,3 +53,31 @@ def test_fault_has_its_safe_outcome(make):
     assert not outcome.contact, (fault.name, outcome.min_clearance, outcome.notes)
     assert outcome.exceptions == 0, outcome.diagnostics
     assert outcome.verdict, (fault.name, outcome.notes, outcome.diagnostics, outcome.observed)
+
+
+class _World:
+    """Stand-in world node: reports the goal reached after ``after`` seconds."""
+
+    def __init__(self, after):
+        self._at = time.monotonic() + after
+
+    @property
+    def done(self):
+        return time.monotonic() >= self._at
+
+
+@pytest.mark.parametrize("reached_after, must_reach, patience, low, high", [
+    (0.6, True, 10.0, 0.55, 2.0),    # reached during the extension: it stops waiting then
+    (100.0, True, 2.0, 0.85, 2.5),   # never reached: duration + patience x duration, no more
+    (100.0, False, 10.0, 0.25, 0.8),  # a fault that need not reach: the duration only
+])
+def test_a_run_waits_past_its_duration_only_while_its_goal_is_ahead(
+    reached_after, must_reach, patience, low, high
+):
+    fault = CATALOGUE[0]()
+    fault.must_reach = must_reach
+    run = FaultRun(fault)
+    run.node = _World(reached_after)
+    start = time.monotonic()
+    run.wait(duration=0.3, patience=patience)
+    assert low <= time.monotonic() - start <= high

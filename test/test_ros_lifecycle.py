@@ -102,7 +102,7 @@ def test_transitions_build_publish_stop_and_release():
         assert state(probe) == "finalized"
         assert commands_during(probe, 0.6) == []
         # Every transition ran inside the executor: its spin thread is still alive.
-        assert ros._thread.is_alive()
+        assert ros.spinning()
 
 
 def test_configure_refuses_invalid_parameters_and_stays_unconfigured():

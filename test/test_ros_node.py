@@ -274,7 +274,7 @@ def test_parameters_from_yaml_and_runtime_rejection(tmp_path):
         # A structural change rebuilds the NLP in the planning thread; cmd_vel keeps flowing.
         before = len(probe.commands())
         assert node.set_parameters([Parameter("nodes", value=12)])[0].successful
-        assert wait_for(lambda: node.planner.optimizer.config.nodes == 12, 10.0)
+        assert wait_for(lambda: node.planner.optimizer.config.nodes == 12, 60.0)
         time.sleep(0.3)
         assert len(probe.commands()) - before >= 6
 

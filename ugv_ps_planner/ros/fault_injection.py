@@ -246,10 +246,27 @@ class FaultRun:
             return None
         return [future.result().result]
 
-    def wait(self, duration: Optional[float] = None) -> None:
-        """Let the run go for the fault's duration (wall clock)."""
+    def wait(self, duration: Optional[float] = None, patience: float = 1.0) -> None:
+        """
+        Let the run go for the fault's duration (wall clock), longer if the goal is still ahead.
+
+        A fault that must reach its goal gets up to ``patience`` x the duration more while the
+        world has not seen the vehicle reach it: on a slower computer the same run makes
+        progress more slowly (more fallbacks, fewer replans), which is not what a fault is
+        judged on. Contact and the command period are judged over the whole run, extension
+        included.
+        """
         self.started = time.monotonic()
-        time.sleep(self.fault.duration if duration is None else duration)
+        length = self.fault.duration if duration is None else duration
+        time.sleep(length)
+        deadline = time.monotonic() + patience * length
+        while (
+            self.fault.must_reach
+            and self.node is not None
+            and not self.node.done
+            and time.monotonic() < deadline
+        ):
+            time.sleep(0.1)
 
     def outcome(self, timing: bool = True) -> Outcome:
         """Collect and judge the outcome of the run (``timing``: see :meth:`Fault.judge`)."""
