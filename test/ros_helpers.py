@@ -29,7 +29,7 @@ import itertools
 import os
 import threading
 import time
-from typing import Callable, List
+from typing import Any, Callable, List
 
 import rclpy
 from rclpy.context import Context
@@ -115,6 +115,30 @@ class RosHarness:
             for node in self.nodes:
                 node.destroy_node()
             rclpy.shutdown(context=self.context)
+
+
+class MatchedPublisher:
+    """
+    A publisher whose first message waits until a subscription has matched it.
+
+    DDS discovers every endpoint on its own: a subscription that has matched one of a peer's
+    publishers may not yet have matched another, and a message published before the match is
+    lost for a volatile subscription. A test that publishes once (a goal, a marker array) uses
+    this so that the message is not lost to discovery timing.
+    """
+
+    def __init__(self, publisher: Any, timeout: float = 10.0) -> None:
+        self._publisher = publisher
+        self._timeout = timeout
+
+    def publish(self, msg: Any) -> None:
+        """Publish ``msg``, first waiting (up to the timeout) for a matched subscription."""
+        wait_for(lambda: self._publisher.get_subscription_count() > 0, self._timeout)
+        self._publisher.publish(msg)
+
+    def get_subscription_count(self) -> int:
+        """Return the number of matched subscriptions."""
+        return self._publisher.get_subscription_count()
 
 
 def wait_for(predicate: Callable[[], bool], timeout: float, period: float = 0.02) -> bool:

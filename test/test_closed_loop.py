@@ -17,7 +17,6 @@
 from dataclasses import replace
 import json
 import math
-import os
 from pathlib import Path
 import subprocess
 import sys
@@ -25,6 +24,7 @@ import sys
 import numpy as np
 import pytest
 from ugv_ps_planner.core.datatypes import Goal, ObstacleObservation, StateEstimate, Workspace
+from ugv_ps_planner.core.numerics import machine_environment
 from ugv_ps_planner.models.vehicle import VehicleParams
 from ugv_ps_planner.obstacles.circle import CircleObstacle
 from ugv_ps_planner.ocp.solver import SolverOptions
@@ -307,14 +307,6 @@ def test_v2_scenario_errors_name_the_field(tmp_path):
     )
 
 
-def _unpinned_env():
-    env = {k: v for k, v in os.environ.items()
-           if not k.startswith(("NPY_", "OPENBLAS_CORE", "GLIBC_TUNABLES"))}
-    env.pop("UGV_PS_PINNED_NUMERICS", None)
-    env.pop("UGV_PS_PIN_NUMERICS", None)
-    return env
-
-
 def test_sim_cli_json_has_every_key(tmp_path):
     out = tmp_path / "run.json"
     png = tmp_path / "run.png"
@@ -333,7 +325,7 @@ def test_sim_cli_json_has_every_key(tmp_path):
         text=True,
         cwd=ROOT,
         timeout=300,
-        env=_unpinned_env(),
+        env=machine_environment(),
     )
     assert proc.returncode == 0, proc.stderr
     doc = json.loads(out.read_text())
@@ -353,7 +345,7 @@ def test_sim_cli_runs_the_reproducible_mode_with_pinned_numerics(tmp_path):
                 planner={"timing": "iterations"})
     scenario, out = tmp_path / "short.yaml", tmp_path / "run.json"
     scenario.write_text(yaml.safe_dump(data))
-    env = _unpinned_env()
+    env = machine_environment()
     proc = subprocess.run(
         [sys.executable, "-m", "ugv_ps_planner.cli.sim", str(scenario), "--json", str(out),
          "--quiet"], capture_output=True, text=True, cwd=ROOT, timeout=300, env=env,

@@ -38,11 +38,20 @@ def _run(code, env):
 
 
 def _clean_env(**extra):
-    env = {k: v for k, v in os.environ.items()
-           if k not in ("NPY_DISABLE_CPU_FEATURES", "OPENBLAS_CORETYPE", "GLIBC_TUNABLES",
-                        numerics.PINNED_FLAG, numerics.OPT_OUT)}
+    env = numerics.machine_environment()
     env.update(extra)
     return env
+
+
+def test_the_machine_environment_undoes_the_pin_and_keeps_everything_else():
+    base = {"PATH": "/bin", "GLIBC_TUNABLES": "glibc.malloc.check=3",
+            "NPY_ENABLE_CPU_FEATURES": "X86_V3"}
+    pinned = numerics.pinned_environment(base)
+    assert pinned["GLIBC_TUNABLES"].endswith(numerics.GLIBC_HWCAPS)
+    back = numerics.machine_environment({**pinned, numerics.OPT_OUT: "0"})
+    assert back == {"PATH": "/bin", "GLIBC_TUNABLES": "glibc.malloc.check=3"}
+    assert "GLIBC_TUNABLES" not in numerics.machine_environment(
+        {"GLIBC_TUNABLES": numerics.GLIBC_HWCAPS})
 
 
 def test_the_pinned_environment_turns_every_numpy_dispatch_target_off():

@@ -20,7 +20,7 @@ from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import Path
 from rclpy.parameter import Parameter
 from rclpy.qos import QoSProfile, ReliabilityPolicy
-from ros_helpers import RosHarness, wait_for
+from ros_helpers import MatchedPublisher, RosHarness, wait_for
 from test_guide import ROUTE_WORLD
 from test_ros_node import Probe, run_with_scenario_settings
 from ugv_ps_planner.ros import conversions as conv
@@ -57,8 +57,8 @@ def test_precedence_empty_paths_and_bad_paths():
         node = ros.add(PlannerNode(context=ros.context, parameter_overrides=[
             Parameter("bounds.x_max", value=50.0)]))
         probe = ros.add(Probe(ros.context))
-        pub = probe.create_publisher(
-            Path, "global_plan", QoSProfile(depth=2, reliability=ReliabilityPolicy.RELIABLE))
+        pub = MatchedPublisher(probe.create_publisher(
+            Path, "global_plan", QoSProfile(depth=2, reliability=ReliabilityPolicy.RELIABLE)))
         ros.start()
         assert wait_for(lambda: node._frame == "odom", 5.0)
         planner = node.planner

@@ -30,7 +30,7 @@ import pytest
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import qos_profile_sensor_data
-from ros_helpers import RosHarness, wait_for
+from ros_helpers import MatchedPublisher, RosHarness, wait_for
 from ugv_ps_planner.ros import conversions as conv
 from ugv_ps_planner.ros.parameters import parameter_values
 from ugv_ps_planner.ros.planner_node import PlannerNode
@@ -48,8 +48,8 @@ class Probe(Node):
     def __init__(self, context, stamped: bool = False) -> None:
         super().__init__("probe", context=context)
         self.odom_pub = self.create_publisher(Odometry, "odom", qos_profile_sensor_data)
-        self.goal_pub = self.create_publisher(PoseStamped, "goal_pose", 10)
-        self.obs_pub = self.create_publisher(MarkerArray, "obstacles", 10)
+        self.goal_pub = MatchedPublisher(self.create_publisher(PoseStamped, "goal_pose", 10))
+        self.obs_pub = MatchedPublisher(self.create_publisher(MarkerArray, "obstacles", 10))
         self.cmds = []
         self.paths = []
         self.diags = []

@@ -99,6 +99,38 @@ def pinned_environment(base: Optional[Mapping[str, str]] = None) -> Dict[str, st
     return env
 
 
+def machine_environment(base: Optional[Mapping[str, str]] = None) -> Dict[str, str]:
+    """
+    Return ``base`` (default: ``os.environ``) with every kernel choice left to the machine.
+
+    The inverse of :func:`pinned_environment`, for a child process that must run on the
+    machine's own kernels (a wall-clock run, or a test that compares both). A reproducible-mode
+    program started with it pins itself again (:func:`ensure_pinned`).
+
+    Parameters
+    ----------
+    base : mapping, optional
+        The environment to start from.
+
+    Returns
+    -------
+    dict
+        Without the NumPy CPU-feature variables, ``OPENBLAS_CORETYPE``, :data:`PINNED_FLAG`
+        and :data:`OPT_OUT`, and with :data:`GLIBC_HWCAPS`-style masks taken out of
+        ``GLIBC_TUNABLES`` (other tunables kept).
+
+    """
+    env = dict(os.environ if base is None else base)
+    for key in ("NPY_DISABLE_CPU_FEATURES", "NPY_ENABLE_CPU_FEATURES", "OPENBLAS_CORETYPE",
+                PINNED_FLAG, OPT_OUT):
+        env.pop(key, None)
+    tunables = [t for t in env.pop("GLIBC_TUNABLES", "").split(":")
+                if t and not t.startswith("glibc.cpu.hwcaps=")]
+    if tunables:
+        env["GLIBC_TUNABLES"] = ":".join(tunables)
+    return env
+
+
 def supported() -> bool:
     """Whether pinning applies here: Linux on x86-64 (the OpenBLAS core and glibc tunable)."""
     return sys.platform.startswith("linux") and platform.machine().lower() in ("x86_64", "amd64")
