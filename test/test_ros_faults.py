@@ -50,7 +50,8 @@ def test_fault_has_its_safe_outcome(make):
     fault = make()
     outcome = run_in_process(fault)
     assert outcome.observed["nonfinite_commands"] == 0
-    assert not outcome.contact, (fault.name, outcome.min_clearance, outcome.notes)
+    assert not outcome.contact, (fault.name, outcome.min_clearance, outcome.notes,
+                                 outcome.observed, outcome.diagnostics)
     assert outcome.exceptions == 0, outcome.diagnostics
     assert outcome.verdict, (fault.name, outcome.notes, outcome.diagnostics, outcome.observed)
 

@@ -289,6 +289,7 @@ class FaultRun:
             "max_speed_flooded": float(speed[(t > 1.5) & (t < 6.0)].max(initial=0.0)),
             "cmd_before_fault": float(v_cmd[(t > 1.8) & (t < 2.0)].max(initial=0.0)),
             "max_cmd_during_fault": float(v_cmd[(t > 2.1) & (t < 4.0)].max(initial=0.0)),
+            **closest_approach(traj),
         }
         with self._lock:
             diagnostics = dict(self.diagnostics)
@@ -307,6 +308,36 @@ class FaultRun:
             observed=observed,
         )
         return self.fault.judge(outcome, timing)
+
+
+def closest_approach(traj: Dict[str, Any]) -> Dict[str, Any]:
+    """
+    Return where and how the run came closest to an obstacle (for a failed fault's report).
+
+    Parameters
+    ----------
+    traj : dict
+        The run's ``trajectory`` (the simulator's schema: ``t``, ``x``, ``y``, ``v``,
+        ``v_cmd``, ``clearance``).
+
+    Returns
+    -------
+    dict
+        ``closest_t`` (s), ``closest_xy`` (m), ``closest_v`` and ``closest_v_cmd`` (m/s) at
+        the sample of least clearance; empty when no sample has a finite clearance.
+
+    """
+    clearance = np.asarray(traj.get("clearance", []), dtype=float)
+    finite = np.isfinite(clearance)
+    if not finite.any():
+        return {}
+    k = int(np.argmin(np.where(finite, clearance, np.inf)))
+    return {
+        "closest_t": round(float(traj["t"][k]), 2),
+        "closest_xy": [round(float(traj["x"][k]), 3), round(float(traj["y"][k]), 3)],
+        "closest_v": round(float(traj["v"][k]), 3),
+        "closest_v_cmd": round(float(traj["v_cmd"][k]), 3),
+    }
 
 
 class _NoStats:
