@@ -64,6 +64,10 @@ class PlannerStats:
         Of those, evasive moves (a stop would have been run into).
     kept_plans : int
         Periodic replans not taken because they arrived much later than the safe plan in use.
+    late_off_course : int
+        Plans not taken because their solve outlasted the budget and, when ready, they would
+        have taken over more than ``problem.margin`` from where the vehicle is (also counted
+        as solver failures, status ``late_off_course``).
     safe_stops : int
         Plans (new, or kept after a failed solve) cut at their last point from which a straight
         stop keeps the margin, and stopped there: their end was not a safe stop.
@@ -96,6 +100,7 @@ class PlannerStats:
     brakes: int = 0
     evasions: int = 0
     kept_plans: int = 0
+    late_off_course: int = 0
     safe_stops: int = 0
     standing_slowdowns: int = 0
     recovery_turns: int = 0
@@ -125,6 +130,7 @@ class PlannerStats:
             "brakes": int(self.brakes),
             "evasions": int(self.evasions),
             "kept_plans": int(self.kept_plans),
+            "late_off_course": int(self.late_off_course),
             "safe_stops": int(self.safe_stops),
             "standing_slowdowns": int(self.standing_slowdowns),
             "recovery_turns": int(self.recovery_turns),

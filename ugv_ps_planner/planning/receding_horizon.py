@@ -217,6 +217,7 @@ class RecedingHorizonPlanner:
         self.rejected_states: Dict[str, int] = {}
         self.snapshot = PlannerSnapshot()
         self.late_solves = 0
+        self._update_wall = time.perf_counter()
         self._command_times: Deque[float] = deque(maxlen=LEAD_WINDOW)
         self._update_times: Deque[float] = deque(maxlen=LEAD_WINDOW)
         #: The stop guard's speed cap until the next update (:meth:`_guard_standing`), m/s.
@@ -471,6 +472,7 @@ class RecedingHorizonPlanner:
         ingested. A vehicle without a goal, or parked at it, is still protected: if standing
         still would be run into, it evades.
         """
+        self._update_wall = time.perf_counter()  # where this update's computing began
         if not self._update_times or now > self._update_times[-1]:
             self._update_times.append(now)
         self._speed_cap = math.inf
@@ -1013,6 +1015,18 @@ class RecedingHorizonPlanner:
             and self._plan_collides(attempt, t_apply, predicted)
         ):
             usable, status = False, "collides_with_unselected"
+        # Ready when the whole update is done: ingesting a large obstacle array before the
+        # solve counts as well (``timing: iterations`` charges the iterations only).
+        ready = now + cfg.compute_time(time.perf_counter() - self._update_wall, spent)
+        if usable and self._arrives_off_course(attempt, t_apply, ready):
+            # The solve outlasted its budget: the plan starts from where the vehicle was to be
+            # at t_apply, while the plan being executed has since taken it elsewhere. Adopted,
+            # its reference would jump by more than the margin its clearance keeps for tracking
+            # error (measured under load with a goal jumping at 10 Hz: plans 0.4-0.6 s late
+            # and 0.4-1.0 m off, and a run ending in contact). The vehicle stays on the plan it
+            # is on, which is still verified, and the next cycle replans from where it is.
+            usable, status = False, "late_off_course"
+            self.stats.late_off_course += 1
         if usable and reason == "periodic" and self._slips(attempt, now):
             # Keep the plan being tracked: it is still collision-free, and the new one would
             # arrive much later (a small tracking lag near the end of a minimum-time plan at
@@ -1040,6 +1054,37 @@ class RecedingHorizonPlanner:
         self._busy = (now, now + elapsed)
         if elapsed > cfg.budget():
             self.late_solves += 1
+
+    def _arrives_off_course(self, attempt: TimedPlan, t_apply: float, ready: float) -> bool:
+        """
+        Whether a plan that is ready only after its start would take over away from the vehicle.
+
+        Parameters
+        ----------
+        attempt : TimedPlan
+            The new plan, starting at ``t_apply``.
+        t_apply : float
+            When it was to take over (``now + budget + command_latency``).
+        ready : float
+            When it is ready (the solve's wall or modelled end).
+
+        Returns
+        -------
+        bool
+            True when ``ready`` is after ``t_apply`` and, at ``ready``, the vehicle (dead-reckoned
+            through the plan it is executing) is more than ``problem.margin`` from the new
+            plan's position: the clearance the plan keeps would not cover the jump.
+
+        """
+        latency = self.config.command_latency
+        if ready + latency <= t_apply or self.state is None:
+            return False
+        at = ready + latency
+        driver = self.pending or self.plan
+        x_then = dead_reckon(self.state, driver, at, self.vehicle, 2 * MAX_STATE_AGE)
+        ref = attempt.state(at)
+        gap = math.hypot(float(ref[0] - x_then[0]), float(ref[1] - x_then[1]))
+        return gap > self.config.problem.margin
 
     def _solve(
         self,

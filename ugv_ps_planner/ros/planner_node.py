@@ -789,7 +789,9 @@ class PlannerNode(LifecycleNode):
             self._report_tracker()
             self._publish_plan(now)
             return
-        planner.update(state, batch.observations, now)
+        # The clock again: draining a large obstacle backlog takes time, and a plan timed from
+        # the step's first reading would start in the past (and be adopted late, off course).
+        planner.update(state, batch.observations, self.now())
         self.snapshot = planner.snapshot
         self._report_tracker()
         self._publish_plan(now)
