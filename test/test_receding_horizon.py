@@ -23,6 +23,7 @@ from ugv_ps_planner.core.datatypes import Goal, ObstacleObservation, StateEstima
 from ugv_ps_planner.models.vehicle import step_toward, VehicleParams
 from ugv_ps_planner.planning.config import PlannerConfig
 from ugv_ps_planner.planning.fallback import brake_plan
+from ugv_ps_planner.planning.plans import TimedPlan
 from ugv_ps_planner.planning.protocol import PlannerStats, SOLVE_WINDOW
 from ugv_ps_planner.planning.receding_horizon import (
     check_planner_setup, first_sight_range, RecedingHorizonPlanner,
@@ -434,3 +435,32 @@ def test_a_field_of_marker_posts_is_crossed_through_a_corridor_with_few_fallback
     assert m["reached"] and not m["collided"]
     assert m["fallbacks"] <= 0.35 * m["replans"], (m["fallbacks"], m["replans"])
     assert m["time_to_goal"] < 25.0
+
+
+def _moving_plan(t0, x0, vx, vy):
+    """A plan from (x0, 0) at t0 with constant velocity (vx, vy) for 10 s."""
+    speed, heading = math.hypot(vx, vy), math.atan2(vy, vx)
+
+    def evaluate(rel):
+        rel = np.atleast_1d(rel)
+        return np.stack([x0 + vx * rel, vy * rel, 0 * rel + heading, 0 * rel + speed, 0 * rel],
+                        axis=-1)
+    return TimedPlan(t0, "optimal", 10.0, evaluate, None, "goal")
+
+
+def test_a_plan_ready_after_its_start_is_refused_only_when_it_takes_over_off_course():
+    planner = RecedingHorizonPlanner(VehicleParams(), PlannerConfig())
+    planner.set_goal(Goal(10.0, 0.0, 0.0), now=0.0)
+    planner.state = StateEstimate(0.0, 0.0, 0.0, 0.0, 1.0, 0.0)
+    planner._set_plans(_moving_plan(0.0, 0.0, 1.0, 0.0), None)  # on it, at 1 m/s along x
+    t_apply = 0.2
+    latency = planner.config.command_latency
+    same = _moving_plan(t_apply, 0.2, 1.0, 0.0)        # the path the vehicle is on
+    aside = _moving_plan(t_apply, 0.2, 0.6, 0.8)       # the same speed, 53 degrees aside
+    on_time = t_apply - latency
+    assert not planner._arrives_off_course(aside, t_apply, on_time)
+    assert not planner._arrives_off_course(same, t_apply, t_apply + 0.5)
+    # 0.5 s late: the vehicle went on along x, the new plan went aside (about 0.45 m apart).
+    assert planner._arrives_off_course(aside, t_apply, t_apply + 0.5)
+    # Slightly late, within the margin the plan keeps for tracking error: taken.
+    assert not planner._arrives_off_course(aside, t_apply, on_time + 0.02)
