@@ -438,7 +438,7 @@ def test_a_field_of_marker_posts_is_crossed_through_a_corridor_with_few_fallback
 
 
 def _moving_plan(t0, x0, vx, vy):
-    """A plan from (x0, 0) at t0 with constant velocity (vx, vy) for 10 s."""
+    """Return a plan from (x0, 0) at t0 with constant velocity (vx, vy) for 10 s."""
     speed, heading = math.hypot(vx, vy), math.atan2(vy, vx)
 
     def evaluate(rel):
