@@ -136,10 +136,6 @@ class MatchedPublisher:
         wait_for(lambda: self._publisher.get_subscription_count() > 0, self._timeout)
         self._publisher.publish(msg)
 
-    def get_subscription_count(self) -> int:
-        """Return the number of matched subscriptions."""
-        return self._publisher.get_subscription_count()
-
 
 def wait_for(predicate: Callable[[], bool], timeout: float, period: float = 0.02) -> bool:
     """Poll ``predicate`` until it is true or ``timeout`` seconds pass; return its last value."""

@@ -1066,14 +1066,15 @@ class RecedingHorizonPlanner:
         t_apply : float
             When it was to take over (``now + budget + command_latency``).
         ready : float
-            When it is ready (the solve's wall or modelled end).
+            When it is ready (the end of the update, measured or modelled).
 
         Returns
         -------
         bool
-            True when ``ready`` is after ``t_apply`` and, at ``ready``, the vehicle (dead-reckoned
-            through the plan it is executing) is more than ``problem.margin`` from the new
-            plan's position: the clearance the plan keeps would not cover the jump.
+            True when its first command would take effect (``ready + command_latency``) after
+            ``t_apply`` and, then, the vehicle (dead-reckoned through the plan it is executing)
+            is more than ``problem.margin`` from the new plan's position: the clearance the
+            plan keeps would not cover the jump.
 
         """
         latency = self.config.command_latency
