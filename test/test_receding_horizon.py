@@ -26,7 +26,7 @@ from ugv_ps_planner.planning.fallback import brake_plan
 from ugv_ps_planner.planning.plans import TimedPlan
 from ugv_ps_planner.planning.protocol import PlannerStats, SOLVE_WINDOW
 from ugv_ps_planner.planning.receding_horizon import (
-    check_planner_setup, first_sight_range, RecedingHorizonPlanner,
+    check_planner_setup, first_sight_range, REACHED_HYSTERESIS, RecedingHorizonPlanner,
 )
 from ugv_ps_planner.planning.route import GridRouter
 from ugv_ps_planner.planning.workspace import MAX_ROUTE_CELLS
@@ -61,6 +61,28 @@ def test_a_parked_vehicle_evades_a_mover_heading_for_it():
     assert np.all(np.hypot(before[:, 0] - 2.0, before[:, 1]) < 0.3)
     final = result.states[-1]
     assert math.hypot(final[0] - 2.0, final[1]) < 0.6
+
+
+
+def test_reached_is_not_reported_while_an_evasion_has_moved_the_vehicle_off_the_goal():
+    # A run (or a user's mission logic) ends on "reached": it must not be reported while the
+    # vehicle is metres away on an evasion, only once it is back (or never moved).
+    scenario = parse_scenario(yaml.safe_load(PARKED), "parked")
+    seen = []
+
+    def record(t: float, planner: RecedingHorizonPlanner) -> None:
+        if planner.state is not None:
+            off = math.hypot(planner.state.x - 2.0, planner.state.y)
+            seen.append((t, planner.goal_reached, off, planner.snapshot.reached))
+
+    result = simulate(scenario, on_control=record)
+    assert result.metrics["evasions"] >= 1
+    tolerance = PlannerConfig().goal_tolerance
+    first = next(i for i, row in enumerate(seen) if row[1])
+    away = [row for row in seen[first:] if row[2] > REACHED_HYSTERESIS * tolerance + 0.05]
+    assert away, "the evasion did not move the vehicle off the goal"
+    assert not any(reached or snap for _, reached, _, snap in away), away[:3]
+    assert any(reached for _, reached, _, _ in seen[-20:])  # back, and reached again
 
 
 FAST = """

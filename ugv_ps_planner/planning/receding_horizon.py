@@ -435,8 +435,21 @@ class RecedingHorizonPlanner:
 
     @property
     def goal_reached(self) -> bool:
-        """Return True once inside the goal tolerances at rest (until a new goal or a push)."""
-        return self._reached
+        """
+        Return True while parked at the goal.
+
+        "Reached" latches inside the goal tolerances at rest and holds until a new goal. It is
+        not reported while the vehicle is more than ``REACHED_HYSTERESIS`` times the tolerances
+        off the goal, even while the evasion that moved it is still under way: whoever ends a
+        mission on it must not end it metres away.
+        """
+        return self._reached and not self._displaced()
+
+    def _displaced(self) -> bool:
+        """Whether the vehicle is off the goal by more than the un-latching hysteresis."""
+        if self.goal is None or self.state is None:
+            return False
+        return not self._at_goal(self.state, REACHED_HYSTERESIS)
 
     def observe(self, observations: Sequence[ObstacleObservation], now: float) -> List[str]:
         """
@@ -735,7 +748,7 @@ class RecedingHorizonPlanner:
         self.snapshot = PlannerSnapshot(
             now,
             self.goal,
-            self._reached,
+            self.goal_reached,
             plan,
             tuple(obstacles),
             clearance,
@@ -784,7 +797,7 @@ class RecedingHorizonPlanner:
                 self._reached = True
                 self._set_plans(None, None)
                 self.last_solution = None
-        elif not self._at_goal(state, REACHED_HYSTERESIS) and not self._plan_is_fallback():
+        elif self._displaced() and not self._plan_is_fallback():
             self._reached = False
             self.stats.count_reason("left_goal")
 
