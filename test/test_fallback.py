@@ -101,6 +101,26 @@ def test_evasions_never_reverse_a_vehicle_that_may_not():
     assert np.all(states[:, V] >= -1e-12)
 
 
+def test_a_walker_faster_than_half_the_reverse_speed_is_outrun_at_full_reverse():
+    # Crowd seed 15: a walker came at the stopped vehicle at 1.05 m/s; the reverse candidates
+    # held half the reverse limit (0.75 m/s), the walker gained on each of them, and contact
+    # came while reversing. In a lane no turn clears, only the full reverse speed does.
+    vehicle = VehicleParams(radius=0.35, v_max=1.5, accel_max=1.5, omega_max=1.0,
+                            alpha_max=3.0)
+    lane = Workspace(-20.0, 20.0, -0.25, 0.25)
+    walker = CircleObstacle(3.0, 0.0, 0.3, vx=-1.4)
+    x0 = np.array([0.0, 0.0, 0.0, 0.0, 0.0])
+    plan = brake_plan(x0, 0.0, vehicle, [walker], margin=0.15, workspace=lane)
+    times, states = dense(plan)
+    assert plan.kind == PlanKind.EVADE
+    assert dense_clearance(plan, [walker]) >= 0.15 - 1e-3
+    assert states[:, V].min() < -0.9 * vehicle.v_max  # it had to use the full reverse speed
+    # Half the reverse limit only: the best it can do is be walked into.
+    slow = VehicleParams(radius=0.35, v_max=1.5, accel_max=1.5, omega_max=1.0, alpha_max=3.0,
+                         v_min=-0.75)
+    assert brake_plan(x0, 0.0, slow, [walker], margin=0.15, workspace=lane).clearance < 0.15
+
+
 @pytest.mark.parametrize("workspace, side", [(Workspace(-10, 10, -10, 0.5), -1.0),
                                              (Workspace(-10, 10, -0.5, 10), 1.0)])
 def test_evasions_stay_in_the_workspace(workspace, side):

@@ -36,7 +36,9 @@ from typing import Callable, Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 
-from .plans import EVADE_HOLD, EVADE_SPEEDS, FALLBACK_LOOKAHEAD, MOVING_SPEED, TimedPlan
+from .plans import (
+    EVADE_HOLD, EVADE_SPEEDS, FALLBACK_LOOKAHEAD, LAST_RESORT_SPEEDS, MOVING_SPEED, TimedPlan,
+)
 from .safety import first_collision
 from ..core.datatypes import FloatArray, Workspace
 from ..models.vehicle import OMEGA, step_toward, V, VehicleParams, YAW
@@ -70,9 +72,10 @@ def brake_plan(
 
     Otherwise (a mover heading for where the vehicle would stand, or a stop that ends in an
     obstacle) evasive manoeuvres are tried: stops turning at +-50 % / 100 % of the yaw-rate
-    limit, and each speed of ``EVADE_SPEEDS`` (fractions of the limit; reverse only if the
-    vehicle may) with each yaw rate, held for ``EVADE_HOLD`` seconds and then braked to a stop,
-    kept inside ``workspace``. The one with the largest minimum clearance over the same
+    limit, and each speed of ``EVADE_SPEEDS`` (fractions of the forward and reverse limits;
+    reverse only if the vehicle may) with each yaw rate, held for ``EVADE_HOLD`` seconds and
+    then braked to a stop, kept inside ``workspace``; when none keeps the margin, the same at
+    ``LAST_RESORT_SPEEDS`` (full reverse). The one with the largest minimum clearance over the same
     look-ahead is taken (kind ``evade``) when it beats the straight stop; otherwise the straight
     stop is the least-bad manoeuvre. When no manoeuvre keeps the margin, one that keeps
     clearance for as long as the vehicle moves (any contact is something walking into a
@@ -125,18 +128,19 @@ def brake_plan(
             rank = score(times, states)
             if better(rank, states):
                 best = (rank, times, states, "evade")
-        for speed in EVADE_SPEEDS:
-            v_target = float(np.clip(speed * vehicle.v_max, vehicle.speed_min, vehicle.v_max))
-            if speed < 0 and v_target >= 0.0:
-                continue
-            for fraction in (0.0, 0.5, -0.5, 1.0, -1.0):
-                times, states = _move_profile(
-                    x0, vehicle, v_target, fraction * vehicle.omega_max, EVADE_HOLD, 2.5 * step
-                )
-                times, states = _hold_still(times, states, lookahead, 5 * step)
-                rank = score(times, states)
-                if better(rank, states):
-                    best = (rank, times, states, "evade")
+        for tier in (EVADE_SPEEDS, LAST_RESORT_SPEEDS):
+            if best[0][0] == 2:
+                break
+            for v_target in evasion_speeds(vehicle, tier):
+                for fraction in (0.0, 0.5, -0.5, 1.0, -1.0):
+                    times, states = _move_profile(
+                        x0, vehicle, v_target, fraction * vehicle.omega_max, EVADE_HOLD,
+                        2.5 * step,
+                    )
+                    times, states = _hold_still(times, states, lookahead, 5 * step)
+                    rank = score(times, states)
+                    if better(rank, states):
+                        best = (rank, times, states, "evade")
         if best[0][0] < 2:
             # Short steps aside (stop, turn in place, drive a little, stop): in a corridor
             # every held move meets a wall, yet a few tenths of a metre clear a walker.
@@ -154,6 +158,34 @@ def brake_plan(
         return np.stack([np.interp(rel, times, states[:, i]) for i in range(5)], axis=-1)
 
     return TimedPlan(t0, kind, float(times[-1]), evaluate, None, "", clear)
+
+
+def evasion_speeds(vehicle: VehicleParams, fractions: Sequence[float]) -> List[float]:
+    """
+    Return held speeds of evasive candidates, m/s.
+
+    Parameters
+    ----------
+    vehicle : VehicleParams
+        The limits.
+    fractions : sequence of float
+        Positive fractions scale ``v_max``, negative ones the reverse limit ``-speed_min``
+        (``EVADE_SPEEDS``, ``LAST_RESORT_SPEEDS``).
+
+    Returns
+    -------
+    list of float
+        The speeds; a vehicle that may not reverse gets none backwards, and coinciding speeds
+        appear once.
+
+    """
+    speeds: List[float] = []
+    for fraction in fractions:
+        limit = vehicle.v_max if fraction > 0 else -vehicle.speed_min
+        v_target = float(fraction * limit)
+        if v_target != 0.0 and v_target not in speeds:
+            speeds.append(v_target)
+    return speeds
 
 
 def stop_clearance(

@@ -39,8 +39,13 @@ from ..obstacles.base import Obstacle
 FALLBACK_LOOKAHEAD = 3.0
 
 
-#: Speeds of the evasive fallback candidates, as fractions of ``v_max``.
+#: Speeds of the evasive fallback candidates: fractions of ``v_max`` forwards and, negative, of
+#: the reverse limit (``-speed_min``).
 EVADE_SPEEDS = (1.0, 0.5, -0.5)
+#: Speeds (same convention) tried only when no candidate of ``EVADE_SPEEDS`` keeps the margin:
+#: a walker faster than half the reverse speed can only be outrun at full reverse, but backing
+#: up fast is the manoeuvre a vehicle sees least of, so it is the last resort of the held moves.
+LAST_RESORT_SPEEDS = (-1.0,)
 
 
 #: How long an evasive candidate holds its speed and yaw rate before braking, s.
