@@ -21,11 +21,11 @@ import numpy as np
 import pytest
 from ugv_ps_planner.core.datatypes import Goal, ObstacleObservation, StateEstimate, Workspace
 from ugv_ps_planner.models.vehicle import step_toward, VehicleParams
+from ugv_ps_planner.obstacles.circle import CircleObstacle
 from ugv_ps_planner.planning.config import PlannerConfig
 from ugv_ps_planner.planning.fallback import brake_plan
 from ugv_ps_planner.planning.plans import TimedPlan
 from ugv_ps_planner.planning.protocol import PlannerStats, SOLVE_WINDOW
-from ugv_ps_planner.obstacles.circle import CircleObstacle
 from ugv_ps_planner.planning.receding_horizon import (
     check_planner_setup, first_sight_range, REACHED_HYSTERESIS, RecedingHorizonPlanner,
 )
@@ -62,7 +62,6 @@ def test_a_parked_vehicle_evades_a_mover_heading_for_it():
     assert np.all(np.hypot(before[:, 0] - 2.0, before[:, 1]) < 0.3)
     final = result.states[-1]
     assert math.hypot(final[0] - 2.0, final[1]) < 0.6
-
 
 
 def test_reached_is_not_reported_while_an_evasion_has_moved_the_vehicle_off_the_goal():
