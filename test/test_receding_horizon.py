@@ -141,33 +141,6 @@ def test_a_stop_never_commands_more_than_the_last_command():
     assert abs(v[-1]) < 1e-9 and abs(w[-1]) < 1e-9
 
 
-def test_an_evasion_under_way_is_kept_while_it_keeps_the_margin_not_swapped_for_a_brake():
-    # Crowd seed 150: a walker set off at the stopped vehicle; the evasion began, but one
-    # cycle's estimate (the velocity reset at the maneuver) had him turning away, the fallback
-    # swapped the evasion for a brake, and once the estimate caught up he walked into it.
-    vehicle = VehicleParams(radius=0.35, v_max=1.5, accel_max=1.5, omega_max=2.0,
-                            alpha_max=3.0)
-    planner = RecedingHorizonPlanner(vehicle, PlannerConfig())
-    planner.set_goal(Goal(10.0, 0.0, 0.0), 0.0)
-    planner.state = StateEstimate(0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
-    prediction = [[CircleObstacle(2.5, 0.0, 0.3, vx=-1.2, ident="walker")]]
-    planner._predict_now = lambda now: prediction[0]
-    planner._fallback(0.0, 0.1)
-    evasion = planner.plan
-    assert evasion.kind == "evade" and planner.stats.kept_evasions == 0
-    # Next cycle the estimate says he turned away: standing would be clear, and so is the
-    # evasion; it goes on.
-    prediction[0] = [CircleObstacle(2.4, 0.0, 0.3, vx=0.6, ident="walker")]
-    planner.state = StateEstimate(0.1, *evasion.state(0.1)[:5])
-    planner._fallback(0.1, 0.2)
-    assert planner.plan is evasion and planner.stats.kept_evasions == 1
-    # An evasion that no longer keeps the margin is replaced.
-    end = evasion.state(evasion.t_end)
-    prediction[0] = [CircleObstacle(float(end[0]), float(end[1]), 0.3, ident="walker")]
-    planner._fallback(0.2, 0.3)
-    assert planner.plan is not evasion and planner.stats.kept_evasions == 1
-
-
 @pytest.mark.parametrize(
     "change, needle",
     [

@@ -160,41 +160,6 @@ def brake_plan(
     return TimedPlan(t0, kind, float(times[-1]), evaluate, None, "", clear)
 
 
-def remaining_clearance(
-    plan: TimedPlan, now: float, obstacles: Sequence[CircleObstacle], vehicle_radius: float,
-    step: float = 0.05,
-) -> float:
-    """
-    Return the smallest clearance of the rest of a manoeuvre, scored as :func:`brake_plan` does.
-
-    Parameters
-    ----------
-    plan : TimedPlan
-        A fallback manoeuvre (it ends at rest).
-    now : float
-        The present, s; ``obstacles`` are described at it.
-    obstacles : sequence of Obstacle
-        The prediction (centres: the same test as :func:`brake_plan`'s ranking).
-    vehicle_radius : float
-        m.
-    step : float
-        Sample spacing, s.
-
-    Returns
-    -------
-    float
-        Over the plan from ``now`` to its end and standing at its end until ``now +
-        FALLBACK_LOOKAHEAD``, m (``inf`` with no obstacles).
-
-    """
-    if not obstacles:
-        return math.inf
-    end = max(plan.t_end, now + FALLBACK_LOOKAHEAD)
-    times = np.linspace(now, end, int(math.ceil((end - now) / step)) + 1)
-    states = plan.states(times)
-    return float(surface_clearance(states, times - now, obstacles, vehicle_radius).min())
-
-
 def evasion_speeds(vehicle: VehicleParams, fractions: Sequence[float]) -> List[float]:
     """
     Return held speeds of evasive candidates, m/s.

@@ -64,9 +64,6 @@ class PlannerStats:
         Of those, evasive moves (a stop would have been run into).
     kept_plans : int
         Periodic replans not taken because they arrived much later than the safe plan in use.
-    kept_evasions : int
-        Failed replans during an evasion that kept it, since it still keeps the margin under
-        the new prediction, rather than choosing a new fallback.
     late_off_course : int
         Plans not taken because their solve outlasted the budget and, when ready, they would
         have taken over more than ``problem.margin`` from where the vehicle is (also counted
@@ -103,7 +100,6 @@ class PlannerStats:
     brakes: int = 0
     evasions: int = 0
     kept_plans: int = 0
-    kept_evasions: int = 0
     late_off_course: int = 0
     safe_stops: int = 0
     standing_slowdowns: int = 0
@@ -134,7 +130,6 @@ class PlannerStats:
             "brakes": int(self.brakes),
             "evasions": int(self.evasions),
             "kept_plans": int(self.kept_plans),
-            "kept_evasions": int(self.kept_evasions),
             "late_off_course": int(self.late_off_course),
             "safe_stops": int(self.safe_stops),
             "standing_slowdowns": int(self.standing_slowdowns),

@@ -55,9 +55,7 @@ import numpy as np
 
 from .collision_monitor import CollisionMonitor
 from .config import PlannerConfig
-from .fallback import (
-    brake_plan, moving_stop_clearance, remaining_clearance, safe_continuation, turn_plan,
-)
+from .fallback import brake_plan, moving_stop_clearance, safe_continuation, turn_plan
 from .freespace import Corridor
 from .guide import GuidePath
 from .horizon import ExpectedPath, has_point_sets, HorizonPolicy, ROUTER_EXTRA, soften
@@ -1159,17 +1157,6 @@ class RecedingHorizonPlanner:
                         else:
                             self.plan = kept
                 self._kept = True
-                return
-        if current is not None and current.kind == "evade" and now < current.t_end:
-            # An evasion under way that still keeps the margin is not swapped for a brake
-            # chosen on one cycle's estimate: a walker's velocity reset at a maneuver can look
-            # like it turns away for a cycle, and the brake it allows is walked into once the
-            # estimate catches up (crowd seed 150).
-            clear = remaining_clearance(
-                current, now, self._predict_now(now), self.vehicle.radius
-            )
-            if clear >= self.config.problem.margin:
-                self.stats.kept_evasions += 1
                 return
         x_now = self._predict_start(now) if self.state.t < now else self.state.vector()
         plan = brake_plan(

@@ -122,7 +122,6 @@ def planner_status(
         ("brakes", stats.get("brakes", 0)),
         ("evasions", stats.get("evasions", 0)),
         ("kept_plans", stats.get("kept_plans", 0)),
-        ("kept_evasions", stats.get("kept_evasions", 0)),
         ("late_off_course", stats.get("late_off_course", 0)),
         ("safe_stops", stats.get("safe_stops", 0)),
         ("standing_slowdowns", stats.get("standing_slowdowns", 0)),
