@@ -21,7 +21,6 @@ import numpy as np
 import pytest
 from ugv_ps_planner.core.datatypes import Goal, ObstacleObservation, StateEstimate, Workspace
 from ugv_ps_planner.models.vehicle import step_toward, VehicleParams
-from ugv_ps_planner.obstacles.circle import CircleObstacle
 from ugv_ps_planner.planning.config import PlannerConfig
 from ugv_ps_planner.planning.fallback import brake_plan
 from ugv_ps_planner.planning.plans import TimedPlan
