@@ -75,9 +75,9 @@ def brake_plan(
     limit, and each speed of ``EVADE_SPEEDS`` (fractions of the forward and reverse limits;
     reverse only if the vehicle may) with each yaw rate, held for ``EVADE_HOLD`` seconds and
     then braked to a stop, kept inside ``workspace``; when none keeps the margin, the same at
-    ``LAST_RESORT_SPEEDS`` (full reverse). The one with the largest minimum clearance over the same
-    look-ahead is taken (kind ``evade``) when it beats the straight stop; otherwise the straight
-    stop is the least-bad manoeuvre. When no manoeuvre keeps the margin, one that keeps
+    ``LAST_RESORT_SPEEDS`` (full reverse). The one with the largest minimum clearance over the
+    same look-ahead is taken (kind ``evade``) when it beats the straight stop; otherwise the
+    straight stop is the least-bad manoeuvre. When no manoeuvre keeps the margin, one that keeps
     clearance for as long as the vehicle moves (any contact is something walking into a
     stopped vehicle) beats every one that meets an obstacle while driving, whatever their
     minimum clearances: contact while moving is the last resort, and among such manoeuvres the

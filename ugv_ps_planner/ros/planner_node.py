@@ -791,7 +791,9 @@ class PlannerNode(LifecycleNode):
             return
         # The clock again: draining a large obstacle backlog takes time, and a plan timed from
         # the step's first reading would start in the past (and be adopted late, off course).
-        planner.update(state, batch.observations, self.now())
+        # The rest of the step (the published path, the markers' throttle) uses the same time.
+        now = self.now()
+        planner.update(state, batch.observations, now)
         self.snapshot = planner.snapshot
         self._report_tracker()
         self._publish_plan(now)
