@@ -77,3 +77,52 @@ def test_the_static_structure_goes_into_a_corridor_only_when_the_slots_cannot_ho
     assert not policy.wants_corridor(cfg, _posts(4))
     policy.forget_corridor()
     assert not policy.wants_corridor(cfg, _posts(5))
+
+
+def _wall_with_gap(centre, half_gap, x=5.0, radius=0.3, reach=6.5):
+    """Touching posts across ``x`` from ``-reach`` to ``reach``, with one gap round ``centre``."""
+    posts = []
+    for side in (1.0, -1.0):
+        y = centre + side * (half_gap + radius)
+        while abs(y) <= reach:
+            posts.append(CircleObstacle(x, y, radius, ident=f"w{len(posts)}"))
+            y += side * 2.0 * radius
+    return posts
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_the_route_takes_a_gap_the_nlp_can_pass_though_it_is_tighter_than_the_router_room(seed):
+    # The gap is wider than the NLP's pad (radius + margin) by a few centimetres, narrower than
+    # the router's clearance (the pad plus ROUTER_EXTRA), and off the grid lines. The route must
+    # go through it, not round the wall (three times as long): the corridor follows the route,
+    # so a detour forces every solve away from the plan the vehicle is on.
+    from ugv_ps_planner.planning.horizon import ROUTER_EXTRA
+
+    rng = np.random.default_rng(seed)
+    pad = CLEARANCE - ROUTER_EXTRA
+    centre = rng.uniform(-1.0, 1.0)
+    wall = _wall_with_gap(centre, pad + rng.uniform(0.04, 0.08))
+    policy = HorizonPolicy(VehicleParams(), GridRouter(Workspace(-5, 15, -8, 8), 0.5, CLEARANCE))
+    start, goal = np.array([0.0, centre]), Goal(10.0, centre, 0.0)
+    route = policy.route(start, goal, wall)
+    assert route is not None
+    assert route.length < 1.1 * 10.0, route.points
+    for p, q in zip(route.points[:-1], route.points[1:]):
+        assert segment_clear(p, q, wall, pad), (p, q)
+    # Kept while the map does not change (no search per cycle), and still through the gap.
+    again = policy.route(start + np.array([0.5, 0.0]), goal, wall)
+    assert again.length < 1.1 * 9.5
+
+
+def test_a_roomy_way_round_is_kept_when_the_tight_gap_saves_little():
+    # A short wall (to about +-1.3 m) with a tight gap in its middle: going round an end keeps
+    # the router's room and is less than 10 % longer than squeezing through the gap.
+    from ugv_ps_planner.planning.horizon import ROUTER_EXTRA
+
+    wall = _wall_with_gap(0.0, CLEARANCE - ROUTER_EXTRA + 0.05, reach=1.3)
+    policy = HorizonPolicy(VehicleParams(), GridRouter(Workspace(-5, 15, -8, 8), 0.25, CLEARANCE))
+    route = policy.route(np.array([0.0, 0.0]), Goal(10.0, 0.0, 0.0), wall)
+    assert route is not None
+    assert 10.3 < route.length < 11.0, route.points
+    for p, q in zip(route.points[:-1], route.points[1:]):
+        assert segment_clear(p, q, wall, CLEARANCE - 1e-6), (p, q)

@@ -30,7 +30,7 @@ from __future__ import annotations
 
 from dataclasses import replace
 import math
-from typing import Hashable, List, Optional, Sequence, Tuple
+from typing import Dict, Hashable, List, Optional, Sequence, Tuple
 
 import numpy as np
 
@@ -78,6 +78,12 @@ FINEST_RETRY = 0.1
 ROUTE_KEEP_SLACK = 0.05
 #: The router's clearance beyond the NLP's pad (radius + margin), m.
 ROUTER_EXTRA = 0.1
+#: A route through gaps tighter than the router's clearance keeps at least the pad plus this,
+#: m: room for the corridor's region round such a gap to hold its piece of the route.
+TIGHT_ROOM = 0.02
+#: The roomy route is taken unless it is longer than this many times the tight one (and the
+#: tight one is searched only when the roomy one is longer than this many times the line).
+ROUTE_DETOUR = 1.1
 
 
 class HorizonPolicy:
@@ -99,12 +105,13 @@ class HorizonPolicy:
         self._route: Optional[Route] = None
         self._route_key: Optional[Hashable] = None
         self._corridor: Optional[Tuple[Tuple[float, float], Corridor]] = None
-        self._fine_router: Optional[GridRouter] = None
+        #: The finest grid each clearance's search needed so far (the next ones start there).
+        self._fine_routers: Dict[float, GridRouter] = {}
 
     def forget_route(self) -> None:
         """Drop the cached route and corridor (new settings)."""
         self._corridor = None
-        self._fine_router = None
+        self._fine_routers = {}
         self._route_key = None
 
     def route(
@@ -168,7 +175,8 @@ class HorizonPolicy:
         # pass through anything: a vehicle that went round a post on the other side than the
         # route is joined to a far leg, through that post.
         pts, joined = self._anchor_points(start)
-        keep = self.router.clearance - ROUTE_KEEP_SLACK
+        searched = route.clearance if math.isfinite(route.clearance) else self.router.clearance
+        keep = searched - ROUTE_KEEP_SLACK
         if joined:
             here = min((float(np.min(ob.segment_distance(pts[:1], pts[:1]))) for ob in statics),
                        default=math.inf)
@@ -188,7 +196,8 @@ class HorizonPolicy:
         """
         assert self._route is not None
         tail, _ = self._anchor_points(start)
-        return Route(tail, float(np.hypot(*np.diff(tail, axis=0).T).sum()), self._route.blocked)
+        return Route(tail, float(np.hypot(*np.diff(tail, axis=0).T).sum()), self._route.blocked,
+                     clearance=self._route.clearance)
 
     def _anchor_points(self, start: FloatArray) -> Tuple[FloatArray, bool]:
         """Return the re-anchored polyline, and whether a projection point was inserted."""
@@ -212,24 +221,57 @@ class HorizonPolicy:
         self, start: FloatArray, goal: Goal, statics: Sequence[Obstacle]
     ) -> Optional[Route]:
         """
-        Return the grid route, refining the grid when the goal looks walled off.
+        Return the grid route: the roomy one, or through a tighter gap that saves a detour.
+
+        The router's clearance keeps ``ROUTER_EXTRA`` more than the NLP's pad, so routes keep
+        their distance from the structure. A gap the NLP can pass may be narrower than that;
+        then the roomy route goes the long way round (or finds none), the corridor follows it,
+        and every solve is pulled away from the plan through the gap. So when the roomy route
+        is more than ``ROUTE_DETOUR`` times the straight line, the search is repeated with the
+        pad plus ``TIGHT_ROOM``, and its route is taken if the roomy one is more than
+        ``ROUTE_DETOUR`` times longer (the guess's rule in
+        :meth:`~.problem.UGVTrajectoryOptimizer.guess_route`).
+        """
+        roomy = self._refined(self.router.clearance, start, goal, statics)
+        straight = math.hypot(goal.x - start[X], goal.y - start[Y])
+        if roomy is not None and roomy.length <= ROUTE_DETOUR * straight:
+            return roomy
+        tight_clearance = self.router.clearance - ROUTER_EXTRA + TIGHT_ROOM
+        tight = self._refined(tight_clearance, start, goal, statics, ROUTE_DETOUR * straight)
+        if tight is None or (roomy is not None and roomy.length <= ROUTE_DETOUR * tight.length):
+            return roomy
+        return tight
+
+    def _refined(
+        self, clearance: float, start: FloatArray, goal: Goal, statics: Sequence[Obstacle],
+        good: float = math.inf,
+    ) -> Optional[Route]:
+        """
+        Return the grid route at ``clearance``, refining the grid while it is not good enough.
 
         A door or a gap narrower than about two cells past the clearance can fall between the
-        grid points: when the search finds no route, it is repeated with cells of half the size
-        (down to ``FINEST_RETRY`` m, within ``MAX_ROUTE_CELLS``) before the goal is called
-        walled off.
+        grid points: while the search finds no route, or one longer than ``good`` metres, it
+        is repeated with cells of half the size (down to ``FINEST_RETRY`` m, within
+        ``MAX_ROUTE_CELLS``); the shortest route found is returned (None: walled off).
         """
-        router = self._fine_router or self.router
+        router = self._fine_routers.get(clearance)
+        if router is None:
+            router = GridRouter(self.router.workspace, self.router.resolution, clearance)
+        best: Optional[Route] = None
         while True:
             route = router.route(start[:2], (goal.x, goal.y), statics)
+            if route is not None and (best is None or route.length < best.length):
+                best = route
+                if router.resolution < self.router.resolution:
+                    self._fine_routers[clearance] = router  # the next searches start this fine
             finer = router.resolution / 2.0
-            if route is not None or finer < FINEST_RETRY:
-                if route is not None and router is not self.router:
-                    self._fine_router = router  # the next searches start this fine
-                return route
-            if GridRouter.cell_count(router.workspace, finer) > MAX_ROUTE_CELLS:
-                return route
-            router = GridRouter(router.workspace, finer, router.clearance)
+            if (
+                (best is not None and best.length <= good)
+                or finer < FINEST_RETRY
+                or GridRouter.cell_count(router.workspace, finer) > MAX_ROUTE_CELLS
+            ):
+                return best
+            router = GridRouter(router.workspace, finer, clearance)
 
     def choose(
         self,

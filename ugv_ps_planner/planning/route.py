@@ -54,6 +54,8 @@ class Route:
     blocked: bool
     #: The route follows a global path (:mod:`.guide`), not the grid router's own search.
     guided: bool = False
+    #: The clearance its legs were searched with, m (NaN: not known, e.g. a global path).
+    clearance: float = math.nan
 
     def chord_reach(self, tolerance: float) -> float:
         """
@@ -275,7 +277,8 @@ class GridRouter:
         p1 = np.asarray(goal[:2], dtype=float)
         statics = [o for o in obstacles if not o.moving]
         if segment_clear(p0, p1, statics, self.clearance):
-            return Route(np.array([p0, p1]), float(np.hypot(*(p1 - p0))), blocked=False)
+            return Route(np.array([p0, p1]), float(np.hypot(*(p1 - p0))), blocked=False,
+                         clearance=self.clearance)
         near = self.occupancy(statics, self.clearance + self.resolution / math.sqrt(2.0))
         occupied = self.occupancy(statics, within=near)
         field = self.distance_field(p1, occupied, near, statics)
@@ -307,7 +310,8 @@ class GridRouter:
         pts = np.array([[self._gx[c], self._gy[c]] for c in cells])
         pts = np.vstack([p0, pts[1:-1], p1]) if len(pts) > 2 else np.array([p0, p1])
         pulled = self._string_pull(pts, statics)
-        return Route(pulled, float(np.hypot(*np.diff(pulled, axis=0).T).sum()), blocked=True)
+        return Route(pulled, float(np.hypot(*np.diff(pulled, axis=0).T).sum()), blocked=True,
+                     clearance=self.clearance)
 
     def _string_pull(self, pts: FloatArray, obstacles: Sequence[Obstacle]) -> FloatArray:
         """
