@@ -126,3 +126,53 @@ def test_a_roomy_way_round_is_kept_when_the_tight_gap_saves_little():
     assert 10.3 < route.length < 11.0, route.points
     for p, q in zip(route.points[:-1], route.points[1:]):
         assert segment_clear(p, q, wall, CLEARANCE - 1e-6), (p, q)
+
+
+def test_a_real_detour_costs_the_tight_search_a_bounded_grid_inside_the_worth_it_ellipse(
+    monkeypatch,
+):
+    # A long wall with its only door far off the line: the tight search finds nothing better,
+    # so the roomy route is kept; the tight search must stay within TIGHT_MAX_CELLS cells and
+    # the ellipse box (a grid of the whole workspace at the finest size would take ~0.5 s).
+    from ugv_ps_planner.planning import horizon
+    from ugv_ps_planner.planning.horizon import ROUTE_DETOUR, TIGHT_MAX_CELLS
+
+    wall = [CircleObstacle(20.0, y, 0.3, ident=f"c{k}")
+            for k, y in enumerate(np.arange(-20.0, 14.0, 0.6))]
+    searched = []
+    original = GridRouter.route
+
+    def spy(self, start, goal, obstacles):
+        searched.append((self.clearance, self.nx * self.ny, self.workspace))
+        return original(self, start, goal, obstacles)
+
+    monkeypatch.setattr(GridRouter, "route", spy)
+    policy = horizon.HorizonPolicy(
+        VehicleParams(), GridRouter(Workspace(-2, 42, -22, 22), 0.5, CLEARANCE))
+    route = policy.route(np.array([0.0, 0.0]), Goal(40.0, 0.0, 0.0), wall)
+    assert route.length > ROUTE_DETOUR * 40.0
+    for p, q in zip(route.points[:-1], route.points[1:]):
+        assert segment_clear(p, q, wall, CLEARANCE - 1e-6)
+    tight = [s for s in searched if s[0] < CLEARANCE]
+    assert tight, "the detour must trigger a tight search"
+    assert max(cells for _, cells, _ in tight) <= TIGHT_MAX_CELLS
+    for _, _, box in tight:
+        assert box.y_max - box.y_min < 0.6 * 44.0  # the ellipse, not the whole workspace
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_every_path_no_longer_than_the_length_lies_in_the_ellipse_box(seed):
+    from ugv_ps_planner.planning.horizon import ellipse_box
+
+    rng = np.random.default_rng(seed)
+    a, b = rng.uniform(-5, 5, 2), rng.uniform(-5, 5, 2)
+    length = np.hypot(*(b - a)) * rng.uniform(1.0, 2.0)
+    box = ellipse_box(a, b, length, Workspace(-100, 100, -100, 100), 0.0)
+    pts = rng.uniform(-20, 20, (20000, 2))
+    inside = np.hypot(*(pts - a).T) + np.hypot(*(pts - b).T) <= length
+    assert inside.any()
+    p = pts[inside]
+    assert np.all((p[:, 0] >= box.x_min - 1e-9) & (p[:, 0] <= box.x_max + 1e-9))
+    assert np.all((p[:, 1] >= box.y_min - 1e-9) & (p[:, 1] <= box.y_max + 1e-9))
+    # And it is tight: some admissible points come near each side.
+    assert p[:, 0].min() - box.x_min < 0.5 and box.x_max - p[:, 0].max() < 0.5

@@ -41,7 +41,7 @@ from .plans import TimedPlan
 from .problem_config import slot_counts
 from .route import GridRouter, polyline_arc, Route, segment_clear, segments_clear
 from .setup import MAX_ROUTE_CELLS
-from ..core.datatypes import FloatArray, Goal
+from ..core.datatypes import FloatArray, Goal, Workspace
 from ..models.vehicle import VehicleParams, X, Y
 from ..obstacles.base import Obstacle, split_by_family
 from ..obstacles.circle import CircleObstacle
@@ -84,6 +84,30 @@ TIGHT_ROOM = 0.02
 #: The roomy route is taken unless it is longer than this many times the tight one (and the
 #: tight one is searched only when the roomy one is longer than this many times the line).
 ROUTE_DETOUR = 1.1
+#: The tight search refines its grid no finer than this many cells: it runs whenever the roomy
+#: route is a detour, also where the detour is real (a wall with a far door), and a grid of
+#: MAX_ROUTE_CELLS would cost half a second there.
+TIGHT_MAX_CELLS = 40_000
+
+
+def ellipse_box(
+    a: FloatArray, b: FloatArray, length: float, within: Workspace, pad: float
+) -> Workspace:
+    """
+    Return the box round every point whose distances to ``a`` and ``b`` add up to ``length``.
+
+    The bounding box of that ellipse (foci ``a`` and ``b``), grown by ``pad`` and clipped to
+    ``within``: every path from ``a`` to ``b`` no longer than ``length`` lies inside it.
+    """
+    centre = 0.5 * (a + b)
+    half = 0.5 * float(np.hypot(*(b - a)))
+    major = max(0.5 * float(length), half)
+    minor = math.sqrt(max(major**2 - half**2, 0.0))
+    u = (b - a) / half / 2.0 if half > 0.0 else np.array([1.0, 0.0])
+    hx = math.hypot(major * u[0], minor * u[1]) + pad
+    hy = math.hypot(major * u[1], minor * u[0]) + pad
+    return Workspace(max(within.x_min, centre[0] - hx), min(within.x_max, centre[0] + hx),
+                     max(within.y_min, centre[1] - hy), min(within.y_max, centre[1] + hy))
 
 
 class HorizonPolicy:
@@ -105,13 +129,13 @@ class HorizonPolicy:
         self._route: Optional[Route] = None
         self._route_key: Optional[Hashable] = None
         self._corridor: Optional[Tuple[Tuple[float, float], Corridor]] = None
-        #: The finest grid each clearance's search needed so far (the next ones start there).
-        self._fine_routers: Dict[float, GridRouter] = {}
+        #: The cell size each clearance's search needed so far (the next ones start there), m.
+        self._fine_cells: Dict[float, float] = {}
 
     def forget_route(self) -> None:
         """Drop the cached route and corridor (new settings)."""
         self._corridor = None
-        self._fine_routers = {}
+        self._fine_cells = {}
         self._route_key = None
 
     def route(
@@ -237,41 +261,49 @@ class HorizonPolicy:
         if roomy is not None and roomy.length <= ROUTE_DETOUR * straight:
             return roomy
         tight_clearance = self.router.clearance - ROUTER_EXTRA + TIGHT_ROOM
-        tight = self._refined(tight_clearance, start, goal, statics, ROUTE_DETOUR * straight)
+        # A tight route worth taking is shorter than the roomy one over ROUTE_DETOUR: it lies
+        # in the ellipse with the start and the goal as foci and that length as its major axis.
+        box = (self.router.workspace if roomy is None else ellipse_box(
+            start[:2], np.array([goal.x, goal.y]), roomy.length / ROUTE_DETOUR,
+            self.router.workspace, self.router.resolution))
+        tight = self._refined(tight_clearance, start, goal, statics, ROUTE_DETOUR * straight,
+                              TIGHT_MAX_CELLS, box)
         if tight is None or (roomy is not None and roomy.length <= ROUTE_DETOUR * tight.length):
             return roomy
         return tight
 
     def _refined(
         self, clearance: float, start: FloatArray, goal: Goal, statics: Sequence[Obstacle],
-        good: float = math.inf,
+        good: float = math.inf, cells: int = MAX_ROUTE_CELLS, box: Optional[Workspace] = None,
     ) -> Optional[Route]:
         """
         Return the grid route at ``clearance``, refining the grid while it is not good enough.
 
         A door or a gap narrower than about two cells past the clearance can fall between the
         grid points: while the search finds no route, or one longer than ``good`` metres, it
-        is repeated with cells of half the size (down to ``FINEST_RETRY`` m, within
-        ``MAX_ROUTE_CELLS``); the shortest route found is returned (None: walled off).
+        is repeated with cells of half the size (down to ``FINEST_RETRY`` m, within ``cells``
+        cells); the shortest route found is returned (None: walled off). The cell size that
+        gave a good route is where the next search at this clearance starts. ``box`` (default:
+        the router's workspace) bounds the grid.
         """
-        router = self._fine_routers.get(clearance)
-        if router is None:
-            router = GridRouter(self.router.workspace, self.router.resolution, clearance)
+        base = self.router
+        box = base.workspace if box is None else box
+        size = self._fine_cells.get(clearance, base.resolution)
+        same = box == base.workspace and size == base.resolution and clearance == base.clearance
+        router = base if same else GridRouter(box, size, clearance)
         best: Optional[Route] = None
         while True:
             route = router.route(start[:2], (goal.x, goal.y), statics)
             if route is not None and (best is None or route.length < best.length):
                 best = route
-                if router.resolution < self.router.resolution:
-                    self._fine_routers[clearance] = router  # the next searches start this fine
-            finer = router.resolution / 2.0
-            if (
-                (best is not None and best.length <= good)
-                or finer < FINEST_RETRY
-                or GridRouter.cell_count(router.workspace, finer) > MAX_ROUTE_CELLS
-            ):
+            if best is not None and best.length <= good:
+                if router.resolution < base.resolution:
+                    self._fine_cells[clearance] = router.resolution  # the next ones start here
                 return best
-            router = GridRouter(router.workspace, finer, clearance)
+            finer = router.resolution / 2.0
+            if finer < FINEST_RETRY or GridRouter.cell_count(router.workspace, finer) > cells:
+                return best
+            router = GridRouter(box, finer, clearance)
 
     def choose(
         self,
