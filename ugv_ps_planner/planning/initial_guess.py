@@ -37,11 +37,6 @@ from ..obstacles.base import Obstacle
 
 #: Shortest guess duration, s (keeps the time grid non-degenerate for a goal at the start).
 MIN_DURATION = 0.5
-#: A guess whose path leaves the start more than this far off the start heading turns on the
-#: spot first, rad: moving along the path with the body still pointing away from it would put
-#: a jump of the whole heading error between the first two nodes (dynamics defects of
-#: hundreds at N = 20, which a cold solve spends its iterations on).
-TURN_FIRST = math.radians(45.0)
 
 
 def resample(polyline: FloatArray, samples: int) -> FloatArray:
@@ -213,28 +208,21 @@ def straight_guess(
             start[:2], goal[:2], obstacles, clearance, times=np.interp(arc, ps, pt), through=route
         )
     arc = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(path, axis=0).T))])
-    seg_heading = np.unwrap(np.arctan2(np.diff(path[:, 1]), np.diff(path[:, 0])))
-    seg_heading += 2.0 * np.pi * np.round((start[2] - seg_heading[0]) / (2.0 * np.pi))
-    error = float(seg_heading[0] - start[YAW]) if arc[-1] > 1e-6 else 0.0
-    lead = abs(error) / (0.5 * vehicle.omega_max) if abs(error) > TURN_FIRST else 0.0
-    pt, ps, pv = speed_profile(arc[-1], 0.0 if lead else start[V], v_cruise, accel)
+    pt, ps, pv = speed_profile(arc[-1], start[V], v_cruise, accel)
     # Turning on the spot (a goal at the start with another heading) takes time too.
     turn = abs(float(goal[YAW]) - float(start[YAW])) / (0.5 * vehicle.omega_max)
-    natural = max(lead + float(pt[-1]), turn, MIN_DURATION)
+    natural = max(float(pt[-1]), turn, MIN_DURATION)
     duration = natural if tf is None else max(float(tf), MIN_DURATION)
     scale = max(natural / duration, 1e-6) if duration > natural else 1.0
     times = (tau + 1.0) * duration / 2.0
-    driving = np.maximum(times * scale - lead, 0.0)
-    s = np.interp(driving, pt, ps)
-    v = np.where(times * scale > lead, np.interp(driving, pt, pv), 0.0) * scale
+    s = np.interp(times * scale, pt, ps)
+    v = np.interp(times * scale, pt, pv) * scale
     xs = np.interp(s, arc, path[:, 0])
     ys = np.interp(s, arc, path[:, 1])
+    seg_heading = np.unwrap(np.arctan2(np.diff(path[:, 1]), np.diff(path[:, 0])))
+    seg_heading += 2.0 * np.pi * np.round((start[2] - seg_heading[0]) / (2.0 * np.pi))
     mid = 0.5 * (arc[:-1] + arc[1:])
     yaw = np.interp(s, mid, seg_heading)
-    if lead:
-        phase = np.clip(times * scale / lead, 0.0, 1.0)
-        turning = times * scale < lead
-        yaw[turning] = start[YAW] + error * (3.0 * phase**2 - 2.0 * phase**3)[turning]
     yaw[0] = start[YAW]
     reaches = s[-1] >= arc[-1] - 1e-6
     if reaches:
