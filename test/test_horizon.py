@@ -176,3 +176,28 @@ def test_every_path_no_longer_than_the_length_lies_in_the_ellipse_box(seed):
     assert np.all((p[:, 1] >= box.y_min - 1e-9) & (p[:, 1] <= box.y_max + 1e-9))
     # And it is tight: some admissible points come near each side.
     assert p[:, 0].min() - box.x_min < 0.5 and box.x_max - p[:, 0].max() < 0.5
+
+
+def test_a_fine_cell_size_learnt_in_a_small_box_does_not_blow_the_bound_of_a_larger_one(
+    monkeypatch,
+):
+    from ugv_ps_planner.planning import horizon
+    from ugv_ps_planner.planning.horizon import TIGHT_MAX_CELLS
+
+    policy = horizon.HorizonPolicy(
+        VehicleParams(), GridRouter(Workspace(-2, 42, -22, 22), 0.5, CLEARANCE))
+    tight = CLEARANCE - horizon.ROUTER_EXTRA + horizon.TIGHT_ROOM
+    policy._fine_cells[tight] = 0.125  # learnt earlier, in a small box
+    sizes = []
+    original = GridRouter.route
+
+    def spy(self, start, goal, obstacles):
+        sizes.append(self.nx * self.ny)
+        return original(self, start, goal, obstacles)
+
+    monkeypatch.setattr(GridRouter, "route", spy)
+    wall = [CircleObstacle(20.0, y, 0.3, ident=f"c{k}")
+            for k, y in enumerate(np.arange(-20.0, 14.0, 0.6))]
+    policy._refined(tight, np.array([0.0, 0.0]), Goal(40.0, 0.0, 0.0), wall, 44.0,
+                    TIGHT_MAX_CELLS, Workspace(-2, 42, -22, 22))
+    assert max(sizes) <= TIGHT_MAX_CELLS

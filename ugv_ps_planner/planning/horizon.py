@@ -289,6 +289,8 @@ class HorizonPolicy:
         base = self.router
         box = base.workspace if box is None else box
         size = self._fine_cells.get(clearance, base.resolution)
+        if GridRouter.cell_count(box, size) > cells:
+            size = base.resolution  # a finer start than this box can afford
         same = box == base.workspace and size == base.resolution and clearance == base.clearance
         router = base if same else GridRouter(box, size, clearance)
         best: Optional[Route] = None
