@@ -21,7 +21,7 @@ import pytest
 from ugv_ps_planner.core.datatypes import Workspace
 from ugv_ps_planner.obstacles.circle import CircleObstacle
 from ugv_ps_planner.obstacles.polygon import PolygonObstacle
-from ugv_ps_planner.planning.route import GridRouter, segment_clear
+from ugv_ps_planner.planning.route import GridRouter, Route, segment_clear
 
 WORKSPACE = Workspace(-5.0, 25.0, -10.0, 10.0)
 CLEARANCE = 0.6
@@ -221,3 +221,23 @@ def test_the_occupancy_within_a_larger_pad_is_the_same_grid():
     full = grid.occupancy(obstacles)
     assert full.any() and (near & ~full).any()
     np.testing.assert_array_equal(grid.occupancy(obstacles, within=near), full)
+
+
+def test_roomy_or_tight_searches_the_tight_route_only_for_a_detour_and_takes_it_if_it_saves():
+    from ugv_ps_planner.planning.route import roomy_or_tight, ROUTE_DETOUR
+
+    def route(length):
+        return Route(np.array([[0.0, 0.0], [length, 0.0]]), length, blocked=True)
+
+    def never():
+        raise AssertionError("the tight route must not be searched")
+
+    near = route(1.05 * 10.0)
+    assert roomy_or_tight(near, 10.0, never) is near
+    far, gap = route(30.0), route(10.2)
+    assert roomy_or_tight(far, 10.0, lambda: gap) is gap
+    close = route(ROUTE_DETOUR * 10.9 - 0.01)
+    assert roomy_or_tight(close, 10.0, lambda: route(10.9)) is close
+    assert roomy_or_tight(None, 10.0, lambda: gap) is gap
+    assert roomy_or_tight(far, 10.0, lambda: None) is far
+    assert roomy_or_tight(None, 10.0, lambda: None) is None

@@ -39,7 +39,9 @@ from .freespace import build_corridor, Corridor
 from .guide import GuidePath
 from .plans import TimedPlan
 from .problem_config import slot_counts
-from .route import GridRouter, polyline_arc, Route, segment_clear, segments_clear
+from .route import (
+    GridRouter, polyline_arc, roomy_or_tight, Route, ROUTE_DETOUR, segment_clear, segments_clear,
+)
 from .setup import MAX_ROUTE_CELLS
 from ..core.datatypes import FloatArray, Goal, Workspace
 from ..models.vehicle import VehicleParams, X, Y
@@ -81,9 +83,6 @@ ROUTER_EXTRA = 0.1
 #: A route through gaps tighter than the router's clearance keeps at least the pad plus this,
 #: m: room for the corridor's region round such a gap to hold its piece of the route.
 TIGHT_ROOM = 0.02
-#: The roomy route is taken unless it is longer than this many times the tight one (and the
-#: tight one is searched only when the roomy one is longer than this many times the line).
-ROUTE_DETOUR = 1.1
 #: The tight search refines its grid no finer than this many cells: it runs whenever the roomy
 #: route is a detour, also where the detour is real (a wall with a far door), and a grid of
 #: MAX_ROUTE_CELLS would cost half a second there.
@@ -103,7 +102,7 @@ def ellipse_box(
     half = 0.5 * float(np.hypot(*(b - a)))
     major = max(0.5 * float(length), half)
     minor = math.sqrt(max(major**2 - half**2, 0.0))
-    u = (b - a) / half / 2.0 if half > 0.0 else np.array([1.0, 0.0])
+    u = (b - a) / (2.0 * half) if half > 0.0 else np.array([1.0, 0.0])
     hx = math.hypot(major * u[0], minor * u[1]) + pad
     hy = math.hypot(major * u[1], minor * u[0]) + pad
     return Workspace(max(within.x_min, centre[0] - hx), min(within.x_max, centre[0] + hx),
@@ -253,24 +252,24 @@ class HorizonPolicy:
         and every solve is pulled away from the plan through the gap. So when the roomy route
         is more than ``ROUTE_DETOUR`` times the straight line, the search is repeated with the
         pad plus ``TIGHT_ROOM``, and its route is taken if the roomy one is more than
-        ``ROUTE_DETOUR`` times longer (the guess's rule in
-        :meth:`~.problem.UGVTrajectoryOptimizer.guess_route`).
+        ``ROUTE_DETOUR`` times longer (:func:`~.route.roomy_or_tight`, the cold guess's rule
+        too).
         """
         roomy = self._refined(self.router.clearance, start, goal, statics)
         straight = math.hypot(goal.x - start[X], goal.y - start[Y])
-        if roomy is not None and roomy.length <= ROUTE_DETOUR * straight:
-            return roomy
-        tight_clearance = self.router.clearance - ROUTER_EXTRA + TIGHT_ROOM
-        # A tight route worth taking is shorter than the roomy one over ROUTE_DETOUR: it lies
-        # in the ellipse with the start and the goal as foci and that length as its major axis.
-        box = (self.router.workspace if roomy is None else ellipse_box(
-            start[:2], np.array([goal.x, goal.y]), roomy.length / ROUTE_DETOUR,
-            self.router.workspace, self.router.resolution))
-        tight = self._refined(tight_clearance, start, goal, statics, ROUTE_DETOUR * straight,
-                              TIGHT_MAX_CELLS, box)
-        if tight is None or (roomy is not None and roomy.length <= ROUTE_DETOUR * tight.length):
-            return roomy
-        return tight
+
+        def tight() -> Optional[Route]:
+            # A tight route worth taking is shorter than the roomy one over ROUTE_DETOUR: it
+            # lies in the ellipse with the start and the goal as foci and that length as its
+            # major axis.
+            box = (self.router.workspace if roomy is None else ellipse_box(
+                start[:2], np.array([goal.x, goal.y]), roomy.length / ROUTE_DETOUR,
+                self.router.workspace, self.router.resolution))
+            clearance = self.router.clearance - ROUTER_EXTRA + TIGHT_ROOM
+            return self._refined(clearance, start, goal, statics, ROUTE_DETOUR * straight,
+                                 TIGHT_MAX_CELLS, box)
+
+        return roomy_or_tight(roomy, straight, tight)
 
     def _refined(
         self, clearance: float, start: FloatArray, goal: Goal, statics: Sequence[Obstacle],

@@ -54,7 +54,7 @@ from numpy.typing import ArrayLike
 from .freespace import Corridor, UNUSED_PLANE
 from .initial_guess import straight_guess
 from .problem_config import check_nlp_size, slot_counts, UGVProblemConfig
-from .route import GridRouter, segment_clear, segments_clear
+from .route import GridRouter, roomy_or_tight, segment_clear, segments_clear
 from .verification import FEASIBLE_TOL, UGVSolution
 from .workspace import box_of
 from ..core.angles import unwrap_near
@@ -88,11 +88,9 @@ CERTIFY_TOL = 1e-3
 GUESS_ROUTE_RESOLUTION = 0.2
 GUESS_ROUTE_CELLS = 20_000
 GUESS_ROUTE_PAD = 3.0
-#: Room a cold guess keeps beyond the vehicle's radius and the margin, m ...
+#: Room a cold guess keeps beyond the vehicle's radius and the margin, m (its route too, where
+#: that costs at most ``route.ROUTE_DETOUR`` in length).
 GUESS_ROOM = 0.3
-#: Its route keeps that room too where there is space for it, if that makes it at most this
-#: much longer than the tightest route.
-GUESS_ROUTE_DETOUR = 1.1
 
 
 def _clearance_penalty(gap: ca.SX) -> ca.SX:
@@ -772,17 +770,13 @@ class UGVTrajectoryOptimizer:
         resolution = max(GUESS_ROUTE_RESOLUTION, math.sqrt(area / GUESS_ROUTE_CELLS))
         # The route keeps as much room as it can (one that grazes the posts is smoothed into
         # them, and the sparse middle nodes cut its corners) unless that makes it longer than
-        # GUESS_ROUTE_DETOUR times the tightest: a narrow gap beats the way round the wall.
+        # ROUTE_DETOUR times the tightest: a narrow gap beats the way round the wall.
         roomy = GridRouter(workspace, resolution, clearance + GUESS_ROOM).route(p0, p1, statics)
-        straight = float(np.hypot(*(p1 - p0)))
-        if roomy is not None and roomy.length <= GUESS_ROUTE_DETOUR * straight:
-            return roomy.points  # no tighter route can be shorter than the straight line
-        tight = GridRouter(workspace, resolution, clearance).route(p0, p1, statics)
-        if tight is None or (
-            roomy is not None and roomy.length <= GUESS_ROUTE_DETOUR * tight.length
-        ):
-            return None if roomy is None else roomy.points
-        return tight.points
+        chosen = roomy_or_tight(
+            roomy, float(np.hypot(*(p1 - p0))),
+            lambda: GridRouter(workspace, resolution, clearance).route(p0, p1, statics),
+        )
+        return None if chosen is None else chosen.points
 
     def initial_guess(
         self,

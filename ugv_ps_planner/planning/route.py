@@ -28,7 +28,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 import math
-from typing import Optional, Sequence, Tuple
+from typing import Callable, Optional, Sequence, Tuple
 
 import numpy as np
 from numpy.typing import NDArray
@@ -95,6 +95,30 @@ class Route:
 SEGMENT_BATCH = 4096
 #: Shortcuts tested per call when a grid route is pulled tight.
 PULL_BATCH = 8
+
+
+#: A roomy route is preferred unless it is longer than this many times a tight one (and a
+#: tight one is searched for only when the roomy one is longer than this many times the line).
+ROUTE_DETOUR = 1.1
+
+
+def roomy_or_tight(
+    roomy: Optional["Route"], straight: float, tight: Callable[[], Optional["Route"]],
+    detour: float = ROUTE_DETOUR,
+) -> Optional["Route"]:
+    """
+    Return the roomy route, or the tight one where going round costs more than ``detour``.
+
+    ``tight`` is searched only when ``roomy`` is missing or longer than ``detour`` times the
+    ``straight`` line (no tight route can be shorter than the line): a narrow gap beats the
+    way round a wall, while room is kept where it costs little.
+    """
+    if roomy is not None and roomy.length <= detour * straight:
+        return roomy
+    found = tight()
+    if found is None or (roomy is not None and roomy.length <= detour * found.length):
+        return roomy
+    return found
 
 
 def segments_clear(
