@@ -145,7 +145,7 @@
     monitor.stop_margin: 0.02  # Clearance the rollout must keep, m (beyond the vehicle radius). [0, 2]
     monitor.steps: 5  # Speed fractions tried before a stop. [1, 50]
     monitor.sight: true  # Scan perception: limit the speed so that the stop of every command stays in the space the last scans saw free (world.free_memory scans).
-    monitor.reaction: 0.1  # Sight limit: time a command is held before its stop brakes, s (a control period plus the actuation latency). [0, 2]
+    monitor.reaction: 0.1  # Time a command is held before its stop brakes, s (at least a control period; the actuation latency, command_latency, comes on top). [0, 2]
     # --- vehicle (read-only)
     vehicle.radius: 0.42  # Radius of the circle that covers the vehicle, m. [0.01, 20]
     vehicle.offset_d: 0.0  # Distance of the reference point ahead of the wheel-axle midpoint, m. [0, 10]

@@ -17,16 +17,20 @@
 import math
 
 import numpy as np
+import pytest
 from ugv_ps_planner.models.vehicle import VehicleParams
 from ugv_ps_planner.obstacles.circle import CircleObstacle
 from ugv_ps_planner.obstacles.points import PointSetObstacle
+from ugv_ps_planner.obstacles.queries import surface_clearance
 from ugv_ps_planner.perception.scan import LaserScan
 from ugv_ps_planner.perception.visibility import ray_fan
 from ugv_ps_planner.planning.collision_monitor import CollisionMonitor, MonitorConfig
 from ugv_ps_planner.planning.protocol import PlannerStats
+from ugv_ps_planner.sim.world import DiffDriveBase
 
 VEHICLE = VehicleParams()  # radius 0.42, v_max 3, accel 5
 HOME = np.array([0.0, 0.0, 0.0, 0.0, 0.0])
+VEHICLE_MARGIN = MonitorConfig().stop_margin
 
 
 def monitor():
@@ -180,3 +184,83 @@ def test_a_manoeuvre_is_vetoed_when_the_sight_limit_would_all_but_stop_it():
         assert mon.check(row, (row[3], row[4]), [], view)[0] != row[3]  # what it predicts
     mon.config = MonitorConfig(sight=False)
     assert not mon.vetoes(behind, view)
+
+
+# --------------------------------------------------------------------------- the kept stop
+def adversarial_drive(mon, seed, latency, period, seconds=6.0):
+    """
+    Drive the simulated base through posts at full speed, every command checked by ``mon``.
+
+    The base has its acceleration limits and ``latency``; the yaw rates are random. Return the
+    smallest true clearance, or None when the start is already too close.
+    """
+    rng = np.random.default_rng(seed)
+    posts = [CircleObstacle(*rng.uniform(-1.0, 7.0, 2), rng.uniform(0.05, 0.4))
+             for _ in range(12)]
+    start = np.array([-2.0, rng.uniform(-1.0, 1.0), rng.uniform(-0.5, 0.5), 0.0, 0.0])
+    if surface_clearance(start[None, :2], np.zeros(1), posts, VEHICLE.radius).min() < 0.3:
+        return None
+    base = DiffDriveBase(start, VEHICLE, latency)
+    dt, previous, worst = 0.01, (0.0, 0.0), math.inf
+    every = int(round(period / dt))
+    for k in range(int(seconds / dt)):
+        if k % every == 0:
+            wanted = (3.0, float(rng.uniform(-2.0, 2.0)))
+            previous = mon.check(base.x, wanted, posts, previous=previous, latency=latency,
+                                 hold=period)
+            base.send(*previous, k * dt)
+        base.step(k * dt, dt)
+        gaps = surface_clearance(base.x[None, :2], np.zeros(1), posts, VEHICLE.radius)
+        worst = min(worst, float(gaps.min()))
+    return worst
+
+
+@pytest.mark.parametrize("latency, period", [(0.0, 0.1), (0.05, 0.1), (0.03, 0.3)])
+def test_commands_aimed_at_posts_never_drive_the_vehicle_into_one(latency, period):
+    # Whatever is asked upstream, what the monitor lets through keeps a stop in reserve: the
+    # vehicle never touches what it knows stands still, at any latency and control period.
+    # The first version rolled out only the held command, as if the base took it at once:
+    # 2 of 40 such drives ended in contact (-12 cm).
+    worst = [adversarial_drive(monitor(), seed, latency, period) for seed in range(16)]
+    worst = [w for w in worst if w is not None]
+    assert len(worst) >= 10
+    assert min(worst) >= VEHICLE_MARGIN - 0.002
+
+
+def test_a_fast_vehicle_is_not_let_through_on_a_slow_command():
+    # At 3 m/s, 0.83 m from a wall, a 0.5 m/s command held at once would stop in time; the
+    # base, braking from 3 m/s, needs 0.9 m. The monitor sends a stop, late (counted).
+    mon = monitor()
+    fast = np.array([0.0, 0.0, 0.0, 3.0, 0.0])
+    wall = [PointSetObstacle(np.column_stack([np.full(41, 1.25), np.linspace(-2, 2, 41)]), 0.0)]
+    assert mon.stop_clearance(fast, 0.5, 0.0, wall) < 0.0
+    assert mon.check(fast, (0.5, 0.0), wall) == (0.0, 0.0)
+    assert mon.stats.monitor_late_stops == 1 and mon.stats.monitor_stops == 1
+    # Further away the stop keeps the margin: the same command passes, not late.
+    far = [PointSetObstacle(np.column_stack([np.full(41, 2.4), np.linspace(-2, 2, 41)]), 0.0)]
+    assert mon.check(fast, (0.5, 0.0), far) == (0.5, 0.0)
+    assert mon.stats.monitor_late_stops == 1
+
+
+def test_a_vehicle_inside_the_margin_may_leave_but_not_come_closer():
+    # 1 cm from a post (inside the 2 cm margin): backing away or turning off passes, driving
+    # on into it does not (the first version pinned the vehicle there: everything failed).
+    mon = monitor()
+    post = [CircleObstacle(0.42 + 0.01 + 0.3, 0.0, 0.3)]
+    assert mon.check(HOME, (-0.5, 0.0), post) == (-0.5, 0.0)
+    assert mon.check(HOME, (0.0, 1.0), post) == (0.0, 1.0)
+    assert mon.check(HOME, (0.5, 0.0), post)[0] == 0.0
+
+
+def test_a_longer_control_period_holds_the_command_longer():
+    # The stop brakes after the measured hold: with a 0.3 s period the same command needs more
+    # room, so it is slowed where a 0.1 s period lets it through.
+    moving = np.array([0.0, 0.0, 0.0, 2.0, 0.0])
+    wall = [PointSetObstacle(np.column_stack([np.full(41, 1.35), np.linspace(-2, 2, 41)]), 0.0)]
+    # (A short approach rollout, so that only the stop decides.)
+    quick = CollisionMonitor(VEHICLE, MonitorConfig(horizon=0.1), PlannerStats())
+    slow = CollisionMonitor(VEHICLE, MonitorConfig(horizon=0.1), PlannerStats())
+    assert quick.stop_clearance(moving, 2.0, 0.0, wall) >= 0.02
+    v_quick = quick.check(moving, (2.0, 0.0), wall, hold=0.1)[0]
+    v_slow = slow.check(moving, (2.0, 0.0), wall, hold=0.3)[0]
+    assert v_quick == 2.0 and v_slow < v_quick

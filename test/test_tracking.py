@@ -488,3 +488,31 @@ def test_a_track_first_seen_near_is_a_mover_until_static_age():
     assert tracker.predict(0.0)[0].growth > 0.0  # velocity unknown: an inflated mover
     tracker.config = TrackerConfig(first_sight_range=2.0)  # an explicit range wins
     assert tracker.first_sight == 2.0
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_the_monitor_sees_a_post_where_it_stands_with_its_uncertainty(seed):
+    # With 5 cm sensor noise, one observation of a post is often more than a margin off: the
+    # monitor took the last observation, and its 2 cm margin meant nothing (random_15 at
+    # slowdown 4: the post seen 13 cm off, contact). What it sees now never shows more
+    # clearance than there is, from whichever side the vehicle comes, in 95 % of updates.
+    tracker = ObstacleTracker(TrackerConfig())
+    rng = np.random.default_rng(seed)
+    true = np.array([3.0, 1.0])
+    safe_seen, safe_last, total = 0, 0, 0
+    for k in range(150):
+        t = k / 10.0
+        z = true + rng.normal(0.0, 0.05, 2)
+        tracker.update([ObstacleObservation("post", z[0], z[1], 0.3, t)], t)
+        if t < 3.0:
+            continue  # classified static after static_age
+        (seen,) = tracker.raw()
+        assert not seen.moving
+        bearing = rng.uniform(0.0, 2.0 * math.pi)
+        probe = true + 1.0 * np.array([math.cos(bearing), math.sin(bearing)])
+        gap = 1.0 - 0.3  # the true clearance of the probe point
+        safe_seen += math.hypot(*(probe - [seen.x, seen.y])) - seen.radius <= gap + 1e-3
+        safe_last += math.hypot(*(probe - z)) - 0.3 <= gap + 1e-3
+        total += 1
+    assert safe_seen >= 0.95 * total and safe_last < 0.7 * total
+    assert 0.3 < seen.radius < 0.3 + 0.08  # grown by two standard deviations, no more

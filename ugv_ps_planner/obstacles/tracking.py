@@ -253,7 +253,7 @@ class Track:
     first_seen: float
     last_seen: float = -math.inf
     updates: int = 1
-    #: The last raw observation (centre): what the collision monitor uses.
+    #: The last raw observation (centre): where the collision monitor takes a mover.
     z: Tuple[float, float] = (math.nan, math.nan)
     #: The last stamp at which it was seen moving (:meth:`moving_now`); -inf: never.
     moved_at: float = -math.inf
@@ -324,6 +324,10 @@ class Track:
         if math.isfinite(self.z[0]):
             return self.z
         return float(self.s[0]), float(self.s[1])
+
+    def position_std(self) -> float:
+        """Largest standard deviation of the position estimate, m (the axes are uncoupled)."""
+        return math.sqrt(max(self.P[0, 0], self.P[1, 1], 0.0))
 
     def speed_std(self) -> float:
         """Largest standard deviation of the velocity estimate, m/s (the axes are uncoupled)."""
@@ -680,18 +684,25 @@ class ObstacleTracker:
 
     def raw(self) -> List[Obstacle]:
         """
-        Return the latest raw observations: every track where it was last observed.
+        Return what the collision monitor takes as observed: where every track stands.
 
-        Tracks classified static are plain circles there; the others carry the filter's
-        velocity, only to mark them as movers (the collision monitor skips those); static
-        shapes are as they are.
+        A track that stands (classified static, not a paused mover) is a plain circle at the
+        filter's position, its radius grown by ``inflation_sigma`` standard deviations of that
+        position: one observation is as noisy as the sensor (``position_noise``), and a
+        monitor with a margin below that noise keeps no margin (measured: a post's last
+        observation 13 cm off its true centre, with 5 cm noise, let a command through whose
+        stop touched it; the filter's position was 2.7 cm off at most). No velocity or
+        prediction enters. The other tracks are at their last observation and carry the
+        filter's velocity, only to mark them as movers (the collision monitor skips those);
+        static shapes are as they are.
         """
         cfg = self.config
         out: List[Obstacle] = []
         for track in self.tracks.values():
             zx, zy = track.observed()
             if track.stands(cfg):
-                out.append(CircleObstacle(zx, zy, track.radius, ident=track.ident))
+                grown = track.radius + cfg.inflation_sigma * track.position_std()
+                out.append(CircleObstacle(track.s[0], track.s[1], grown, ident=track.ident))
             else:
                 vx, vy = float(track.s[2]), float(track.s[3])
                 if vx == 0.0 and vy == 0.0:

@@ -84,6 +84,10 @@ class PlannerStats:
         (:mod:`~ugv_ps_planner.planning.collision_monitor`).
     monitor_sight_limits : int
         Commands it slowed so that their stop stays in the space the scans saw free.
+    monitor_late_stops : int
+        Stops it sent whose own braking came within its margin (something appeared inside the
+        stopping distance, or the vehicle was already there): the stop it had kept in reserve
+        was lost. Zero while everything it sees was seen in time.
     reasons : dict
         Replans by trigger (``periodic``, ``goal``, ``new_obstacle``, ``predicted_collision``,
         ...).
@@ -108,6 +112,7 @@ class PlannerStats:
     monitor_slowdowns: int = 0
     monitor_stops: int = 0
     monitor_sight_limits: int = 0
+    monitor_late_stops: int = 0
     reasons: Dict[str, int] = field(default_factory=dict)
     failure_statuses: Dict[str, int] = field(default_factory=dict)
 
@@ -138,6 +143,7 @@ class PlannerStats:
             "monitor_slowdowns": int(self.monitor_slowdowns),
             "monitor_stops": int(self.monitor_stops),
             "monitor_sight_limits": int(self.monitor_sight_limits),
+            "monitor_late_stops": int(self.monitor_late_stops),
             "replan_reasons": dict(self.reasons),
             "failure_statuses": dict(self.failure_statuses),
         }

@@ -154,6 +154,8 @@ LEAD_WINDOW = 21
 DEFAULT_LEAD = 0.025
 #: Cap on the automatic lead, s.
 MAX_AUTO_LEAD = 0.25
+#: Cap on the measured hold of a command (the collision monitor's), s.
+MAX_HOLD = 0.5
 #: Cap on the update gap the stop guard allows for (a long idle pause is not a cadence), s.
 MAX_UPDATE_GAP = 0.5
 #: Speeds (fractions of the current one) the stop guard tries as its cap, largest first.
@@ -652,6 +654,18 @@ class RecedingHorizonPlanner:
         period = float(np.median(np.diff(np.asarray(times))))
         return float(np.clip(0.5 * period, 0.0, MAX_AUTO_LEAD))
 
+    def command_hold(self) -> float:
+        """
+        Return how long a command may act before the next one, s (the monitor's hold).
+
+        The longest of the last ``LEAD_WINDOW`` intervals between :meth:`command` calls (a
+        loaded computer stretches some), capped at ``MAX_HOLD``; zero until two calls.
+        """
+        times = self._command_times
+        if len(times) < 2:
+            return 0.0
+        return float(min(np.max(np.diff(np.asarray(times))), MAX_HOLD))
+
     def command(self, state: Optional[StateEstimate], now: float) -> Tuple[float, float]:
         """
         Return the ``(v, omega)`` command at ``now``: plan feed-forward + tracking feedback.
@@ -687,7 +701,11 @@ class RecedingHorizonPlanner:
             v, w = 0.0, 0.0
         raw, sensed = self._raw, self.sensed
         if (raw or sensed is not None) and state is not None and state.is_finite():
-            v, w = self.monitor.check(state.vector(), (v, w), raw, sensed)
+            v, w = self.monitor.check(
+                state.vector(), (v, w), raw, sensed,
+                previous=self._last_command, latency=self.config.command_latency,
+                hold=self.command_hold(),
+            )
         self._last_command = (v, w)
         return v, w
 

@@ -128,6 +128,7 @@ def planner_status(
         ("monitor_slowdowns", stats.get("monitor_slowdowns", 0)),
         ("monitor_stops", stats.get("monitor_stops", 0)),
         ("monitor_sight_limits", stats.get("monitor_sight_limits", 0)),
+        ("monitor_late_stops", stats.get("monitor_late_stops", 0)),
         ("workspace_moves", stats.get("workspace_moves", 0)),
         ("cmd_period_ms_median", periods["median"]),
         ("cmd_period_ms_p99", periods["p99"]),
