@@ -123,6 +123,7 @@ def run(task: Tuple[int, float, Dict[str, Any]]) -> Dict[str, Any]:
         "replans": int(m["replans"]),
         "monitor_slowdowns": int(m["monitor_slowdowns"]),
         "monitor_stops": int(m["monitor_stops"]),
+        "monitor_late_stops": int(m.get("monitor_late_stops", 0)),
         "standing_slowdowns": int(m["standing_slowdowns"]),
     }
 
@@ -175,6 +176,7 @@ def main(argv: List[str]) -> int:
         "time_ratio_p90": float(np.percentile(ratios, 90)) if ratios else None,
         "monitor_slowdowns": sum(r["monitor_slowdowns"] for r in rows),
         "monitor_stops": sum(r["monitor_stops"] for r in rows),
+        "monitor_late_stops": sum(r.get("monitor_late_stops", 0) for r in rows),
         "evasions": sum(r["evasions"] for r in rows),
         "fallback_pct": 100.0 * sum(r["fallbacks"] for r in rows)
         / max(sum(r["replans"] for r in rows), 1),

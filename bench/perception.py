@@ -108,6 +108,7 @@ def run(task: Tuple[str, Scenario, str, float, str, bool, float]) -> Dict[str, A
         "replan_ms_p95": m["solve_ms"]["p95"], "replan_ms_median": m["solve_ms"]["median"],
         "failure_statuses": m["failure_statuses"],
         "sight_limits": int(m["monitor_sight_limits"]), "monitor_stops": int(m["monitor_stops"]),
+        "monitor_late_stops": int(m.get("monitor_late_stops", 0)),
     }
 
 
