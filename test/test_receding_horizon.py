@@ -26,7 +26,8 @@ from ugv_ps_planner.planning.fallback import brake_plan
 from ugv_ps_planner.planning.plans import TimedPlan
 from ugv_ps_planner.planning.protocol import PlannerStats, SOLVE_WINDOW
 from ugv_ps_planner.planning.receding_horizon import (
-    check_planner_setup, first_sight_range, REACHED_HYSTERESIS, RecedingHorizonPlanner,
+    check_planner_setup, first_sight_range, MAX_HOLD, REACHED_HYSTERESIS,
+    RecedingHorizonPlanner,
 )
 from ugv_ps_planner.planning.route import GridRouter
 from ugv_ps_planner.planning.workspace import MAX_ROUTE_CELLS
@@ -325,6 +326,45 @@ def test_the_command_lead_follows_the_measured_control_rate_unless_set(rate):
     fixed = RecedingHorizonPlanner(VehicleParams(), PlannerConfig(feedforward_lead=0.07))
     for k in range(5):
         assert fixed.command_lead(k / rate) == 0.07
+
+
+def test_the_monitor_holds_a_command_for_the_longest_recent_period():
+    # A loaded computer stretches some control periods: the collision monitor's stop must
+    # brake after the longest of them, not the median (capped, for a pause).
+    planner = RecedingHorizonPlanner(VehicleParams(), PlannerConfig())
+    assert planner.command_hold() == 0.0  # before two commands
+    for t in (0.0, 0.05, 0.10, 0.15, 0.45, 0.50):
+        planner.command_lead(t)
+    assert planner.command_hold() == pytest.approx(0.30)
+    planner.command_lead(5.0)
+    assert planner.command_hold() == pytest.approx(MAX_HOLD)
+
+
+def test_commands_reach_the_monitor_with_the_previous_command_latency_and_hold():
+    # The monitor rolls out the previous command over the latency, then this one over the
+    # hold: the planner must pass all three (not the defaults).
+    config = PlannerConfig(command_latency=0.04)
+    planner = RecedingHorizonPlanner(VehicleParams(), config)
+    seen = []
+    original = planner.monitor.check
+
+    def spy(x, command, raw, sensed=None, previous=None, latency=0.0, hold=0.0):
+        seen.append((previous, latency, hold))
+        return original(x, command, raw, sensed, previous, latency, hold)
+
+    planner.monitor.check = spy
+    planner.set_goal(Goal(16.0, 0.0, 0.0), 0.0)
+    post = ObstacleObservation("post", 8.0, 0.0, 0.5, 0.0)
+    state = StateEstimate(0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+    sent = []
+    for k in range(6):
+        t = 0.1 * k
+        planner.update(replace(state, t=t), [replace(post, stamp=t)], t)
+        sent.append(planner.command(replace(state, t=t), t))
+    assert len(seen) >= 3, "the monitor saw too few commands"
+    previous, latency, hold = seen[-1]
+    assert previous == pytest.approx(sent[-2])  # the command the base still executes
+    assert latency == pytest.approx(0.04) and hold == pytest.approx(0.1)
 
 
 def test_solves_failing_at_rest_facing_away_from_the_route_give_a_recovery_turn():
