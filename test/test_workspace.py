@@ -26,6 +26,7 @@ from ugv_ps_planner.planning.config import PlannerConfig
 from ugv_ps_planner.planning.receding_horizon import RecedingHorizonPlanner
 from ugv_ps_planner.planning.route import GridRouter
 from ugv_ps_planner.planning.workspace import (
+    box_of,
     covers,
     MAX_ROUTE_CELLS,
     window,
@@ -206,3 +207,24 @@ def test_a_goal_walled_off_inside_the_window_widens_it_until_the_way_round_is_in
     # A new goal starts from the configured margin again.
     planner.set_goal(Goal(5.0, 0.0, 0.0), 0.1)
     assert planner.workspace_policy.margin == 10.0
+
+
+@pytest.mark.parametrize("far", [999_990.0, -999_990.0, 1e6])
+def test_a_goal_at_the_edge_of_the_coordinate_range_gets_a_window_not_an_exception(far):
+    # A goal the node accepts (|coordinate| <= 1e6 m) gave a window (goal +- 20 m) outside the
+    # range a box may have, and the goal callback raised (found by the ROS fuzz test).
+    box = box_of(np.array([[0.0, 0.0], [far, far]]), 20.0)
+    assert -1e6 <= box.x_min < box.x_max <= 1e6 and -1e6 <= box.y_min < box.y_max <= 1e6
+    planner = RecedingHorizonPlanner(VehicleParams(), PlannerConfig())
+    planner.update(StateEstimate(0.0, far - 5.0, far - 5.0, 0.0), [], 0.0)
+    planner.set_goal(Goal(far, far, 0.0), 0.0)  # no exception
+    ws = planner.workspace
+    assert ws.x_min <= far <= ws.x_max and ws.y_min <= far <= ws.y_max
+
+
+def test_a_map_reaching_past_the_coordinate_range_has_an_extent_cut_to_it():
+    # Its origin is valid, its far side is not: the extent is cut to the range, not refused.
+    grid = OccupancyGrid(0.5, 200, 20, (999_950.0, 0.0, 0.0), np.zeros(4000, dtype=np.int8))
+    ext = extent_of(grid)
+    assert ext.x_min == pytest.approx(999_950.0) and ext.x_max == 1e6
+    assert (ext.y_min, ext.y_max) == (0.0, 10.0)

@@ -96,25 +96,29 @@ class Goal:
         return np.array([self.x, self.y, self.yaw, self.v, self.omega], dtype=float)
 
 
+#: The largest |coordinate| a workspace may have (the range of ``bounds.*``), m.
+COORDINATE_RANGE = 1e6
+
+
 @dataclass
 class Workspace:
     """Axis-aligned bounds of the reference point, m (see the field metadata)."""
 
     x_min: float = setting(
         -50.0, "Lower x bound of the reference point, m (a fixed box: see workspace.mode).",
-        low=-1e6, high=1e6,
+        low=-COORDINATE_RANGE, high=COORDINATE_RANGE,
     )
     x_max: float = setting(
         50.0, "Upper x bound of the reference point, m (a fixed box: see workspace.mode).",
-        low=-1e6, high=1e6,
+        low=-COORDINATE_RANGE, high=COORDINATE_RANGE,
     )
     y_min: float = setting(
         -50.0, "Lower y bound of the reference point, m (a fixed box: see workspace.mode).",
-        low=-1e6, high=1e6,
+        low=-COORDINATE_RANGE, high=COORDINATE_RANGE,
     )
     y_max: float = setting(
         50.0, "Upper y bound of the reference point, m (a fixed box: see workspace.mode).",
-        low=-1e6, high=1e6,
+        low=-COORDINATE_RANGE, high=COORDINATE_RANGE,
     )
 
     def __post_init__(self) -> None:
@@ -124,6 +128,20 @@ class Workspace:
                 "bounds: x_min < x_max and y_min < y_max are required, got "
                 f"x [{self.x_min}, {self.x_max}], y [{self.y_min}, {self.y_max}]"
             )
+
+    @classmethod
+    def spanning(cls, points: FloatArray, pad: float = 0.0) -> "Workspace":
+        """
+        Return the box of ``points`` (n x 2) grown by ``pad``, cut to ``COORDINATE_RANGE``.
+
+        Points that are valid themselves (|coordinate| up to the range) near its edge would
+        otherwise give a box no workspace may have: a fuzzed goal at 999 990 m made the goal
+        callback raise on its window (goal +- 20 m).
+        """
+        pts = np.asarray(points, dtype=float).reshape(-1, 2)
+        lo = np.maximum(pts.min(axis=0) - pad, -COORDINATE_RANGE)
+        hi = np.minimum(pts.max(axis=0) + pad, COORDINATE_RANGE)
+        return cls(float(lo[0]), float(hi[0]), float(lo[1]), float(hi[1]))
 
     def contains(self, x: float, y: float, pad: float = 0.0) -> bool:
         """Return True when ``(x, y)`` lies inside, at least ``pad`` from the edges."""

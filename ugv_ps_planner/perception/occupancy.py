@@ -105,9 +105,7 @@ def extent_of(
     """
     w, h = grid.width * grid.resolution, grid.height * grid.resolution
     corners = np.array([[0.0, 0.0], [w, 0.0], [w, h], [0.0, h]])
-    pts = _transform(_transform(corners, *grid.origin), *offset)
-    lo, hi = pts.min(axis=0), pts.max(axis=0)
-    return Workspace(float(lo[0]), float(hi[0]), float(lo[1]), float(hi[1]))
+    return Workspace.spanning(_transform(_transform(corners, *grid.origin), *offset))
 
 
 def map_obstacle(centres: FloatArray, resolution: float, ident: str = "map") -> PointSetObstacle:

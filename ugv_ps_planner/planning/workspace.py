@@ -44,7 +44,7 @@ from typing import Optional, Sequence, Tuple
 import numpy as np
 
 from .route import GridRouter
-from ..core.datatypes import FloatArray, Workspace
+from ..core.datatypes import COORDINATE_RANGE, FloatArray, Workspace
 from ..core.settings import setting, validate_settings
 
 #: Workspace modes (``workspace.mode``).
@@ -52,7 +52,7 @@ WORKSPACE_MODES = ("auto", "fixed", "map", "window")
 #: Bound on the route grid of the planner (cells): about 50 MB while it is built.
 MAX_ROUTE_CELLS = 250_000
 #: The box that stands for "no box given" (the outer limit of a window), m.
-UNBOUNDED = Workspace(-1e6, 1e6, -1e6, 1e6)
+UNBOUNDED = Workspace(-COORDINATE_RANGE, COORDINATE_RANGE, -COORDINATE_RANGE, COORDINATE_RANGE)
 #: A window is rebuilt when it is more than this multiple of the area it needs.
 SHRINK_FACTOR = 4.0
 #: A goal walled off inside the window widens its margin up to this factor (doubling).
@@ -83,10 +83,8 @@ class WorkspaceSettings:
 
 
 def box_of(points: FloatArray, pad: float = 0.0) -> Workspace:
-    """Return the axis-aligned box of ``points`` (n x 2) grown by ``pad`` on every side."""
-    lo = points.min(axis=0) - pad
-    hi = points.max(axis=0) + pad
-    return Workspace(float(lo[0]), float(hi[0]), float(lo[1]), float(hi[1]))
+    """Return the box of ``points`` (n x 2) grown by ``pad`` (:meth:`Workspace.spanning`)."""
+    return Workspace.spanning(points, pad)
 
 
 def intersect(a: Workspace, b: Workspace) -> Optional[Workspace]:
