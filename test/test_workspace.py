@@ -26,7 +26,6 @@ from ugv_ps_planner.planning.config import PlannerConfig
 from ugv_ps_planner.planning.receding_horizon import RecedingHorizonPlanner
 from ugv_ps_planner.planning.route import GridRouter
 from ugv_ps_planner.planning.workspace import (
-    box_of,
     covers,
     MAX_ROUTE_CELLS,
     window,
@@ -213,7 +212,7 @@ def test_a_goal_walled_off_inside_the_window_widens_it_until_the_way_round_is_in
 def test_a_goal_at_the_edge_of_the_coordinate_range_gets_a_window_not_an_exception(far):
     # A goal the node accepts (|coordinate| <= 1e6 m) gave a window (goal +- 20 m) outside the
     # range a box may have, and the goal callback raised (found by the ROS fuzz test).
-    box = box_of(np.array([[0.0, 0.0], [far, far]]), 20.0)
+    box = Workspace.spanning(np.array([[0.0, 0.0], [far, far]]), 20.0)
     assert -1e6 <= box.x_min < box.x_max <= 1e6 and -1e6 <= box.y_min < box.y_max <= 1e6
     planner = RecedingHorizonPlanner(VehicleParams(), PlannerConfig())
     planner.update(StateEstimate(0.0, far - 5.0, far - 5.0, 0.0), [], 0.0)

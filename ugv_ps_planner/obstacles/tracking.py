@@ -699,7 +699,6 @@ class ObstacleTracker:
         cfg = self.config
         out: List[Obstacle] = []
         for track in self.tracks.values():
-            zx, zy = track.observed()
             if track.stands(cfg):
                 grown = track.radius + cfg.inflation_sigma * track.position_std()
                 out.append(CircleObstacle(track.s[0], track.s[1], grown, ident=track.ident))
@@ -707,6 +706,7 @@ class ObstacleTracker:
                 vx, vy = float(track.s[2]), float(track.s[3])
                 if vx == 0.0 and vy == 0.0:
                     vx = 1e-9  # a mover at rest for an instant is still a mover
+                zx, zy = track.observed()
                 out.append(CircleObstacle(zx, zy, track.radius, vx, vy, ident=track.ident))
         out.extend(shape for shape, _ in self.shapes.values())
         return out

@@ -215,13 +215,9 @@ class CollisionMonitor:
         Else the stop turns no more; when neither keeps the margin, the one that keeps more is
         sent and counted as a late stop.
         """
-        cfg = self.config
         options = [omega, 0.0] if abs(omega) > 1e-9 else [0.0]
-        clear = [
-            min(self.stop_clearance(x, 0.0, w, obstacles, lead),
-                self._rollout_clearance(x, 0.0, w, obstacles, cfg.horizon))
-            for w in options
-        ]
+        # (A held turn on the spot does not move the footprint: only its stop can come closer.)
+        clear = [self.stop_clearance(x, 0.0, w, obstacles, lead) for w in options]
         best = next((i for i, c in enumerate(clear) if c >= floor), None)
         if best is None:
             best = int(np.argmax(clear))
@@ -272,8 +268,7 @@ class CollisionMonitor:
     ) -> FloatArray:
         """Return the held command's stop: held for ``held`` s, then braked along its arc."""
         speed = abs(v)
-        length = speed * held + speed * speed / (
-            2.0 * self.vehicle.accel_max)
+        length = speed * held + speed * speed / (2.0 * self.vehicle.accel_max)
         count = samples or max(STOP_SAMPLES, int(math.ceil(length / CLEARANCE_STEP)))
         arc = np.linspace(0.0, length, count + 1)[1:]
         px, py, yaw = held_arc(x, v, omega, arc / max(speed, 1e-12))
@@ -319,8 +314,7 @@ class CollisionMonitor:
         """
         veh, cfg = self.vehicle, self.config
         poses = self.stop_poses(x, v, omega, lead, STOP_SAMPLES)
-        moving = np.abs(poses[:, 3]) > 1e-9
-        poses = poses[moving] if moving.any() else poses[:0]
+        poses = poses[np.abs(poses[:, 3]) > 1e-9]
         travel = poses[:, 2] + np.where(poses[:, 3] >= 0.0, 0.0, math.pi)
         reach = veh.radius + cfg.stop_margin
         bearings = travel[:, None] + EDGE_BEARINGS[None, :]

@@ -56,7 +56,6 @@ from .initial_guess import straight_guess
 from .problem_config import check_nlp_size, slot_counts, UGVProblemConfig
 from .route import GridRouter, roomy_or_tight, segment_clear, segments_clear
 from .verification import FEASIBLE_TOL, UGVSolution
-from .workspace import box_of
 from ..core.angles import unwrap_near
 from ..core.datatypes import FloatArray, Goal, Workspace
 from ..models.vehicle import DiffDriveModel, N_STATE, VehicleParams, YAW
@@ -765,7 +764,7 @@ class UGVTrajectoryOptimizer:
                 c = ob.bounding_circle()
                 corners += [np.array([c.x - c.radius, c.y - c.radius]),
                             np.array([c.x + c.radius, c.y + c.radius])]
-            workspace = box_of(np.array(corners), GUESS_ROUTE_PAD)
+            workspace = Workspace.spanning(np.array(corners), GUESS_ROUTE_PAD)
         area = (workspace.x_max - workspace.x_min) * (workspace.y_max - workspace.y_min)
         resolution = max(GUESS_ROUTE_RESOLUTION, math.sqrt(area / GUESS_ROUTE_CELLS))
         # The route keeps as much room as it can (one that grazes the posts is smoothed into

@@ -82,11 +82,6 @@ class WorkspaceSettings:
         validate_settings(self, "workspace.")
 
 
-def box_of(points: FloatArray, pad: float = 0.0) -> Workspace:
-    """Return the box of ``points`` (n x 2) grown by ``pad`` (:meth:`Workspace.spanning`)."""
-    return Workspace.spanning(points, pad)
-
-
 def intersect(a: Workspace, b: Workspace) -> Optional[Workspace]:
     """Return the intersection of two boxes, or None when they do not overlap."""
     x0, x1 = max(a.x_min, b.x_min), min(a.x_max, b.x_max)
@@ -162,7 +157,8 @@ def window(
     """
     v = np.asarray(vehicle, dtype=float)[:2]
     pts = np.vstack([v[None, :], np.asarray(points, dtype=float).reshape(-1, 2)])
-    box = intersect(box_of(pts, margin), outer) or box_of(v[None, :], margin)
+    box = (intersect(Workspace.spanning(pts, margin), outer)
+           or Workspace.spanning(v[None, :], margin))
     if GridRouter.cell_count(box, resolution) <= MAX_ROUTE_CELLS:
         return box
     target = np.asarray(aim if aim is not None else pts[-1], dtype=float)[:2]
@@ -271,7 +267,7 @@ class WorkspacePolicy:
         if mode == "map":
             assert self.map_extent is not None
             # The extent, grown to hold the vehicle and the goal (a map smaller than the run).
-            need = box_of(np.vstack([points[:1], points[-1:]]), self.pad)
+            need = Workspace.spanning(np.vstack([points[:1], points[-1:]]), self.pad)
             extent = Workspace(
                 min(self.map_extent.x_min, need.x_min), max(self.map_extent.x_max, need.x_max),
                 min(self.map_extent.y_min, need.y_min), max(self.map_extent.y_max, need.y_max),
@@ -322,12 +318,12 @@ class WorkspacePolicy:
         need = window(points[0], points[1:], margin, self.resolution, outer)
         if not self._placed:
             return need  # the first window (the one before stands for no position yet)
-        padded = intersect(box_of(points, margin), outer)
+        padded = intersect(Workspace.spanning(points, margin), outer)
         if padded is not None and GridRouter.cell_count(padded, self.resolution) > MAX_ROUTE_CELLS:
             side = min(need.x_max - need.x_min, need.y_max - need.y_min)
             reach = float(np.clip(side - 2.5 * margin, 0.0, 2.0 * margin))
             keep = np.vstack([points[:1], ahead_point(points, reach)[None, :]])
-            core = intersect(box_of(keep, 0.5 * margin), outer)
+            core = intersect(Workspace.spanning(keep, 0.5 * margin), outer)
             return cur if core is not None and covers(cur, core) and covers(outer, cur) else need
         core = window(points[0], points[1:], 0.5 * margin, self.resolution, outer)
         if covers(cur, core) and covers(outer, cur) and area(cur) <= SHRINK_FACTOR * area(need):

@@ -44,7 +44,7 @@ import numpy as np
 from visualization_msgs.msg import Marker, MarkerArray
 
 from ..core.angles import axle_to_reference, reference_to_axle
-from ..core.datatypes import Goal, ObstacleObservation, StateEstimate
+from ..core.datatypes import COORDINATE_RANGE, Goal, ObstacleObservation, StateEstimate
 from ..models.vehicle import OMEGA, V, X, Y, YAW
 from ..obstacles.base import Obstacle
 from ..obstacles.circle import CircleObstacle
@@ -98,9 +98,10 @@ def quaternion_from_yaw(yaw: float) -> Quaternion:
 
 #: Most points of a LINE_STRIP outline.
 MAX_OUTLINE_POINTS = 64
-#: Largest plausible coordinate (m) and speed (m/s or rad/s). Finite but absurd values (1e300)
-#: would overflow the optimiser's arithmetic, so they are rejected like NaN.
-MAX_COORDINATE = 1.0e6
+#: Largest plausible coordinate (m: the range a workspace may have) and speed (m/s or rad/s).
+#: Finite but absurd values (1e300) would overflow the optimiser's arithmetic, so they are
+#: rejected like NaN.
+MAX_COORDINATE = COORDINATE_RANGE
 MAX_RATE = 1.0e3
 
 
